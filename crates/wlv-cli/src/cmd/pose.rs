@@ -1,0 +1,103 @@
+//! `wlv pose`: the posture calculator for people setting up a robot.
+
+use crate::Failure;
+use anyhow::anyhow;
+use clap::Args;
+use serde::Serialize;
+use wlv_kin::{LegId, Posture, VehicleGeometry};
+
+/// Arguments of `wlv pose`.
+#[derive(Args, Debug)]
+pub struct PoseArgs {
+    /// Desired roll, degrees (positive: left side up).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    roll_deg: f64,
+    /// Desired pitch, degrees (positive: nose down).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pitch_deg: f64,
+    /// Stand height: centre of mass above the plane through the wheel centres, metres.
+    #[arg(long, default_value_t = 0.335, allow_negative_numbers = true)]
+    height_m: f64,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct LegOut {
+    leg: &'static str,
+    hip_deg: f64,
+    knee_deg: f64,
+    x_m: f64,
+    y_m: f64,
+}
+
+#[derive(Serialize)]
+struct PoseOut {
+    legs: Vec<LegOut>,
+}
+
+/// Runs `wlv pose`.
+pub fn run(args: &PoseArgs) -> Result<(), Failure> {
+    for (name, v) in [
+        ("--roll-deg", args.roll_deg),
+        ("--pitch-deg", args.pitch_deg),
+        ("--height-m", args.height_m),
+    ] {
+        if !v.is_finite() {
+            return Err(Failure::input(anyhow!(
+                "{name} must be a finite number, got {v}"
+            )));
+        }
+    }
+    let geometry = VehicleGeometry::<f64>::default();
+    let posture = Posture {
+        roll_rad: args.roll_deg.to_radians(),
+        pitch_rad: args.pitch_deg.to_radians(),
+        stand_height_m: args.height_m,
+    };
+    let unreachable = |e| {
+        Failure::input(anyhow!(
+            "posture roll {} deg, pitch {} deg, height {} m is unreachable: {e}",
+            args.roll_deg,
+            args.pitch_deg,
+            args.height_m
+        ))
+    };
+    let vectors = geometry.leg_vectors(posture).map_err(unreachable)?;
+    let angles = geometry.joint_angles_for(posture).map_err(unreachable)?;
+    let legs: Vec<LegOut> = LegId::ALL
+        .iter()
+        .map(|&leg| {
+            let (v, q) = (vectors[leg.index()], angles[leg.index()]);
+            LegOut {
+                leg: leg.name(),
+                hip_deg: q.hip_rad.to_degrees(),
+                knee_deg: q.knee_rad.to_degrees(),
+                x_m: v.in_hip_m.x,
+                y_m: v.in_hip_m.y,
+            }
+        })
+        .collect();
+    if args.json {
+        let text = serde_json::to_string(&PoseOut { legs }).map_err(Failure::input)?;
+        println!("{text}");
+    } else {
+        println!(
+            "posture: roll {:.3} deg, pitch {:.3} deg, stand height {:.4} m",
+            args.roll_deg, args.pitch_deg, args.height_m
+        );
+        println!(
+            "{:<4} {:>11} {:>11} {:>10} {:>10}",
+            "leg", "hip_deg", "knee_deg", "x_m", "y_m"
+        );
+        for l in &legs {
+            println!(
+                "{:<4} {:>11.4} {:>11.4} {:>10.5} {:>10.5}",
+                l.leg, l.hip_deg, l.knee_deg, l.x_m, l.y_m
+            );
+        }
+        println!("(x_m, y_m: wheel centre in the hip frame, x forward, y down)");
+    }
+    Ok(())
+}

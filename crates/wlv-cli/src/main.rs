@@ -1,0 +1,55 @@
+//! `wlv`: the command-line front end of the wheel-legged vehicle toolkit.
+//!
+//! Exit status: 0 success, 1 a check failed (e.g. a run failed), 2 bad input or usage.
+
+mod cmd;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Design, control and simulate wheel-legged vehicles.
+#[derive(Parser, Debug)]
+#[command(name = "wlv", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Joint angles and leg vectors that put the body in a posture.
+    Pose(cmd::pose::PoseArgs),
+}
+
+/// An error that carries its exit status.
+#[derive(Debug)]
+pub struct Failure {
+    /// Exit status: 1 check failed, 2 bad input.
+    pub code: u8,
+    /// What went wrong.
+    pub error: anyhow::Error,
+}
+
+impl Failure {
+    /// Bad input (exit status 2).
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        Self {
+            code: 2,
+            error: error.into(),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Pose(args) => cmd::pose::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("wlv: error: {:#}", f.error);
+            ExitCode::from(f.code)
+        }
+    }
+}

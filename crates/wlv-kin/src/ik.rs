@@ -1,0 +1,193 @@
+//! Inverse kinematics of one leg in its hip frame: the geometric method (Eq 3-2 to 3-10) and
+//! the algebraic method (Eq 3-11 to 3-26), on the elbow (front) or knee (rear) branch, inside
+//! the joint domain of Eq 3-1.
+//!
+//! Sign note: the thesis writes Eq 3-10 and 3-26 with the magnitude of the knee angle. With the
+//! signed knee angle t2 of the FK (Eq 3-13) both read `t1 = atan2(y, x) - atan2(l2 sin t2,
+//! l1 + l2 cos t2)`, which is what is implemented (and what Table 5-2 confirms).
+
+use crate::{Branch, Joint, JointAngles, KinError, LegLinks, Real, Vec2};
+
+/// The knee angle magnitude and its sine/cosine from the distance to the target (Eq 3-2, 3-3):
+/// checks reach and finiteness first.
+fn knee_from_distance<T: Real>(
+    links: LegLinks<T>,
+    target: Vec2<T>,
+) -> Result<(T, T, T), KinError<T>> {
+    if !target.is_finite() {
+        return Err(KinError::NonFinite {
+            leg: None,
+            input: "wheel target",
+        });
+    }
+    let (l1, l2) = (links.thigh_m, links.calf_m);
+    let r = target.norm();
+    if r > links.max_reach_m() {
+        return Err(KinError::TooFar {
+            leg: None,
+            distance_m: r,
+            reach_m: links.max_reach_m(),
+        });
+    }
+    if r < links.min_reach_m() {
+        return Err(KinError::TooNear {
+            leg: None,
+            distance_m: r,
+            reach_m: links.min_reach_m(),
+        });
+    }
+    // Eq 3-2; rounding can push |c2| a hair past 1 at the reach limits.
+    let c2 = ((r * r - l1 * l1 - l2 * l2) / (T::TWO * l1 * l2)).clamp_to(-T::ONE, T::ONE);
+    // Eq 3-3, positive root; the branch sign is applied by the caller.
+    let s2 = (T::ONE - c2 * c2).max_of(T::ZERO).sqrt();
+    Ok((r, s2, c2))
+}
+
+/// Wraps a hip angle into [-pi/2, 3pi/2), so that both branches' domains ((0, pi/2) and
+/// (pi/2, pi)) sit away from the wrap and an out-of-domain angle is reported near its domain.
+fn wrap_hip<T: Real>(a: T) -> T {
+    let two_pi = T::TWO * T::PI;
+    let lo = -T::FRAC_PI_2;
+    if a < lo {
+        a + two_pi
+    } else if a >= lo + two_pi {
+        a - two_pi
+    } else {
+        a
+    }
+}
+
+fn check_domain<T: Real>(branch: Branch, q: JointAngles<T>) -> Result<JointAngles<T>, KinError<T>> {
+    let (k0, k1) = branch.knee_domain::<T>();
+    if !(q.knee_rad > k0 && q.knee_rad < k1) {
+        return Err(KinError::OutsideJointDomain {
+            leg: None,
+            joint: Joint::Knee,
+            angle_rad: q.knee_rad,
+            min_rad: k0,
+            max_rad: k1,
+        });
+    }
+    let (h0, h1) = branch.hip_domain::<T>();
+    if !(q.hip_rad > h0 && q.hip_rad < h1) {
+        return Err(KinError::OutsideJointDomain {
+            leg: None,
+            joint: Joint::Hip,
+            angle_rad: q.hip_rad,
+            min_rad: h0,
+            max_rad: h1,
+        });
+    }
+    Ok(q)
+}
+
+impl<T: Real> LegLinks<T> {
+    /// Inverse kinematics by the geometric method (Eq 3-2 to 3-10): the knee angle from the
+    /// cosine law, the hip angle as `beta - psi`, where `beta = atan2(y, x)` is the direction
+    /// of the leg vector and `psi` the angle between it and the thigh.
+    ///
+    /// `target` is the wheel centre in the hip frame (x forward, y down). Errors: non-finite
+    /// input, out of reach (too far or too near, with the distance), or a solution outside the
+    /// branch's joint domain (with the angle). Never NaN, never a silently clamped angle.
+    ///
+    /// ```
+    /// use wlv_kin::{Branch, JointAngles, LegLinks, Vec2};
+    /// let links = LegLinks { thigh_m: 0.29_f64, calf_m: 0.28 };
+    /// let q = links.ik_geometric(Branch::Elbow, Vec2::new(-0.0086603, 0.285)).unwrap();
+    /// assert!((q.hip_rad.to_degrees() - 150.0).abs() < 1e-3);
+    /// assert!((q.knee_rad.to_degrees() + 120.0).abs() < 1e-3);
+    /// ```
+    pub fn ik_geometric(
+        self,
+        branch: Branch,
+        target: Vec2<T>,
+    ) -> Result<JointAngles<T>, KinError<T>> {
+        let (_, s2, c2) = knee_from_distance(self, target)?;
+        // Eq 3-4: the sign picks the branch (negative knee for the front elbow).
+        let knee = branch.knee_sign::<T>() * s2.atan2(c2);
+        // Eq 3-6, 3-9, 3-10.
+        let beta = target.y.atan2(target.x);
+        let (sk, ck) = knee.sin_cos();
+        let psi = (self.calf_m * sk).atan2(self.thigh_m + self.calf_m * ck);
+        check_domain(branch, JointAngles::new(wrap_hip(beta - psi), knee))
+    }
+
+    /// Inverse kinematics by the algebraic method (Eq 3-11 to 3-26): equating the homogeneous
+    /// transform of the two links with the target's gives Eq 3-20 for the knee, then the linear
+    /// system Eq 3-21/3-22 `x = k1 c1 - k2 s1`, `y = k1 s1 + k2 c1` (`k1 = l1 + l2 c2`,
+    /// `k2 = l2 s2`) is solved for `(c1, s1)` and the hip angle is `atan2(s1, c1)`.
+    ///
+    /// Same contract as [`LegLinks::ik_geometric`]; the two agree to rounding.
+    pub fn ik_algebraic(
+        self,
+        branch: Branch,
+        target: Vec2<T>,
+    ) -> Result<JointAngles<T>, KinError<T>> {
+        let (_, s2_abs, c2) = knee_from_distance(self, target)?;
+        let s2 = branch.knee_sign::<T>() * s2_abs;
+        let k1 = self.thigh_m + self.calf_m * c2;
+        let k2 = self.calf_m * s2;
+        // (c1, s1) * r^2; the common positive factor cancels in atan2.
+        let c1 = k1 * target.x + k2 * target.y;
+        let s1 = k1 * target.y - k2 * target.x;
+        let knee = s2.atan2(c2);
+        check_domain(branch, JointAngles::new(wrap_hip(s1.atan2(c1)), knee))
+    }
+
+    /// Inverse kinematics that never fails on a finite target: the target is moved to the
+    /// nearest point the leg can reach with a margin (the knee kept at least `margin_rad` from
+    /// straight and from folded, the hip at least `margin_rad` inside its domain), and the
+    /// result says whether it had to. Non-finite targets are still an error.
+    pub fn ik_clamped(
+        self,
+        branch: Branch,
+        target: Vec2<T>,
+        margin_rad: T,
+    ) -> Result<ClampedIk<T>, KinError<T>> {
+        if !target.is_finite() || !margin_rad.is_finite() {
+            return Err(KinError::NonFinite {
+                leg: None,
+                input: "wheel target",
+            });
+        }
+        let (l1, l2) = (self.thigh_m, self.calf_m);
+        let m = margin_rad.clamp_to(T::ZERO, T::FRAC_PI_2 * T::HALF);
+        let r = target.norm();
+        let c2_raw = (r * r - l1 * l1 - l2 * l2) / (T::TWO * l1 * l2);
+        let c2 = c2_raw.clamp_to((T::PI - m).cos(), m.cos());
+        let knee = branch.knee_sign::<T>() * (T::ONE - c2 * c2).max_of(T::ZERO).sqrt().atan2(c2);
+        let (sk, ck) = knee.sin_cos();
+        let psi = (l2 * sk).atan2(l1 + l2 * ck);
+        // A target at the hip itself has no direction: keep the hip at mid-domain.
+        let (h0, h1) = branch.hip_domain::<T>();
+        let beta = if r > T::ZERO {
+            target.y.atan2(target.x)
+        } else {
+            (h0 + h1) * T::HALF + psi
+        };
+        let hip_raw = wrap_hip(beta - psi);
+        let hip = hip_raw.clamp_to(h0 + m, h1 - m);
+        let angles = JointAngles::new(hip, knee);
+        let reached = self.wheel_in_hip(angles);
+        let clamped = c2 != c2_raw || hip != hip_raw;
+        Ok(ClampedIk {
+            angles,
+            reached_m: reached,
+            clamped,
+            miss_m: (reached - target).norm(),
+        })
+    }
+}
+
+/// The answer of [`LegLinks::ik_clamped`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClampedIk<T> {
+    /// Joint angles inside the domain.
+    pub angles: JointAngles<T>,
+    /// The wheel centre those angles reach, in the hip frame, m.
+    pub reached_m: Vec2<T>,
+    /// True if the target had to be moved.
+    pub clamped: bool,
+    /// Distance from the asked target to the reached point, m.
+    pub miss_m: T,
+}

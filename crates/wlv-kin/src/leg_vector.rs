@@ -1,0 +1,136 @@
+//! The leg-vector calculator (thesis 2.5, Eq 2-4 to 2-8): from a desired posture to the desired
+//! wheel centre of each leg in its hip frame.
+
+use crate::{Attitude, JointAngles, KinError, LegId, Real, Vec2, Vec3, VehicleGeometry};
+
+/// A posture of the body relative to the ground under it: roll, pitch and stand height (the
+/// height of the centre of mass above the plane through the wheel centres).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Posture<T> {
+    /// Roll, rad; positive = left side up.
+    pub roll_rad: T,
+    /// Pitch, rad; positive = nose down.
+    pub pitch_rad: T,
+    /// Stand height above the construction plane, m.
+    pub stand_height_m: T,
+}
+
+impl<T: Real> Posture<T> {
+    /// A level posture at the given stand height.
+    #[inline]
+    pub fn level(stand_height_m: T) -> Self {
+        Self {
+            roll_rad: T::ZERO,
+            pitch_rad: T::ZERO,
+            stand_height_m,
+        }
+    }
+    /// All fields finite.
+    #[inline]
+    pub fn is_finite(self) -> bool {
+        self.roll_rad.is_finite() && self.pitch_rad.is_finite() && self.stand_height_m.is_finite()
+    }
+}
+
+/// The desired wheel centre of one leg, from [`VehicleGeometry::leg_vectors`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LegVector<T> {
+    /// In the hip frame (x forward, y down), m: what the leg's two joints can produce.
+    pub in_hip_m: Vec2<T>,
+    /// The component along the body's y axis (positive to the left), m, that a two-joint leg
+    /// cannot produce. Zero without roll; with roll the thesis's method ignores it, so the
+    /// wheel ends up this far sideways (in the body frame) from its nominal point.
+    pub sideways_m: T,
+}
+
+impl<T: Real> VehicleGeometry<T> {
+    /// Leg vectors for a posture, from the default nominal wheel points
+    /// ([`VehicleGeometry::nominal_wheel_points`]).
+    ///
+    /// ```
+    /// use wlv_kin::{Posture, VehicleGeometry};
+    /// let g = VehicleGeometry::<f64>::default();
+    /// let v = g.leg_vectors(Posture::level(0.335)).unwrap();
+    /// // Level at the default height: every wheel 0.285 m below its hip.
+    /// assert!(v.iter().all(|l| (l.in_hip_m.y - 0.285).abs() < 1e-12));
+    /// ```
+    pub fn leg_vectors(&self, posture: Posture<T>) -> Result<[LegVector<T>; 4], KinError<T>> {
+        self.leg_vectors_to(posture, &self.nominal_wheel_points())
+    }
+
+    /// Leg vectors for a posture and given wheel points `O B_i` on the construction plane
+    /// (relative to the point O below the centre of mass, level frame, z ignored), Eq 2-8:
+    ///
+    /// `(A B)_hip = R_hip_body R_body_world (-O G - R_world_body (G A)_body + O B)`
+    ///
+    /// with `O G = (0, 0, stand height)` and `R_world_body` from roll and pitch (yaw does not
+    /// change a posture relative to the ground). The hip frame has x along the body's x and
+    /// y along the body's -z.
+    pub fn leg_vectors_to(
+        &self,
+        posture: Posture<T>,
+        wheel_points: &[Vec3<T>; 4],
+    ) -> Result<[LegVector<T>; 4], KinError<T>> {
+        if !posture.is_finite() {
+            return Err(KinError::NonFinite {
+                leg: None,
+                input: "posture",
+            });
+        }
+        let world_from_body =
+            Attitude::new(posture.roll_rad, posture.pitch_rad, T::ZERO).world_from_body();
+        let body_from_world = world_from_body.transpose();
+        let mut out = [LegVector::default(); 4];
+        for (slot, leg) in out.iter_mut().zip(LegId::ALL) {
+            let ob = match wheel_points.get(leg.index()) {
+                Some(p) => Vec3::new(p.x, p.y, T::ZERO),
+                None => Vec3::zero(),
+            };
+            if !ob.is_finite() {
+                return Err(KinError::NonFinite {
+                    leg: Some(leg),
+                    input: "wheel point",
+                });
+            }
+            // Eq 2-7, in the level ground frame.
+            let og = Vec3::new(T::ZERO, T::ZERO, posture.stand_height_m);
+            let ga = world_from_body * self.hip_frame_origin_in_body(leg);
+            let ab_world = ob - og - ga;
+            // Eq 2-8: to the body frame, then to the hip frame.
+            let ab_body = body_from_world * ab_world;
+            *slot = LegVector {
+                in_hip_m: Vec2::new(ab_body.x, -ab_body.z),
+                sideways_m: ab_body.y,
+            };
+        }
+        Ok(out)
+    }
+
+    /// Joint angles that put the body in `posture` (leg vectors, then geometric IK per leg).
+    /// An unreachable posture is an error naming the leg and how far out of reach it is.
+    ///
+    /// ```
+    /// use wlv_kin::{Posture, VehicleGeometry};
+    /// let g = VehicleGeometry::<f64>::default();
+    /// let p = Posture { roll_rad: 0.0, pitch_rad: 10f64.to_radians(), stand_height_m: 0.335 };
+    /// let q = g.joint_angles_for(p).unwrap();
+    /// // Table 5-2 of the thesis: front hip 142.7027 deg, rear knee 106.3955 deg.
+    /// assert!((q[0].hip_rad.to_degrees() - 142.7027).abs() < 1e-3);
+    /// assert!((q[3].knee_rad.to_degrees() - 106.3955).abs() < 1e-3);
+    /// ```
+    pub fn joint_angles_for(
+        &self,
+        posture: Posture<T>,
+    ) -> Result<[JointAngles<T>; 4], KinError<T>> {
+        let vectors = self.leg_vectors(posture)?;
+        let links = self.links();
+        let mut out = [JointAngles::default(); 4];
+        for ((slot, leg), v) in out.iter_mut().zip(LegId::ALL).zip(vectors) {
+            *slot = links
+                .ik_geometric(leg.branch(), v.in_hip_m)
+                .map_err(|e| e.with_leg(leg))?;
+        }
+        Ok(out)
+    }
+}

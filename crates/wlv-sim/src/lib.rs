@@ -1,0 +1,1 @@
+//! Placeholder: see the issue tracker. Nothing here yet.

@@ -1,0 +1,428 @@
+//! wlv-kin against the thesis and against itself: round trips, Jacobians, posed bodies,
+//! Table 5-2, and bad input. Property tests run in f64 and f32.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use proptest::prelude::*;
+use wlv_kin::{
+    Attitude, Branch, JointAngles, KinError, LegId, LegLinks, Posture, Real, Vec2, Vec3,
+    VehicleGeometry,
+};
+
+fn links<T: Real>() -> LegLinks<T> {
+    VehicleGeometry::<T>::default().links()
+}
+
+/// A joint configuration strictly inside the branch's domain, `margin` rad from its edges.
+fn angles_in(branch: Branch, margin: f64) -> impl Strategy<Value = JointAngles<f64>> {
+    let (h0, h1) = branch.hip_domain::<f64>();
+    let (k0, k1) = branch.knee_domain::<f64>();
+    ((h0 + margin)..(h1 - margin), (k0 + margin)..(k1 - margin))
+        .prop_map(|(h, k)| JointAngles::new(h, k))
+}
+
+fn branch() -> impl Strategy<Value = Branch> {
+    prop_oneof![Just(Branch::Elbow), Just(Branch::Knee)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// FK(IK(p)) = p over the reachable workspace (reachable = the image of the joint domain).
+    #[test]
+    fn fk_of_ik_is_identity_f64(b in branch(), q in angles_in(Branch::Elbow, 1e-3), qr in angles_in(Branch::Knee, 1e-3)) {
+        let q = if b == Branch::Elbow { q } else { qr };
+        let l = links::<f64>();
+        let p = l.wheel_in_hip(q);
+        let back = l.ik_geometric(b, p).expect("a point from the domain is reachable");
+        let p2 = l.wheel_in_hip(back);
+        prop_assert!((p2 - p).norm() < 1e-9, "p {p:?} -> {p2:?}");
+    }
+
+    #[test]
+    fn fk_of_ik_is_identity_f32(b in branch(), q in angles_in(Branch::Elbow, 1e-2), qr in angles_in(Branch::Knee, 1e-2)) {
+        let q = if b == Branch::Elbow { q } else { qr };
+        let l = links::<f32>();
+        let q32 = JointAngles::new(q.hip_rad as f32, q.knee_rad as f32);
+        let p = l.wheel_in_hip(q32);
+        // A margin of 1e-2 rad from the straight leg keeps f32 rounding inside the domain.
+        match l.ik_geometric(b, p) {
+            Ok(back) => {
+                let p2 = l.wheel_in_hip(back);
+                prop_assert!((p2 - p).norm() < 1e-4, "p {p:?} -> {p2:?}");
+            }
+            Err(e) => prop_assert!(false, "{e} for {q32:?}"),
+        }
+    }
+
+    /// IK(FK(q)) = q over the joint domain (away from the singular straight and folded legs,
+    /// where the angles are ill-determined by the point).
+    #[test]
+    fn ik_of_fk_is_identity(b in branch(), q in angles_in(Branch::Elbow, 1e-3), qr in angles_in(Branch::Knee, 1e-3)) {
+        let q = if b == Branch::Elbow { q } else { qr };
+        let l = links::<f64>();
+        let back = l.ik_geometric(b, l.wheel_in_hip(q)).expect("reachable");
+        // sin(t2) >= 1e-3 here: the knee is recovered from acos to ~eps/sin(t2).
+        prop_assert!((back.hip_rad - q.hip_rad).abs() < 1e-9, "{q:?} -> {back:?}");
+        prop_assert!((back.knee_rad - q.knee_rad).abs() < 1e-9, "{q:?} -> {back:?}");
+    }
+
+    /// The geometric and the algebraic method agree, on success and on failure.
+    #[test]
+    fn geometric_and_algebraic_ik_agree(b in branch(), x in -0.6..0.6f64, y in -0.6..0.6f64) {
+        let l = links::<f64>();
+        let t = Vec2::new(x, y);
+        match (l.ik_geometric(b, t), l.ik_algebraic(b, t)) {
+            (Ok(g), Ok(a)) => {
+                prop_assert!((g.hip_rad - a.hip_rad).abs() < 1e-12);
+                prop_assert!((g.knee_rad - a.knee_rad).abs() < 1e-12);
+            }
+            (Err(_), Err(_)) => {}
+            (g, a) => prop_assert!(false, "disagree at {t:?}: {g:?} vs {a:?}"),
+        }
+    }
+
+    /// The analytic Jacobian (Eq 4-9) matches central finite differences of the FK.
+    #[test]
+    fn jacobian_matches_finite_differences(h in 0.0..std::f64::consts::PI, k in -3.1..3.1f64) {
+        let l = links::<f64>();
+        let q = JointAngles::new(h, k);
+        let j = l.jacobian(q);
+        let d = 1e-6;
+        let dh = (l.wheel_in_hip(JointAngles::new(h + d, k)) - l.wheel_in_hip(JointAngles::new(h - d, k))).scale(0.5 / d);
+        let dk = (l.wheel_in_hip(JointAngles::new(h, k + d)) - l.wheel_in_hip(JointAngles::new(h, k - d))).scale(0.5 / d);
+        // Truncation error of central differences ~ l d^2 / 6, rounding ~ eps / d.
+        let tol = 1e-8;
+        prop_assert!((j.m[0][0] - dh.x).abs() < tol && (j.m[1][0] - dh.y).abs() < tol, "{j:?} vs {dh:?}");
+        prop_assert!((j.m[0][1] - dk.x).abs() < tol && (j.m[1][1] - dk.y).abs() < tol, "{j:?} vs {dk:?}");
+    }
+
+    /// J^T F does the virtual work: tau . dq = F . dp for a small joint motion.
+    #[test]
+    fn joint_torques_do_the_virtual_work(q in angles_in(Branch::Elbow, 1e-2), fx in -500.0..500.0f64, fy in -500.0..500.0f64) {
+        let l = links::<f64>();
+        let f = Vec2::new(fx, fy);
+        let tau = l.joint_torques(q, f);
+        let dq = JointAngles::new(1e-7, -2e-7);
+        let dp = l.wheel_in_hip(JointAngles::new(q.hip_rad + dq.hip_rad, q.knee_rad + dq.knee_rad)) - l.wheel_in_hip(q);
+        let work_joint = tau.hip_nm * dq.hip_rad + tau.knee_nm * dq.knee_rad;
+        prop_assert!((work_joint - f.dot(dp)).abs() < 1e-9 * (1.0 + f.norm()));
+    }
+
+    /// Placing the body at (pitch, height) with the joint angles from IK puts every wheel
+    /// centre back on its nominal point of the construction plane.
+    #[test]
+    fn posed_body_puts_wheels_on_nominal_points(pitch_deg in -15.0..15.0f64, h in 0.22..0.50f64) {
+        let g = VehicleGeometry::<f64>::default();
+        let posture = Posture { roll_rad: 0.0, pitch_rad: pitch_deg.to_radians(), stand_height_m: h };
+        let Ok(q) = g.joint_angles_for(posture) else { return Ok(()); };
+        let r = Attitude::new(0.0, posture.pitch_rad, 0.0).world_from_body();
+        let com = Vec3::new(0.0, 0.0, h);
+        for (leg, nominal) in LegId::ALL.into_iter().zip(g.nominal_wheel_points()) {
+            let wheel = com + r * g.wheel_in_body(leg, q[leg.index()]);
+            prop_assert!((wheel - nominal).norm() < 1e-9, "{leg}: {wheel:?} vs {nominal:?}");
+        }
+    }
+
+    /// With roll the two-joint leg cannot move its wheel sideways: the wheel lands on the
+    /// nominal point only within the leg's plane. The miss is along the body's y axis and is
+    /// exactly the `sideways_m` the calculator reports (about h sin(roll), see the note on
+    /// `LegVector::sideways_m`).
+    #[test]
+    fn with_roll_wheels_miss_only_sideways(roll_deg in -12.0..12.0f64, pitch_deg in -10.0..10.0f64, h in 0.25..0.45f64) {
+        let g = VehicleGeometry::<f64>::default();
+        let posture = Posture { roll_rad: roll_deg.to_radians(), pitch_rad: pitch_deg.to_radians(), stand_height_m: h };
+        let Ok(q) = g.joint_angles_for(posture) else { return Ok(()); };
+        let vectors = g.leg_vectors(posture).expect("finite");
+        let r = Attitude::new(posture.roll_rad, posture.pitch_rad, 0.0).world_from_body();
+        let body_y = r.column(1);
+        let com = Vec3::new(0.0, 0.0, h);
+        for (leg, nominal) in LegId::ALL.into_iter().zip(g.nominal_wheel_points()) {
+            let wheel = com + r * g.wheel_in_body(leg, q[leg.index()]);
+            // The nominal point is reached once the unreachable sideways part is added back.
+            let miss = nominal - wheel;
+            let sideways = vectors[leg.index()].sideways_m;
+            prop_assert!((miss - body_y.scale(sideways)).norm() < 1e-9, "{leg}: miss {miss:?}, sideways {sideways}");
+        }
+    }
+
+    /// rpy -> matrix -> rpy is the identity away from the gimbal lock, and the matrix is
+    /// reproduced exactly at it.
+    #[test]
+    fn attitude_round_trip(r in -3.1..3.1f64, p in -1.5..1.5f64, y in -3.1..3.1f64) {
+        let a = Attitude::new(r, p, y);
+        let back = Attitude::from_world_from_body(a.world_from_body());
+        prop_assert!((back.roll_rad - r).abs() < 1e-9 && (back.pitch_rad - p).abs() < 1e-9 && (back.yaw_rad - y).abs() < 1e-9, "{a:?} -> {back:?}");
+    }
+
+    #[test]
+    fn attitude_gimbal_lock_keeps_the_rotation(r in -3.1..3.1f64, y in -3.1..3.1f64, up in any::<bool>()) {
+        let p = if up { std::f64::consts::FRAC_PI_2 } else { -std::f64::consts::FRAC_PI_2 };
+        let m = Attitude::new(r, p, y).world_from_body();
+        let back = Attitude::from_world_from_body(m);
+        prop_assert_eq!(back.yaw_rad, 0.0);
+        let m2 = back.world_from_body();
+        for i in 0..3 { for k in 0..3 {
+            prop_assert!((m.m[i][k] - m2.m[i][k]).abs() < 1e-7, "{m:?} vs {m2:?}");
+        }}
+    }
+
+    /// The clamping IK always returns angles in the domain, and returns the exact answer
+    /// without clamping for reachable targets.
+    #[test]
+    fn clamped_ik_stays_in_domain(b in branch(), x in -0.8..0.8f64, y in -0.8..0.8f64) {
+        let l = links::<f64>();
+        let t = Vec2::new(x, y);
+        let c = l.ik_clamped(b, t, 1e-3).expect("finite");
+        prop_assert!(b.contains(c.angles));
+        prop_assert!((l.wheel_in_hip(c.angles) - c.reached_m).norm() < 1e-12);
+        if let Ok(q) = l.ik_geometric(b, t) {
+            if b.contains(JointAngles::new(q.hip_rad, q.knee_rad)) && l.singularity_margin(q) > 2e-3 && !c.clamped {
+                prop_assert!((c.angles.hip_rad - q.hip_rad).abs() < 1e-12);
+            }
+        } else {
+            prop_assert!(c.clamped && c.miss_m > 0.0);
+        }
+    }
+}
+
+/// Table 5-2: pitch 10 deg, roll 0, height 0.335 m, every leg within 0.01 deg.
+#[test]
+fn table_5_2_joint_angles_at_10_deg_pitch() {
+    let table = [
+        (LegId::FrontLeft, 142.7027, -132.39),
+        (LegId::FrontRight, 142.7027, -132.39),
+        (LegId::RearLeft, 26.0514, 106.3955),
+        (LegId::RearRight, 26.0514, 106.3955),
+    ];
+    let p = |g: &VehicleGeometry<f64>| {
+        g.joint_angles_for(Posture {
+            roll_rad: 0.0,
+            pitch_rad: 10f64.to_radians(),
+            stand_height_m: 0.335,
+        })
+    };
+    let q = p(&VehicleGeometry::default()).expect("the thesis's posture is reachable");
+    let q32 = VehicleGeometry::<f32>::default()
+        .joint_angles_for(Posture {
+            roll_rad: 10f32.to_radians() * 0.0,
+            pitch_rad: 10f32.to_radians(),
+            stand_height_m: 0.335,
+        })
+        .expect("reachable in f32");
+    for (leg, hip, knee) in table {
+        let a = q[leg.index()];
+        assert!(
+            (a.hip_rad.to_degrees() - hip).abs() < 0.01,
+            "{leg} hip {}",
+            a.hip_rad.to_degrees()
+        );
+        assert!(
+            (a.knee_rad.to_degrees() - knee).abs() < 0.01,
+            "{leg} knee {}",
+            a.knee_rad.to_degrees()
+        );
+        let b = q32[leg.index()];
+        assert!(
+            (b.hip_rad.to_degrees() as f64 - hip).abs() < 0.01,
+            "{leg} f32 hip"
+        );
+        assert!(
+            (b.knee_rad.to_degrees() as f64 - knee).abs() < 0.01,
+            "{leg} f32 knee"
+        );
+    }
+}
+
+/// The default posture: wheels 0.285 m below the hips and 8.66 mm toward the body centre.
+#[test]
+fn default_posture_matches_spec() {
+    let g = VehicleGeometry::<f64>::default();
+    g.validate().expect("the thesis's geometry is valid");
+    for leg in LegId::ALL {
+        let p = g.links().wheel_in_hip(g.default_angles(leg));
+        let toward_centre = if leg.is_front() { -p.x } else { p.x };
+        assert!(
+            (p.y - 0.285).abs() < 1e-12 && (toward_centre - 0.0086603).abs() < 1e-6,
+            "{leg} {p:?}"
+        );
+    }
+    let q = g
+        .joint_angles_for(Posture::level(0.335))
+        .expect("reachable");
+    for leg in LegId::ALL {
+        let d = g.default_angles(leg);
+        assert!((q[leg.index()].hip_rad - d.hip_rad).abs() < 1e-12);
+        assert!((q[leg.index()].knee_rad - d.knee_rad).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn nan_and_infinite_inputs_are_errors() {
+    let g = VehicleGeometry::<f64>::default();
+    let l = g.links();
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        assert!(matches!(
+            l.ik_geometric(Branch::Elbow, Vec2::new(bad, 0.2)),
+            Err(KinError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            l.ik_algebraic(Branch::Knee, Vec2::new(0.0, bad)),
+            Err(KinError::NonFinite { .. })
+        ));
+        assert!(matches!(
+            l.ik_clamped(Branch::Knee, Vec2::new(0.0, bad), 1e-3),
+            Err(KinError::NonFinite { .. })
+        ));
+        let p = Posture {
+            roll_rad: 0.0,
+            pitch_rad: bad,
+            stand_height_m: 0.3,
+        };
+        assert!(matches!(
+            g.joint_angles_for(p),
+            Err(KinError::NonFinite {
+                input: "posture",
+                ..
+            })
+        ));
+        let p = Posture {
+            roll_rad: 0.0,
+            pitch_rad: 0.0,
+            stand_height_m: bad,
+        };
+        assert!(matches!(g.leg_vectors(p), Err(KinError::NonFinite { .. })));
+    }
+}
+
+#[test]
+fn out_of_reach_postures_name_the_leg_and_the_excess() {
+    let g = VehicleGeometry::<f64>::default();
+    // Too high: the straight leg is 0.57 m, the hip sits 0.05 m below the centre of mass.
+    let e = g.joint_angles_for(Posture::level(0.70)).unwrap_err();
+    match e {
+        KinError::TooFar {
+            leg: Some(LegId::FrontLeft),
+            distance_m,
+            reach_m,
+        } => {
+            assert!((reach_m - 0.57).abs() < 1e-12);
+            assert!((distance_m - (0.65f64.powi(2) + 0.0086603f64.powi(2)).sqrt()).abs() < 1e-6);
+        }
+        other => panic!("expected TooFar on FL, got {other:?}"),
+    }
+    let msg = e.to_string();
+    assert!(msg.contains("leg FL") && msg.contains("beyond"), "{msg}");
+    // Too low for the joint domain: the body under the hips needs hip angles past 180 deg.
+    let e = g.joint_angles_for(Posture::level(0.02)).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            KinError::OutsideJointDomain { leg: Some(_), .. }
+                | KinError::TooNear { leg: Some(_), .. }
+        ),
+        "{e:?}"
+    );
+    assert!(e.excess() > 0.0);
+    // Pitched so far that the rear legs cannot follow.
+    let e = g
+        .joint_angles_for(Posture {
+            roll_rad: 0.0,
+            pitch_rad: 40f64.to_radians(),
+            stand_height_m: 0.335,
+        })
+        .unwrap_err();
+    assert!(e.leg().is_some() && e.excess() > 0.0, "{e:?}");
+    // A point behind a front leg's hip needs a hip angle beyond 180 deg.
+    let e = g
+        .links()
+        .ik_geometric(Branch::Elbow, Vec2::new(-0.4, -0.05))
+        .unwrap_err();
+    assert!(matches!(e, KinError::OutsideJointDomain { .. }), "{e:?}");
+}
+
+#[test]
+fn invalid_geometry_names_the_field() {
+    let d = VehicleGeometry::<f64>::default();
+    let cases: [(VehicleGeometry<f64>, &str); 8] = [
+        (
+            VehicleGeometry {
+                thigh_length_m: -0.29,
+                ..d
+            },
+            "thigh_length_m",
+        ),
+        (
+            VehicleGeometry {
+                calf_length_m: f64::NAN,
+                ..d
+            },
+            "calf_length_m",
+        ),
+        (
+            VehicleGeometry {
+                wheel_radius_m: 0.0,
+                ..d
+            },
+            "wheel_radius_m",
+        ),
+        (
+            VehicleGeometry {
+                hip_front_x_m: -0.1,
+                ..d
+            },
+            "hip_front_x_m",
+        ),
+        (
+            VehicleGeometry {
+                hip_rear_x_m: 0.1,
+                ..d
+            },
+            "hip_rear_x_m",
+        ),
+        (VehicleGeometry { hip_y_m: 0.0, ..d }, "hip_y_m"),
+        (
+            VehicleGeometry {
+                front_default: JointAngles::from_deg(80.0, -120.0),
+                ..d
+            },
+            "front_default.hip_rad",
+        ),
+        (
+            VehicleGeometry {
+                stand_height_m: 0.9,
+                ..d
+            },
+            "stand_height_m",
+        ),
+    ];
+    for (g, field) in cases {
+        match g.validate() {
+            Err(KinError::InvalidGeometry { field: f, .. }) => assert_eq!(f, field),
+            other => panic!("{field}: expected InvalidGeometry, got {other:?}"),
+        }
+    }
+    let e = VehicleGeometry {
+        rear_default: JointAngles::from_deg(30.0, -10.0),
+        ..d
+    }
+    .validate()
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("rear_default.knee_rad") && e.to_string().contains("0 < knee < 180"),
+        "{e}"
+    );
+}
+
+#[test]
+fn singularity_margin_is_zero_straight_and_one_at_right_angle() {
+    let l = links::<f64>();
+    assert!(l.singularity_margin(JointAngles::new(1.5, 0.0)) < 1e-15);
+    assert!(
+        (l.singularity_margin(JointAngles::new(2.0, -std::f64::consts::FRAC_PI_2)) - 1.0).abs()
+            < 1e-15
+    );
+    // det J = l1 l2 sin t2.
+    let q = JointAngles::new(2.6, -2.1);
+    assert!((l.jacobian(q).det() - 0.29 * 0.28 * (-2.1f64).sin()).abs() < 1e-15);
+}
