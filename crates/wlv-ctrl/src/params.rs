@@ -1,0 +1,371 @@
+//! The controller's parameters: modes, gains and limits, with the thesis's defaults.
+
+use crate::{MotorLimits, ParamError, PidConfig};
+use wlv_kin::{Real, VehicleGeometry};
+
+/// Which control law runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Mode {
+    /// Joints follow the IK angles of the set posture through a stiff PD (thesis 5.2.3).
+    Position,
+    /// The thesis's "without control": VMC + IK compensation holding the set posture relative
+    /// to the ground, no IMU feedback. The same laws as [`Mode::VmcIk`], named for the
+    /// comparisons of Chapter 6.
+    GroundRelative,
+    /// Virtual model control only (4.3).
+    Vmc,
+    /// VMC plus inverse-kinematics compensation (6.3).
+    VmcIk,
+    /// The full scheme of Fig 6-1: PID attitude loop forming the virtual desired posture, then
+    /// leg vectors, VMC and IK compensation.
+    #[default]
+    Attitude,
+}
+
+impl Mode {
+    /// The name used in scenario files.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Mode::Position => "position",
+            Mode::GroundRelative => "ground-relative",
+            Mode::Vmc => "vmc",
+            Mode::VmcIk => "vmc-ik",
+            Mode::Attitude => "attitude",
+        }
+    }
+}
+
+/// Virtual spring-dampers per leg in the hip frame (Eq 4-6, 4-7), Table 5-3.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct VmcGains<T> {
+    /// Forward stiffness kPX, N/m. Default 3000.
+    pub kpx: T,
+    /// Forward damping kDX, N s/m. Default 400.
+    pub kdx: T,
+    /// Vertical stiffness kPZ, N/m. Default 5000.
+    pub kpz: T,
+    /// Vertical damping kDZ, N s/m. Default 1500.
+    pub kdz: T,
+}
+
+/// The stiff joint PD of [`Mode::Position`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct PositionGains<T> {
+    /// Stiffness, N m/rad. Default 2000.
+    pub kp_nm_per_rad: T,
+    /// Damping, N m s/rad. Default 50.
+    pub kd_nm_s_per_rad: T,
+}
+
+/// The wheel speed loop: a PI on the wheel speed error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct WheelGains<T> {
+    /// Proportional gain, N m per rad/s. Default 8.
+    pub kp_nm_s_per_rad: T,
+    /// Integral gain, N m per rad. Default 40.
+    pub ki_nm_per_rad: T,
+}
+
+/// The attitude loop (6.1, 6.2): one PID each on pitch, roll (degrees, as in Table 6-1) and
+/// height (metres; the thesis gives no gains), each can be switched off (the thesis's terrain 2
+/// runs the pitch loop alone).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct AttitudeLoops<T> {
+    /// Pitch PID, error and output in degrees. Default P 8, I 10, D 10 (Table 6-1).
+    pub pitch: PidConfig<T>,
+    /// Roll PID, error and output in degrees. Default as pitch.
+    pub roll: PidConfig<T>,
+    /// Height PID, error and output in metres.
+    pub height: PidConfig<T>,
+    /// Run the pitch loop. Default true.
+    pub pitch_enabled: bool,
+    /// Run the roll loop. Default true.
+    pub roll_enabled: bool,
+    /// Run the height loop. Default true.
+    pub height_enabled: bool,
+}
+
+/// Limits on the posture the controller asks the legs for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct PostureLimits<T> {
+    /// Largest |roll| and |pitch| of the virtual desired posture, rad. Default 25 deg.
+    pub max_tilt_rad: T,
+    /// Lowest stand height asked for, m. Default 0.12.
+    pub min_stand_height_m: T,
+    /// Highest stand height asked for, m. Default 0.55.
+    pub max_stand_height_m: T,
+}
+
+/// Everything the controller needs, in SI units unless a name says otherwise. The controller
+/// keeps its own copy: a simulation may give it a geometry that differs from the plant's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Params<T> {
+    /// The controller's model of the vehicle.
+    pub geometry: VehicleGeometry<T>,
+    /// The control law.
+    pub mode: Mode,
+    /// VMC gains, Table 5-3.
+    pub vmc: VmcGains<T>,
+    /// IK compensation gain (6.3), N m per degree of joint angle error. Default 2 (Table 6-1;
+    /// the thesis gives no unit, N m/deg is the reading that fits its torques).
+    pub ik_comp_kp_nm_per_deg: T,
+    /// Joint PD of [`Mode::Position`].
+    pub position: PositionGains<T>,
+    /// Attitude PIDs.
+    pub attitude: AttitudeLoops<T>,
+    /// Wheel speed loop.
+    pub wheel: WheelGains<T>,
+    /// Hip and knee motors.
+    pub joint_motor: MotorLimits<T>,
+    /// Wheel motors.
+    pub wheel_motor: MotorLimits<T>,
+    /// Posture limits.
+    pub posture_limits: PostureLimits<T>,
+    /// Margin the clamping IK keeps from the joint domain's edges, rad. Default 0.02.
+    pub ik_margin_rad: T,
+    /// Steps of rejected input during which the last valid joint torques are held; after
+    /// that every torque is zero. Default 100 (0.1 s at 1 kHz).
+    pub max_hold_steps: u32,
+}
+
+impl<T: Real> Default for Params<T> {
+    fn default() -> Self {
+        let f = T::from_f64;
+        let attitude_pid = PidConfig {
+            kp: f(8.0),
+            ki: f(10.0),
+            kd: f(10.0),
+            d_filter_hz: f(4.0),
+            output_limit: f(20.0),
+        };
+        Self {
+            geometry: VehicleGeometry::default(),
+            mode: Mode::Attitude,
+            vmc: VmcGains {
+                kpx: f(3000.0),
+                kdx: f(400.0),
+                kpz: f(5000.0),
+                kdz: f(1500.0),
+            },
+            ik_comp_kp_nm_per_deg: f(2.0),
+            position: PositionGains {
+                kp_nm_per_rad: f(2000.0),
+                kd_nm_s_per_rad: f(50.0),
+            },
+            attitude: AttitudeLoops {
+                pitch: attitude_pid,
+                roll: attitude_pid,
+                height: PidConfig {
+                    kp: f(4.0),
+                    ki: f(10.0),
+                    kd: f(0.0),
+                    d_filter_hz: f(4.0),
+                    output_limit: f(0.15),
+                },
+                pitch_enabled: true,
+                roll_enabled: true,
+                height_enabled: true,
+            },
+            wheel: WheelGains {
+                kp_nm_s_per_rad: f(8.0),
+                ki_nm_per_rad: f(40.0),
+            },
+            joint_motor: MotorLimits::thesis_joint(),
+            wheel_motor: MotorLimits::thesis_wheel(),
+            posture_limits: PostureLimits {
+                max_tilt_rad: f(25.0).deg_to_rad(),
+                min_stand_height_m: f(0.12),
+                max_stand_height_m: f(0.55),
+            },
+            ik_margin_rad: f(0.02),
+            max_hold_steps: 100,
+        }
+    }
+}
+
+fn check<T: Real>(
+    field: &'static str,
+    value: T,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), ParamError<T>> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field,
+            value,
+            allowed,
+        })
+    }
+}
+
+fn check_pid<T: Real>(names: [&'static str; 5], pid: &PidConfig<T>) -> Result<(), ParamError<T>> {
+    let z = T::ZERO;
+    let [kp, ki, kd, hz, lim] = names;
+    check(kp, pid.kp, pid.kp >= z, ">= 0")?;
+    check(ki, pid.ki, pid.ki >= z, ">= 0")?;
+    check(kd, pid.kd, pid.kd >= z, ">= 0")?;
+    check(hz, pid.d_filter_hz, pid.d_filter_hz > z, "> 0 Hz")?;
+    check(lim, pid.output_limit, pid.output_limit > z, "> 0")
+}
+
+fn check_motor<T: Real>(names: [&'static str; 3], m: &MotorLimits<T>) -> Result<(), ParamError<T>> {
+    let z = T::ZERO;
+    let [peak, cont, speed] = names;
+    check(peak, m.peak_torque_nm, m.peak_torque_nm > z, "> 0 N m")?;
+    check(
+        cont,
+        m.continuous_torque_nm,
+        m.continuous_torque_nm > z && m.continuous_torque_nm <= m.peak_torque_nm,
+        "0 < continuous <= peak torque",
+    )?;
+    check(
+        speed,
+        m.no_load_speed_rad_s,
+        m.no_load_speed_rad_s > z,
+        "> 0 rad/s",
+    )
+}
+
+impl<T: Real> Params<T> {
+    /// The IK compensation gain in N m/rad.
+    pub fn ik_comp_kp_nm_per_rad(&self) -> T {
+        self.ik_comp_kp_nm_per_deg * T::from_f64(180.0) / T::PI
+    }
+
+    /// Checks every field; the error names the field (as its path in `Params`) and the
+    /// allowed range.
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        self.geometry.validate().map_err(ParamError::Geometry)?;
+        let v = &self.vmc;
+        check("vmc.kpx", v.kpx, v.kpx >= z, ">= 0 N/m")?;
+        check("vmc.kdx", v.kdx, v.kdx >= z, ">= 0 N s/m")?;
+        check(
+            "vmc.kpz",
+            v.kpz,
+            v.kpz > z,
+            "> 0 N/m (the legs must carry the body)",
+        )?;
+        check("vmc.kdz", v.kdz, v.kdz >= z, ">= 0 N s/m")?;
+        check(
+            "ik_comp_kp_nm_per_deg",
+            self.ik_comp_kp_nm_per_deg,
+            self.ik_comp_kp_nm_per_deg >= z,
+            ">= 0 N m/deg",
+        )?;
+        let p = &self.position;
+        check(
+            "position.kp_nm_per_rad",
+            p.kp_nm_per_rad,
+            p.kp_nm_per_rad > z,
+            "> 0",
+        )?;
+        check(
+            "position.kd_nm_s_per_rad",
+            p.kd_nm_s_per_rad,
+            p.kd_nm_s_per_rad >= z,
+            ">= 0",
+        )?;
+        let a = &self.attitude;
+        check_pid(
+            [
+                "attitude.pitch.kp",
+                "attitude.pitch.ki",
+                "attitude.pitch.kd",
+                "attitude.pitch.d_filter_hz",
+                "attitude.pitch.output_limit",
+            ],
+            &a.pitch,
+        )?;
+        check_pid(
+            [
+                "attitude.roll.kp",
+                "attitude.roll.ki",
+                "attitude.roll.kd",
+                "attitude.roll.d_filter_hz",
+                "attitude.roll.output_limit",
+            ],
+            &a.roll,
+        )?;
+        check_pid(
+            [
+                "attitude.height.kp",
+                "attitude.height.ki",
+                "attitude.height.kd",
+                "attitude.height.d_filter_hz",
+                "attitude.height.output_limit",
+            ],
+            &a.height,
+        )?;
+        let w = &self.wheel;
+        check(
+            "wheel.kp_nm_s_per_rad",
+            w.kp_nm_s_per_rad,
+            w.kp_nm_s_per_rad >= z,
+            ">= 0",
+        )?;
+        check(
+            "wheel.ki_nm_per_rad",
+            w.ki_nm_per_rad,
+            w.ki_nm_per_rad >= z,
+            ">= 0",
+        )?;
+        check_motor(
+            [
+                "joint_motor.peak_torque_nm",
+                "joint_motor.continuous_torque_nm",
+                "joint_motor.no_load_speed_rad_s",
+            ],
+            &self.joint_motor,
+        )?;
+        check_motor(
+            [
+                "wheel_motor.peak_torque_nm",
+                "wheel_motor.continuous_torque_nm",
+                "wheel_motor.no_load_speed_rad_s",
+            ],
+            &self.wheel_motor,
+        )?;
+        let l = &self.posture_limits;
+        check(
+            "posture_limits.max_tilt_rad",
+            l.max_tilt_rad,
+            l.max_tilt_rad > z && l.max_tilt_rad < T::FRAC_PI_2,
+            "0 < max tilt < pi/2 rad",
+        )?;
+        check(
+            "posture_limits.min_stand_height_m",
+            l.min_stand_height_m,
+            l.min_stand_height_m > z,
+            "> 0 m",
+        )?;
+        check(
+            "posture_limits.max_stand_height_m",
+            l.max_stand_height_m,
+            l.max_stand_height_m > l.min_stand_height_m,
+            "> posture_limits.min_stand_height_m",
+        )?;
+        check(
+            "ik_margin_rad",
+            self.ik_margin_rad,
+            self.ik_margin_rad >= z && self.ik_margin_rad < T::from_f64(0.5),
+            "0 <= margin < 0.5 rad",
+        )
+    }
+}
