@@ -1,1 +1,23 @@
-//! Placeholder: see the issue tracker. Nothing here yet.
+//! # wlv-sim
+//!
+//! A multibody simulation of a four-legged wheel-legged vehicle on rapier3d, replacing the
+//! thesis's Simscape model: the plant ([`Plant`]) on a generated [`Terrain`], the motors'
+//! torque limits between controller and plant, and the controller of `wlv-ctrl` seeing the
+//! plant only through [`wlv_ctrl::Sensors`] and acting only through [`wlv_ctrl::Command`].
+//! Files are not written here: runs hand [`Sample`]s to a [`Recorder`].
+
+mod assemble;
+mod convert;
+mod error;
+mod model;
+mod runner;
+mod schedule;
+mod sim;
+mod terrain;
+
+pub use error::SimError;
+pub use model::Plant;
+pub use runner::{run, Outcome, Recorder, RunSummary, VecRecorder};
+pub use schedule::{SetpointSchedule, Signal};
+pub use sim::{JointSample, Sample, SimConfig, Simulation};
+pub use terrain::{Mesh, Terrain, MESH_DX_M};

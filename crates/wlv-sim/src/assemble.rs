@@ -1,0 +1,228 @@
+//! The only file that builds rapier bodies, colliders and joints.
+//!
+//! One multibody rooted at the body (free root, 12 revolute DoF), as RAPIER.md recommends:
+//! exact joint kinematics, stable with one solver iteration at 1 ms. Each link's body frame
+//! sits at its proximal joint; at joint angle 0 a link points along the body's +x, and every
+//! joint turns about the body's +y, so a joint coordinate is exactly the hip-frame angle of
+//! wlv-kin (positive from forward toward down).
+
+use crate::convert::v3;
+use crate::{Plant, SimError, Terrain};
+use rapier3d::prelude::*;
+use wlv_kin::LegId;
+
+/// Handles of one leg's parts.
+#[derive(Clone, Copy, Debug)]
+pub struct LegParts {
+    /// Thigh body.
+    pub thigh: RigidBodyHandle,
+    /// Calf body.
+    pub calf: RigidBodyHandle,
+    /// Wheel body.
+    pub wheel: RigidBodyHandle,
+    /// Hip joint (body to thigh).
+    pub hip: MultibodyJointHandle,
+    /// Knee joint (thigh to calf).
+    pub knee: MultibodyJointHandle,
+    /// Wheel joint (calf to wheel).
+    pub axle: MultibodyJointHandle,
+    /// The wheel's collider.
+    pub wheel_collider: ColliderHandle,
+}
+
+/// The built world.
+pub struct Assembly {
+    /// Rapier's world.
+    pub world: PhysicsWorld,
+    /// The body.
+    pub body: RigidBodyHandle,
+    /// The legs, FL, FR, RL, RR.
+    pub legs: [LegParts; 4],
+    /// The ground's collider.
+    pub ground: ColliderHandle,
+}
+
+/// Terrain mesh extent around the run, m.
+const GROUND_HALF_WIDTH_M: f64 = 1.0;
+
+/// Builds the vehicle in its default posture with its body's centre of mass at
+/// (`start_x_m`, 0) and its wheels `drop_m` above the ground.
+pub fn assemble(
+    plant: &Plant,
+    terrain: &Terrain,
+    start_x_m: f64,
+    x_end_m: f64,
+    dt_s: f64,
+    drop_m: f64,
+) -> Result<Assembly, SimError> {
+    let g = &plant.geometry;
+    let mut world = PhysicsWorld {
+        gravity: Vector::new(0.0, 0.0, -9.80665),
+        ..PhysicsWorld::default()
+    };
+    world.integration_parameters.dt = dt_s as Real;
+    world.integration_parameters.num_solver_iterations = 1;
+    world.integration_parameters.static_contact_softness = SpringCoefficients::new(
+        plant.contact_natural_frequency_hz as Real,
+        plant.contact_damping_ratio as Real,
+    );
+
+    // ground
+    let mesh = terrain.mesh(start_x_m - 2.0, x_end_m + 2.0, GROUND_HALF_WIDTH_M);
+    let vertices: Vec<Vector> = mesh
+        .vertices
+        .iter()
+        .map(|p| Vector::new(p[0] as Real, p[1] as Real, p[2] as Real))
+        .collect();
+    let ground_collider = ColliderBuilder::trimesh_with_flags(
+        vertices,
+        mesh.triangles,
+        TriMeshFlags::FIX_INTERNAL_EDGES,
+    )
+    .map_err(|e| SimError::Terrain(format!("{e:?}")))?
+    .friction(plant.friction as Real)
+    .build();
+    let ground = world.colliders.insert(ground_collider);
+
+    // body: its centre of mass high enough that the lowest wheel clears the ground by drop_m
+    let wheel_z: Vec<f64> = LegId::ALL
+        .iter()
+        .map(|&leg| {
+            let w = g.wheel_in_body(leg, g.default_angles(leg));
+            terrain.height_at(start_x_m + w.x, w.y) - w.z + g.wheel_radius_m
+        })
+        .collect();
+    let com_z = wheel_z.iter().copied().fold(f64::MIN, f64::max) + drop_m;
+    let [bx, by, bz] = plant.body_size_m;
+    let mb = plant.body_mass_kg;
+    let body = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(start_x_m as Real, 0.0, com_z as Real))
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                mb as Real,
+                Vector::new(
+                    (mb * (by * by + bz * bz) / 12.0) as Real,
+                    (mb * (bx * bx + bz * bz) / 12.0) as Real,
+                    (mb * (bx * bx + by * by) / 12.0) as Real,
+                ),
+            ))
+            .can_sleep(false)
+            .build(),
+    );
+
+    let rod = |m: f64, l: f64| {
+        let transverse = (m * l * l / 12.0) as Real;
+        MassProperties::new(
+            Vector::new((l / 2.0) as Real, 0.0, 0.0),
+            m as Real,
+            Vector::new(1e-5, transverse, transverse),
+        )
+    };
+    let (r, w, mw) = (g.wheel_radius_m, g.wheel_width_m, plant.wheel_mass_kg);
+    let wheel_inertia = Vector::new(
+        (mw * (3.0 * r * r + w * w) / 12.0) as Real,
+        (mw * r * r / 2.0) as Real,
+        (mw * (3.0 * r * r + w * w) / 12.0) as Real,
+    );
+    let start = Vector::new(start_x_m as Real, 0.0, com_z as Real);
+    let mut legs = Vec::with_capacity(4);
+    for leg in LegId::ALL {
+        let new_link = |world: &mut PhysicsWorld, mprops: MassProperties| {
+            world.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(start)
+                    .additional_mass_properties(mprops)
+                    .can_sleep(false)
+                    .build(),
+            )
+        };
+        let thigh = new_link(&mut world, rod(plant.thigh_mass_kg, g.thigh_length_m));
+        let calf = new_link(&mut world, rod(plant.calf_mass_kg, g.calf_length_m));
+        let wheel = new_link(
+            &mut world,
+            MassProperties::new(Vector::ZERO, mw as Real, wheel_inertia),
+        );
+        let outboard = if leg.is_left() {
+            g.wheel_outboard_m
+        } else {
+            -g.wheel_outboard_m
+        };
+        let joint = |anchor: Vector| {
+            RevoluteJointBuilder::new(Vector::Y)
+                .local_anchor1(anchor)
+                .local_anchor2(Vector::ZERO)
+        };
+        let mut insert = |a, b, anchor: Vector| {
+            world
+                .multibody_joints
+                .insert(a, b, joint(anchor), true)
+                .ok_or(SimError::Assembly("a joint would close a kinematic loop"))
+        };
+        let hip = insert(body, thigh, v3(g.hip_in_body(leg)))?;
+        let knee = insert(thigh, calf, Vector::new(g.thigh_length_m as Real, 0.0, 0.0))?;
+        let axle = insert(
+            calf,
+            wheel,
+            Vector::new(g.calf_length_m as Real, outboard as Real, 0.0),
+        )?;
+        let wheel_collider = world.colliders.insert_with_parent(
+            ColliderBuilder::ball(r as Real)
+                .density(0.0)
+                .friction(plant.friction as Real)
+                .build(),
+            wheel,
+            &mut world.bodies,
+        );
+        legs.push(LegParts {
+            thigh,
+            calf,
+            wheel,
+            hip,
+            knee,
+            axle,
+            wheel_collider,
+        });
+    }
+    let legs: [LegParts; 4] = legs
+        .try_into()
+        .map_err(|_| SimError::Assembly("expected four legs"))?;
+
+    // initial joint angles, and no hidden joint damping
+    let ndofs = world
+        .multibody_joints
+        .get(legs[0].hip)
+        .map(|(m, _)| m.ndofs())
+        .ok_or(SimError::Assembly("no multibody"))?;
+    let mut displacement = vec![Real::default(); ndofs];
+    for (leg, parts) in LegId::ALL.iter().zip(legs.iter()) {
+        let q = g.default_angles(*leg);
+        for (handle, angle) in [(parts.hip, q.hip_rad), (parts.knee, q.knee_rad)] {
+            let (multibody, link_id) = world
+                .multibody_joints
+                .get(handle)
+                .ok_or(SimError::Assembly("no multibody"))?;
+            let link = multibody
+                .link(link_id)
+                .ok_or(SimError::Assembly("no link"))?;
+            if let Some(slot) = displacement.get_mut(link.assembly_id()) {
+                *slot = angle as Real;
+            }
+        }
+    }
+    let (multibody, _) = world
+        .multibody_joints
+        .get_mut(legs[0].hip)
+        .ok_or(SimError::Assembly("no multibody"))?;
+    multibody.apply_displacements(&displacement);
+    multibody.forward_kinematics(&world.bodies, true);
+    multibody.update_rigid_bodies(&mut world.bodies, true);
+    multibody.damping_mut().fill(0.0);
+
+    Ok(Assembly {
+        world,
+        body,
+        legs,
+        ground,
+    })
+}

@@ -1,0 +1,141 @@
+//! The run loop: step, check for failure, hand samples to a recorder at the log rate.
+
+use crate::{Sample, SimConfig, SimError, Simulation};
+use std::time::Instant;
+use wlv_kin::Vec3;
+
+/// Where samples go (files live in the CLI; tests keep them in memory).
+pub trait Recorder {
+    /// One sample, at the log rate.
+    fn record(&mut self, sample: &Sample);
+}
+
+/// Keeps every sample in memory.
+#[derive(Default, Debug)]
+pub struct VecRecorder {
+    /// The samples, in time order.
+    pub samples: Vec<Sample>,
+}
+
+impl Recorder for VecRecorder {
+    fn record(&mut self, sample: &Sample) {
+        self.samples.push(sample.clone());
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// It ran for its whole duration.
+    Completed,
+    /// It stopped early.
+    Failed {
+        /// Why, in words.
+        reason: String,
+        /// When, s.
+        time_s: f64,
+    },
+}
+
+/// What a run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Wall-clock time, s.
+    pub wall_time_s: f64,
+    /// Simulated over wall-clock time.
+    pub real_time_factor: f64,
+    /// Physics steps taken.
+    pub steps: u64,
+}
+
+/// Why the state is a failure, if it is.
+fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64)) -> Option<String> {
+    let cfg = sim.config();
+    let (roll, pitch) = (
+        s.attitude.roll_rad.to_degrees(),
+        s.attitude.pitch_rad.to_degrees(),
+    );
+    if roll.abs() > cfg.max_tilt_deg || pitch.abs() > cfg.max_tilt_deg {
+        return Some(format!(
+            "tipped over: roll {roll:.1} deg, pitch {pitch:.1} deg (limit {} deg)",
+            cfg.max_tilt_deg
+        ));
+    }
+    // the body's bottom corners against the ground
+    let r = s.attitude.world_from_body();
+    let [bx, by, bz] = cfg.plant.body_size_m;
+    for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let c = s.position_m + r * Vec3::new(sx * bx / 2.0, sy * by / 2.0, -bz / 2.0);
+        if c.z < cfg.terrain.height_at(c.x, c.y) {
+            return Some(format!("the body touched the ground at x = {:.3} m", c.x));
+        }
+    }
+    // progress: the body must move while the wheels are told to turn
+    let asked = cfg.setpoint.wheel_speed_deg_s.at(s.t_s).abs() > 1.0;
+    if !asked || (s.position_m.x - stall.1).abs() > 0.005 {
+        *stall = (s.t_s, s.position_m.x);
+    } else if s.t_s - stall.0 > cfg.stall_time_s {
+        return Some(format!(
+            "no progress: the body moved less than 5 mm in {} s",
+            cfg.stall_time_s
+        ));
+    }
+    None
+}
+
+/// Runs a configuration to its end or its failure. What was recorded up to a failure is kept.
+pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary, SimError> {
+    let mut sim = Simulation::new(config)?;
+    let cfg = sim.config().clone();
+    let log_every = ((1.0 / cfg.log_rate_hz) / cfg.physics_dt_s)
+        .round()
+        .max(1.0) as u64;
+    let total = (cfg.duration_s / cfg.physics_dt_s).round() as u64;
+    let start = Instant::now();
+    let mut stall = (0.0, cfg.start_x_m);
+    let mut outcome = Outcome::Completed;
+    let mut steps = 0;
+    recorder.record(&sim.sample());
+    while steps < total {
+        let finite = sim.step();
+        steps += 1;
+        if !finite {
+            outcome = Outcome::Failed {
+                reason: "the simulation diverged: the state is no longer finite".into(),
+                time_s: sim.time_s(),
+            };
+            break;
+        }
+        let check = steps % 10 == 0 || steps % log_every == 0;
+        if check {
+            let sample = sim.sample();
+            if steps % log_every == 0 {
+                recorder.record(&sample);
+            }
+            if let Some(reason) = failure(&sim, &sample, &mut stall) {
+                outcome = Outcome::Failed {
+                    reason,
+                    time_s: sim.time_s(),
+                };
+                break;
+            }
+        }
+    }
+    let wall_time_s = start.elapsed().as_secs_f64();
+    let sim_time_s = sim.time_s();
+    Ok(RunSummary {
+        outcome,
+        sim_time_s,
+        wall_time_s,
+        real_time_factor: if wall_time_s > 0.0 {
+            sim_time_s / wall_time_s
+        } else {
+            f64::INFINITY
+        },
+        steps,
+    })
+}

@@ -1,0 +1,399 @@
+//! The simulation: the plant in rapier, the controller at its own rate, the motors between.
+
+use crate::assemble::{assemble, Assembly};
+use crate::convert::k3;
+use crate::{Plant, SetpointSchedule, SimError, Terrain};
+use rapier3d::glamx::EulerRot;
+use rapier3d::prelude::*;
+use wlv_ctrl::{Command, Controller, Params, Sensors};
+use wlv_kin::{Attitude, LegId, Vec3};
+
+/// Everything a run needs.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SimConfig {
+    /// The physical vehicle.
+    pub plant: Plant,
+    /// The controller's parameters (its own copy: they may differ from the plant).
+    pub controller: Params<f32>,
+    /// The ground.
+    pub terrain: Terrain,
+    /// Setpoints over time.
+    pub setpoint: SetpointSchedule,
+    /// Where the body's centre of mass starts, m.
+    pub start_x_m: f64,
+    /// Height of the lowest wheel above the ground at the start, m.
+    pub drop_height_m: f64,
+    /// Run length, s.
+    pub duration_s: f64,
+    /// Physics step, s. Default 0.001.
+    pub physics_dt_s: f64,
+    /// Control period, s (a multiple of the physics step). Default 0.001.
+    pub control_dt_s: f64,
+    /// Samples per second handed to the recorder. Default 100.
+    pub log_rate_hz: f64,
+    /// The run fails when |roll| or |pitch| exceeds this, degrees. Default 45.
+    pub max_tilt_deg: f64,
+    /// The run fails when the commanded wheel speed is non-zero and the body has moved less
+    /// than 5 mm in this long, s. Default 3.
+    pub stall_time_s: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            plant: Plant::default(),
+            controller: Params::default(),
+            terrain: Terrain::Flat,
+            setpoint: SetpointSchedule::default(),
+            start_x_m: 0.0,
+            drop_height_m: 0.0005,
+            duration_s: 5.0,
+            physics_dt_s: 0.001,
+            control_dt_s: 0.001,
+            log_rate_hz: 100.0,
+            max_tilt_deg: 45.0,
+            stall_time_s: 3.0,
+        }
+    }
+}
+
+/// One joint's state in a sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointSample {
+    /// Angle, rad (wheels: unbounded).
+    pub angle_rad: f64,
+    /// Speed, rad/s.
+    pub speed_rad_s: f64,
+    /// The controller's torque, N m.
+    pub commanded_nm: f64,
+    /// The torque the motor gave, N m.
+    pub applied_nm: f64,
+}
+
+/// Ground truth and controller internals at one instant.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// Body centre of mass in the world, m.
+    pub position_m: Vec3<f64>,
+    /// Body orientation as a unit quaternion (x, y, z, w).
+    pub orientation_xyzw: [f64; 4],
+    /// Body attitude, rad.
+    pub attitude: Attitude<f64>,
+    /// Centre-of-mass velocity in the world, m/s.
+    pub velocity_m_s: Vec3<f64>,
+    /// Angular velocity in the body frame, rad/s.
+    pub angular_velocity_rad_s: Vec3<f64>,
+    /// Joints in `motor_index` order (leg-major: hip, knee, wheel).
+    pub joints: [JointSample; 12],
+    /// Per wheel, the ground contact force in the world, N (zero when off the ground).
+    pub contact_force_n: [Vec3<f64>; 4],
+    /// Per wheel, its centre in the world, m.
+    pub wheel_centre_m: [Vec3<f64>; 4],
+    /// The sensor readings the controller was given.
+    pub sensors: Sensors<f32>,
+    /// The command it answered.
+    pub command: Command<f32>,
+    /// Its internals.
+    pub diagnostics: wlv_ctrl::Diagnostics<f32>,
+}
+
+/// A running simulation.
+pub struct Simulation {
+    config: SimConfig,
+    asm: Assembly,
+    controller: Controller<f32>,
+    command: Command<f32>,
+    sensors: Sensors<f32>,
+    applied: [f64; 12],
+    previous_velocity: Vector,
+    time_s: f64,
+    steps: u64,
+    control_every: u64,
+}
+
+fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Result<(), SimError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(SimError::Config {
+            field,
+            value,
+            allowed,
+        })
+    }
+}
+
+impl Simulation {
+    /// Builds the world and the controller.
+    pub fn new(config: SimConfig) -> Result<Self, SimError> {
+        check(
+            "physics_dt_s",
+            config.physics_dt_s,
+            config.physics_dt_s > 0.0 && config.physics_dt_s <= 0.01,
+            "0 < dt <= 0.01 s",
+        )?;
+        let ratio = config.control_dt_s / config.physics_dt_s;
+        check(
+            "control_dt_s",
+            config.control_dt_s,
+            ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6,
+            "a whole multiple of physics_dt_s",
+        )?;
+        check(
+            "duration_s",
+            config.duration_s,
+            config.duration_s > 0.0,
+            "> 0 s",
+        )?;
+        check(
+            "log_rate_hz",
+            config.log_rate_hz,
+            config.log_rate_hz > 0.0,
+            "> 0 Hz",
+        )?;
+        config
+            .plant
+            .geometry
+            .validate()
+            .map_err(|e| SimError::Controller(format!("plant geometry: {e}")))?;
+        let controller =
+            Controller::new(config.controller).map_err(|e| SimError::Controller(e.to_string()))?;
+        let speed = config
+            .setpoint
+            .wheel_speed_deg_s
+            .0
+            .iter()
+            .map(|p| p[1].abs())
+            .fold(0.0, f64::max);
+        let reach = config.start_x_m
+            + speed.to_radians() * config.plant.geometry.wheel_radius_m * config.duration_s
+            + 1.0;
+        let asm = assemble(
+            &config.plant,
+            &config.terrain,
+            config.start_x_m,
+            reach,
+            config.physics_dt_s,
+            config.drop_height_m,
+        )?;
+        let previous_velocity = Vector::ZERO;
+        let control_every = ratio.round() as u64;
+        let mut sim = Self {
+            config,
+            asm,
+            controller,
+            command: Command::default(),
+            sensors: Sensors::default(),
+            applied: [0.0; 12],
+            previous_velocity,
+            time_s: 0.0,
+            steps: 0,
+            control_every,
+        };
+        sim.sensors = sim.read_sensors();
+        Ok(sim)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// Simulated time, s.
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// The body's rigid body.
+    fn body(&self) -> Option<&RigidBody> {
+        self.asm.world.bodies.get(self.asm.body)
+    }
+
+    fn joint_state(&self, handle: MultibodyJointHandle) -> (f64, f64) {
+        let Some((mb, link_id)) = self.asm.world.multibody_joints.get(handle) else {
+            return (f64::NAN, f64::NAN);
+        };
+        let Some(link) = mb.link(link_id) else {
+            return (f64::NAN, f64::NAN);
+        };
+        let angle = f64::from(link.joint().coords()[3]);
+        let speed = mb
+            .joint_velocity(link)
+            .iter()
+            .next()
+            .copied()
+            .map_or(f64::NAN, f64::from);
+        (angle, speed)
+    }
+
+    /// The sensors as they read now (ideal: no noise, no latency).
+    fn read_sensors(&self) -> Sensors<f32> {
+        let mut s = Sensors {
+            dt_s: self.config.control_dt_s as f32,
+            ..Sensors::default()
+        };
+        if let Some(body) = self.body() {
+            let rot = body.rotation().normalize();
+            let (yaw, pitch, roll) = rot.to_euler(EulerRot::ZYX);
+            s.imu.attitude = Attitude::new(roll, pitch, yaw);
+            let w = rot.inverse() * body.angvel();
+            s.imu.angular_velocity_rad_s = wlv_kin::Vec3::new(w.x, w.y, w.z);
+            let v = body.linvel();
+            let accel = (v - self.previous_velocity) / self.config.physics_dt_s as Real
+                - self.asm.world.gravity;
+            let a = rot.inverse() * accel;
+            s.imu.linear_acceleration_m_s2 = wlv_kin::Vec3::new(a.x, a.y, a.z);
+            s.imu.velocity_m_s = wlv_kin::Vec3::new(v.x, v.y, v.z);
+            s.imu.has_velocity = true;
+        }
+        for (l, parts) in s.legs.iter_mut().zip(self.asm.legs.iter()) {
+            let (h, hd) = self.joint_state(parts.hip);
+            let (k, kd) = self.joint_state(parts.knee);
+            let (_, wd) = self.joint_state(parts.axle);
+            l.hip_rad = h as f32;
+            l.hip_rad_s = hd as f32;
+            l.knee_rad = k as f32;
+            l.knee_rad_s = kd as f32;
+            l.wheel_rad_s = wd as f32;
+        }
+        s
+    }
+
+    /// One physics step (and a control step when one is due). Returns false once the state is
+    /// no longer finite.
+    pub fn step(&mut self) -> bool {
+        if self.steps % self.control_every == 0 {
+            self.sensors = self.read_sensors();
+            let sp = self.config.setpoint.at(self.time_s);
+            self.command = self.controller.step(&self.sensors, &sp);
+        }
+        if let Some(body) = self.body() {
+            self.previous_velocity = body.linvel();
+        }
+        self.apply_torques();
+        self.asm.world.step();
+        self.steps += 1;
+        self.time_s = self.steps as f64 * self.config.physics_dt_s;
+        self.body().is_some_and(|b| {
+            b.translation().is_finite() && b.rotation().is_finite() && b.linvel().is_finite()
+        })
+    }
+
+    fn apply_torques(&mut self) {
+        let torques = self.command.torques();
+        let world = &mut self.asm.world;
+        for (_, rb) in world.bodies.iter_mut() {
+            rb.reset_torques(false);
+        }
+        let body_rot = world
+            .bodies
+            .get(self.asm.body)
+            .map(|b| *b.rotation())
+            .unwrap_or_default();
+        // every joint axis is the body's y (the legs are planar)
+        let axis = body_rot * Vector::Y;
+        for (i, (leg, parts)) in LegId::ALL.iter().zip(self.asm.legs).enumerate() {
+            let joints = [
+                (self.asm.body, parts.thigh, parts.hip),
+                (parts.thigh, parts.calf, parts.knee),
+                (parts.calf, parts.wheel, parts.axle),
+            ];
+            for (j, (parent, child, handle)) in joints.into_iter().enumerate() {
+                let k = wlv_ctrl::motor_index(*leg, j);
+                let motor = if j == 2 {
+                    &self.config.plant.wheel_motor
+                } else {
+                    &self.config.plant.joint_motor
+                };
+                let speed = {
+                    let Some((mb, link_id)) = world.multibody_joints.get(handle) else {
+                        continue;
+                    };
+                    mb.link(link_id)
+                        .and_then(|l| mb.joint_velocity(l).iter().next().copied())
+                        .map_or(0.0, f64::from)
+                };
+                let asked = torques.get(k).copied().map_or(0.0, f64::from);
+                let (tau, _, _) = motor.limit(asked, speed);
+                if let Some(slot) = self.applied.get_mut(k) {
+                    *slot = tau;
+                }
+                let t = axis * tau as Real;
+                if let Some(c) = world.bodies.get_mut(child) {
+                    c.add_torque(t, true);
+                }
+                if let Some(p) = world.bodies.get_mut(parent) {
+                    p.add_torque(-t, true);
+                }
+            }
+            let _ = i;
+        }
+    }
+
+    /// Ground truth and controller internals now.
+    pub fn sample(&self) -> Sample {
+        let mut s = Sample {
+            t_s: self.time_s,
+            sensors: self.sensors,
+            command: self.command,
+            diagnostics: *self.controller.diagnostics(),
+            ..Sample::default()
+        };
+        if let Some(body) = self.body() {
+            let rot = body.rotation().normalize();
+            s.position_m = k3(body.translation());
+            s.orientation_xyzw = [
+                f64::from(rot.x),
+                f64::from(rot.y),
+                f64::from(rot.z),
+                f64::from(rot.w),
+            ];
+            let (yaw, pitch, roll) = rot.to_euler(EulerRot::ZYX);
+            s.attitude = Attitude::new(f64::from(roll), f64::from(pitch), f64::from(yaw));
+            s.velocity_m_s = k3(body.linvel());
+            s.angular_velocity_rad_s = k3(rot.inverse() * body.angvel());
+        }
+        let torques = self.command.torques();
+        for (i, (leg, parts)) in LegId::ALL.iter().zip(self.asm.legs.iter()).enumerate() {
+            for (j, handle) in [parts.hip, parts.knee, parts.axle].into_iter().enumerate() {
+                let k = wlv_ctrl::motor_index(*leg, j);
+                let (angle_rad, speed_rad_s) = self.joint_state(handle);
+                if let Some(js) = s.joints.get_mut(k) {
+                    *js = JointSample {
+                        angle_rad,
+                        speed_rad_s,
+                        commanded_nm: torques.get(k).copied().map_or(0.0, f64::from),
+                        applied_nm: self.applied.get(k).copied().unwrap_or(0.0),
+                    };
+                }
+            }
+            if let Some(w) = self.asm.world.bodies.get(parts.wheel) {
+                if let Some(slot) = s.wheel_centre_m.get_mut(i) {
+                    *slot = k3(w.translation());
+                }
+            }
+            if let Some(pair) = self
+                .asm
+                .world
+                .narrow_phase
+                .contact_pair(self.asm.ground, parts.wheel_collider)
+            {
+                let f = pair.total_impulse() / self.config.physics_dt_s as Real;
+                // the impulse acts on the first collider of the pair; the wheel gets the opposite
+                let sign = if pair.collider1 == self.asm.ground {
+                    -1.0
+                } else {
+                    1.0
+                };
+                if let Some(slot) = s.contact_force_n.get_mut(i) {
+                    *slot = k3(f).scale(sign);
+                }
+            }
+        }
+        s
+    }
+}

@@ -1,0 +1,158 @@
+//! The simulation against physics: statics, drive, terrain, determinism, energy.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use wlv_ctrl::{Mode, Params};
+use wlv_sim::{
+    run, Outcome, SetpointSchedule, Signal, SimConfig, Simulation, Terrain, VecRecorder,
+};
+
+fn config(mode: Mode) -> SimConfig {
+    SimConfig {
+        controller: Params {
+            mode,
+            ..Params::default()
+        },
+        ..SimConfig::default()
+    }
+}
+
+fn tail(r: &VecRecorder, from_s: f64) -> impl Iterator<Item = &wlv_sim::Sample> {
+    r.samples.iter().filter(move |s| s.t_s >= from_s)
+}
+
+/// The assembled legs are where wlv-kin's forward kinematics puts them.
+#[test]
+fn assembly_matches_forward_kinematics() {
+    let sim = Simulation::new(config(Mode::Vmc)).unwrap();
+    let s = sim.sample();
+    let g = wlv_kin::VehicleGeometry::<f64>::default();
+    for leg in wlv_kin::LegId::ALL {
+        let q = g.default_angles(leg);
+        let expect = s.position_m + g.wheel_in_body(leg, q);
+        let got = s.wheel_centre_m[leg.index()];
+        assert!((got - expect).norm() < 1e-5, "{leg}: {got:?} vs {expect:?}");
+        let hip = s.joints[3 * leg.index()].angle_rad;
+        assert!((hip - q.hip_rad).abs() < 1e-6, "{leg} hip {hip}");
+    }
+}
+
+/// Dropped on flat ground with VMC only, the body settles at the sag the springs predict,
+/// m g / (4 kPZ), within 10 %. The springs carry the body and the thighs and calves, not the
+/// wheels: 60 + 4 * 0.6 = 62.4 kg, 30.6 mm.
+#[test]
+fn drop_test_vmc_sags_by_the_spring_prediction() {
+    let mut cfg = config(Mode::Vmc);
+    cfg.duration_s = 3.0;
+    let mut rec = VecRecorder::default();
+    let summary = run(cfg, &mut rec).unwrap();
+    assert_eq!(summary.outcome, Outcome::Completed);
+    let last: Vec<_> = tail(&rec, 2.5).collect();
+    let z = last.iter().map(|s| s.position_m.z).sum::<f64>() / last.len() as f64;
+    let stand = z - 0.1;
+    let predicted = 62.4 * 9.80665 / (4.0 * 5000.0);
+    let sag = 0.335 - stand;
+    println!("sag {sag} predicted {predicted}");
+    assert!(
+        (sag - predicted).abs() < 0.1 * predicted,
+        "sag {sag} m vs {predicted} m"
+    );
+}
+
+/// With the full controller the body settles at the desired height within 2 mm.
+#[test]
+fn drop_test_attitude_holds_the_height() {
+    let mut cfg = config(Mode::Attitude);
+    cfg.duration_s = 5.0;
+    let mut rec = VecRecorder::default();
+    let summary = run(cfg, &mut rec).unwrap();
+    assert_eq!(summary.outcome, Outcome::Completed);
+    for s in tail(&rec, 4.0) {
+        assert!(
+            (s.position_m.z - 0.435).abs() < 2e-3,
+            "t {} z {}",
+            s.t_s,
+            s.position_m.z
+        );
+    }
+}
+
+/// Driving on flat ground at 100 deg/s: body speed = wheel speed x radius within 2 %, pitch
+/// and roll below 0.05 deg.
+#[test]
+fn flat_drive_speed_matches_the_wheels() {
+    let mut cfg = config(Mode::Attitude);
+    cfg.duration_s = 6.0;
+    cfg.setpoint.wheel_speed_deg_s = Signal(vec![[0.5, 0.0], [1.5, 100.0]]);
+    let mut rec = VecRecorder::default();
+    run(cfg, &mut rec).unwrap();
+    let v_expect = 100f64.to_radians() * 0.1;
+    let pts: Vec<_> = tail(&rec, 4.0).collect();
+    let v = (pts.last().unwrap().position_m.x - pts[0].position_m.x)
+        / (pts.last().unwrap().t_s - pts[0].t_s);
+    assert!(
+        (v - v_expect).abs() < 0.02 * v_expect,
+        "v {v} vs {v_expect}"
+    );
+    for s in &pts {
+        assert!(
+            s.attitude.pitch_rad.to_degrees().abs() < 0.05
+                && s.attitude.roll_rad.to_degrees().abs() < 0.05,
+            "t {} {:?}",
+            s.t_s,
+            s.attitude
+        );
+    }
+}
+
+fn terrain_2(mode: Mode) -> (wlv_sim::RunSummary, VecRecorder) {
+    let mut cfg = config(mode);
+    cfg.terrain = Terrain::terrain_2(0.8);
+    cfg.setpoint = SetpointSchedule {
+        wheel_speed_deg_s: Signal(vec![[0.3, 0.0], [0.8, 100.0]]),
+        ..SetpointSchedule::default()
+    };
+    cfg.duration_s = 20.0;
+    let mut rec = VecRecorder::default();
+    let summary = run(cfg, &mut rec).unwrap();
+    (summary, rec)
+}
+
+/// Terrain 2 without attitude control: the pitch comes from geometry, 6 to 9 deg (the thesis
+/// saw nearly 8).
+#[test]
+fn terrain_2_without_control_pitches_6_to_9_deg() {
+    let (summary, rec) = terrain_2(Mode::GroundRelative);
+    assert_eq!(summary.outcome, Outcome::Completed);
+    let max = rec
+        .samples
+        .iter()
+        .map(|s| s.attitude.pitch_rad.to_degrees().abs())
+        .fold(0.0, f64::max);
+    println!("max pitch {max} deg, rtf {}", summary.real_time_factor);
+    assert!((6.0..=9.0).contains(&max), "max |pitch| {max} deg");
+}
+
+/// Same configuration, same samples, bit for bit.
+#[test]
+fn runs_are_deterministic() {
+    let go = || {
+        let mut cfg = config(Mode::Attitude);
+        cfg.terrain = Terrain::terrain_3(0.6);
+        cfg.setpoint.wheel_speed_deg_s = Signal::constant(100.0);
+        cfg.duration_s = 2.0;
+        let mut rec = VecRecorder::default();
+        run(cfg, &mut rec).unwrap();
+        rec.samples
+    };
+    let (a, b) = (go(), go());
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(b.iter()) {
+        assert_eq!(x.position_m.x.to_bits(), y.position_m.x.to_bits());
+        assert_eq!(
+            x.orientation_xyzw.map(f64::to_bits),
+            y.orientation_xyzw.map(f64::to_bits)
+        );
+        assert_eq!(x.command, y.command);
+    }
+}
