@@ -33,6 +33,9 @@ pub struct SimConfig {
     pub control_dt_s: f64,
     /// Samples per second handed to the recorder. Default 100.
     pub log_rate_hz: f64,
+    /// Run the controller. Default true; false leaves every motor unpowered (a passive plant,
+    /// joints free), for energy checks.
+    pub control_enabled: bool,
     /// The run fails when |roll| or |pitch| exceeds this, degrees. Default 45.
     pub max_tilt_deg: f64,
     /// The run fails when the commanded wheel speed is non-zero and the body has moved less
@@ -53,6 +56,7 @@ impl Default for SimConfig {
             physics_dt_s: 0.001,
             control_dt_s: 0.001,
             log_rate_hz: 100.0,
+            control_enabled: true,
             max_tilt_deg: 45.0,
             stall_time_s: 3.0,
         }
@@ -269,7 +273,9 @@ impl Simulation {
         if self.steps % self.control_every == 0 {
             self.sensors = self.read_sensors();
             let sp = self.config.setpoint.at(self.time_s);
-            self.command = self.controller.step(&self.sensors, &sp);
+            if self.config.control_enabled {
+                self.command = self.controller.step(&self.sensors, &sp);
+            }
         }
         if let Some(body) = self.body() {
             self.previous_velocity = body.linvel();
@@ -332,6 +338,20 @@ impl Simulation {
             }
             let _ = i;
         }
+    }
+
+    /// Kinetic plus gravitational potential energy of every body, J (potential from z = 0).
+    pub fn mechanical_energy_j(&self) -> f64 {
+        let g = f64::from(-self.asm.world.gravity.z);
+        self.asm
+            .world
+            .bodies
+            .iter()
+            .map(|(_, rb)| {
+                f64::from(rb.kinetic_energy())
+                    + f64::from(rb.mass()) * g * f64::from(rb.center_of_mass().z)
+            })
+            .sum()
     }
 
     /// Ground truth and controller internals now.

@@ -156,3 +156,116 @@ fn runs_are_deterministic() {
         assert_eq!(x.command, y.command);
     }
 }
+
+/// A passive drop (no motor torques, joints free) never gains energy: kinetic + potential
+/// energy of all bodies may only fall (contacts and the solver dissipate), to within rounding
+/// of the f32 state (1e-4 relative to the ~300 J of potential energy).
+#[test]
+fn passive_drop_does_not_gain_energy() {
+    let mut cfg = config(Mode::Vmc);
+    cfg.control_enabled = false;
+    cfg.drop_height_m = 0.05;
+    let mut sim = Simulation::new(cfg).unwrap();
+    // rapier computes the bodies' mass properties in the first step
+    assert!(sim.step());
+    let e0 = sim.mechanical_energy_j();
+    assert!(
+        e0 > 250.0,
+        "the potential energy of 60 kg at 0.49 m and 12 kg of legs lower: {e0}"
+    );
+    let mut e_max = e0;
+    for _ in 0..1500 {
+        assert!(sim.step(), "diverged");
+        e_max = e_max.max(sim.mechanical_energy_j());
+    }
+    let e_end = sim.mechanical_energy_j();
+    assert!(
+        e_max <= e0 + 1e-4 * e0.abs(),
+        "energy rose from {e0} J to {e_max} J"
+    );
+    assert!(
+        e_end < e0 - 1.0,
+        "the legs folded and the fall dissipated energy: {e0} -> {e_end}"
+    );
+}
+
+/// The mesh follows the analytic profile: between vertices the chord sags below the sine by at
+/// most A (2 pi / lambda)^2 dx^2 / 8 (0.031 mm for the thesis's wave at dx = 5 mm).
+#[test]
+fn terrain_mesh_matches_height_at_within_the_stated_bound() {
+    for t in [
+        Terrain::terrain_2(0.8),
+        Terrain::terrain_3(0.6),
+        Terrain::Flat,
+    ] {
+        let mesh = t.mesh(-1.0, 4.0, 1.0);
+        let bound = 0.04 * (std::f64::consts::TAU / 0.4).powi(2) * wlv_sim::MESH_DX_M.powi(2) / 8.0;
+        // vertices lie on the profile
+        for v in &mesh.vertices {
+            assert!((v[2] - t.height_at(v[0], v[1])).abs() < 1e-12);
+        }
+        // chord midpoints (along each strip edge) stay within the bound
+        let mut worst: f64 = 0.0;
+        for tri in &mesh.triangles {
+            for (a, b) in [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])] {
+                let (p, q) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
+                if p[1] != q[1] {
+                    continue; // across the strip: the profile does not vary with y within a track
+                }
+                let mid = [(p[0] + q[0]) / 2.0, p[1], (p[2] + q[2]) / 2.0];
+                worst = worst.max((mid[2] - t.height_at(mid[0], mid[1])).abs());
+            }
+        }
+        assert!(
+            worst <= bound * 1.01,
+            "{t:?}: chord error {worst} m > {bound} m"
+        );
+        // every triangle faces up
+        for tri in &mesh.triangles {
+            let [a, b, c] = tri.map(|i| mesh.vertices[i as usize]);
+            let n_z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            assert!(n_z > 0.0);
+        }
+    }
+}
+
+/// Bad configurations are errors that name the field.
+#[test]
+fn bad_config_names_the_field() {
+    let mut cfg = config(Mode::Attitude);
+    cfg.physics_dt_s = 0.0;
+    let e = Simulation::new(cfg).err().expect("rejected");
+    assert!(e.to_string().contains("physics_dt_s"), "{e}");
+    let mut cfg = config(Mode::Attitude);
+    cfg.control_dt_s = 0.0015;
+    let e = Simulation::new(cfg).err().expect("rejected");
+    assert!(e.to_string().contains("control_dt_s"), "{e}");
+    let mut cfg = config(Mode::Attitude);
+    cfg.controller.vmc.kpz = -1.0;
+    let e = Simulation::new(cfg).err().expect("rejected");
+    assert!(e.to_string().contains("vmc.kpz"), "{e}");
+}
+
+/// A run that tips over ends as Failed, with what was recorded kept.
+#[test]
+fn tipping_over_is_a_failure_with_the_record_kept() {
+    let mut cfg = config(Mode::Attitude);
+    cfg.controller.joint_motor.peak_torque_nm = 5.0;
+    cfg.controller.joint_motor.continuous_torque_nm = 5.0;
+    cfg.plant.joint_motor.peak_torque_nm = 5.0;
+    cfg.plant.joint_motor.continuous_torque_nm = 5.0;
+    cfg.duration_s = 4.0;
+    let mut rec = VecRecorder::default();
+    let summary = run(cfg, &mut rec).unwrap();
+    match summary.outcome {
+        Outcome::Failed { reason, time_s } => {
+            assert!(
+                reason.contains("body touched the ground") || reason.contains("tipped"),
+                "{reason}"
+            );
+            assert!(time_s < 4.0 && !rec.samples.is_empty());
+            assert!(rec.samples.last().unwrap().t_s <= time_s);
+        }
+        Outcome::Completed => panic!("weak motors should let the body fall"),
+    }
+}
