@@ -302,7 +302,7 @@ impl Simulation {
             .unwrap_or_default();
         // every joint axis is the body's y (the legs are planar)
         let axis = body_rot * Vector::Y;
-        for (i, (leg, parts)) in LegId::ALL.iter().zip(self.asm.legs).enumerate() {
+        for (leg, parts) in LegId::ALL.iter().zip(self.asm.legs) {
             let joints = [
                 (self.asm.body, parts.thigh, parts.hip),
                 (parts.thigh, parts.calf, parts.knee),
@@ -336,7 +336,6 @@ impl Simulation {
                     p.add_torque(-t, true);
                 }
             }
-            let _ = i;
         }
     }
 
