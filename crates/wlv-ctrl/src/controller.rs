@@ -70,10 +70,11 @@ pub struct ControllerState<T> {
 ///
 /// ```
 /// use wlv_ctrl::{Controller, Params, Sensors, Setpoint};
-/// let mut c = Controller::<f32>::new(Params::default()).unwrap();
+/// let mut c = Controller::<f32>::new(Params::default())?;
 /// let cmd = c.step(&Sensors::default(), &Setpoint::standing(0.335));
 /// // All-zero sensors have dt = 0: rejected, and nothing valid came before, so all zero.
 /// assert!(cmd.status.input_rejected && cmd.torques().iter().all(|t| *t == 0.0));
+/// # Ok::<(), wlv_ctrl::ParamError<f32>>(())
 /// ```
 #[derive(Clone, Debug)]
 pub struct Controller<T> {

@@ -93,9 +93,10 @@ impl<T: Real> LegLinks<T> {
     /// ```
     /// use wlv_kin::{Branch, JointAngles, LegLinks, Vec2};
     /// let links = LegLinks { thigh_m: 0.29_f64, calf_m: 0.28 };
-    /// let q = links.ik_geometric(Branch::Elbow, Vec2::new(-0.0086603, 0.285)).unwrap();
+    /// let q = links.ik_geometric(Branch::Elbow, Vec2::new(-0.0086603, 0.285))?;
     /// assert!((q.hip_rad.to_degrees() - 150.0).abs() < 1e-3);
     /// assert!((q.knee_rad.to_degrees() + 120.0).abs() < 1e-3);
+    /// # Ok::<(), wlv_kin::KinError<f64>>(())
     /// ```
     pub fn ik_geometric(
         self,

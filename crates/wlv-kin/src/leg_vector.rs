@@ -51,9 +51,10 @@ impl<T: Real> VehicleGeometry<T> {
     /// ```
     /// use wlv_kin::{Posture, VehicleGeometry};
     /// let g = VehicleGeometry::<f64>::default();
-    /// let v = g.leg_vectors(Posture::level(0.335)).unwrap();
+    /// let v = g.leg_vectors(Posture::level(0.335))?;
     /// // Level at the default height: every wheel 0.285 m below its hip.
     /// assert!(v.iter().all(|l| (l.in_hip_m.y - 0.285).abs() < 1e-12));
+    /// # Ok::<(), wlv_kin::KinError<f64>>(())
     /// ```
     pub fn leg_vectors(&self, posture: Posture<T>) -> Result<[LegVector<T>; 4], KinError<T>> {
         self.leg_vectors_to(posture, &self.nominal_wheel_points())
@@ -114,10 +115,11 @@ impl<T: Real> VehicleGeometry<T> {
     /// use wlv_kin::{Posture, VehicleGeometry};
     /// let g = VehicleGeometry::<f64>::default();
     /// let p = Posture { roll_rad: 0.0, pitch_rad: 10f64.to_radians(), stand_height_m: 0.335 };
-    /// let q = g.joint_angles_for(p).unwrap();
+    /// let q = g.joint_angles_for(p)?;
     /// // Table 5-2 of the thesis: front hip 142.7027 deg, rear knee 106.3955 deg.
     /// assert!((q[0].hip_rad.to_degrees() - 142.7027).abs() < 1e-3);
     /// assert!((q[3].knee_rad.to_degrees() - 106.3955).abs() < 1e-3);
+    /// # Ok::<(), wlv_kin::KinError<f64>>(())
     /// ```
     pub fn joint_angles_for(
         &self,

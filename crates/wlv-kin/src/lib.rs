@@ -22,10 +22,10 @@
 //! use wlv_kin::{Posture, VehicleGeometry};
 //! let geometry = VehicleGeometry::<f32>::default();
 //! let angles = geometry
-//!     .joint_angles_for(Posture { roll_rad: 0.0, pitch_rad: 0.1, stand_height_m: 0.3 })
-//!     .unwrap();
+//!     .joint_angles_for(Posture { roll_rad: 0.0, pitch_rad: 0.1, stand_height_m: 0.3 })?;
 //! let wheel = geometry.links().wheel_in_hip(angles[0]);
 //! assert!(wheel.y > 0.2);
+//! # Ok::<(), wlv_kin::KinError<f32>>(())
 //! ```
 #![no_std]
 #![deny(missing_docs)]
