@@ -7,7 +7,7 @@
 //! wlv-kin (positive from forward toward down).
 
 use crate::convert::v3;
-use crate::{Plant, SimError, Terrain};
+use crate::{Ground, Plant, SimError};
 use rapier3d::prelude::*;
 use wlv_kin::LegId;
 
@@ -49,7 +49,7 @@ const GROUND_HALF_WIDTH_M: f64 = 1.0;
 /// (`start_x_m`, 0) and its wheels `drop_m` above the ground.
 pub fn assemble(
     plant: &Plant,
-    terrain: &Terrain,
+    terrain: &Ground,
     start_x_m: f64,
     x_end_m: f64,
     dt_s: f64,

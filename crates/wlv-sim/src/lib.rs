@@ -10,8 +10,10 @@ mod assemble;
 mod convert;
 mod error;
 mod model;
+mod rng;
 mod runner;
 mod schedule;
+mod sensors;
 mod sim;
 mod terrain;
 
@@ -19,5 +21,6 @@ pub use error::SimError;
 pub use model::Plant;
 pub use runner::{run, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
+pub use sensors::SensorModel;
 pub use sim::{JointSample, Sample, SimConfig, Simulation};
-pub use terrain::{Mesh, Terrain, MESH_DX_M};
+pub use terrain::{Ground, Mesh, Terrain, MESH_DX_M, MESH_DY_M};

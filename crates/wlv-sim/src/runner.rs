@@ -70,7 +70,7 @@ fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64)) -> Option<Strin
     let [bx, by, bz] = cfg.plant.body_size_m;
     for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
         let c = s.position_m + r * Vec3::new(sx * bx / 2.0, sy * by / 2.0, -bz / 2.0);
-        if c.z < cfg.terrain.height_at(c.x, c.y) {
+        if c.z < sim.ground().height_at(c.x, c.y) {
             return Some(format!("the body touched the ground at x = {:.3} m", c.x));
         }
     }

@@ -2,7 +2,8 @@
 
 use crate::assemble::{assemble, Assembly};
 use crate::convert::k3;
-use crate::{Plant, SetpointSchedule, SimError, Terrain};
+use crate::sensors::SensorPipeline;
+use crate::{Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain};
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
 use wlv_ctrl::{Command, Controller, Params, Sensors};
@@ -21,6 +22,8 @@ pub struct SimConfig {
     pub terrain: Terrain,
     /// Setpoints over time.
     pub setpoint: SetpointSchedule,
+    /// Sensor noise, bias and latency (ideal by default).
+    pub sensors: SensorModel,
     /// Where the body's centre of mass starts, m.
     pub start_x_m: f64,
     /// Height of the lowest wheel above the ground at the start, m.
@@ -50,6 +53,7 @@ impl Default for SimConfig {
             controller: Params::default(),
             terrain: Terrain::Flat,
             setpoint: SetpointSchedule::default(),
+            sensors: SensorModel::default(),
             start_x_m: 0.0,
             drop_height_m: 0.0005,
             duration_s: 5.0,
@@ -108,6 +112,8 @@ pub struct Sample {
 /// A running simulation.
 pub struct Simulation {
     config: SimConfig,
+    ground: Ground,
+    pipeline: SensorPipeline,
     asm: Assembly,
     controller: Controller<f32>,
     command: Command<f32>,
@@ -164,6 +170,8 @@ impl Simulation {
             .geometry
             .validate()
             .map_err(|e| SimError::Controller(format!("plant geometry: {e}")))?;
+        config.sensors.validate()?;
+        let ground = config.terrain.build()?;
         let controller =
             Controller::new(config.controller).map_err(|e| SimError::Controller(e.to_string()))?;
         let speed = config
@@ -178,7 +186,7 @@ impl Simulation {
             + 1.0;
         let asm = assemble(
             &config.plant,
-            &config.terrain,
+            &ground,
             config.start_x_m,
             reach,
             config.physics_dt_s,
@@ -186,8 +194,11 @@ impl Simulation {
         )?;
         let previous_velocity = Vector::ZERO;
         let control_every = ratio.round() as u64;
+        let pipeline = SensorPipeline::new(config.sensors.clone(), config.control_dt_s);
         let mut sim = Self {
             config,
+            ground,
+            pipeline,
             asm,
             controller,
             command: Command::default(),
@@ -205,6 +216,11 @@ impl Simulation {
     /// The configuration.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// The ground, built from the configuration's terrain.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
     }
 
     /// Simulated time, s.
@@ -234,7 +250,7 @@ impl Simulation {
         (angle, speed)
     }
 
-    /// The sensors as they read now (ideal: no noise, no latency).
+    /// The ideal sensors as they read now (the pipeline adds noise and latency).
     fn read_sensors(&self) -> Sensors<f32> {
         let mut s = Sensors {
             dt_s: self.config.control_dt_s as f32,
@@ -271,7 +287,8 @@ impl Simulation {
     /// no longer finite.
     pub fn step(&mut self) -> bool {
         if self.steps % self.control_every == 0 {
-            self.sensors = self.read_sensors();
+            let ideal = self.read_sensors();
+            self.sensors = self.pipeline.process(ideal);
             let sp = self.config.setpoint.at(self.time_s);
             if self.config.control_enabled {
                 self.command = self.controller.step(&self.sensors, &sp);

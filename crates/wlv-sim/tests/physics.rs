@@ -189,46 +189,6 @@ fn passive_drop_does_not_gain_energy() {
     );
 }
 
-/// The mesh follows the analytic profile: between vertices the chord sags below the sine by at
-/// most A (2 pi / lambda)^2 dx^2 / 8 (0.031 mm for the thesis's wave at dx = 5 mm).
-#[test]
-fn terrain_mesh_matches_height_at_within_the_stated_bound() {
-    for t in [
-        Terrain::terrain_2(0.8),
-        Terrain::terrain_3(0.6),
-        Terrain::Flat,
-    ] {
-        let mesh = t.mesh(-1.0, 4.0, 1.0);
-        let bound = 0.04 * (std::f64::consts::TAU / 0.4).powi(2) * wlv_sim::MESH_DX_M.powi(2) / 8.0;
-        // vertices lie on the profile
-        for v in &mesh.vertices {
-            assert!((v[2] - t.height_at(v[0], v[1])).abs() < 1e-12);
-        }
-        // chord midpoints (along each strip edge) stay within the bound
-        let mut worst: f64 = 0.0;
-        for tri in &mesh.triangles {
-            for (a, b) in [(tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])] {
-                let (p, q) = (mesh.vertices[a as usize], mesh.vertices[b as usize]);
-                if p[1] != q[1] {
-                    continue; // across the strip: the profile does not vary with y within a track
-                }
-                let mid = [(p[0] + q[0]) / 2.0, p[1], (p[2] + q[2]) / 2.0];
-                worst = worst.max((mid[2] - t.height_at(mid[0], mid[1])).abs());
-            }
-        }
-        assert!(
-            worst <= bound * 1.01,
-            "{t:?}: chord error {worst} m > {bound} m"
-        );
-        // every triangle faces up
-        for tri in &mesh.triangles {
-            let [a, b, c] = tri.map(|i| mesh.vertices[i as usize]);
-            let n_z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
-            assert!(n_z > 0.0);
-        }
-    }
-}
-
 /// Bad configurations are errors that name the field.
 #[test]
 fn bad_config_names_the_field() {

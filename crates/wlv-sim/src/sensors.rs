@@ -1,0 +1,172 @@
+//! Sensor imperfections: seeded white noise, constant bias, quantisation and latency, applied
+//! to the ideal readings before the controller sees them. All off by default.
+
+use crate::rng::SplitMix64;
+use crate::SimError;
+use std::collections::VecDeque;
+use wlv_ctrl::Sensors;
+
+/// How the sensors differ from the truth. Noise figures are standard deviations per reading.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SensorModel {
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Every reading reaches the controller this late, s (rounded to whole control periods).
+    pub latency_s: f64,
+    /// IMU attitude noise, degrees.
+    pub attitude_noise_deg: f64,
+    /// IMU attitude bias (roll, pitch, yaw), degrees.
+    pub attitude_bias_deg: [f64; 3],
+    /// Gyro noise, deg/s.
+    pub gyro_noise_deg_s: f64,
+    /// Gyro bias (x, y, z), deg/s.
+    pub gyro_bias_deg_s: [f64; 3],
+    /// Accelerometer noise, m/s^2.
+    pub accel_noise_m_s2: f64,
+    /// Velocity-estimate noise, m/s.
+    pub velocity_noise_m_s: f64,
+    /// Joint-encoder noise, degrees.
+    pub encoder_noise_deg: f64,
+    /// Joint-encoder resolution, degrees (0: continuous). E.g. 14 bits: 0.022.
+    pub encoder_resolution_deg: f64,
+    /// Joint-speed noise, deg/s.
+    pub joint_speed_noise_deg_s: f64,
+    /// Wheel-speed noise, deg/s.
+    pub wheel_speed_noise_deg_s: f64,
+}
+
+impl SensorModel {
+    /// Checks every figure is finite and non-negative (biases: finite).
+    pub fn validate(&self) -> Result<(), SimError> {
+        let scalars = [
+            ("sensors.latency_s", self.latency_s, 1.0),
+            ("sensors.attitude_noise_deg", self.attitude_noise_deg, 90.0),
+            ("sensors.gyro_noise_deg_s", self.gyro_noise_deg_s, 1e4),
+            ("sensors.accel_noise_m_s2", self.accel_noise_m_s2, 1e3),
+            ("sensors.velocity_noise_m_s", self.velocity_noise_m_s, 100.0),
+            ("sensors.encoder_noise_deg", self.encoder_noise_deg, 90.0),
+            (
+                "sensors.encoder_resolution_deg",
+                self.encoder_resolution_deg,
+                90.0,
+            ),
+            (
+                "sensors.joint_speed_noise_deg_s",
+                self.joint_speed_noise_deg_s,
+                1e4,
+            ),
+            (
+                "sensors.wheel_speed_noise_deg_s",
+                self.wheel_speed_noise_deg_s,
+                1e4,
+            ),
+        ];
+        for (field, v, max) in scalars {
+            if !(v.is_finite() && (0.0..=max).contains(&v)) {
+                return Err(SimError::Config {
+                    field,
+                    value: v,
+                    allowed: "0 up to a physical maximum (latency 1 s, angles 90 deg)",
+                });
+            }
+        }
+        for (field, b) in [
+            ("sensors.attitude_bias_deg", self.attitude_bias_deg),
+            ("sensors.gyro_bias_deg_s", self.gyro_bias_deg_s),
+        ] {
+            if let Some(v) = b.iter().copied().find(|v| !v.is_finite()) {
+                return Err(SimError::Config {
+                    field,
+                    value: v,
+                    allowed: "finite",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The sensor model at work: its generator and the readings in flight.
+#[derive(Clone, Debug)]
+pub(crate) struct SensorPipeline {
+    model: SensorModel,
+    rng: SplitMix64,
+    in_flight: VecDeque<Sensors<f32>>,
+    delay: usize,
+}
+
+impl SensorPipeline {
+    pub(crate) fn new(model: SensorModel, control_dt_s: f64) -> Self {
+        let delay = (model.latency_s / control_dt_s).round() as usize;
+        Self {
+            rng: SplitMix64::new(model.seed),
+            model,
+            in_flight: VecDeque::with_capacity(delay + 1),
+            delay,
+        }
+    }
+
+    /// Takes an ideal reading, returns what the controller receives now.
+    pub(crate) fn process(&mut self, ideal: Sensors<f32>) -> Sensors<f32> {
+        let reading = self.corrupt(ideal);
+        self.in_flight.push_back(reading);
+        // until the pipe is full, the controller sees the first reading
+        if self.in_flight.len() > self.delay + 1 {
+            self.in_flight.pop_front();
+        }
+        self.in_flight.front().copied().unwrap_or(reading)
+    }
+
+    fn corrupt(&mut self, mut s: Sensors<f32>) -> Sensors<f32> {
+        let m = &self.model;
+        let rng = &mut self.rng;
+        let mut noisy = |v: &mut f32, sigma: f64, bias: f64| {
+            let n = if sigma > 0.0 {
+                sigma * rng.normal()
+            } else {
+                0.0
+            };
+            *v = (f64::from(*v) + bias + n) as f32;
+        };
+        let a = &mut s.imu.attitude;
+        let (an, ab) = (m.attitude_noise_deg.to_radians(), m.attitude_bias_deg);
+        noisy(&mut a.roll_rad, an, ab[0].to_radians());
+        noisy(&mut a.pitch_rad, an, ab[1].to_radians());
+        noisy(&mut a.yaw_rad, an, ab[2].to_radians());
+        let w = &mut s.imu.angular_velocity_rad_s;
+        let (gn, gb) = (m.gyro_noise_deg_s.to_radians(), m.gyro_bias_deg_s);
+        noisy(&mut w.x, gn, gb[0].to_radians());
+        noisy(&mut w.y, gn, gb[1].to_radians());
+        noisy(&mut w.z, gn, gb[2].to_radians());
+        let f = &mut s.imu.linear_acceleration_m_s2;
+        for c in [&mut f.x, &mut f.y, &mut f.z] {
+            noisy(c, m.accel_noise_m_s2, 0.0);
+        }
+        let v = &mut s.imu.velocity_m_s;
+        for c in [&mut v.x, &mut v.y, &mut v.z] {
+            noisy(c, m.velocity_noise_m_s, 0.0);
+        }
+        let (en, q) = (
+            m.encoder_noise_deg.to_radians(),
+            m.encoder_resolution_deg.to_radians(),
+        );
+        let (jn, wn) = (
+            m.joint_speed_noise_deg_s.to_radians(),
+            m.wheel_speed_noise_deg_s.to_radians(),
+        );
+        for leg in &mut s.legs {
+            for angle in [&mut leg.hip_rad, &mut leg.knee_rad] {
+                noisy(angle, en, 0.0);
+                if q > 0.0 {
+                    *angle = ((f64::from(*angle) / q).round() * q) as f32;
+                }
+            }
+            noisy(&mut leg.hip_rad_s, jn, 0.0);
+            noisy(&mut leg.knee_rad_s, jn, 0.0);
+            noisy(&mut leg.wheel_rad_s, wn, 0.0);
+        }
+        s
+    }
+}

@@ -1,0 +1,116 @@
+//! The sensor model: latency delays readings by exactly its length, noise has its stated
+//! spread, bias its offset, and the default is ideal.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use wlv_ctrl::{Mode, Params};
+use wlv_sim::{run, SensorModel, SimConfig, VecRecorder};
+
+fn record(sensors: SensorModel) -> VecRecorder {
+    let cfg = SimConfig {
+        controller: Params {
+            mode: Mode::Attitude,
+            ..Params::default()
+        },
+        sensors,
+        duration_s: 1.5,
+        log_rate_hz: 1000.0,
+        ..SimConfig::default()
+    };
+    let mut rec = VecRecorder::default();
+    run(cfg, &mut rec).unwrap();
+    rec
+}
+
+/// A sample at step k carries the reading taken before step k's physics (k - 1), so with
+/// latency L (in steps) the controller sees the truth of step k - 1 - L.
+#[test]
+fn latency_delays_readings_by_its_length() {
+    for (latency_s, lag) in [(0.0, 1), (0.01, 11)] {
+        let rec = record(SensorModel {
+            latency_s,
+            ..SensorModel::default()
+        });
+        let s = &rec.samples;
+        for k in 100..s.len() {
+            let truth = s[k - lag].joints[3].angle_rad as f32; // FR hip
+            assert_eq!(
+                s[k].sensors.legs[1].hip_rad, truth,
+                "latency {latency_s}, k {k}"
+            );
+        }
+    }
+}
+
+/// Noise has the asked standard deviation and bias the asked mean (within sampling error).
+#[test]
+fn noise_and_bias_have_their_stated_size() {
+    let rec = record(SensorModel {
+        seed: 42,
+        attitude_noise_deg: 0.2,
+        attitude_bias_deg: [0.5, -0.3, 0.0],
+        encoder_noise_deg: 0.1,
+        ..SensorModel::default()
+    });
+    let s = &rec.samples;
+    let (mut roll, mut pitch, mut knee) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 1..s.len() {
+        let (now, then) = (&s[k].sensors, &s[k - 1]);
+        roll.push(
+            f64::from(now.imu.attitude.roll_rad).to_degrees() - then.attitude.roll_rad.to_degrees(),
+        );
+        pitch.push(
+            f64::from(now.imu.attitude.pitch_rad).to_degrees()
+                - then.attitude.pitch_rad.to_degrees(),
+        );
+        knee.push((f64::from(now.legs[2].knee_rad) - then.joints[7].angle_rad).to_degrees());
+    }
+    let stats = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        let sd = (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+        (m, sd)
+    };
+    // 1500 samples: the mean is good to 0.2/sqrt(1500) = 0.005 deg, the SD to ~2 %
+    let (m, sd) = stats(&roll);
+    assert!(
+        (m - 0.5).abs() < 0.02 && (sd - 0.2).abs() < 0.02,
+        "roll {m} {sd}"
+    );
+    let (m, sd) = stats(&pitch);
+    assert!(
+        (m + 0.3).abs() < 0.02 && (sd - 0.2).abs() < 0.02,
+        "pitch {m} {sd}"
+    );
+    let (m, sd) = stats(&knee);
+    assert!(m.abs() < 0.01 && (sd - 0.1).abs() < 0.01, "knee {m} {sd}");
+}
+
+/// The same seed gives the same noise; the default model adds none.
+#[test]
+fn noise_is_seeded_and_off_by_default() {
+    let noisy = |seed| SensorModel {
+        seed,
+        gyro_noise_deg_s: 1.0,
+        ..SensorModel::default()
+    };
+    let (a, b, c) = (record(noisy(1)), record(noisy(1)), record(noisy(2)));
+    assert_eq!(a.samples, b.samples);
+    assert_ne!(a.samples, c.samples);
+    let ideal = record(SensorModel::default());
+    for k in 1..ideal.samples.len() {
+        let (now, then) = (&ideal.samples[k].sensors, &ideal.samples[k - 1]);
+        assert_eq!(now.legs[0].knee_rad, then.joints[1].angle_rad as f32);
+    }
+}
+
+/// Bad figures name the field.
+#[test]
+fn bad_sensor_models_name_the_field() {
+    let e = SensorModel {
+        encoder_noise_deg: -1.0,
+        ..SensorModel::default()
+    }
+    .validate()
+    .expect_err("rejected");
+    assert!(e.to_string().contains("sensors.encoder_noise_deg"), "{e}");
+}
