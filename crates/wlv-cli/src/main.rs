@@ -3,6 +3,7 @@
 //! Exit status: 0 success, 1 a check failed (e.g. a run failed), 2 bad input or usage.
 
 mod cmd;
+mod scenario;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -19,6 +20,8 @@ struct Cli {
 enum Command {
     /// Joint angles and leg vectors that put the body in a posture.
     Pose(cmd::pose::PoseArgs),
+    /// Validate a scenario file without running it.
+    Check(cmd::check::CheckArgs),
 }
 
 /// An error that carries its exit status.
@@ -44,6 +47,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => cmd::pose::run(&args),
+        Command::Check(args) => cmd::check::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

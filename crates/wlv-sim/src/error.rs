@@ -1,6 +1,8 @@
 //! Errors of wlv-sim.
 
 use thiserror::Error;
+use wlv_ctrl::ParamError;
+use wlv_kin::KinError;
 
 /// Why a simulation could not be set up.
 #[derive(Debug, Error)]
@@ -11,17 +13,71 @@ pub enum SimError {
     /// The multibody could not be assembled.
     #[error("vehicle assembly failed: {0}")]
     Assembly(&'static str),
-    /// The controller's parameters are invalid.
-    #[error("{0}")]
-    Controller(String),
-    /// The configuration is invalid.
-    #[error("invalid simulation config: {field} = {value}: allowed {allowed}")]
+    /// A field of the configuration is out of its range.
+    #[error("`{field}` = {value} is invalid: allowed {allowed}")]
     Config {
-        /// Field.
-        field: &'static str,
-        /// Value.
+        /// The field's path in [`crate::SimConfig`], e.g. `controller.vmc.kpz`.
+        field: String,
+        /// Its value.
         value: f64,
-        /// Allowed range.
-        allowed: &'static str,
+        /// The allowed range or choices, in words.
+        allowed: String,
     },
+}
+
+impl SimError {
+    /// A field out of its range.
+    pub fn invalid(field: impl Into<String>, value: f64, allowed: impl Into<String>) -> Self {
+        SimError::Config {
+            field: field.into(),
+            value,
+            allowed: allowed.into(),
+        }
+    }
+
+    /// A geometry error, with `prefix` the geometry's path (`plant.geometry`).
+    pub(crate) fn geometry(prefix: &str, e: KinError<f64>) -> Self {
+        match e {
+            KinError::InvalidGeometry {
+                field,
+                value,
+                allowed,
+            } => SimError::invalid(format!("{prefix}.{field}"), value, allowed),
+            other => SimError::invalid(
+                format!("{prefix}.stand_height_m"),
+                f64::NAN,
+                format!("a stand height the default posture reaches ({other})"),
+            ),
+        }
+    }
+
+    /// A controller-parameter error (paths under `controller`).
+    pub(crate) fn controller(e: ParamError<f32>) -> Self {
+        match e {
+            ParamError::Invalid {
+                field,
+                value,
+                allowed,
+            } => SimError::invalid(format!("controller.{field}"), f64::from(value), allowed),
+            ParamError::Geometry(k) => {
+                let k = match k {
+                    KinError::InvalidGeometry {
+                        field,
+                        value,
+                        allowed,
+                    } => KinError::InvalidGeometry {
+                        field,
+                        value: f64::from(value),
+                        allowed,
+                    },
+                    _ => KinError::InvalidGeometry {
+                        field: "stand_height_m",
+                        value: f64::NAN,
+                        allowed: "reachable",
+                    },
+                };
+                SimError::geometry("controller.geometry", k)
+            }
+        }
+    }
 }

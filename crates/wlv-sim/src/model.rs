@@ -1,5 +1,6 @@
 //! The plant's description: geometry, masses, contact and motors. Read-only during a run.
 
+use crate::SimError;
 use wlv_ctrl::MotorLimits;
 use wlv_kin::VehicleGeometry;
 
@@ -59,5 +60,69 @@ impl Plant {
     /// Total mass, kg.
     pub fn total_mass_kg(&self) -> f64 {
         self.body_mass_kg + 4.0 * (self.thigh_mass_kg + self.calf_mass_kg + self.wheel_mass_kg)
+    }
+}
+
+fn motor(prefix: &str, m: &MotorLimits<f64>) -> Result<(), SimError> {
+    for (name, v) in [
+        ("peak_torque_nm", m.peak_torque_nm),
+        ("continuous_torque_nm", m.continuous_torque_nm),
+        ("no_load_speed_rad_s", m.no_load_speed_rad_s),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(SimError::invalid(format!("{prefix}.{name}"), v, "> 0"));
+        }
+    }
+    if m.continuous_torque_nm > m.peak_torque_nm {
+        return Err(SimError::invalid(
+            format!("{prefix}.continuous_torque_nm"),
+            m.continuous_torque_nm,
+            format!("<= peak_torque_nm ({})", m.peak_torque_nm),
+        ));
+    }
+    Ok(())
+}
+
+impl Plant {
+    /// Checks every field; the error names it (`plant.body_mass_kg`).
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.geometry
+            .validate()
+            .map_err(|e| SimError::geometry("plant.geometry", e))?;
+        for (field, v, max) in [
+            ("plant.body_mass_kg", self.body_mass_kg, 1e4),
+            ("plant.thigh_mass_kg", self.thigh_mass_kg, 1e3),
+            ("plant.calf_mass_kg", self.calf_mass_kg, 1e3),
+            ("plant.wheel_mass_kg", self.wheel_mass_kg, 1e3),
+            (
+                "plant.contact_natural_frequency_hz",
+                self.contact_natural_frequency_hz,
+                1e4,
+            ),
+            (
+                "plant.contact_damping_ratio",
+                self.contact_damping_ratio,
+                100.0,
+            ),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(SimError::invalid(field, v, format!("0 < value <= {max}")));
+            }
+        }
+        for (i, v) in self.body_size_m.iter().enumerate() {
+            if !(v.is_finite() && *v > 0.0 && *v <= 10.0) {
+                return Err(SimError::invalid(
+                    format!("plant.body_size_m[{i}]"),
+                    *v,
+                    "0 < size <= 10 m",
+                ));
+            }
+        }
+        let f = self.friction;
+        if !(f.is_finite() && (0.0..=3.0).contains(&f)) {
+            return Err(SimError::invalid("plant.friction", f, "0..3"));
+        }
+        motor("plant.joint_motor", &self.joint_motor)?;
+        motor("plant.wheel_motor", &self.wheel_motor)
     }
 }

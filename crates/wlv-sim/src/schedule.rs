@@ -1,12 +1,34 @@
 //! Setpoint schedules: piecewise-linear signals of time, like the thesis's signal builder.
 
+use crate::{Plant, SimError};
 use wlv_ctrl::{HeightReference, Setpoint};
 
 /// A piecewise-linear signal through `(t_s, value)` points, held constant before the first
-/// and after the last. Empty means zero.
+/// and after the last. Empty means zero. Two points at the same time make a step. In a
+/// scenario file it is either a number (a constant) or a list of `[t_s, value]` pairs.
 #[derive(Clone, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(from = "SignalRepr"))]
 pub struct Signal(pub Vec<[f64; 2]>);
+
+/// What a scenario may write for a signal.
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
+#[serde(untagged, expecting = "a number or a list of [t_s, value] pairs")]
+enum SignalRepr {
+    Constant(f64),
+    Points(Vec<[f64; 2]>),
+}
+
+#[cfg(feature = "serde")]
+impl From<SignalRepr> for Signal {
+    fn from(r: SignalRepr) -> Self {
+        match r {
+            SignalRepr::Constant(v) => Signal::constant(v),
+            SignalRepr::Points(p) => Signal(p),
+        }
+    }
+}
 
 impl Signal {
     /// A constant.
@@ -76,5 +98,57 @@ impl SetpointSchedule {
             height_reference: self.height_reference,
             wheel_speed_rad_s: self.wheel_speed_deg_s.at(t_s).to_radians() as f32,
         }
+    }
+}
+
+impl Signal {
+    /// Checks the points are finite, in time order, and their values within `lo..=hi`.
+    pub fn validate(&self, field: &str, lo: f64, hi: f64, allowed: &str) -> Result<(), SimError> {
+        let mut last_t = f64::NEG_INFINITY;
+        for (i, [t, v]) in self.0.iter().copied().enumerate() {
+            if !(t.is_finite() && t >= last_t) {
+                return Err(SimError::invalid(
+                    format!("{field}[{i}]"),
+                    t,
+                    "finite times in increasing order, s",
+                ));
+            }
+            if !(v.is_finite() && (lo..=hi).contains(&v)) {
+                return Err(SimError::invalid(format!("{field}[{i}]"), v, allowed));
+            }
+            last_t = t;
+        }
+        Ok(())
+    }
+
+    /// The largest |value|.
+    pub fn max_abs(&self) -> f64 {
+        self.0.iter().map(|p| p[1].abs()).fold(0.0, f64::max)
+    }
+}
+
+impl SetpointSchedule {
+    /// Checks every signal against what the plant can do.
+    pub fn validate(&self, plant: &Plant) -> Result<(), SimError> {
+        self.roll_deg
+            .validate("setpoint.roll_deg", -30.0, 30.0, "-30..30 deg")?;
+        self.pitch_deg
+            .validate("setpoint.pitch_deg", -30.0, 30.0, "-30..30 deg")?;
+        let g = &plant.geometry;
+        let reach = g.thigh_length_m + g.calf_length_m;
+        let top = reach + g.wheel_radius_m + g.hip_z_m.abs();
+        self.height_m.validate(
+            "setpoint.height_m",
+            0.05,
+            top,
+            &format!("0.05..{top:.3} m (the legs' reach)"),
+        )?;
+        let w = plant.wheel_motor.no_load_speed_rad_s.to_degrees();
+        self.wheel_speed_deg_s.validate(
+            "setpoint.wheel_speed_deg_s",
+            -w,
+            w,
+            &format!("|speed| <= the wheel motor's no-load speed, {w:.0} deg/s"),
+        )
     }
 }

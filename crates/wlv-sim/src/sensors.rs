@@ -65,11 +65,11 @@ impl SensorModel {
         ];
         for (field, v, max) in scalars {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                return Err(SimError::Config {
+                return Err(SimError::invalid(
                     field,
-                    value: v,
-                    allowed: "0 up to a physical maximum (latency 1 s, angles 90 deg)",
-                });
+                    v,
+                    "0 up to a physical maximum (latency 1 s, angles 90 deg)",
+                ));
             }
         }
         for (field, b) in [
@@ -77,11 +77,7 @@ impl SensorModel {
             ("sensors.gyro_bias_deg_s", self.gyro_bias_deg_s),
         ] {
             if let Some(v) = b.iter().copied().find(|v| !v.is_finite()) {
-                return Err(SimError::Config {
-                    field,
-                    value: v,
-                    allowed: "finite",
-                });
+                return Err(SimError::invalid(field, v, "finite"));
             }
         }
         Ok(())

@@ -125,55 +125,75 @@ pub struct Simulation {
     control_every: u64,
 }
 
-fn check(field: &'static str, value: f64, ok: bool, allowed: &'static str) -> Result<(), SimError> {
+fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), SimError> {
     if value.is_finite() && ok {
         Ok(())
     } else {
-        Err(SimError::Config {
-            field,
-            value,
-            allowed,
-        })
+        Err(SimError::invalid(field, value, allowed))
+    }
+}
+
+impl SimConfig {
+    /// Checks every field (the error names it by its path, e.g. `terrain.length_m`) and builds
+    /// the ground.
+    pub fn validate(&self) -> Result<Ground, SimError> {
+        let dt = self.physics_dt_s;
+        check(
+            "physics_dt_s",
+            dt,
+            dt > 0.0 && dt <= 0.01,
+            "0 < dt <= 0.01 s",
+        )?;
+        let ratio = self.control_dt_s / dt;
+        check(
+            "control_dt_s",
+            self.control_dt_s,
+            ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6,
+            "a whole multiple of physics_dt_s",
+        )?;
+        let d = self.duration_s;
+        check(
+            "duration_s",
+            d,
+            d > 0.0 && d <= 3600.0,
+            "0 < duration <= 3600 s",
+        )?;
+        let r = self.log_rate_hz;
+        check(
+            "log_rate_hz",
+            r,
+            r > 0.0 && r <= 1.0 / dt + 1e-9,
+            "0 < rate <= 1 / physics_dt_s",
+        )?;
+        check("start_x_m", self.start_x_m, true, "finite")?;
+        let h = self.drop_height_m;
+        check("drop_height_m", h, (0.0..=1.0).contains(&h), "0..1 m")?;
+        check(
+            "max_tilt_deg",
+            self.max_tilt_deg,
+            self.max_tilt_deg > 0.0 && self.max_tilt_deg <= 90.0,
+            "0 < limit <= 90 deg",
+        )?;
+        check(
+            "stall_time_s",
+            self.stall_time_s,
+            self.stall_time_s > 0.0,
+            "> 0 s",
+        )?;
+        self.plant.validate()?;
+        self.setpoint.validate(&self.plant)?;
+        self.sensors.validate()?;
+        self.controller.validate().map_err(SimError::controller)?;
+        self.terrain.build()
     }
 }
 
 impl Simulation {
     /// Builds the world and the controller.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
-        check(
-            "physics_dt_s",
-            config.physics_dt_s,
-            config.physics_dt_s > 0.0 && config.physics_dt_s <= 0.01,
-            "0 < dt <= 0.01 s",
-        )?;
+        let ground = config.validate()?;
+        let controller = Controller::new(config.controller).map_err(SimError::controller)?;
         let ratio = config.control_dt_s / config.physics_dt_s;
-        check(
-            "control_dt_s",
-            config.control_dt_s,
-            ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6,
-            "a whole multiple of physics_dt_s",
-        )?;
-        check(
-            "duration_s",
-            config.duration_s,
-            config.duration_s > 0.0,
-            "> 0 s",
-        )?;
-        check(
-            "log_rate_hz",
-            config.log_rate_hz,
-            config.log_rate_hz > 0.0,
-            "> 0 Hz",
-        )?;
-        config
-            .plant
-            .geometry
-            .validate()
-            .map_err(|e| SimError::Controller(format!("plant geometry: {e}")))?;
-        config.sensors.validate()?;
-        let ground = config.terrain.build()?;
-        let controller =
-            Controller::new(config.controller).map_err(|e| SimError::Controller(e.to_string()))?;
         let speed = config
             .setpoint
             .wheel_speed_deg_s

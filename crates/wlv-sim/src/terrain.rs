@@ -147,11 +147,7 @@ pub struct Ground {
 }
 
 fn bad(field: &'static str, value: f64, allowed: &'static str) -> SimError {
-    SimError::Config {
-        field,
-        value,
-        allowed,
-    }
+    SimError::invalid(field, value, allowed)
 }
 
 fn require(

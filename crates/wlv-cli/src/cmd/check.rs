@@ -1,0 +1,32 @@
+//! `wlv check`: validate a scenario, run nothing, write nothing.
+
+use crate::{scenario, Failure};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `wlv check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// The scenario file.
+    scenario: PathBuf,
+    /// Override a field, e.g. `--set controller.vmc.kpz=6000` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+/// Runs `wlv check`.
+pub fn run(args: &CheckArgs) -> Result<(), Failure> {
+    let s = scenario::load(&args.scenario, &args.sets, None).map_err(Failure::input)?;
+    println!(
+        "{}: scenario `{}` is valid: {} run(s): {}",
+        args.scenario.display(),
+        s.name,
+        s.runs.len(),
+        s.runs
+            .iter()
+            .map(|r| r.variant.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(())
+}
