@@ -3,7 +3,11 @@
 //! Exit status: 0 success, 1 a check failed (e.g. a run failed), 2 bad input or usage.
 
 mod cmd;
+mod mcap_log;
+mod output;
+mod plots;
 mod scenario;
+mod series;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +24,8 @@ struct Cli {
 enum Command {
     /// Joint angles and leg vectors that put the body in a posture.
     Pose(cmd::pose::PoseArgs),
+    /// Run every variant of a scenario; write MCAP, CSV, plots and summary.json.
+    Run(cmd::run::RunArgs),
     /// Validate a scenario file without running it.
     Check(cmd::check::CheckArgs),
 }
@@ -48,6 +54,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Pose(args) => cmd::pose::run(&args),
         Command::Check(args) => cmd::check::run(&args),
+        Command::Run(args) => cmd::run::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,12 @@ use wlv_kin::Vec3;
 pub trait Recorder {
     /// One sample, at the log rate.
     fn record(&mut self, sample: &Sample);
+
+    /// Whether the run should stop now (e.g. on Ctrl-C, or when writing failed); it then ends
+    /// as `Failed` with the reason, and what was recorded is kept.
+    fn stop_requested(&self) -> Option<String> {
+        None
+    }
 }
 
 /// Keeps every sample in memory.
@@ -115,6 +121,13 @@ pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary,
             let sample = sim.sample();
             if steps % log_every == 0 {
                 recorder.record(&sample);
+                if let Some(reason) = recorder.stop_requested() {
+                    outcome = Outcome::Failed {
+                        reason,
+                        time_s: sim.time_s(),
+                    };
+                    break;
+                }
             }
             if let Some(reason) = failure(&sim, &sample, &mut stall) {
                 outcome = Outcome::Failed {

@@ -614,7 +614,7 @@ impl Ground {
 
     /// The strips across y: `(y0, y1, rows)`. A profile that differs between the tracks gets
     /// one strip per track, so the jump at y = 0 is not smeared over a triangle.
-    fn strips(&self, half_width_m: f64) -> Vec<(f64, f64, u32)> {
+    fn strips(&self, half_width_m: f64, dy: f64) -> Vec<(f64, f64, u32)> {
         match (&self.terrain, &self.detail) {
             (
                 &Terrain::Obstacles {
@@ -624,7 +624,7 @@ impl Ground {
             ) => {
                 let r = bumps.iter().map(|b| b.radius).fold(0.0, f64::max);
                 let inner = (w + r).min(half_width_m);
-                let rows = ((2.0 * inner) / MESH_DY_M).ceil().max(1.0) as u32;
+                let rows = ((2.0 * inner) / dy).ceil().max(1.0) as u32;
                 let mut s = vec![(-inner, inner, rows)];
                 if inner < half_width_m {
                     s.push((-half_width_m, -inner, 1));
@@ -639,7 +639,13 @@ impl Ground {
     /// The mesh over `x_min..x_max` and `|y| <= half_width_m`, sampled every [`MESH_DX_M`]
     /// along x (plus the kinks), in strips across y (see [`Ground::mesh_error_bound_m`]).
     pub fn mesh(&self, x_min: f64, x_max: f64, half_width_m: f64) -> Mesh {
-        let n = ((x_max - x_min) / MESH_DX_M).ceil().max(1.0) as u32;
+        self.mesh_sampled(x_min, x_max, half_width_m, MESH_DX_M, MESH_DY_M)
+    }
+
+    /// [`Ground::mesh`] at other spacings (e.g. a coarser mesh for display); the error bound
+    /// holds only at the default spacings.
+    pub fn mesh_sampled(&self, x_min: f64, x_max: f64, half_width_m: f64, dx: f64, dy: f64) -> Mesh {
+        let n = ((x_max - x_min) / dx).ceil().max(1.0) as u32;
         let mut xs: Vec<f64> = (0..=n)
             .map(|i| x_min + f64::from(i) * (x_max - x_min) / f64::from(n))
             .collect();
@@ -651,7 +657,7 @@ impl Ground {
         xs.sort_by(f64::total_cmp);
         xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
         let mut mesh = Mesh::default();
-        for (y0, y1, rows) in self.strips(half_width_m) {
+        for (y0, y1, rows) in self.strips(half_width_m, dy) {
             let base = mesh.vertices.len() as u32;
             let cols = rows + 1;
             for &x in &xs {

@@ -1,0 +1,497 @@
+//! The MCAP log of one run, laid out as `../shared/LOGGING.md` describes: JSON messages with
+//! JSON Schemas on every channel, Foxglove's schemas for the 3D scene, `wlv.*` types for plots.
+
+use crate::series::{joint_name, Event, JOINTS};
+use anyhow::{Context, Result};
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, WriteOptions};
+use serde_json::{json, Map, Value};
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use wlv_kin::{LegId, VehicleGeometry};
+use wlv_sim::{Ground, Plant, Sample};
+
+const FRAME_TRANSFORMS: &str = include_str!("../assets/schemas/FrameTransforms.json");
+const SCENE_UPDATE: &str = include_str!("../assets/schemas/SceneUpdate.json");
+const POSE_IN_FRAME: &str = include_str!("../assets/schemas/PoseInFrame.json");
+const LOG: &str = include_str!("../assets/schemas/Log.json");
+
+/// Every topic with its schema name; `wlv.*` schemas are derived from the first message.
+pub const TOPICS: [(&str, &str); 11] = [
+    ("/tf", "foxglove.FrameTransforms"),
+    ("/scene", "foxglove.SceneUpdate"),
+    ("/terrain", "foxglove.SceneUpdate"),
+    ("/intent", "foxglove.SceneUpdate"),
+    ("/body/pose", "foxglove.PoseInFrame"),
+    ("/attitude", "wlv.Attitude"),
+    ("/joints", "wlv.Joints"),
+    ("/imu", "wlv.Imu"),
+    ("/vmc", "wlv.Vmc"),
+    ("/wheels", "wlv.Wheels"),
+    ("/events", "foxglove.Log"),
+];
+
+/// Simulated seconds to nanoseconds.
+pub fn ns(t_s: f64) -> u64 {
+    (t_s * 1e9).round().max(0.0) as u64
+}
+
+fn stamp(t_ns: u64) -> Value {
+    json!({"sec": t_ns / 1_000_000_000, "nsec": t_ns % 1_000_000_000})
+}
+
+fn v3(x: f64, y: f64, z: f64) -> Value {
+    json!({"x": x, "y": y, "z": z})
+}
+
+fn quat_y(angle: f64) -> Value {
+    json!({"x": 0.0, "y": (angle / 2.0).sin(), "z": 0.0, "w": (angle / 2.0).cos()})
+}
+
+fn identity() -> Value {
+    json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0})
+}
+
+fn pose(p: Value, q: Value) -> Value {
+    json!({"position": p, "orientation": q})
+}
+
+fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
+    json!({"r": r, "g": g, "b": b, "a": a})
+}
+
+/// A quaternion (x, y, z, w) from roll, pitch, yaw (`Rz Ry Rx`).
+fn quat_rpy(roll: f64, pitch: f64, yaw: f64) -> Value {
+    let (sr, cr) = (roll / 2.0).sin_cos();
+    let (sp, cp) = (pitch / 2.0).sin_cos();
+    let (sy, cy) = (yaw / 2.0).sin_cos();
+    json!({
+        "x": sr * cp * cy - cr * sp * sy,
+        "y": cr * sp * cy + sr * cp * sy,
+        "z": cr * cp * sy - sr * sp * cy,
+        "w": cr * cp * cy + sr * sp * sy,
+    })
+}
+
+/// A scene entity with every field present (Foxglove's schemas require them all).
+fn entity(t_ns: u64, frame: &str, id: &str, frame_locked: bool) -> Map<String, Value> {
+    let mut m = Map::new();
+    m.insert("timestamp".into(), stamp(t_ns));
+    m.insert("frame_id".into(), json!(frame));
+    m.insert("id".into(), json!(id));
+    m.insert("lifetime".into(), json!({"sec": 0, "nsec": 0}));
+    m.insert("frame_locked".into(), json!(frame_locked));
+    m.insert("metadata".into(), json!([]));
+    for k in [
+        "arrows",
+        "cubes",
+        "spheres",
+        "cylinders",
+        "lines",
+        "triangles",
+        "texts",
+        "models",
+    ] {
+        m.insert(k.into(), json!([]));
+    }
+    m
+}
+
+fn push(e: &mut Map<String, Value>, key: &str, item: Value) {
+    if let Some(Value::Array(a)) = e.get_mut(key) {
+        a.push(item);
+    }
+}
+
+fn line(points: Vec<Value>, c: Value, thickness: f64) -> Value {
+    json!({
+        "type": 0, "pose": pose(v3(0.0, 0.0, 0.0), identity()), "thickness": thickness,
+        "scale_invariant": false, "points": points, "color": c, "colors": [], "indices": []
+    })
+}
+
+/// A JSON Schema that requires every field of `example`, with its JSON types.
+pub fn schema_of(title: &str, example: &Value) -> Value {
+    fn walk(v: &Value) -> Value {
+        match v {
+            Value::Object(m) => {
+                let props: Map<String, Value> =
+                    m.iter().map(|(k, v)| (k.clone(), walk(v))).collect();
+                let required: Vec<&String> = m.keys().collect();
+                json!({"type": "object", "properties": props, "required": required})
+            }
+            Value::Array(a) => match a.first() {
+                Some(first) => json!({"type": "array", "items": walk(first)}),
+                None => json!({"type": "array"}),
+            },
+            Value::Bool(_) => json!({"type": "boolean"}),
+            Value::Number(n) if n.is_i64() || n.is_u64() => json!({"type": "integer"}),
+            Value::Number(_) => json!({"type": "number"}),
+            Value::String(_) => json!({"type": "string"}),
+            Value::Null => json!({"type": "null"}),
+        }
+    }
+    let mut s = walk(example);
+    if let Value::Object(m) = &mut s {
+        m.insert("title".into(), json!(title));
+        m.insert("$schema".into(), json!("https://json-schema.org/draft/2020-12/schema"));
+    }
+    s
+}
+
+/// The log being written, to a temporary file until [`McapLog::finish`].
+pub struct McapLog {
+    writer: mcap::Writer<BufWriter<File>>,
+    tmp: PathBuf,
+    path: PathBuf,
+    channels: BTreeMap<&'static str, u16>,
+    sequence: BTreeMap<u16, u32>,
+    geometry: VehicleGeometry<f64>,
+    last_ns: u64,
+}
+
+/// What the header records of a run need.
+pub struct RunInfo<'a> {
+    /// Scenario name.
+    pub scenario: &'a str,
+    /// Variant name.
+    pub variant: &'a str,
+    /// The scenario file's text.
+    pub scenario_toml: &'a str,
+    /// The run's full configuration as TOML.
+    pub config_toml: &'a str,
+    /// Seeds, in words.
+    pub seeds: &'a str,
+}
+
+impl McapLog {
+    /// Opens `path`'s temporary sibling and writes the static records and the scene.
+    pub fn create(path: &Path, info: &RunInfo<'_>, plant: &Plant, ground: &Ground, x_range: (f64, f64)) -> Result<Self> {
+        let tmp = crate::output::temp_path(path);
+        let file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut writer = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .chunk_size(Some(WriteOptions::DEFAULT_CHUNK_SIZE))
+            .profile("")
+            .library(format!("wlv/{} {}", env!("CARGO_PKG_VERSION"), mcap::LIBRARY_IDENTIFIER))
+            .create(BufWriter::new(file))?;
+        let mut metadata = BTreeMap::new();
+        metadata.insert("scenario".to_string(), info.scenario.to_string());
+        metadata.insert("variant".to_string(), info.variant.to_string());
+        metadata.insert("seed".to_string(), info.seeds.to_string());
+        metadata.insert("wlv_version".to_string(), env!("CARGO_PKG_VERSION").to_string());
+        metadata.insert("scenario_toml".to_string(), info.scenario_toml.to_string());
+        metadata.insert("config_toml".to_string(), info.config_toml.to_string());
+        writer.write_metadata(&Metadata {
+            name: "wlv.run".into(),
+            metadata,
+        })?;
+        writer.attach(&Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: "scenario.toml".into(),
+            media_type: "application/toml".into(),
+            data: Cow::Borrowed(info.scenario_toml.as_bytes()),
+        })?;
+        let mut log = Self {
+            writer,
+            tmp,
+            path: path.to_path_buf(),
+            channels: BTreeMap::new(),
+            sequence: BTreeMap::new(),
+            geometry: plant.geometry,
+            last_ns: 0,
+        };
+        for (topic, schema) in TOPICS {
+            let data = match schema {
+                "foxglove.FrameTransforms" => Some(FRAME_TRANSFORMS),
+                "foxglove.SceneUpdate" => Some(SCENE_UPDATE),
+                "foxglove.PoseInFrame" => Some(POSE_IN_FRAME),
+                "foxglove.Log" => Some(LOG),
+                _ => None,
+            };
+            if let Some(d) = data {
+                let sid = log.writer.add_schema(schema, "jsonschema", d.as_bytes())?;
+                let cid = log.writer.add_channel(sid, topic, "json", &BTreeMap::new())?;
+                log.channels.insert(topic, cid);
+            }
+        }
+        log.write_scene(plant)?;
+        log.write_terrain(ground, x_range)?;
+        Ok(log)
+    }
+
+    fn write(&mut self, topic: &'static str, t_ns: u64, msg: &Value) -> Result<()> {
+        let channel_id = match self.channels.get(topic) {
+            Some(&c) => c,
+            None => {
+                // a wlv.* channel: its schema from its first message
+                let name = TOPICS
+                    .iter()
+                    .find(|(t, _)| *t == topic)
+                    .map_or("wlv.Unknown", |(_, s)| *s);
+                let schema = serde_json::to_vec(&schema_of(name, msg))?;
+                let sid = self.writer.add_schema(name, "jsonschema", &schema)?;
+                let cid = self.writer.add_channel(sid, topic, "json", &BTreeMap::new())?;
+                self.channels.insert(topic, cid);
+                cid
+            }
+        };
+        let seq = self.sequence.entry(channel_id).or_insert(0);
+        *seq += 1;
+        self.writer.write_to_known_channel(
+            &MessageHeader {
+                channel_id,
+                sequence: *seq,
+                log_time: t_ns,
+                publish_time: t_ns,
+            },
+            &serde_json::to_vec(msg)?,
+        )?;
+        self.last_ns = self.last_ns.max(t_ns);
+        Ok(())
+    }
+
+    /// The vehicle's parts, frame-locked to their frames, once.
+    fn write_scene(&mut self, plant: &Plant) -> Result<()> {
+        let g = plant.geometry;
+        let [bx, by, bz] = plant.body_size_m;
+        let mut entities = Vec::new();
+        let mut body = entity(0, "base_link", "body", true);
+        push(
+            &mut body,
+            "cubes",
+            json!({"pose": pose(v3(0.0, 0.0, 0.0), identity()), "size": v3(bx, by, bz),
+                   "color": color(0.55, 0.6, 0.7, 0.9)}),
+        );
+        entities.push(Value::Object(body));
+        for leg in LegId::ALL {
+            let n = leg_name(leg);
+            for (part, len) in [("thigh", g.thigh_length_m), ("calf", g.calf_length_m)] {
+                let mut e = entity(0, &format!("{n}_{part}"), &format!("{n}_{part}"), true);
+                push(
+                    &mut e,
+                    "cubes",
+                    json!({"pose": pose(v3(len / 2.0, 0.0, 0.0), identity()),
+                           "size": v3(len, 0.03, 0.03), "color": color(0.2, 0.3, 0.8, 1.0)}),
+                );
+                entities.push(Value::Object(e));
+            }
+            let mut w = entity(0, &format!("{n}_wheel"), &format!("{n}_wheel"), true);
+            // a cylinder's flat faces are normal to its z: turn it 90 deg about x
+            let (s, c) = (std::f64::consts::FRAC_PI_4.sin(), std::f64::consts::FRAC_PI_4.cos());
+            push(
+                &mut w,
+                "cylinders",
+                json!({"pose": pose(v3(0.0, 0.0, 0.0), json!({"x": s, "y": 0.0, "z": 0.0, "w": c})),
+                       "size": v3(2.0 * g.wheel_radius_m, 2.0 * g.wheel_radius_m, g.wheel_width_m),
+                       "bottom_scale": 1.0, "top_scale": 1.0, "color": color(0.1, 0.1, 0.1, 1.0)}),
+            );
+            // a spoke, so the wheel's turning shows
+            push(
+                &mut w,
+                "cubes",
+                json!({"pose": pose(v3(g.wheel_radius_m / 2.0, 0.0, 0.0), identity()),
+                       "size": v3(g.wheel_radius_m, g.wheel_width_m + 0.004, 0.01),
+                       "color": color(0.9, 0.8, 0.1, 1.0)}),
+            );
+            entities.push(Value::Object(w));
+        }
+        self.write("/scene", 0, &json!({"deletions": [], "entities": entities}))
+    }
+
+    /// The terrain as a triangle list in `world`, once (coarser than the physics mesh).
+    fn write_terrain(&mut self, ground: &Ground, (x0, x1): (f64, f64)) -> Result<()> {
+        let mesh = ground.mesh_sampled(x0, x1, 0.6, 0.02, 0.05);
+        let points: Vec<Value> = mesh.vertices.iter().map(|v| v3(v[0], v[1], v[2])).collect();
+        let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+        let mut e = entity(0, "world", "terrain", false);
+        push(
+            &mut e,
+            "triangles",
+            json!({"pose": pose(v3(0.0, 0.0, 0.0), identity()), "points": points,
+                   "color": color(0.45, 0.55, 0.4, 1.0), "colors": [], "indices": indices}),
+        );
+        self.write("/terrain", 0, &json!({"deletions": [], "entities": [Value::Object(e)]}))
+    }
+
+    /// Every per-tick topic for one sample.
+    pub fn write_sample(&mut self, s: &Sample, setpoint: &wlv_ctrl::Setpoint<f32>) -> Result<()> {
+        let t = ns(s.t_s);
+        let g = self.geometry;
+        let q = s.orientation_xyzw;
+        let body_q = json!({"x": q[0], "y": q[1], "z": q[2], "w": q[3]});
+        let p = s.position_m;
+        let tf = |parent: &str, child: &str, tr: Value, rot: Value| {
+            json!({"timestamp": stamp(t), "parent_frame_id": parent, "child_frame_id": child,
+                   "translation": tr, "rotation": rot})
+        };
+        let mut transforms = vec![tf("world", "base_link", v3(p.x, p.y, p.z), body_q.clone())];
+        for leg in LegId::ALL {
+            let n = leg_name(leg);
+            let k = 3 * leg.index();
+            let h = g.hip_in_body(leg);
+            let out = if leg.is_left() { g.wheel_outboard_m } else { -g.wheel_outboard_m };
+            transforms.push(tf("base_link", &format!("{n}_hip"), v3(h.x, h.y, h.z), identity()));
+            transforms.push(tf(&format!("{n}_hip"), &format!("{n}_thigh"), v3(0.0, 0.0, 0.0), quat_y(s.joints[k].angle_rad)));
+            transforms.push(tf(&format!("{n}_thigh"), &format!("{n}_calf"), v3(g.thigh_length_m, 0.0, 0.0), quat_y(s.joints[k + 1].angle_rad)));
+            transforms.push(tf(&format!("{n}_calf"), &format!("{n}_wheel"), v3(g.calf_length_m, out, 0.0), quat_y(s.joints[k + 2].angle_rad)));
+        }
+        self.write("/tf", t, &json!({"transforms": transforms}))?;
+        self.write(
+            "/body/pose",
+            t,
+            &json!({"timestamp": stamp(t), "frame_id": "world", "pose": pose(v3(p.x, p.y, p.z), body_q)}),
+        )?;
+        let d = &s.diagnostics;
+        let deg = |r: f32| f64::from(r).to_degrees();
+        self.write(
+            "/attitude",
+            t,
+            &json!({
+                "timestamp": stamp(t),
+                "roll_deg": s.attitude.roll_rad.to_degrees(),
+                "pitch_deg": s.attitude.pitch_rad.to_degrees(),
+                "yaw_deg": s.attitude.yaw_rad.to_degrees(),
+                "height_m": p.z,
+                "stand_height_m": f64::from(d.measured_stand_height_m),
+                "desired_roll_deg": deg(setpoint.roll_rad),
+                "desired_pitch_deg": deg(setpoint.pitch_rad),
+                "desired_height_m": f64::from(setpoint.height_m),
+                "virtual_roll_deg": deg(d.virtual_posture.roll_rad),
+                "virtual_pitch_deg": deg(d.virtual_posture.pitch_rad),
+                "virtual_stand_height_m": f64::from(d.virtual_posture.stand_height_m),
+                "speed_m_s": s.velocity_m_s.x,
+            }),
+        )?;
+        let mut joints = Map::new();
+        joints.insert("timestamp".into(), stamp(t));
+        for (k, j) in s.joints.iter().enumerate() {
+            joints.insert(
+                joint_name(k),
+                json!({"angle_deg": j.angle_rad.to_degrees(), "velocity_deg_s": j.speed_rad_s.to_degrees(),
+                       "commanded_torque_nm": j.commanded_nm, "applied_torque_nm": j.applied_nm}),
+            );
+        }
+        self.write("/joints", t, &Value::Object(joints))?;
+        let imu = &s.sensors.imu;
+        let (w, a) = (imu.angular_velocity_rad_s, imu.linear_acceleration_m_s2);
+        self.write(
+            "/imu",
+            t,
+            &json!({
+                "timestamp": stamp(t),
+                "roll_deg": deg(imu.attitude.roll_rad), "pitch_deg": deg(imu.attitude.pitch_rad),
+                "yaw_deg": deg(imu.attitude.yaw_rad),
+                "angular_velocity_deg_s": v3(deg(w.x), deg(w.y), deg(w.z)),
+                "linear_acceleration_m_s2": v3(f64::from(a.x), f64::from(a.y), f64::from(a.z)),
+            }),
+        )?;
+        let mut vmc = Map::new();
+        let mut wheels = Map::new();
+        vmc.insert("timestamp".into(), stamp(t));
+        wheels.insert("timestamp".into(), stamp(t));
+        for leg in LegId::ALL {
+            let i = leg.index();
+            let l = &d.legs[i];
+            vmc.insert(
+                leg_name(leg).into(),
+                json!({"force_x_n": f64::from(l.virtual_force_n.x), "force_z_n": f64::from(l.virtual_force_n.y),
+                       "desired_x_m": f64::from(l.desired_m.x), "desired_down_m": f64::from(l.desired_m.y),
+                       "measured_x_m": f64::from(l.measured_m.x), "measured_down_m": f64::from(l.measured_m.y)}),
+            );
+            let f = s.contact_force_n[i];
+            wheels.insert(
+                leg_name(leg).into(),
+                json!({"speed_deg_s": s.joints[3 * i + 2].speed_rad_s.to_degrees(),
+                       "contact_force_n": v3(f.x, f.y, f.z), "in_contact": f.z > crate::series::CONTACT_N}),
+            );
+        }
+        self.write("/vmc", t, &Value::Object(vmc))?;
+        self.write("/wheels", t, &Value::Object(wheels))?;
+        self.write_intent(s)
+    }
+
+    /// The controller's intent beside the physics: each leg's virtual spring from the hip to
+    /// the wheel centre it wants, and the virtual desired posture as a ghost body.
+    fn write_intent(&mut self, s: &Sample) -> Result<()> {
+        let t = ns(s.t_s);
+        let g = self.geometry;
+        let d = &s.diagnostics;
+        let mut springs = entity(t, "base_link", "virtual_springs", true);
+        for leg in LegId::ALL {
+            let o = g.hip_frame_origin_in_body(leg);
+            let want = d.legs[leg.index()].desired_m;
+            let w = g.hip_to_body(leg, wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)));
+            push(&mut springs, "lines", line(vec![v3(o.x, o.y, o.z), v3(w.x, w.y, w.z)], color(1.0, 0.5, 0.0, 1.0), 0.01));
+            push(
+                &mut springs,
+                "spheres",
+                json!({"pose": pose(v3(w.x, w.y, w.z), identity()), "size": v3(0.03, 0.03, 0.03),
+                       "color": color(1.0, 0.5, 0.0, 1.0)}),
+            );
+        }
+        let p = s.position_m;
+        let mut ghost = entity(t, "world", "virtual_posture", false);
+        let v = d.virtual_posture;
+        push(
+            &mut ghost,
+            "cubes",
+            json!({"pose": pose(v3(p.x, p.y, p.z + 0.15),
+                               quat_rpy(f64::from(v.roll_rad), f64::from(v.pitch_rad), s.attitude.yaw_rad)),
+                   "size": v3(0.8, 0.3, 0.02), "color": color(1.0, 0.5, 0.0, 0.35)}),
+        );
+        self.write(
+            "/intent",
+            t,
+            &json!({"deletions": [], "entities": [Value::Object(springs), Value::Object(ghost)]}),
+        )
+    }
+
+    /// One event on `/events`.
+    pub fn write_event(&mut self, e: &Event) -> Result<()> {
+        let t = ns(e.t_s);
+        self.write(
+            "/events",
+            t,
+            &json!({"timestamp": stamp(t), "level": e.level, "message": e.message, "name": "wlv",
+                    "file": "", "line": 0}),
+        )
+    }
+
+    /// Closes the log (summary, indexes, footer) and moves it to its final name.
+    pub fn finish(mut self) -> Result<PathBuf> {
+        self.writer.finish()?;
+        let file = self
+            .writer
+            .into_inner()
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("cannot flush {}: {}", self.tmp.display(), e.error()))?;
+        file.sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)?;
+        Ok(self.path)
+    }
+
+    /// The last log time written, ns.
+    pub fn last_ns(&self) -> u64 {
+        self.last_ns
+    }
+}
+
+/// `fl`, `fr`, `rl`, `rr`.
+pub fn leg_name(leg: LegId) -> &'static str {
+    match leg {
+        LegId::FrontLeft => "fl",
+        LegId::FrontRight => "fr",
+        LegId::RearLeft => "rl",
+        LegId::RearRight => "rr",
+    }
+}
+
+/// The joints' names in `motor_index` order, for reference.
+pub fn joint_names() -> Vec<String> {
+    (0..JOINTS).map(joint_name).collect()
+}

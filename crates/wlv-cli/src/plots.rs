@@ -1,0 +1,181 @@
+//! PNG plots (plotters, bitmap backend, DejaVu Sans embedded so they work on any machine).
+
+use crate::series::TraceRow;
+use anyhow::{anyhow, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        // the font is ours and valid; if it were not, text would be missing, not the plot
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// One line of a panel.
+pub struct Line<'a> {
+    /// Legend text.
+    pub label: String,
+    /// Colour.
+    pub color: RGBColor,
+    /// Points (t, value).
+    pub points: &'a [(f64, f64)],
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// The i-th colour of the palette.
+pub fn color(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, title: &str, x_label: &str, y_label: &str, lines: &[Line<'_>]) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| anyhow!("plot `{title}`: {e}");
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for l in lines {
+        for &(x, y) in l.points {
+            if x.is_finite() && y.is_finite() {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+    }
+    if x0 > x1 {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    let pad = ((y1 - y0) * 0.08).max(1e-6);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(8)
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for l in lines {
+        let c = l.color;
+        chart
+            .draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(2)))
+            .map_err(|e| err(&e))?
+            .label(l.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+    }
+    if lines.len() > 1 || lines.iter().any(|l| !l.label.is_empty()) {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(&e))?;
+    }
+    Ok(())
+}
+
+/// A PNG of stacked panels, each `(title, y label, lines)`, written atomically.
+pub fn stacked(path: &Path, panels: &[(String, String, Vec<Line<'_>>)], x_label: &str) -> Result<()> {
+    register_font();
+    let tmp = crate::output::temp_path(path);
+    {
+        let height = 300 * panels.len().max(1) as u32;
+        let root = BitMapBackend::new(&tmp, (1000, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
+        let areas = root.split_evenly((panels.len().max(1), 1));
+        for (area, (title, y, lines)) in areas.iter().zip(panels) {
+            panel(area, title, x_label, y, lines)?;
+        }
+        root.present().map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
+    }
+    crate::output::commit(path)
+}
+
+/// Per-variant plot: attitude, height and joint torques against time.
+pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
+    let col = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<(f64, f64)> { rows.iter().map(|r| (r.t_s, f(r))).collect() };
+    let pitch = col(&|r| r.pitch_deg);
+    let roll = col(&|r| r.roll_deg);
+    let dpitch = col(&|r| r.desired_pitch_deg);
+    let height = col(&|r| r.z_m);
+    let torques: Vec<Vec<(f64, f64)>> = (0..12)
+        .filter(|k| k % 3 != 2)
+        .map(|k| col(&|r| r.torque_nm[k]))
+        .collect();
+    let names: Vec<String> = (0..12).filter(|k| k % 3 != 2).map(crate::series::joint_name).collect();
+    let torque_lines: Vec<Line<'_>> = torques
+        .iter()
+        .zip(&names)
+        .enumerate()
+        .map(|(i, (p, n))| Line { label: n.clone(), color: color(i), points: p })
+        .collect();
+    stacked(
+        path,
+        &[
+            (
+                format!("{title}: attitude"),
+                "deg".into(),
+                vec![
+                    Line { label: "pitch".into(), color: color(0), points: &pitch },
+                    Line { label: "roll".into(), color: color(1), points: &roll },
+                    Line { label: "pitch set point".into(), color: color(2), points: &dpitch },
+                ],
+            ),
+            (
+                format!("{title}: centre of mass height"),
+                "m".into(),
+                vec![Line { label: "z".into(), color: color(0), points: &height }],
+            ),
+            (format!("{title}: hip and knee torques"), "N m".into(), torque_lines),
+        ],
+        "time (s)",
+    )
+}
+
+/// All variants overlaid: pitch, roll and height against time (like the thesis's Fig 6-6,
+/// 6-9 to 6-11).
+pub fn overlay_plot(path: &Path, title: &str, runs: &[(String, &[TraceRow])]) -> Result<()> {
+    let series = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<Vec<(f64, f64)>> {
+        runs.iter().map(|(_, rows)| rows.iter().map(|r| (r.t_s, f(r))).collect()).collect()
+    };
+    let (pitch, roll, height) = (series(&|r| r.pitch_deg), series(&|r| r.roll_deg), series(&|r| r.z_m));
+    fn lines<'a>(data: &'a [Vec<(f64, f64)>], runs: &[(String, &[TraceRow])]) -> Vec<Line<'a>> {
+        data.iter()
+            .zip(runs)
+            .enumerate()
+            .map(|(i, (p, (n, _)))| Line { label: n.clone(), color: color(i), points: p })
+            .collect()
+    }
+    stacked(
+        path,
+        &[
+            (format!("{title}: pitch"), "deg".into(), lines(&pitch, runs)),
+            (format!("{title}: roll"), "deg".into(), lines(&roll, runs)),
+            (format!("{title}: centre of mass height"), "m".into(), lines(&height, runs)),
+        ],
+        "time (s)",
+    )
+}
