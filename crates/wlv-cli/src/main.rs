@@ -2,6 +2,7 @@
 //!
 //! Exit status: 0 success, 1 a check failed (e.g. a run failed), 2 bad input or usage.
 
+mod bundled;
 mod cmd;
 mod mcap_log;
 mod output;
@@ -28,6 +29,8 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Validate a scenario file without running it.
     Check(cmd::check::CheckArgs),
+    /// List the bundled scenarios (run one by name: `wlv run terrain-2`).
+    Scenarios(cmd::scenarios::ScenariosArgs),
 }
 
 /// An error that carries its exit status.
@@ -55,6 +58,7 @@ fn main() -> ExitCode {
         Command::Pose(args) => cmd::pose::run(&args),
         Command::Check(args) => cmd::check::run(&args),
         Command::Run(args) => cmd::run::run(&args),
+        Command::Scenarios(args) => cmd::scenarios::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,7 +1,7 @@
 //! The MCAP log of one run, laid out as `../shared/LOGGING.md` describes: JSON messages with
 //! JSON Schemas on every channel, Foxglove's schemas for the 3D scene, `wlv.*` types for plots.
 
-use crate::series::{joint_name, Event, JOINTS};
+use crate::series::{joint_name, Event};
 use anyhow::{Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions};
@@ -137,7 +137,10 @@ pub fn schema_of(title: &str, example: &Value) -> Value {
     let mut s = walk(example);
     if let Value::Object(m) = &mut s {
         m.insert("title".into(), json!(title));
-        m.insert("$schema".into(), json!("https://json-schema.org/draft/2020-12/schema"));
+        m.insert(
+            "$schema".into(),
+            json!("https://json-schema.org/draft/2020-12/schema"),
+        );
     }
     s
 }
@@ -150,7 +153,6 @@ pub struct McapLog {
     channels: BTreeMap<&'static str, u16>,
     sequence: BTreeMap<u16, u32>,
     geometry: VehicleGeometry<f64>,
-    last_ns: u64,
 }
 
 /// What the header records of a run need.
@@ -169,20 +171,34 @@ pub struct RunInfo<'a> {
 
 impl McapLog {
     /// Opens `path`'s temporary sibling and writes the static records and the scene.
-    pub fn create(path: &Path, info: &RunInfo<'_>, plant: &Plant, ground: &Ground, x_range: (f64, f64)) -> Result<Self> {
+    pub fn create(
+        path: &Path,
+        info: &RunInfo<'_>,
+        plant: &Plant,
+        ground: &Ground,
+        x_range: (f64, f64),
+    ) -> Result<Self> {
         let tmp = crate::output::temp_path(path);
-        let file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let file =
+            File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         let mut writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .chunk_size(Some(WriteOptions::DEFAULT_CHUNK_SIZE))
             .profile("")
-            .library(format!("wlv/{} {}", env!("CARGO_PKG_VERSION"), mcap::LIBRARY_IDENTIFIER))
+            .library(format!(
+                "wlv/{} {}",
+                env!("CARGO_PKG_VERSION"),
+                mcap::LIBRARY_IDENTIFIER
+            ))
             .create(BufWriter::new(file))?;
         let mut metadata = BTreeMap::new();
         metadata.insert("scenario".to_string(), info.scenario.to_string());
         metadata.insert("variant".to_string(), info.variant.to_string());
         metadata.insert("seed".to_string(), info.seeds.to_string());
-        metadata.insert("wlv_version".to_string(), env!("CARGO_PKG_VERSION").to_string());
+        metadata.insert(
+            "wlv_version".to_string(),
+            env!("CARGO_PKG_VERSION").to_string(),
+        );
         metadata.insert("scenario_toml".to_string(), info.scenario_toml.to_string());
         metadata.insert("config_toml".to_string(), info.config_toml.to_string());
         writer.write_metadata(&Metadata {
@@ -203,7 +219,6 @@ impl McapLog {
             channels: BTreeMap::new(),
             sequence: BTreeMap::new(),
             geometry: plant.geometry,
-            last_ns: 0,
         };
         for (topic, schema) in TOPICS {
             let data = match schema {
@@ -215,7 +230,9 @@ impl McapLog {
             };
             if let Some(d) = data {
                 let sid = log.writer.add_schema(schema, "jsonschema", d.as_bytes())?;
-                let cid = log.writer.add_channel(sid, topic, "json", &BTreeMap::new())?;
+                let cid = log
+                    .writer
+                    .add_channel(sid, topic, "json", &BTreeMap::new())?;
                 log.channels.insert(topic, cid);
             }
         }
@@ -235,7 +252,9 @@ impl McapLog {
                     .map_or("wlv.Unknown", |(_, s)| *s);
                 let schema = serde_json::to_vec(&schema_of(name, msg))?;
                 let sid = self.writer.add_schema(name, "jsonschema", &schema)?;
-                let cid = self.writer.add_channel(sid, topic, "json", &BTreeMap::new())?;
+                let cid = self
+                    .writer
+                    .add_channel(sid, topic, "json", &BTreeMap::new())?;
                 self.channels.insert(topic, cid);
                 cid
             }
@@ -251,7 +270,6 @@ impl McapLog {
             },
             &serde_json::to_vec(msg)?,
         )?;
-        self.last_ns = self.last_ns.max(t_ns);
         Ok(())
     }
 
@@ -282,7 +300,10 @@ impl McapLog {
             }
             let mut w = entity(0, &format!("{n}_wheel"), &format!("{n}_wheel"), true);
             // a cylinder's flat faces are normal to its z: turn it 90 deg about x
-            let (s, c) = (std::f64::consts::FRAC_PI_4.sin(), std::f64::consts::FRAC_PI_4.cos());
+            let (s, c) = (
+                std::f64::consts::FRAC_PI_4.sin(),
+                std::f64::consts::FRAC_PI_4.cos(),
+            );
             push(
                 &mut w,
                 "cylinders",
@@ -315,7 +336,11 @@ impl McapLog {
             json!({"pose": pose(v3(0.0, 0.0, 0.0), identity()), "points": points,
                    "color": color(0.45, 0.55, 0.4, 1.0), "colors": [], "indices": indices}),
         );
-        self.write("/terrain", 0, &json!({"deletions": [], "entities": [Value::Object(e)]}))
+        self.write(
+            "/terrain",
+            0,
+            &json!({"deletions": [], "entities": [Value::Object(e)]}),
+        )
     }
 
     /// Every per-tick topic for one sample.
@@ -334,11 +359,35 @@ impl McapLog {
             let n = leg_name(leg);
             let k = 3 * leg.index();
             let h = g.hip_in_body(leg);
-            let out = if leg.is_left() { g.wheel_outboard_m } else { -g.wheel_outboard_m };
-            transforms.push(tf("base_link", &format!("{n}_hip"), v3(h.x, h.y, h.z), identity()));
-            transforms.push(tf(&format!("{n}_hip"), &format!("{n}_thigh"), v3(0.0, 0.0, 0.0), quat_y(s.joints[k].angle_rad)));
-            transforms.push(tf(&format!("{n}_thigh"), &format!("{n}_calf"), v3(g.thigh_length_m, 0.0, 0.0), quat_y(s.joints[k + 1].angle_rad)));
-            transforms.push(tf(&format!("{n}_calf"), &format!("{n}_wheel"), v3(g.calf_length_m, out, 0.0), quat_y(s.joints[k + 2].angle_rad)));
+            let out = if leg.is_left() {
+                g.wheel_outboard_m
+            } else {
+                -g.wheel_outboard_m
+            };
+            transforms.push(tf(
+                "base_link",
+                &format!("{n}_hip"),
+                v3(h.x, h.y, h.z),
+                identity(),
+            ));
+            transforms.push(tf(
+                &format!("{n}_hip"),
+                &format!("{n}_thigh"),
+                v3(0.0, 0.0, 0.0),
+                quat_y(s.joints[k].angle_rad),
+            ));
+            transforms.push(tf(
+                &format!("{n}_thigh"),
+                &format!("{n}_calf"),
+                v3(g.thigh_length_m, 0.0, 0.0),
+                quat_y(s.joints[k + 1].angle_rad),
+            ));
+            transforms.push(tf(
+                &format!("{n}_calf"),
+                &format!("{n}_wheel"),
+                v3(g.calf_length_m, out, 0.0),
+                quat_y(s.joints[k + 2].angle_rad),
+            ));
         }
         self.write("/tf", t, &json!({"transforms": transforms}))?;
         self.write(
@@ -425,8 +474,19 @@ impl McapLog {
         for leg in LegId::ALL {
             let o = g.hip_frame_origin_in_body(leg);
             let want = d.legs[leg.index()].desired_m;
-            let w = g.hip_to_body(leg, wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)));
-            push(&mut springs, "lines", line(vec![v3(o.x, o.y, o.z), v3(w.x, w.y, w.z)], color(1.0, 0.5, 0.0, 1.0), 0.01));
+            let w = g.hip_to_body(
+                leg,
+                wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)),
+            );
+            push(
+                &mut springs,
+                "lines",
+                line(
+                    vec![v3(o.x, o.y, o.z), v3(w.x, w.y, w.z)],
+                    color(1.0, 0.5, 0.0, 1.0),
+                    0.01,
+                ),
+            );
             push(
                 &mut springs,
                 "spheres",
@@ -465,19 +525,13 @@ impl McapLog {
     /// Closes the log (summary, indexes, footer) and moves it to its final name.
     pub fn finish(mut self) -> Result<PathBuf> {
         self.writer.finish()?;
-        let file = self
-            .writer
-            .into_inner()
-            .into_inner()
-            .map_err(|e| anyhow::anyhow!("cannot flush {}: {}", self.tmp.display(), e.error()))?;
+        let file =
+            self.writer.into_inner().into_inner().map_err(|e| {
+                anyhow::anyhow!("cannot flush {}: {}", self.tmp.display(), e.error())
+            })?;
         file.sync_all()?;
         std::fs::rename(&self.tmp, &self.path)?;
         Ok(self.path)
-    }
-
-    /// The last log time written, ns.
-    pub fn last_ns(&self) -> u64 {
-        self.last_ns
     }
 }
 
@@ -489,9 +543,4 @@ pub fn leg_name(leg: LegId) -> &'static str {
         LegId::RearLeft => "rl",
         LegId::RearRight => "rr",
     }
-}
-
-/// The joints' names in `motor_index` order, for reference.
-pub fn joint_names() -> Vec<String> {
-    (0..JOINTS).map(joint_name).collect()
 }

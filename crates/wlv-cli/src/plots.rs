@@ -43,7 +43,13 @@ pub fn color(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
-fn panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, title: &str, x_label: &str, y_label: &str, lines: &[Line<'_>]) -> Result<()> {
+fn panel(
+    area: &DrawingArea<BitMapBackend<'_>, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[Line<'_>],
+) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("plot `{title}`: {e}");
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for l in lines {
@@ -98,7 +104,11 @@ fn panel(area: &DrawingArea<BitMapBackend<'_>, Shift>, title: &str, x_label: &st
 }
 
 /// A PNG of stacked panels, each `(title, y label, lines)`, written atomically.
-pub fn stacked(path: &Path, panels: &[(String, String, Vec<Line<'_>>)], x_label: &str) -> Result<()> {
+pub fn stacked(
+    path: &Path,
+    panels: &[(String, String, Vec<Line<'_>>)],
+    x_label: &str,
+) -> Result<()> {
     register_font();
     let tmp = crate::output::temp_path(path);
     {
@@ -109,14 +119,17 @@ pub fn stacked(path: &Path, panels: &[(String, String, Vec<Line<'_>>)], x_label:
         for (area, (title, y, lines)) in areas.iter().zip(panels) {
             panel(area, title, x_label, y, lines)?;
         }
-        root.present().map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
+        root.present()
+            .map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
     }
     crate::output::commit(path)
 }
 
 /// Per-variant plot: attitude, height and joint torques against time.
 pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
-    let col = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<(f64, f64)> { rows.iter().map(|r| (r.t_s, f(r))).collect() };
+    let col = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<(f64, f64)> {
+        rows.iter().map(|r| (r.t_s, f(r))).collect()
+    };
     let pitch = col(&|r| r.pitch_deg);
     let roll = col(&|r| r.roll_deg);
     let dpitch = col(&|r| r.desired_pitch_deg);
@@ -125,12 +138,19 @@ pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
         .filter(|k| k % 3 != 2)
         .map(|k| col(&|r| r.torque_nm[k]))
         .collect();
-    let names: Vec<String> = (0..12).filter(|k| k % 3 != 2).map(crate::series::joint_name).collect();
+    let names: Vec<String> = (0..12)
+        .filter(|k| k % 3 != 2)
+        .map(crate::series::joint_name)
+        .collect();
     let torque_lines: Vec<Line<'_>> = torques
         .iter()
         .zip(&names)
         .enumerate()
-        .map(|(i, (p, n))| Line { label: n.clone(), color: color(i), points: p })
+        .map(|(i, (p, n))| Line {
+            label: n.clone(),
+            color: color(i),
+            points: p,
+        })
         .collect();
     stacked(
         path,
@@ -139,17 +159,37 @@ pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
                 format!("{title}: attitude"),
                 "deg".into(),
                 vec![
-                    Line { label: "pitch".into(), color: color(0), points: &pitch },
-                    Line { label: "roll".into(), color: color(1), points: &roll },
-                    Line { label: "pitch set point".into(), color: color(2), points: &dpitch },
+                    Line {
+                        label: "pitch".into(),
+                        color: color(0),
+                        points: &pitch,
+                    },
+                    Line {
+                        label: "roll".into(),
+                        color: color(1),
+                        points: &roll,
+                    },
+                    Line {
+                        label: "pitch set point".into(),
+                        color: color(2),
+                        points: &dpitch,
+                    },
                 ],
             ),
             (
                 format!("{title}: centre of mass height"),
                 "m".into(),
-                vec![Line { label: "z".into(), color: color(0), points: &height }],
+                vec![Line {
+                    label: "z".into(),
+                    color: color(0),
+                    points: &height,
+                }],
             ),
-            (format!("{title}: hip and knee torques"), "N m".into(), torque_lines),
+            (
+                format!("{title}: hip and knee torques"),
+                "N m".into(),
+                torque_lines,
+            ),
         ],
         "time (s)",
     )
@@ -159,14 +199,24 @@ pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
 /// 6-9 to 6-11).
 pub fn overlay_plot(path: &Path, title: &str, runs: &[(String, &[TraceRow])]) -> Result<()> {
     let series = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<Vec<(f64, f64)>> {
-        runs.iter().map(|(_, rows)| rows.iter().map(|r| (r.t_s, f(r))).collect()).collect()
+        runs.iter()
+            .map(|(_, rows)| rows.iter().map(|r| (r.t_s, f(r))).collect())
+            .collect()
     };
-    let (pitch, roll, height) = (series(&|r| r.pitch_deg), series(&|r| r.roll_deg), series(&|r| r.z_m));
+    let (pitch, roll, height) = (
+        series(&|r| r.pitch_deg),
+        series(&|r| r.roll_deg),
+        series(&|r| r.z_m),
+    );
     fn lines<'a>(data: &'a [Vec<(f64, f64)>], runs: &[(String, &[TraceRow])]) -> Vec<Line<'a>> {
         data.iter()
             .zip(runs)
             .enumerate()
-            .map(|(i, (p, (n, _)))| Line { label: n.clone(), color: color(i), points: p })
+            .map(|(i, (p, (n, _)))| Line {
+                label: n.clone(),
+                color: color(i),
+                points: p,
+            })
             .collect()
     }
     stacked(
@@ -174,7 +224,11 @@ pub fn overlay_plot(path: &Path, title: &str, runs: &[(String, &[TraceRow])]) ->
         &[
             (format!("{title}: pitch"), "deg".into(), lines(&pitch, runs)),
             (format!("{title}: roll"), "deg".into(), lines(&roll, runs)),
-            (format!("{title}: centre of mass height"), "m".into(), lines(&height, runs)),
+            (
+                format!("{title}: centre of mass height"),
+                "m".into(),
+                lines(&height, runs),
+            ),
         ],
         "time (s)",
     )

@@ -8,6 +8,9 @@
 //! `deny_unknown_fields`, and validated. Any error's span (serde's or the validator's field,
 //! looked up in the merged table) maps back to where the value was written.
 
+// A scenario error is made once per process, on the way out: its size does not matter.
+#![allow(clippy::result_large_err)]
+
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::ops::Range;
@@ -57,12 +60,8 @@ pub struct Scenario {
     pub name: String,
     /// What it is for.
     pub description: String,
-    /// The file.
-    pub path: PathBuf,
     /// The file's text, as read.
     pub text: String,
-    /// The `--set` overrides applied.
-    pub sets: Vec<String>,
     /// One per variant.
     pub runs: Vec<Run>,
 }
@@ -354,8 +353,29 @@ pub fn defaults_toml() -> String {
 /// Loads a scenario: `sets` are `key=value` overrides (TOML values; a bare word is a
 /// string), `only` keeps one variant.
 pub fn load(path: &Path, sets: &[String], only: Option<&str>) -> Result<Scenario, ScenarioError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| read_error(path, format!("cannot read the scenario file: {e}")))?;
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            // a bare name of a bundled scenario
+            let name = path.to_string_lossy();
+            match crate::bundled::find(name.trim_end_matches(".toml")) {
+                Some(t) if path.components().count() == 1 => t.to_string(),
+                _ => {
+                    return Err(read_error(
+                        path,
+                        format!(
+                            "cannot read the scenario file: {e} (bundled scenarios: {})",
+                            crate::bundled::BUNDLED
+                                .iter()
+                                .map(|(n, _)| *n)
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ))
+                }
+            }
+        }
+    };
     from_text(path, text, sets, only)
 }
 
@@ -631,9 +651,7 @@ pub fn from_text(
     Ok(Scenario {
         name,
         description,
-        path: path.to_path_buf(),
         text,
-        sets: sets.to_vec(),
         runs,
     })
 }

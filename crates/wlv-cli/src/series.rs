@@ -16,7 +16,10 @@ pub const CONTACT_N: f64 = 1.0;
 /// `fl_hip`, `fl_knee`, `fl_wheel`, ... in `motor_index` order.
 pub fn joint_name(k: usize) -> String {
     let leg = LegId::ALL.get(k / 3).copied().unwrap_or(LegId::FrontLeft);
-    let joint = ["hip", "knee", "wheel"].get(k % 3).copied().unwrap_or("hip");
+    let joint = ["hip", "knee", "wheel"]
+        .get(k % 3)
+        .copied()
+        .unwrap_or("hip");
     format!("{}_{joint}", crate::mcap_log::leg_name(leg))
 }
 
@@ -48,8 +51,6 @@ pub struct TraceRow {
     pub desired_roll_deg: f64,
     /// Set-point pitch, deg.
     pub desired_pitch_deg: f64,
-    /// Forward speed, m/s.
-    pub speed_m_s: f64,
     /// Wheel centres' x, m.
     pub wheel_x_m: [f64; 4],
     /// Applied joint torques, N m.
@@ -69,7 +70,6 @@ impl TraceRow {
             pitch_deg: s.attitude.pitch_rad.to_degrees(),
             desired_roll_deg: f64::from(sp.roll_rad).to_degrees(),
             desired_pitch_deg: f64::from(sp.pitch_rad).to_degrees(),
-            speed_m_s: s.velocity_m_s.x,
             ..TraceRow::default()
         };
         for (slot, w) in r.wheel_x_m.iter_mut().zip(&s.wheel_centre_m) {
@@ -182,7 +182,12 @@ pub fn csv_header() -> Vec<String> {
     .collect();
     for k in 0..JOINTS {
         let n = joint_name(k);
-        for suffix in ["angle_deg", "speed_deg_s", "commanded_torque_nm", "torque_nm"] {
+        for suffix in [
+            "angle_deg",
+            "speed_deg_s",
+            "commanded_torque_nm",
+            "torque_nm",
+        ] {
             h.push(format!("{n}_{suffix}"));
         }
     }
@@ -297,7 +302,12 @@ pub struct Metrics {
 }
 
 /// The window: explicit bounds, else the terrain feature crossing, else after settling.
-pub fn window(rows: &[TraceRow], cfg: &SimConfig, ground: &Ground, w: &MetricsWindow) -> (f64, f64) {
+pub fn window(
+    rows: &[TraceRow],
+    cfg: &SimConfig,
+    ground: &Ground,
+    w: &MetricsWindow,
+) -> (f64, f64) {
     let end = rows.last().map_or(0.0, |r| r.t_s);
     let r = cfg.plant.geometry.wheel_radius_m;
     let (mut from, mut to) = match ground.feature_x_range() {
@@ -350,7 +360,9 @@ pub fn metrics(
         inside
             .iter()
             .map(|r| f(r))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
     };
     let (p_lo, p_hi) = fold(&|r| r.pitch_deg);
     let (r_lo, r_hi) = fold(&|r| r.roll_deg);

@@ -51,7 +51,7 @@ impl Default for SimConfig {
         Self {
             plant: Plant::default(),
             controller: Params::default(),
-            terrain: Terrain::Flat,
+            terrain: Terrain::Flat {},
             setpoint: SetpointSchedule::default(),
             sensors: SensorModel::default(),
             start_x_m: 0.0,

@@ -14,8 +14,8 @@ use std::f64::consts::{PI, TAU};
     serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)
 )]
 pub enum Terrain {
-    /// Flat ground at z = 0.
-    Flat,
+    /// Flat ground at z = 0 (a struct variant so that unknown fields are rejected).
+    Flat {},
     /// Sine waves along x starting at a trough (thesis Eq 4-11, 6.4): over each track,
     /// `h(s) = amplitude (1 - cos(2 pi s / wavelength))` for `0 <= s <= periods * wavelength`,
     /// where `s = x - start_x_m` on the right track (y < 0) and `s = x - start_x_m + lead` on
@@ -201,7 +201,7 @@ impl Terrain {
     /// Checks the description and draws its random parts.
     pub fn build(&self) -> Result<Ground, SimError> {
         let detail = match *self {
-            Terrain::Flat => Detail::None,
+            Terrain::Flat {} => Detail::None,
             Terrain::Sinewave {
                 wavelength_m,
                 amplitude_m,
@@ -504,7 +504,7 @@ impl Ground {
     /// The x range where the terrain is not flat, over both tracks, m; `None` for flat ground.
     pub fn feature_x_range(&self) -> Option<(f64, f64)> {
         match (&self.terrain, &self.detail) {
-            (Terrain::Flat, _) => None,
+            (Terrain::Flat {}, _) => None,
             (
                 &Terrain::Sinewave {
                     wavelength_m,
@@ -644,7 +644,14 @@ impl Ground {
 
     /// [`Ground::mesh`] at other spacings (e.g. a coarser mesh for display); the error bound
     /// holds only at the default spacings.
-    pub fn mesh_sampled(&self, x_min: f64, x_max: f64, half_width_m: f64, dx: f64, dy: f64) -> Mesh {
+    pub fn mesh_sampled(
+        &self,
+        x_min: f64,
+        x_max: f64,
+        half_width_m: f64,
+        dx: f64,
+        dy: f64,
+    ) -> Mesh {
         let n = ((x_max - x_min) / dx).ceil().max(1.0) as u32;
         let mut xs: Vec<f64> = (0..=n)
             .map(|i| x_min + f64::from(i) * (x_max - x_min) / f64::from(n))

@@ -29,7 +29,7 @@ fn iso(class: char, seed: u64, length_m: f64) -> Terrain {
 
 fn every_kind() -> Vec<Terrain> {
     vec![
-        Terrain::Flat,
+        Terrain::Flat {},
         Terrain::terrain_2(0.8),
         Terrain::terrain_3(0.6),
         obstacles(7),

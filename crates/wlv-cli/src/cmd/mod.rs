@@ -3,3 +3,4 @@
 pub mod check;
 pub mod pose;
 pub mod run;
+pub mod scenarios;

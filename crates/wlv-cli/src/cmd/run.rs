@@ -111,7 +111,9 @@ impl Recorder for RunRecorder {
         if self.interrupted.load(Ordering::Relaxed) {
             Some("interrupted (Ctrl-C)".into())
         } else {
-            self.error.as_ref().map(|e| format!("writing the logs failed: {e:#}"))
+            self.error
+                .as_ref()
+                .map(|e| format!("writing the logs failed: {e:#}"))
         }
     }
 }
@@ -154,10 +156,17 @@ pub fn run_one(
                 seeds: &seeds(&cfg),
             };
             let mcap_path = dir.join(format!("{}.mcap", run.variant));
-            let log = McapLog::create(&mcap_path, &info, &cfg.plant, &ground, (cfg.start_x_m - 1.0, x_end))?;
+            let log = McapLog::create(
+                &mcap_path,
+                &info,
+                &cfg.plant,
+                &ground,
+                (cfg.start_x_m - 1.0, x_end),
+            )?;
             let csv_path = dir.join(format!("{}.csv", run.variant));
             let tmp = output::temp_path(&csv_path);
-            let file = File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+            let file =
+                File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
             let mut w = csv::Writer::from_writer(BufWriter::new(file));
             w.write_record(series::csv_header())?;
             files.push(format!("{}.mcap", run.variant));
@@ -180,7 +189,11 @@ pub fn run_one(
         last_t: 0.0,
     };
     if let Some(log) = &mut rec.mcap {
-        log.write_event(&Event { t_s: 0.0, level: 2, message: format!("start: {} / {}", scenario.name, run.variant) })?;
+        log.write_event(&Event {
+            t_s: 0.0,
+            level: 2,
+            message: format!("start: {} / {}", scenario.name, run.variant),
+        })?;
     }
     let summary = wlv_sim::run(cfg.clone(), &mut rec)?;
     progress.finish_and_clear();
@@ -192,15 +205,25 @@ pub fn run_one(
     if let Some(mut log) = rec.mcap.take() {
         let t = summary.sim_time_s.max(rec.last_t);
         let end = match &failure {
-            Some(r) => Event { t_s: t, level: 4, message: format!("failed: {r}") },
-            None => Event { t_s: t, level: 2, message: "end: completed".into() },
+            Some(r) => Event {
+                t_s: t,
+                level: 4,
+                message: format!("failed: {r}"),
+            },
+            None => Event {
+                t_s: t,
+                level: 2,
+                message: "end: completed".into(),
+            },
         };
         log.write_event(&end)?;
         log.finish()?;
     }
     if let Some(w) = rec.csv.take() {
         let inner = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
-        let file = inner.into_inner().map_err(|e| anyhow::anyhow!("csv: {}", e.error()))?;
+        let file = inner
+            .into_inner()
+            .map_err(|e| anyhow::anyhow!("csv: {}", e.error()))?;
         file.sync_all()?;
         if let Some(dir) = dir {
             output::commit(&dir.join(format!("{}.csv", run.variant)))?;
@@ -215,7 +238,11 @@ pub fn run_one(
     metrics.real_time_factor = summary.real_time_factor;
     if let Some(dir) = dir {
         let png = format!("{}.png", run.variant);
-        plots::run_plot(&dir.join(&png), &format!("{} / {}", scenario.name, run.variant), &rec.trace)?;
+        plots::run_plot(
+            &dir.join(&png),
+            &format!("{} / {}", scenario.name, run.variant),
+            &rec.trace,
+        )?;
         files.push(png);
     }
     Ok((
@@ -256,7 +283,10 @@ pub fn table(results: &[RunResult]) -> String {
             m.real_time_factor
         );
         if let Some(f) = &r.failure {
-            s += &format!("    failed at {:.2} s: {f}\n", r.failure_time_s.unwrap_or(0.0));
+            s += &format!(
+                "    failed at {:.2} s: {f}\n",
+                r.failure_time_s.unwrap_or(0.0)
+            );
         }
     }
     s
@@ -268,7 +298,9 @@ pub fn progress(quiet: bool, label: &str) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let pb = ProgressBar::new(1);
-    if let Ok(style) = ProgressStyle::with_template("{prefix:>24} [{bar:40}] {pos:>6}/{len} ms sim  {elapsed}") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix:>24} [{bar:40}] {pos:>6}/{len} ms sim  {elapsed}")
+    {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.set_prefix(label.to_string());
@@ -277,7 +309,8 @@ pub fn progress(quiet: bool, label: &str) -> ProgressBar {
 
 /// Runs `wlv run`.
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let scenario = scenario::load(&args.scenario, &args.sets, args.variant.as_deref()).map_err(Failure::input)?;
+    let scenario = scenario::load(&args.scenario, &args.sets, args.variant.as_deref())
+        .map_err(Failure::input)?;
     let dir = args
         .out
         .clone()
@@ -295,36 +328,55 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let mut traces = Vec::new();
     for run in &scenario.runs {
         let pb = progress(args.quiet, &format!("{}/{}", scenario.name, run.variant));
-        let (result, trace) = run_one(&scenario, run, Some(&dir), interrupted.clone(), pb).map_err(|e| Failure { code: 1, error: e })?;
+        let (result, trace) = run_one(&scenario, run, Some(&dir), interrupted.clone(), pb)
+            .map_err(|e| Failure { code: 1, error: e })?;
         results.push(result);
         traces.push((run.variant.clone(), trace));
         if interrupted.load(Ordering::Relaxed) {
             break;
         }
     }
-    let overlay: Vec<(String, &[TraceRow])> = traces.iter().map(|(n, t)| (n.clone(), t.as_slice())).collect();
+    let overlay: Vec<(String, &[TraceRow])> = traces
+        .iter()
+        .map(|(n, t)| (n.clone(), t.as_slice()))
+        .collect();
     if overlay.len() > 1 {
-        plots::overlay_plot(&dir.join("overlay.png"), &scenario.name, &overlay).map_err(|e| Failure { code: 1, error: e })?;
+        plots::overlay_plot(&dir.join("overlay.png"), &scenario.name, &overlay)
+            .map_err(|e| Failure { code: 1, error: e })?;
     }
     let summary = Summary {
         scenario: scenario.name.clone(),
         wlv_version: env!("CARGO_PKG_VERSION"),
         runs: results.clone(),
     };
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| Failure { code: 1, error: e.into() })?;
-    output::write_atomic(&dir.join("summary.json"), &json).map_err(|e| Failure { code: 1, error: e })?;
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| Failure {
+        code: 1,
+        error: e.into(),
+    })?;
+    output::write_atomic(&dir.join("summary.json"), &json)
+        .map_err(|e| Failure { code: 1, error: e })?;
     println!("{}: {}", scenario.name, scenario.description);
     print!("{}", table(&results));
     println!(
         "wrote {}: summary.json, {} (open the .mcap files in Foxglove with foxglove/wlv.json)",
         dir.display(),
-        if overlay.len() > 1 { "overlay.png, <variant>.{mcap,csv,png}" } else { "<variant>.{mcap,csv,png}" }
+        if overlay.len() > 1 {
+            "overlay.png, <variant>.{mcap,csv,png}"
+        } else {
+            "<variant>.{mcap,csv,png}"
+        }
     );
     if interrupted.load(Ordering::Relaxed) {
-        return Err(Failure { code: 1, error: anyhow::anyhow!("interrupted; the logs written so far are closed and kept") });
+        return Err(Failure {
+            code: 1,
+            error: anyhow::anyhow!("interrupted; the logs written so far are closed and kept"),
+        });
     }
     if results.iter().any(|r| r.outcome == "failed") {
-        return Err(Failure { code: 1, error: anyhow::anyhow!("a run failed (see the table)") });
+        return Err(Failure {
+            code: 1,
+            error: anyhow::anyhow!("a run failed (see the table)"),
+        });
     }
     Ok(())
 }

@@ -1,0 +1,469 @@
+//! `wlv run`, `wlv check`, `wlv scenarios` end to end: the files exist, the MCAP reads back and
+//! follows its schemas, the CSV and summary.json have their promised names, bad input is exit
+//! status 2 with the field named and nothing written.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use serde_json::Value;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn wlv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wlv"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("wlv runs")
+}
+
+fn scenario(name: &str) -> String {
+    format!("../../scenarios/{name}.toml")
+}
+
+/// Every field the schema requires is in the message, recursively.
+fn check_required(schema: &Value, msg: &Value, path: &str) {
+    if let Some(req) = schema.get("required").and_then(Value::as_array) {
+        let obj = msg
+            .as_object()
+            .unwrap_or_else(|| panic!("{path}: not an object"));
+        for r in req {
+            let k = r.as_str().unwrap();
+            assert!(obj.contains_key(k), "{path}: missing required field `{k}`");
+        }
+    }
+    if let (Some(props), Some(obj)) = (
+        schema.get("properties").and_then(Value::as_object),
+        msg.as_object(),
+    ) {
+        for (k, sub) in props {
+            if let Some(v) = obj.get(k) {
+                check_required(sub, v, &format!("{path}.{k}"));
+            }
+        }
+    }
+    if let (Some(items), Some(arr)) = (schema.get("items"), msg.as_array()) {
+        for (i, v) in arr.iter().enumerate() {
+            check_required(items, v, &format!("{path}[{i}]"));
+        }
+    }
+    let ty = schema.get("type").and_then(Value::as_str);
+    match ty {
+        Some("number") => assert!(msg.is_number(), "{path}: expected a number, got {msg}"),
+        Some("integer") => assert!(msg.is_i64() || msg.is_u64(), "{path}: expected an integer"),
+        Some("boolean") => assert!(msg.is_boolean(), "{path}: expected a boolean"),
+        Some("string") => assert!(msg.is_string(), "{path}: expected a string"),
+        _ => {}
+    }
+}
+
+fn read_mcap(path: &Path) -> (mcap::read::Summary, Vec<(String, u64, Value)>) {
+    let bytes = std::fs::read(path).unwrap();
+    let summary = mcap::read::Summary::read(&bytes)
+        .unwrap()
+        .expect("a summary section");
+    let mut messages = Vec::new();
+    let mut last_time: HashMap<String, u64> = HashMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let topic = m.channel.topic.clone();
+        assert_eq!(m.channel.message_encoding, "json", "{topic}");
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .unwrap_or_else(|| panic!("{topic}: no schema"));
+        assert_eq!(schema.encoding, "jsonschema", "{topic}");
+        let schema: Value = serde_json::from_slice(&schema.data).unwrap();
+        let msg: Value = serde_json::from_slice(&m.data)
+            .unwrap_or_else(|e| panic!("{topic}: message is not JSON: {e}"));
+        check_required(&schema, &msg, &topic);
+        assert_eq!(m.log_time, m.publish_time, "{topic}");
+        let prev = last_time.insert(topic.clone(), m.log_time).unwrap_or(0);
+        assert!(m.log_time >= prev, "{topic}: log time went back");
+        if let Some(ts) = msg.get("timestamp") {
+            let t = ts["sec"].as_u64().unwrap() * 1_000_000_000 + ts["nsec"].as_u64().unwrap();
+            assert_eq!(t, m.log_time, "{topic}: timestamp != log time");
+        }
+        messages.push((topic, m.log_time, msg));
+    }
+    (summary, messages)
+}
+
+fn run_terrain_2(out: &Path) -> Output {
+    wlv(&[
+        "run",
+        &scenario("terrain-2"),
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "duration_s=4",
+        "--set",
+        "log_rate_hz=50",
+        "--quiet",
+    ])
+}
+
+#[test]
+fn run_writes_every_output_and_the_mcap_follows_its_schemas() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t2");
+    let o = run_terrain_2(&out);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.contains("ground-relative") && stdout.contains("attitude"),
+        "{stdout}"
+    );
+    for f in [
+        "summary.json",
+        "overlay.png",
+        "ground-relative.mcap",
+        "ground-relative.csv",
+        "ground-relative.png",
+        "attitude.mcap",
+        "attitude.csv",
+        "attitude.png",
+    ] {
+        let p = out.join(f);
+        assert!(
+            p.metadata().map(|m| m.len() > 0).unwrap_or(false),
+            "{f} missing"
+        );
+    }
+    // no temporary file left behind
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.starts_with(".partial"), "left over: {name}");
+    }
+
+    let (summary, messages) = read_mcap(&out.join("attitude.mcap"));
+    let stats = summary.stats.as_ref().expect("statistics");
+    assert_eq!(stats.message_count as usize, messages.len());
+    let mut counts: BTreeMap<String, u64> = BTreeMap::new();
+    for (t, _, _) in &messages {
+        *counts.entry(t.clone()).or_default() += 1;
+    }
+    for (id, n) in &stats.channel_message_counts {
+        let topic = &summary.channels[id].topic;
+        assert_eq!(counts.get(topic).copied().unwrap_or(0), *n, "{topic}");
+    }
+    assert!(!summary.chunk_indexes.is_empty(), "chunk indexes");
+    assert_eq!(summary.metadata_indexes.len(), 1);
+    assert_eq!(summary.attachment_indexes.len(), 1);
+    for topic in [
+        "/tf",
+        "/scene",
+        "/terrain",
+        "/intent",
+        "/body/pose",
+        "/attitude",
+        "/joints",
+        "/imu",
+        "/vmc",
+        "/wheels",
+        "/events",
+    ] {
+        assert!(counts.contains_key(topic), "no messages on {topic}");
+    }
+    // 4 s at 50 Hz plus the first sample
+    assert_eq!(counts["/tf"], 201);
+    assert_eq!(counts["/scene"], 1);
+    assert_eq!(counts["/terrain"], 1);
+    // the frame tree: 17 transforms, one root
+    let tf = &messages.iter().find(|(t, _, _)| t == "/tf").unwrap().2;
+    let transforms = tf["transforms"].as_array().unwrap();
+    assert_eq!(transforms.len(), 17);
+    let children: Vec<&str> = transforms
+        .iter()
+        .map(|t| t["child_frame_id"].as_str().unwrap())
+        .collect();
+    for leg in ["fl", "fr", "rl", "rr"] {
+        for part in ["hip", "thigh", "calf", "wheel"] {
+            assert!(children.contains(&format!("{leg}_{part}").as_str()));
+        }
+    }
+    // the schema names are Foxglove's where they fit, ours otherwise
+    let names: BTreeMap<&str, &str> = summary
+        .channels
+        .values()
+        .map(|c| (c.topic.as_str(), c.schema.as_ref().unwrap().name.as_str()))
+        .collect();
+    assert_eq!(names["/tf"], "foxglove.FrameTransforms");
+    assert_eq!(names["/scene"], "foxglove.SceneUpdate");
+    assert_eq!(names["/events"], "foxglove.Log");
+    assert_eq!(names["/attitude"], "wlv.Attitude");
+
+    // the CSV: promised columns, one row per sample
+    let mut rdr = csv::Reader::from_path(out.join("attitude.csv")).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(str::to_string).collect();
+    for col in [
+        "t_s",
+        "pitch_deg",
+        "roll_deg",
+        "z_m",
+        "fl_hip_torque_nm",
+        "rr_knee_angle_deg",
+        "fl_contact_fz_n",
+    ] {
+        assert!(header.iter().any(|h| h == col), "no column {col}");
+    }
+    let rows = rdr.records().count();
+    assert_eq!(rows, 201);
+
+    // summary.json: the names other tools read
+    let s: Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["scenario"], "terrain-2");
+    let runs = s["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    for r in runs {
+        assert!(r["variant"].is_string());
+        assert_eq!(r["outcome"], "completed");
+        assert!(r["failure"].is_null());
+        for k in [
+            "max_abs_pitch_deg",
+            "pitch_ptp_deg",
+            "max_abs_roll_deg",
+            "roll_ptp_deg",
+            "height_range_m",
+            "height_rise_m",
+            "peak_hip_torque_nm",
+            "peak_knee_torque_nm",
+            "peak_wheel_torque_nm",
+            "time_over_continuous_torque_s",
+            "mean_speed_mps",
+            "sim_time_s",
+            "wall_time_s",
+            "real_time_factor",
+        ] {
+            assert!(r["metrics"][k].is_number(), "metric {k}");
+        }
+        assert!((r["metrics"]["sim_time_s"].as_f64().unwrap() - 4.0).abs() < 1e-6);
+    }
+}
+
+/// The committed Foxglove layout names only topics a real log has.
+#[test]
+fn the_foxglove_layout_names_real_topics() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("l");
+    let o = wlv(&[
+        "run",
+        &scenario("terrain-2"),
+        "--out",
+        out.to_str().unwrap(),
+        "--variant",
+        "attitude",
+        "--set",
+        "duration_s=0.5",
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (_, messages) = read_mcap(&out.join("attitude.mcap"));
+    let layout: Value =
+        serde_json::from_str(&std::fs::read_to_string("../../foxglove/wlv.json").unwrap()).unwrap();
+    let configs = layout["configById"].as_object().unwrap();
+    let find = |topic: &str| messages.iter().find(|(t, _, _)| t == topic).map(|m| &m.2);
+    for (id, cfg) in configs {
+        if let Some(topics) = cfg.get("topics").and_then(Value::as_object) {
+            for t in topics.keys() {
+                assert!(find(t).is_some(), "{id}: topic {t} not in the log");
+            }
+        }
+        for p in cfg
+            .get("paths")
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+        {
+            let path = p["value"].as_str().unwrap();
+            let (topic, field) = path.split_once('.').unwrap();
+            let msg = find(topic).unwrap_or_else(|| panic!("{id}: no topic {topic}"));
+            let mut v = msg;
+            for part in field.split('.') {
+                v = v
+                    .get(part)
+                    .unwrap_or_else(|| panic!("{id}: {path}: no `{part}`"));
+            }
+            assert!(v.is_number(), "{id}: {path} is not a number");
+        }
+        if let Some(t) = cfg.get("topicToRender").and_then(Value::as_str) {
+            assert!(find(t).is_some(), "{id}: {t}");
+        }
+    }
+    assert_eq!(layout["configById"]["3D!main"]["followTf"], "base_link");
+}
+
+fn expect_input_error(file: &Path, contains: &[&str], out: &Path) {
+    let o = wlv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{}: {err}", file.display());
+    for c in contains {
+        assert!(err.contains(c), "{}: `{c}` not in: {err}", file.display());
+    }
+    assert!(!out.exists(), "{}: output written", file.display());
+    let o = wlv(&["check", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn bad_scenarios_are_exit_2_naming_the_field_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &str, &[&str]); 6] = [
+        (
+            "unknown",
+            "duration_s = 2.0\n[terrain]\nkind = \"flat\"\nbumpiness = 3\n",
+            &["unknown.toml:4:1", "terrain.bumpiness", "unknown field"],
+        ),
+        (
+            "wrong-type",
+            "duration_s = \"long\"\n",
+            &["wrong-type.toml:1:14", "duration_s", "expected f64"],
+        ),
+        (
+            "negative",
+            "[plant.geometry]\nthigh_length_m = -0.29\n",
+            &[
+                "negative.toml:2:18",
+                "plant.geometry.thigh_length_m",
+                "0 < value < 10 m",
+            ],
+        ),
+        (
+            "unreachable",
+            "[plant.geometry]\nstand_height_m = 0.9\n",
+            &["unreachable.toml:2:18", "plant.geometry.stand_height_m"],
+        ),
+        (
+            "empty-variants",
+            "duration_s = 1.0\nvariant = []\n",
+            &["empty-variants.toml:2:11", "variant", "empty"],
+        ),
+        (
+            "bad-mode",
+            "[[variant]]\nname = \"x\"\ncontroller.mode = \"fast\"\n",
+            &["bad-mode.toml:3:19", "controller.mode", "attitude"],
+        ),
+    ];
+    for (name, text, contains) in cases {
+        let f = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&f, text).unwrap();
+        expect_input_error(&f, contains, &dir.path().join(format!("out-{name}")));
+    }
+    expect_input_error(
+        &dir.path().join("missing.toml"),
+        &["missing.toml", "cannot read"],
+        &dir.path().join("out-missing"),
+    );
+    // --set is checked the same way
+    let o = wlv(&[
+        "check",
+        &scenario("terrain-2"),
+        "--set",
+        "terrain.wavelength_m=0.01",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        err.contains("terrain.wavelength_m") && err.contains("--set"),
+        "{err}"
+    );
+}
+
+/// Every file in scenarios/ is bundled, valid, and listed.
+#[test]
+fn every_bundled_scenario_is_valid_and_listed() {
+    let o = wlv(&["scenarios"]);
+    assert!(o.status.success());
+    let listed = String::from_utf8_lossy(&o.stdout);
+    let mut n = 0;
+    for e in std::fs::read_dir("../../scenarios").unwrap() {
+        let p: PathBuf = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            n += 1;
+            let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+            assert!(listed.contains(&stem), "{stem} not listed");
+            let o = wlv(&["check", p.to_str().unwrap()]);
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        }
+    }
+    for must in [
+        "pitch-test",
+        "roll-test",
+        "drop-test",
+        "accel-test",
+        "terrain-1",
+        "step-test",
+        "terrain-2",
+        "terrain-3",
+    ] {
+        assert!(listed.contains(must), "{must}");
+    }
+    assert!(n >= 9);
+}
+
+/// Ctrl-C ends the run with the MCAP written so far closed and valid.
+#[test]
+fn ctrl_c_keeps_a_valid_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("int");
+    let child = Command::new(env!("CARGO_BIN_EXE_wlv"))
+        .args([
+            "run",
+            &scenario("terrain-2"),
+            "--out",
+            out.to_str().unwrap(),
+            "--variant",
+            "attitude",
+            "--set",
+            "duration_s=600",
+            "--quiet",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .spawn()
+        .unwrap();
+    // wait until the log has started
+    let partial = out.join(".partial-attitude.mcap");
+    for _ in 0..200 {
+        if partial.exists() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let (summary, messages) = read_mcap(&out.join("attitude.mcap"));
+    assert!(!messages.is_empty());
+    let last = messages
+        .iter()
+        .rev()
+        .find(|(t, _, _)| t == "/events")
+        .unwrap();
+    assert!(
+        last.2["message"].as_str().unwrap().contains("interrupted"),
+        "{:?}",
+        last.2
+    );
+    assert_eq!(
+        summary.stats.unwrap().message_count as usize,
+        messages.len()
+    );
+    assert!(out.join("summary.json").exists());
+}
