@@ -467,3 +467,84 @@ fn ctrl_c_keeps_a_valid_log() {
     );
     assert!(out.join("summary.json").exists());
 }
+
+/// A sweep runs every point; two shards merged give the same rows as the whole.
+#[test]
+fn sweep_shards_merge_to_the_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("s.toml");
+    let scen = std::fs::canonicalize("../../scenarios/terrain-2.toml").unwrap();
+    std::fs::write(
+        &sweep,
+        format!(
+            "scenario = {:?}\nvariants = [\"attitude\"]\n[set]\nduration_s = 0.6\n[grid]\n\"setpoint.wheel_speed_deg_s\" = [50.0, 100.0, 150.0]\n\"controller.vmc.kpz\" = [4000.0, 6000.0]\n",
+            scen.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("o");
+    let o_str = out.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "sweep",
+            sweep.to_str().unwrap(),
+            "--out",
+            o_str,
+            "--quiet",
+            "--jobs",
+            "2",
+        ];
+        args.extend_from_slice(extra);
+        let o = wlv(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    run(&[]);
+    run(&["--shard", "1/2"]);
+    run(&["--shard", "2/2"]);
+    let shard = |k| out.join(format!("runs-shard-{k}-of-2.csv"));
+    let merged = out.join("merged.csv");
+    let o = wlv(&[
+        "sweep",
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        shard(1).to_str().unwrap(),
+        shard(2).to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = |p: &Path| -> Vec<Vec<String>> {
+        let mut r = csv::Reader::from_path(p).unwrap();
+        // drop the wall-clock columns, which differ run to run
+        let h: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+        let keep: Vec<usize> = (0..h.len())
+            .filter(|&i| !h[i].contains("wall_time") && !h[i].contains("real_time"))
+            .collect();
+        r.records()
+            .map(|rec| {
+                let rec = rec.unwrap();
+                keep.iter().map(|&i| rec[i].to_string()).collect()
+            })
+            .collect()
+    };
+    let whole = rows(&out.join("runs.csv"));
+    assert_eq!(whole.len(), 6);
+    assert_eq!(whole, rows(&merged));
+    // the swept values are in the rows, grid order (last field fastest)
+    assert_eq!(whole[0][2], "4000.0");
+    assert_eq!(whole[1][2], "4000.0");
+    assert_eq!(whole[0][3], "50.0");
+    assert_eq!(whole[1][3], "100.0");
+    assert!(out
+        .join("max_abs_pitch_deg_vs_controller-vmc-kpz.png")
+        .exists());
+    // merging a shard twice is an error
+    let o = wlv(&[
+        "sweep",
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        shard(1).to_str().unwrap(),
+        shard(1).to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -29,6 +29,10 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Validate a scenario file without running it.
     Check(cmd::check::CheckArgs),
+    /// Run a grid or random sample over scenario fields, in parallel; or merge shards.
+    Sweep(cmd::sweep::SweepArgs),
+    /// Time the simulation loop: plant, controller, logging.
+    Bench(cmd::bench::BenchArgs),
     /// List the bundled scenarios (run one by name: `wlv run terrain-2`).
     Scenarios(cmd::scenarios::ScenariosArgs),
 }
@@ -59,6 +63,8 @@ fn main() -> ExitCode {
         Command::Check(args) => cmd::check::run(&args),
         Command::Run(args) => cmd::run::run(&args),
         Command::Scenarios(args) => cmd::scenarios::run(&args),
+        Command::Bench(args) => cmd::bench::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,10 +1,12 @@
 //! The MCAP log of one run, laid out as `../shared/LOGGING.md` describes: JSON messages with
 //! JSON Schemas on every channel, Foxglove's schemas for the 3D scene, `wlv.*` types for plots.
 
-use crate::series::{joint_name, Event};
+use crate::series::Event;
 use anyhow::{Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions};
+use serde::ser::{SerializeMap, Serializer};
+use serde::Serialize;
 use serde_json::{json, Map, Value};
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -47,10 +49,6 @@ fn v3(x: f64, y: f64, z: f64) -> Value {
     json!({"x": x, "y": y, "z": z})
 }
 
-fn quat_y(angle: f64) -> Value {
-    json!({"x": 0.0, "y": (angle / 2.0).sin(), "z": 0.0, "w": (angle / 2.0).cos()})
-}
-
 fn identity() -> Value {
     json!({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0})
 }
@@ -61,19 +59,6 @@ fn pose(p: Value, q: Value) -> Value {
 
 fn color(r: f64, g: f64, b: f64, a: f64) -> Value {
     json!({"r": r, "g": g, "b": b, "a": a})
-}
-
-/// A quaternion (x, y, z, w) from roll, pitch, yaw (`Rz Ry Rx`).
-fn quat_rpy(roll: f64, pitch: f64, yaw: f64) -> Value {
-    let (sr, cr) = (roll / 2.0).sin_cos();
-    let (sp, cp) = (pitch / 2.0).sin_cos();
-    let (sy, cy) = (yaw / 2.0).sin_cos();
-    json!({
-        "x": sr * cp * cy - cr * sp * sy,
-        "y": cr * sp * cy + sr * cp * sy,
-        "z": cr * cp * sy - sr * sp * cy,
-        "w": cr * cp * cy + sr * sp * sy,
-    })
 }
 
 /// A scene entity with every field present (Foxglove's schemas require them all).
@@ -104,13 +89,6 @@ fn push(e: &mut Map<String, Value>, key: &str, item: Value) {
     if let Some(Value::Array(a)) = e.get_mut(key) {
         a.push(item);
     }
-}
-
-fn line(points: Vec<Value>, c: Value, thickness: f64) -> Value {
-    json!({
-        "type": 0, "pose": pose(v3(0.0, 0.0, 0.0), identity()), "thickness": thickness,
-        "scale_invariant": false, "points": points, "color": c, "colors": [], "indices": []
-    })
 }
 
 /// A JSON Schema that requires every field of `example`, with its JSON types.
@@ -153,6 +131,7 @@ pub struct McapLog {
     channels: BTreeMap<&'static str, u16>,
     sequence: BTreeMap<u16, u32>,
     geometry: VehicleGeometry<f64>,
+    buf: Vec<u8>,
 }
 
 /// What the header records of a run need.
@@ -219,6 +198,7 @@ impl McapLog {
             channels: BTreeMap::new(),
             sequence: BTreeMap::new(),
             geometry: plant.geometry,
+            buf: Vec::with_capacity(8192),
         };
         for (topic, schema) in TOPICS {
             let data = match schema {
@@ -241,7 +221,7 @@ impl McapLog {
         Ok(log)
     }
 
-    fn write(&mut self, topic: &'static str, t_ns: u64, msg: &Value) -> Result<()> {
+    fn write<M: Serialize>(&mut self, topic: &'static str, t_ns: u64, msg: &M) -> Result<()> {
         let channel_id = match self.channels.get(topic) {
             Some(&c) => c,
             None => {
@@ -250,7 +230,7 @@ impl McapLog {
                     .iter()
                     .find(|(t, _)| *t == topic)
                     .map_or("wlv.Unknown", |(_, s)| *s);
-                let schema = serde_json::to_vec(&schema_of(name, msg))?;
+                let schema = serde_json::to_vec(&schema_of(name, &serde_json::to_value(msg)?))?;
                 let sid = self.writer.add_schema(name, "jsonschema", &schema)?;
                 let cid = self
                     .writer
@@ -259,6 +239,8 @@ impl McapLog {
                 cid
             }
         };
+        self.buf.clear();
+        serde_json::to_writer(&mut self.buf, msg)?;
         let seq = self.sequence.entry(channel_id).or_insert(0);
         *seq += 1;
         self.writer.write_to_known_channel(
@@ -268,7 +250,7 @@ impl McapLog {
                 log_time: t_ns,
                 publish_time: t_ns,
             },
-            &serde_json::to_vec(msg)?,
+            &self.buf,
         )?;
         Ok(())
     }
@@ -343,124 +325,211 @@ impl McapLog {
         )
     }
 
-    /// Every per-tick topic for one sample.
+    /// Every per-tick topic for one sample (typed messages: this runs at the log rate, and
+    /// building `serde_json::Value`s cost a third of the loop).
     pub fn write_sample(&mut self, s: &Sample, setpoint: &wlv_ctrl::Setpoint<f32>) -> Result<()> {
         let t = ns(s.t_s);
+        let ts = Time::of(t);
         let g = self.geometry;
         let q = s.orientation_xyzw;
-        let body_q = json!({"x": q[0], "y": q[1], "z": q[2], "w": q[3]});
-        let p = s.position_m;
-        let tf = |parent: &str, child: &str, tr: Value, rot: Value| {
-            json!({"timestamp": stamp(t), "parent_frame_id": parent, "child_frame_id": child,
-                   "translation": tr, "rotation": rot})
+        let body_q = Quat {
+            x: q[0],
+            y: q[1],
+            z: q[2],
+            w: q[3],
         };
-        let mut transforms = vec![tf("world", "base_link", v3(p.x, p.y, p.z), body_q.clone())];
+        let p = s.position_m;
+        let p3 = V3 {
+            x: p.x,
+            y: p.y,
+            z: p.z,
+        };
+        let mut transforms = Vec::with_capacity(17);
+        transforms.push(Tf {
+            timestamp: ts,
+            parent_frame_id: "world",
+            child_frame_id: "base_link",
+            translation: p3,
+            rotation: body_q,
+        });
         for leg in LegId::ALL {
-            let n = leg_name(leg);
             let k = 3 * leg.index();
+            let f = &FRAMES[leg.index()];
             let h = g.hip_in_body(leg);
             let out = if leg.is_left() {
                 g.wheel_outboard_m
             } else {
                 -g.wheel_outboard_m
             };
-            transforms.push(tf(
-                "base_link",
-                &format!("{n}_hip"),
-                v3(h.x, h.y, h.z),
-                identity(),
-            ));
-            transforms.push(tf(
-                &format!("{n}_hip"),
-                &format!("{n}_thigh"),
-                v3(0.0, 0.0, 0.0),
-                quat_y(s.joints[k].angle_rad),
-            ));
-            transforms.push(tf(
-                &format!("{n}_thigh"),
-                &format!("{n}_calf"),
-                v3(g.thigh_length_m, 0.0, 0.0),
-                quat_y(s.joints[k + 1].angle_rad),
-            ));
-            transforms.push(tf(
-                &format!("{n}_calf"),
-                &format!("{n}_wheel"),
-                v3(g.calf_length_m, out, 0.0),
-                quat_y(s.joints[k + 2].angle_rad),
-            ));
+            let links = [
+                (
+                    "base_link",
+                    f[0],
+                    V3 {
+                        x: h.x,
+                        y: h.y,
+                        z: h.z,
+                    },
+                    Quat::IDENTITY,
+                ),
+                (f[0], f[1], V3::ZERO, Quat::about_y(s.joints[k].angle_rad)),
+                (
+                    f[1],
+                    f[2],
+                    V3 {
+                        x: g.thigh_length_m,
+                        y: 0.0,
+                        z: 0.0,
+                    },
+                    Quat::about_y(s.joints[k + 1].angle_rad),
+                ),
+                (
+                    f[2],
+                    f[3],
+                    V3 {
+                        x: g.calf_length_m,
+                        y: out,
+                        z: 0.0,
+                    },
+                    Quat::about_y(s.joints[k + 2].angle_rad),
+                ),
+            ];
+            for (parent, child, translation, rotation) in links {
+                transforms.push(Tf {
+                    timestamp: ts,
+                    parent_frame_id: parent,
+                    child_frame_id: child,
+                    translation,
+                    rotation,
+                });
+            }
         }
-        self.write("/tf", t, &json!({"transforms": transforms}))?;
+        self.write("/tf", t, &TfMsg { transforms })?;
         self.write(
             "/body/pose",
             t,
-            &json!({"timestamp": stamp(t), "frame_id": "world", "pose": pose(v3(p.x, p.y, p.z), body_q)}),
+            &PoseMsg {
+                timestamp: ts,
+                frame_id: "world",
+                pose: Pose {
+                    position: p3,
+                    orientation: body_q,
+                },
+            },
         )?;
         let d = &s.diagnostics;
         let deg = |r: f32| f64::from(r).to_degrees();
         self.write(
             "/attitude",
             t,
-            &json!({
-                "timestamp": stamp(t),
-                "roll_deg": s.attitude.roll_rad.to_degrees(),
-                "pitch_deg": s.attitude.pitch_rad.to_degrees(),
-                "yaw_deg": s.attitude.yaw_rad.to_degrees(),
-                "height_m": p.z,
-                "stand_height_m": f64::from(d.measured_stand_height_m),
-                "desired_roll_deg": deg(setpoint.roll_rad),
-                "desired_pitch_deg": deg(setpoint.pitch_rad),
-                "desired_height_m": f64::from(setpoint.height_m),
-                "virtual_roll_deg": deg(d.virtual_posture.roll_rad),
-                "virtual_pitch_deg": deg(d.virtual_posture.pitch_rad),
-                "virtual_stand_height_m": f64::from(d.virtual_posture.stand_height_m),
-                "speed_m_s": s.velocity_m_s.x,
-            }),
+            &AttitudeMsg {
+                timestamp: ts,
+                roll_deg: s.attitude.roll_rad.to_degrees(),
+                pitch_deg: s.attitude.pitch_rad.to_degrees(),
+                yaw_deg: s.attitude.yaw_rad.to_degrees(),
+                height_m: p.z,
+                stand_height_m: f64::from(d.measured_stand_height_m),
+                desired_roll_deg: deg(setpoint.roll_rad),
+                desired_pitch_deg: deg(setpoint.pitch_rad),
+                desired_height_m: f64::from(setpoint.height_m),
+                virtual_roll_deg: deg(d.virtual_posture.roll_rad),
+                virtual_pitch_deg: deg(d.virtual_posture.pitch_rad),
+                virtual_stand_height_m: f64::from(d.virtual_posture.stand_height_m),
+                speed_m_s: s.velocity_m_s.x,
+            },
         )?;
-        let mut joints = Map::new();
-        joints.insert("timestamp".into(), stamp(t));
-        for (k, j) in s.joints.iter().enumerate() {
-            joints.insert(
-                joint_name(k),
-                json!({"angle_deg": j.angle_rad.to_degrees(), "velocity_deg_s": j.speed_rad_s.to_degrees(),
-                       "commanded_torque_nm": j.commanded_nm, "applied_torque_nm": j.applied_nm}),
-            );
-        }
-        self.write("/joints", t, &Value::Object(joints))?;
+        let joints: Vec<(&'static str, JointMsg)> = s
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(k, j)| {
+                (
+                    JOINT_NAMES[k % 12],
+                    JointMsg {
+                        angle_deg: j.angle_rad.to_degrees(),
+                        velocity_deg_s: j.speed_rad_s.to_degrees(),
+                        commanded_torque_nm: j.commanded_nm,
+                        applied_torque_nm: j.applied_nm,
+                    },
+                )
+            })
+            .collect();
+        self.write(
+            "/joints",
+            t,
+            &Keyed {
+                timestamp: ts,
+                items: &joints,
+            },
+        )?;
         let imu = &s.sensors.imu;
         let (w, a) = (imu.angular_velocity_rad_s, imu.linear_acceleration_m_s2);
         self.write(
             "/imu",
             t,
-            &json!({
-                "timestamp": stamp(t),
-                "roll_deg": deg(imu.attitude.roll_rad), "pitch_deg": deg(imu.attitude.pitch_rad),
-                "yaw_deg": deg(imu.attitude.yaw_rad),
-                "angular_velocity_deg_s": v3(deg(w.x), deg(w.y), deg(w.z)),
-                "linear_acceleration_m_s2": v3(f64::from(a.x), f64::from(a.y), f64::from(a.z)),
-            }),
+            &ImuMsg {
+                timestamp: ts,
+                roll_deg: deg(imu.attitude.roll_rad),
+                pitch_deg: deg(imu.attitude.pitch_rad),
+                yaw_deg: deg(imu.attitude.yaw_rad),
+                angular_velocity_deg_s: V3 {
+                    x: deg(w.x),
+                    y: deg(w.y),
+                    z: deg(w.z),
+                },
+                linear_acceleration_m_s2: V3 {
+                    x: f64::from(a.x),
+                    y: f64::from(a.y),
+                    z: f64::from(a.z),
+                },
+            },
         )?;
-        let mut vmc = Map::new();
-        let mut wheels = Map::new();
-        vmc.insert("timestamp".into(), stamp(t));
-        wheels.insert("timestamp".into(), stamp(t));
+        let mut vmc = Vec::with_capacity(4);
+        let mut wheels = Vec::with_capacity(4);
         for leg in LegId::ALL {
             let i = leg.index();
             let l = &d.legs[i];
-            vmc.insert(
-                leg_name(leg).into(),
-                json!({"force_x_n": f64::from(l.virtual_force_n.x), "force_z_n": f64::from(l.virtual_force_n.y),
-                       "desired_x_m": f64::from(l.desired_m.x), "desired_down_m": f64::from(l.desired_m.y),
-                       "measured_x_m": f64::from(l.measured_m.x), "measured_down_m": f64::from(l.measured_m.y)}),
-            );
+            vmc.push((
+                leg_name(leg),
+                VmcMsg {
+                    force_x_n: f64::from(l.virtual_force_n.x),
+                    force_z_n: f64::from(l.virtual_force_n.y),
+                    desired_x_m: f64::from(l.desired_m.x),
+                    desired_down_m: f64::from(l.desired_m.y),
+                    measured_x_m: f64::from(l.measured_m.x),
+                    measured_down_m: f64::from(l.measured_m.y),
+                },
+            ));
             let f = s.contact_force_n[i];
-            wheels.insert(
-                leg_name(leg).into(),
-                json!({"speed_deg_s": s.joints[3 * i + 2].speed_rad_s.to_degrees(),
-                       "contact_force_n": v3(f.x, f.y, f.z), "in_contact": f.z > crate::series::CONTACT_N}),
-            );
+            wheels.push((
+                leg_name(leg),
+                WheelMsg {
+                    speed_deg_s: s.joints[3 * i + 2].speed_rad_s.to_degrees(),
+                    contact_force_n: V3 {
+                        x: f.x,
+                        y: f.y,
+                        z: f.z,
+                    },
+                    in_contact: f.z > crate::series::CONTACT_N,
+                },
+            ));
         }
-        self.write("/vmc", t, &Value::Object(vmc))?;
-        self.write("/wheels", t, &Value::Object(wheels))?;
+        self.write(
+            "/vmc",
+            t,
+            &Keyed {
+                timestamp: ts,
+                items: &vmc,
+            },
+        )?;
+        self.write(
+            "/wheels",
+            t,
+            &Keyed {
+                timestamp: ts,
+                items: &wheels,
+            },
+        )?;
         self.write_intent(s)
     }
 
@@ -468,9 +537,17 @@ impl McapLog {
     /// the wheel centre it wants, and the virtual desired posture as a ghost body.
     fn write_intent(&mut self, s: &Sample) -> Result<()> {
         let t = ns(s.t_s);
+        let ts = Time::of(t);
         let g = self.geometry;
         let d = &s.diagnostics;
-        let mut springs = entity(t, "base_link", "virtual_springs", true);
+        let orange = Rgba {
+            r: 1.0,
+            g: 0.5,
+            b: 0.0,
+            a: 1.0,
+        };
+        let mut lines = Vec::with_capacity(4);
+        let mut spheres = Vec::with_capacity(4);
         for leg in LegId::ALL {
             let o = g.hip_frame_origin_in_body(leg);
             let want = d.legs[leg.index()].desired_m;
@@ -478,36 +555,92 @@ impl McapLog {
                 leg,
                 wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)),
             );
-            push(
-                &mut springs,
-                "lines",
-                line(
-                    vec![v3(o.x, o.y, o.z), v3(w.x, w.y, w.z)],
-                    color(1.0, 0.5, 0.0, 1.0),
-                    0.01,
-                ),
-            );
-            push(
-                &mut springs,
-                "spheres",
-                json!({"pose": pose(v3(w.x, w.y, w.z), identity()), "size": v3(0.03, 0.03, 0.03),
-                       "color": color(1.0, 0.5, 0.0, 1.0)}),
-            );
+            let w3 = V3 {
+                x: w.x,
+                y: w.y,
+                z: w.z,
+            };
+            lines.push(LineMsg {
+                r#type: 0,
+                pose: Pose::IDENTITY,
+                thickness: 0.01,
+                scale_invariant: false,
+                points: [
+                    V3 {
+                        x: o.x,
+                        y: o.y,
+                        z: o.z,
+                    },
+                    w3,
+                ],
+                color: orange,
+                colors: [],
+                indices: [],
+            });
+            spheres.push(ShapeMsg {
+                pose: Pose {
+                    position: w3,
+                    orientation: Quat::IDENTITY,
+                },
+                size: V3 {
+                    x: 0.03,
+                    y: 0.03,
+                    z: 0.03,
+                },
+                color: orange,
+            });
         }
         let p = s.position_m;
-        let mut ghost = entity(t, "world", "virtual_posture", false);
         let v = d.virtual_posture;
-        push(
-            &mut ghost,
-            "cubes",
-            json!({"pose": pose(v3(p.x, p.y, p.z + 0.15),
-                               quat_rpy(f64::from(v.roll_rad), f64::from(v.pitch_rad), s.attitude.yaw_rad)),
-                   "size": v3(0.8, 0.3, 0.02), "color": color(1.0, 0.5, 0.0, 0.35)}),
-        );
+        let ghost = [ShapeMsg {
+            pose: Pose {
+                position: V3 {
+                    x: p.x,
+                    y: p.y,
+                    z: p.z + 0.15,
+                },
+                orientation: Quat::rpy(
+                    f64::from(v.roll_rad),
+                    f64::from(v.pitch_rad),
+                    s.attitude.yaw_rad,
+                ),
+            },
+            size: V3 {
+                x: 0.8,
+                y: 0.3,
+                z: 0.02,
+            },
+            color: Rgba { a: 0.35, ..orange },
+        }];
+        let entities = [
+            EntityMsg {
+                timestamp: ts,
+                frame_id: "base_link",
+                id: "virtual_springs",
+                frame_locked: true,
+                lines: &lines,
+                spheres: &spheres,
+                cubes: &[],
+                ..EntityMsg::EMPTY
+            },
+            EntityMsg {
+                timestamp: ts,
+                frame_id: "world",
+                id: "virtual_posture",
+                frame_locked: false,
+                lines: &[],
+                spheres: &[],
+                cubes: &ghost,
+                ..EntityMsg::EMPTY
+            },
+        ];
         self.write(
             "/intent",
             t,
-            &json!({"deletions": [], "entities": [Value::Object(springs), Value::Object(ghost)]}),
+            &SceneMsg {
+                deletions: [],
+                entities: &entities,
+            },
         )
     }
 
@@ -543,4 +676,266 @@ pub fn leg_name(leg: LegId) -> &'static str {
         LegId::RearLeft => "rl",
         LegId::RearRight => "rr",
     }
+}
+
+/// Frame names per leg: hip, thigh, calf, wheel.
+const FRAMES: [[&str; 4]; 4] = [
+    ["fl_hip", "fl_thigh", "fl_calf", "fl_wheel"],
+    ["fr_hip", "fr_thigh", "fr_calf", "fr_wheel"],
+    ["rl_hip", "rl_thigh", "rl_calf", "rl_wheel"],
+    ["rr_hip", "rr_thigh", "rr_calf", "rr_wheel"],
+];
+
+/// Joint names in `motor_index` order.
+const JOINT_NAMES: [&str; 12] = [
+    "fl_hip", "fl_knee", "fl_wheel", "fr_hip", "fr_knee", "fr_wheel", "rl_hip", "rl_knee",
+    "rl_wheel", "rr_hip", "rr_knee", "rr_wheel",
+];
+
+#[derive(Serialize, Clone, Copy)]
+struct Time {
+    sec: u64,
+    nsec: u64,
+}
+
+impl Time {
+    fn of(t_ns: u64) -> Self {
+        Self {
+            sec: t_ns / 1_000_000_000,
+            nsec: t_ns % 1_000_000_000,
+        }
+    }
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct V3 {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+impl V3 {
+    const ZERO: V3 = V3 {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+    };
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Quat {
+    x: f64,
+    y: f64,
+    z: f64,
+    w: f64,
+}
+
+impl Quat {
+    const IDENTITY: Quat = Quat {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+        w: 1.0,
+    };
+
+    fn about_y(angle: f64) -> Self {
+        Quat {
+            x: 0.0,
+            y: (angle / 2.0).sin(),
+            z: 0.0,
+            w: (angle / 2.0).cos(),
+        }
+    }
+
+    /// From roll, pitch, yaw (`Rz Ry Rx`).
+    fn rpy(roll: f64, pitch: f64, yaw: f64) -> Self {
+        let (sr, cr) = (roll / 2.0).sin_cos();
+        let (sp, cp) = (pitch / 2.0).sin_cos();
+        let (sy, cy) = (yaw / 2.0).sin_cos();
+        Quat {
+            x: sr * cp * cy - cr * sp * sy,
+            y: cr * sp * cy + sr * cp * sy,
+            z: cr * cp * sy - sr * sp * cy,
+            w: cr * cp * cy + sr * sp * sy,
+        }
+    }
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Pose {
+    position: V3,
+    orientation: Quat,
+}
+
+impl Pose {
+    const IDENTITY: Pose = Pose {
+        position: V3::ZERO,
+        orientation: Quat::IDENTITY,
+    };
+}
+
+#[derive(Serialize, Clone, Copy)]
+struct Rgba {
+    r: f64,
+    g: f64,
+    b: f64,
+    a: f64,
+}
+
+#[derive(Serialize)]
+struct Tf {
+    timestamp: Time,
+    parent_frame_id: &'static str,
+    child_frame_id: &'static str,
+    translation: V3,
+    rotation: Quat,
+}
+
+#[derive(Serialize)]
+struct TfMsg {
+    transforms: Vec<Tf>,
+}
+
+#[derive(Serialize)]
+struct PoseMsg {
+    timestamp: Time,
+    frame_id: &'static str,
+    pose: Pose,
+}
+
+#[derive(Serialize)]
+struct AttitudeMsg {
+    timestamp: Time,
+    roll_deg: f64,
+    pitch_deg: f64,
+    yaw_deg: f64,
+    height_m: f64,
+    stand_height_m: f64,
+    desired_roll_deg: f64,
+    desired_pitch_deg: f64,
+    desired_height_m: f64,
+    virtual_roll_deg: f64,
+    virtual_pitch_deg: f64,
+    virtual_stand_height_m: f64,
+    speed_m_s: f64,
+}
+
+#[derive(Serialize)]
+struct JointMsg {
+    angle_deg: f64,
+    velocity_deg_s: f64,
+    commanded_torque_nm: f64,
+    applied_torque_nm: f64,
+}
+
+#[derive(Serialize)]
+struct ImuMsg {
+    timestamp: Time,
+    roll_deg: f64,
+    pitch_deg: f64,
+    yaw_deg: f64,
+    angular_velocity_deg_s: V3,
+    linear_acceleration_m_s2: V3,
+}
+
+#[derive(Serialize)]
+struct VmcMsg {
+    force_x_n: f64,
+    force_z_n: f64,
+    desired_x_m: f64,
+    desired_down_m: f64,
+    measured_x_m: f64,
+    measured_down_m: f64,
+}
+
+#[derive(Serialize)]
+struct WheelMsg {
+    speed_deg_s: f64,
+    contact_force_n: V3,
+    in_contact: bool,
+}
+
+/// `{"timestamp": .., "fl": .., "fr": ..}`: objects keyed by leg or joint keep plot paths short.
+struct Keyed<'a, T> {
+    timestamp: Time,
+    items: &'a [(&'static str, T)],
+}
+
+impl<T: Serialize> Serialize for Keyed<'_, T> {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.items.len() + 1))?;
+        m.serialize_entry("timestamp", &self.timestamp)?;
+        for (k, v) in self.items {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+#[derive(Serialize)]
+struct LineMsg {
+    r#type: u8,
+    pose: Pose,
+    thickness: f64,
+    scale_invariant: bool,
+    points: [V3; 2],
+    color: Rgba,
+    colors: [Rgba; 0],
+    indices: [u32; 0],
+}
+
+#[derive(Serialize)]
+struct ShapeMsg {
+    pose: Pose,
+    size: V3,
+    color: Rgba,
+}
+
+#[derive(Serialize)]
+struct KeyValue {
+    key: String,
+    value: String,
+}
+
+#[derive(Serialize)]
+struct EntityMsg<'a> {
+    timestamp: Time,
+    frame_id: &'static str,
+    id: &'static str,
+    lifetime: Time,
+    frame_locked: bool,
+    metadata: &'a [KeyValue],
+    arrows: &'a [ShapeMsg],
+    cubes: &'a [ShapeMsg],
+    spheres: &'a [ShapeMsg],
+    cylinders: &'a [ShapeMsg],
+    lines: &'a [LineMsg],
+    triangles: &'a [ShapeMsg],
+    texts: &'a [ShapeMsg],
+    models: &'a [ShapeMsg],
+}
+
+impl EntityMsg<'_> {
+    const EMPTY: EntityMsg<'static> = EntityMsg {
+        timestamp: Time { sec: 0, nsec: 0 },
+        frame_id: "",
+        id: "",
+        lifetime: Time { sec: 0, nsec: 0 },
+        frame_locked: false,
+        metadata: &[],
+        arrows: &[],
+        cubes: &[],
+        spheres: &[],
+        cylinders: &[],
+        lines: &[],
+        triangles: &[],
+        texts: &[],
+        models: &[],
+    };
+}
+
+#[derive(Serialize)]
+struct SceneMsg<'a> {
+    deletions: [Time; 0],
+    entities: &'a [EntityMsg<'a>],
 }

@@ -579,6 +579,17 @@ pub fn from_text(
             let (field, span) = locate_de_error(&table, &e, "");
             fail(vn, span, field, e.message().to_string())
         })?;
+        let mut config = config;
+        // the controller's model of the vehicle is the plant unless the file says otherwise
+        // (so a sweep over leg lengths changes both)
+        for key in ["geometry", "joint_motor", "wheel_motor"] {
+            let written = span_of(&table, &format!("controller.{key}"))
+                .map(|s| sources.locate(&s))
+                .is_some_and(|l| l != Location::Default);
+            if !written {
+                follow_plant(&mut config, key);
+            }
+        }
         if let Err(e) = config.validate() {
             let (field, message) = match &e {
                 SimError::Config {
@@ -654,4 +665,31 @@ pub fn from_text(
         text,
         runs,
     })
+}
+
+/// Copies the plant's `key` (geometry or a motor) into the controller's f32 parameters.
+fn follow_plant(config: &mut SimConfig, key: &str) {
+    fn cast<A: Serialize, B: serde::de::DeserializeOwned>(a: &A) -> Option<B> {
+        toml::Value::try_from(a).ok()?.try_into().ok()
+    }
+    let c = &mut config.controller;
+    let p = &config.plant;
+    match key {
+        "geometry" => {
+            if let Some(g) = cast(&p.geometry) {
+                c.geometry = g;
+            }
+        }
+        "joint_motor" => {
+            if let Some(m) = cast(&p.joint_motor) {
+                c.joint_motor = m;
+            }
+        }
+        "wheel_motor" => {
+            if let Some(m) = cast(&p.wheel_motor) {
+                c.wheel_motor = m;
+            }
+        }
+        _ => {}
+    }
 }

@@ -1,15 +1,38 @@
 //! The only file that builds rapier bodies, colliders and joints.
 //!
-//! One multibody rooted at the body (free root, 12 revolute DoF), as RAPIER.md recommends:
-//! exact joint kinematics, stable with one solver iteration at 1 ms. Each link's body frame
+//! Two joint models ([`JointModel`]): one multibody rooted at the body (free root, 12 revolute
+//! DoF): exact joint kinematics, stable with one solver iteration at 1 ms; or impulse joints
+//! (iterative constraints between free bodies): about twice as fast per step, but they need
+//! four solver iterations and the joints drift slightly. Each link's body frame
 //! sits at its proximal joint; at joint angle 0 a link points along the body's +x, and every
 //! joint turns about the body's +y, so a joint coordinate is exactly the hip-frame angle of
 //! wlv-kin (positive from forward toward down).
 
 use crate::convert::v3;
-use crate::{Ground, Plant, SimError};
+use crate::{Ground, SimConfig, SimError};
 use rapier3d::prelude::*;
 use wlv_kin::LegId;
+
+/// How the joints are simulated.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum JointModel {
+    /// Reduced coordinates: exact joints, the dense mass matrix rebuilt every step.
+    #[default]
+    Multibody,
+    /// Impulse-based constraints between free bodies.
+    Impulse,
+}
+
+/// A joint's handle in either model.
+#[derive(Clone, Copy, Debug)]
+pub enum JointHandle {
+    /// In the multibody.
+    Multibody(MultibodyJointHandle),
+    /// An impulse joint, with its two bodies.
+    Impulse(ImpulseJointHandle, RigidBodyHandle, RigidBodyHandle),
+}
 
 /// Handles of one leg's parts.
 #[derive(Clone, Copy, Debug)]
@@ -21,11 +44,11 @@ pub struct LegParts {
     /// Wheel body.
     pub wheel: RigidBodyHandle,
     /// Hip joint (body to thigh).
-    pub hip: MultibodyJointHandle,
+    pub hip: JointHandle,
     /// Knee joint (thigh to calf).
-    pub knee: MultibodyJointHandle,
+    pub knee: JointHandle,
     /// Wheel joint (calf to wheel).
-    pub axle: MultibodyJointHandle,
+    pub axle: JointHandle,
     /// The wheel's collider.
     pub wheel_collider: ColliderHandle,
 }
@@ -46,22 +69,29 @@ pub struct Assembly {
 const GROUND_HALF_WIDTH_M: f64 = 1.0;
 
 /// Builds the vehicle in its default posture with its body's centre of mass at
-/// (`start_x_m`, 0) and its wheels `drop_m` above the ground.
+/// (`config.start_x_m`, 0) and its wheels `config.drop_height_m` above the ground, the ground
+/// meshed up to `x_end_m`.
+
 pub fn assemble(
-    plant: &Plant,
+    config: &SimConfig,
     terrain: &Ground,
-    start_x_m: f64,
     x_end_m: f64,
-    dt_s: f64,
-    drop_m: f64,
+    solver_iterations: usize,
 ) -> Result<Assembly, SimError> {
+    let plant = &config.plant;
+    let (start_x_m, dt_s, drop_m, model) = (
+        config.start_x_m,
+        config.physics_dt_s,
+        config.drop_height_m,
+        config.joints,
+    );
     let g = &plant.geometry;
     let mut world = PhysicsWorld {
         gravity: Vector::new(0.0, 0.0, -9.80665),
         ..PhysicsWorld::default()
     };
     world.integration_parameters.dt = dt_s as Real;
-    world.integration_parameters.num_solver_iterations = 1;
+    world.integration_parameters.num_solver_iterations = solver_iterations.max(1);
     world.integration_parameters.static_contact_softness = SpringCoefficients::new(
         plant.contact_natural_frequency_hz as Real,
         plant.contact_damping_ratio as Real,
@@ -128,36 +158,69 @@ pub fn assemble(
     let start = Vector::new(start_x_m as Real, 0.0, com_z as Real);
     let mut legs = Vec::with_capacity(4);
     for leg in LegId::ALL {
-        let new_link = |world: &mut PhysicsWorld, mprops: MassProperties| {
+        let new_link = |world: &mut PhysicsWorld, mprops: MassProperties, at: Vector, q: Real| {
             world.bodies.insert(
                 RigidBodyBuilder::dynamic()
-                    .translation(start)
+                    .translation(at)
+                    .rotation(Vector::new(0.0, q, 0.0))
                     .additional_mass_properties(mprops)
                     .can_sleep(false)
                     .build(),
             )
         };
-        let thigh = new_link(&mut world, rod(plant.thigh_mass_kg, g.thigh_length_m));
-        let calf = new_link(&mut world, rod(plant.calf_mass_kg, g.calf_length_m));
-        let wheel = new_link(
-            &mut world,
-            MassProperties::new(Vector::ZERO, mw as Real, wheel_inertia),
-        );
         let outboard = if leg.is_left() {
             g.wheel_outboard_m
         } else {
             -g.wheel_outboard_m
         };
+        // the default posture's link poses (a rotation by q about +y takes +x to (cos q, 0, -sin q))
+        let q = g.default_angles(leg);
+        let (q1, q12) = (q.hip_rad, q.hip_rad + q.knee_rad);
+        let along = |len: f64, angle: f64| {
+            Vector::new(
+                (len * angle.cos()) as Real,
+                0.0,
+                (-len * angle.sin()) as Real,
+            )
+        };
+        let hip_at = start + v3(g.hip_in_body(leg));
+        let knee_at = hip_at + along(g.thigh_length_m, q1);
+        let wheel_at =
+            knee_at + along(g.calf_length_m, q12) + Vector::new(0.0, outboard as Real, 0.0);
+        let thigh = new_link(
+            &mut world,
+            rod(plant.thigh_mass_kg, g.thigh_length_m),
+            hip_at,
+            q1 as Real,
+        );
+        let calf = new_link(
+            &mut world,
+            rod(plant.calf_mass_kg, g.calf_length_m),
+            knee_at,
+            q12 as Real,
+        );
+        let wheel = new_link(
+            &mut world,
+            MassProperties::new(Vector::ZERO, mw as Real, wheel_inertia),
+            wheel_at,
+            q12 as Real,
+        );
         let joint = |anchor: Vector| {
             RevoluteJointBuilder::new(Vector::Y)
                 .local_anchor1(anchor)
                 .local_anchor2(Vector::ZERO)
         };
-        let mut insert = |a, b, anchor: Vector| {
-            world
+        let mut insert = |a, b, anchor: Vector| match model {
+            JointModel::Multibody => world
                 .multibody_joints
                 .insert(a, b, joint(anchor), true)
-                .ok_or(SimError::Assembly("a joint would close a kinematic loop"))
+                .map(JointHandle::Multibody)
+                .ok_or(SimError::Assembly("a joint would close a kinematic loop")),
+            JointModel::Impulse => Ok(JointHandle::Impulse(
+                world.impulse_joints.insert(a, b, joint(anchor), true),
+                a,
+                b,
+            )),
         };
         let hip = insert(body, thigh, v3(g.hip_in_body(leg)))?;
         let knee = insert(thigh, calf, Vector::new(g.thigh_length_m as Real, 0.0, 0.0))?;
@@ -189,35 +252,43 @@ pub fn assemble(
         .map_err(|_| SimError::Assembly("expected four legs"))?;
 
     // initial joint angles, and no hidden joint damping
-    let ndofs = world
-        .multibody_joints
-        .get(legs[0].hip)
-        .map(|(m, _)| m.ndofs())
-        .ok_or(SimError::Assembly("no multibody"))?;
-    let mut displacement = vec![Real::default(); ndofs];
-    for (leg, parts) in LegId::ALL.iter().zip(legs.iter()) {
-        let q = g.default_angles(*leg);
-        for (handle, angle) in [(parts.hip, q.hip_rad), (parts.knee, q.knee_rad)] {
-            let (multibody, link_id) = world
-                .multibody_joints
-                .get(handle)
-                .ok_or(SimError::Assembly("no multibody"))?;
-            let link = multibody
-                .link(link_id)
-                .ok_or(SimError::Assembly("no link"))?;
-            if let Some(slot) = displacement.get_mut(link.assembly_id()) {
-                *slot = angle as Real;
+    if model == JointModel::Multibody {
+        let mb_handle = |h: JointHandle| match h {
+            JointHandle::Multibody(m) => Some(m),
+            JointHandle::Impulse(..) => None,
+        };
+        let root = mb_handle(legs[0].hip).ok_or(SimError::Assembly("no multibody"))?;
+        let ndofs = world
+            .multibody_joints
+            .get(root)
+            .map(|(m, _)| m.ndofs())
+            .ok_or(SimError::Assembly("no multibody"))?;
+        let mut displacement = vec![Real::default(); ndofs];
+        for (leg, parts) in LegId::ALL.iter().zip(legs.iter()) {
+            let q = g.default_angles(*leg);
+            for (handle, angle) in [(parts.hip, q.hip_rad), (parts.knee, q.knee_rad)] {
+                let handle = mb_handle(handle).ok_or(SimError::Assembly("no multibody"))?;
+                let (multibody, link_id) = world
+                    .multibody_joints
+                    .get(handle)
+                    .ok_or(SimError::Assembly("no multibody"))?;
+                let link = multibody
+                    .link(link_id)
+                    .ok_or(SimError::Assembly("no link"))?;
+                if let Some(slot) = displacement.get_mut(link.assembly_id()) {
+                    *slot = angle as Real;
+                }
             }
         }
+        let (multibody, _) = world
+            .multibody_joints
+            .get_mut(root)
+            .ok_or(SimError::Assembly("no multibody"))?;
+        multibody.apply_displacements(&displacement);
+        multibody.forward_kinematics(&world.bodies, true);
+        multibody.update_rigid_bodies(&mut world.bodies, true);
+        multibody.damping_mut().fill(0.0);
     }
-    let (multibody, _) = world
-        .multibody_joints
-        .get_mut(legs[0].hip)
-        .ok_or(SimError::Assembly("no multibody"))?;
-    multibody.apply_displacements(&displacement);
-    multibody.forward_kinematics(&world.bodies, true);
-    multibody.update_rigid_bodies(&mut world.bodies, true);
-    multibody.damping_mut().fill(0.0);
 
     Ok(Assembly {
         world,

@@ -10,15 +10,17 @@ mod assemble;
 mod convert;
 mod error;
 mod model;
-mod rng;
+pub mod rng;
 mod runner;
 mod schedule;
 mod sensors;
 mod sim;
 mod terrain;
 
+pub use assemble::JointModel;
 pub use error::SimError;
 pub use model::Plant;
+pub use rng::SplitMix64;
 pub use runner::{run, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;

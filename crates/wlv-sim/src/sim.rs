@@ -1,6 +1,6 @@
 //! The simulation: the plant in rapier, the controller at its own rate, the motors between.
 
-use crate::assemble::{assemble, Assembly};
+use crate::assemble::{assemble, Assembly, JointHandle, JointModel};
 use crate::convert::k3;
 use crate::sensors::SensorPipeline;
 use crate::{Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain};
@@ -32,6 +32,11 @@ pub struct SimConfig {
     pub duration_s: f64,
     /// Physics step, s. Default 0.001.
     pub physics_dt_s: f64,
+    /// How rapier simulates the joints. Default multibody.
+    pub joints: JointModel,
+    /// Solver iterations (substeps) per step; 0 picks the model's default: 1 for the
+    /// multibody, 4 for impulse joints (fewer diverge with these mass ratios).
+    pub solver_iterations: u32,
     /// Control period, s (a multiple of the physics step). Default 0.001.
     pub control_dt_s: f64,
     /// Samples per second handed to the recorder. Default 100.
@@ -58,6 +63,8 @@ impl Default for SimConfig {
             drop_height_m: 0.0005,
             duration_s: 5.0,
             physics_dt_s: 0.001,
+            joints: JointModel::Multibody,
+            solver_iterations: 0,
             control_dt_s: 0.001,
             log_rate_hz: 100.0,
             control_enabled: true,
@@ -166,6 +173,12 @@ impl SimConfig {
             "0 < rate <= 1 / physics_dt_s",
         )?;
         check("start_x_m", self.start_x_m, true, "finite")?;
+        check(
+            "solver_iterations",
+            f64::from(self.solver_iterations),
+            self.solver_iterations <= 64,
+            "0 (the model's default) to 64",
+        )?;
         let h = self.drop_height_m;
         check("drop_height_m", h, (0.0..=1.0).contains(&h), "0..1 m")?;
         check(
@@ -204,14 +217,12 @@ impl Simulation {
         let reach = config.start_x_m
             + speed.to_radians() * config.plant.geometry.wheel_radius_m * config.duration_s
             + 1.0;
-        let asm = assemble(
-            &config.plant,
-            &ground,
-            config.start_x_m,
-            reach,
-            config.physics_dt_s,
-            config.drop_height_m,
-        )?;
+        let iterations = match (config.solver_iterations, config.joints) {
+            (0, JointModel::Multibody) => 1,
+            (0, JointModel::Impulse) => 4,
+            (n, _) => n as usize,
+        };
+        let asm = assemble(&config, &ground, reach, iterations)?;
         let previous_velocity = Vector::ZERO;
         let control_every = ratio.round() as u64;
         let pipeline = SensorPipeline::new(config.sensors.clone(), config.control_dt_s);
@@ -253,21 +264,8 @@ impl Simulation {
         self.asm.world.bodies.get(self.asm.body)
     }
 
-    fn joint_state(&self, handle: MultibodyJointHandle) -> (f64, f64) {
-        let Some((mb, link_id)) = self.asm.world.multibody_joints.get(handle) else {
-            return (f64::NAN, f64::NAN);
-        };
-        let Some(link) = mb.link(link_id) else {
-            return (f64::NAN, f64::NAN);
-        };
-        let angle = f64::from(link.joint().coords()[3]);
-        let speed = mb
-            .joint_velocity(link)
-            .iter()
-            .next()
-            .copied()
-            .map_or(f64::NAN, f64::from);
-        (angle, speed)
+    fn joint_state(&self, handle: JointHandle) -> (f64, f64) {
+        joint_state(&self.asm.world, handle)
     }
 
     /// The ideal sensors as they read now (the pipeline adds noise and latency).
@@ -352,14 +350,8 @@ impl Simulation {
                 } else {
                     &self.config.plant.joint_motor
                 };
-                let speed = {
-                    let Some((mb, link_id)) = world.multibody_joints.get(handle) else {
-                        continue;
-                    };
-                    mb.link(link_id)
-                        .and_then(|l| mb.joint_velocity(l).iter().next().copied())
-                        .map_or(0.0, f64::from)
-                };
+                let speed = joint_state(world, handle).1;
+                let speed = if speed.is_finite() { speed } else { 0.0 };
                 let asked = torques.get(k).copied().map_or(0.0, f64::from);
                 let (tau, _, _) = motor.limit(asked, speed);
                 if let Some(slot) = self.applied.get_mut(k) {
@@ -439,11 +431,12 @@ impl Simulation {
                 .contact_pair(self.asm.ground, parts.wheel_collider)
             {
                 let f = pair.total_impulse() / self.config.physics_dt_s as Real;
-                // the impulse acts on the first collider of the pair; the wheel gets the opposite
+                // the impulse acts on the second collider of the pair (measured: standing, the
+                // wheels' forces sum to +m g); the first gets the opposite
                 let sign = if pair.collider1 == self.asm.ground {
-                    -1.0
-                } else {
                     1.0
+                } else {
+                    -1.0
                 };
                 if let Some(slot) = s.contact_force_n.get_mut(i) {
                     *slot = k3(f).scale(sign);
@@ -451,5 +444,45 @@ impl Simulation {
             }
         }
         s
+    }
+}
+
+/// A joint's angle and speed (child relative to parent about the joint axis), rad and rad/s.
+/// Impulse joints report the angle wrapped to [-pi, pi].
+fn joint_state(world: &PhysicsWorld, handle: JointHandle) -> (f64, f64) {
+    match handle {
+        JointHandle::Multibody(h) => {
+            let Some((mb, link_id)) = world.multibody_joints.get(h) else {
+                return (f64::NAN, f64::NAN);
+            };
+            let Some(link) = mb.link(link_id) else {
+                return (f64::NAN, f64::NAN);
+            };
+            let angle = f64::from(link.joint().coords()[3]);
+            let speed = mb
+                .joint_velocity(link)
+                .iter()
+                .next()
+                .copied()
+                .map_or(f64::NAN, f64::from);
+            (angle, speed)
+        }
+        JointHandle::Impulse(h, parent, child) => {
+            let (Some(j), Some(p), Some(c)) = (
+                world.impulse_joints.get(h),
+                world.bodies.get(parent),
+                world.bodies.get(child),
+            ) else {
+                return (f64::NAN, f64::NAN);
+            };
+            let Some(rev) = j.data.as_revolute() else {
+                return (f64::NAN, f64::NAN);
+            };
+            let angle = rev.angle(p.rotation(), c.rotation());
+            // every joint axis is the parent's y
+            let axis = *p.rotation() * Vector::Y;
+            let speed = (c.angvel() - p.angvel()).dot(axis);
+            (f64::from(angle), f64::from(speed))
+        }
     }
 }

@@ -229,3 +229,31 @@ fn tipping_over_is_a_failure_with_the_record_kept() {
         Outcome::Completed => panic!("weak motors should let the body fall"),
     }
 }
+
+/// Standing still, the ground pushes the wheels up with the vehicle's weight, shared by the
+/// four wheels; driving over terrain 3 the wheels leave the ground for moments (SPEC's note),
+/// which the contact force shows as zero.
+#[test]
+fn contact_forces_carry_the_weight() {
+    let mut cfg = config(Mode::Attitude);
+    cfg.duration_s = 2.0;
+    let mut rec = VecRecorder::default();
+    run(cfg.clone(), &mut rec).unwrap();
+    let weight = cfg.plant.total_mass_kg() * 9.80665;
+    let last: Vec<_> = tail(&rec, 1.5).collect();
+    for s in &last {
+        let total: f64 = s.contact_force_n.iter().map(|f| f.z).sum();
+        assert!(
+            (total - weight).abs() < 0.02 * weight,
+            "sum {total} N vs weight {weight} N"
+        );
+        for f in &s.contact_force_n {
+            assert!(
+                (f.z - weight / 4.0).abs() < 0.1 * weight / 4.0,
+                "wheel {f:?}"
+            );
+            // standing: no traction to speak of
+            assert!(f.x.abs() < 5.0 && f.y.abs() < 5.0, "wheel {f:?}");
+        }
+    }
+}

@@ -1,6 +1,8 @@
 //! One module per verb.
 
+pub mod bench;
 pub mod check;
 pub mod pose;
 pub mod run;
 pub mod scenarios;
+pub mod sweep;

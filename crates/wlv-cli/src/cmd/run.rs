@@ -90,7 +90,7 @@ impl RunRecorder {
         }
         self.events.extend(new_events);
         if let Some(w) = &mut self.csv {
-            w.write_record(series::csv_row(s, &sp).iter().map(|v| format!("{v}")))?;
+            w.serialize(series::csv_row(s, &sp))?;
         }
         self.trace.push(TraceRow::of(s, &sp));
         self.progress.set_position((s.t_s * 1000.0) as u64);
