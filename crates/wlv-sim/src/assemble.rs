@@ -71,7 +71,6 @@ const GROUND_HALF_WIDTH_M: f64 = 1.0;
 /// Builds the vehicle in its default posture with its body's centre of mass at
 /// (`config.start_x_m`, 0) and its wheels `config.drop_height_m` above the ground, the ground
 /// meshed up to `x_end_m`.
-
 pub fn assemble(
     config: &SimConfig,
     terrain: &Ground,
