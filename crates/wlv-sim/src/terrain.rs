@@ -107,8 +107,11 @@ pub struct Mesh {
 /// `A (2 pi / lambda)^2 dx^2 / 8`: 0.031 mm for the thesis's wave at 5 mm.
 pub const MESH_DX_M: f64 = 0.005;
 
-/// The mesh's spacing along y where the ground varies across (obstacles), m.
-pub const MESH_DY_M: f64 = 0.01;
+/// The mesh's spacing along x and y where the ground varies across (obstacles), m. Coarser
+/// than [`MESH_DX_M`] because a ball wheel's contact test visits every triangle under its
+/// 0.2 x 0.2 m bounding box: at 5 x 10 mm that is 1600 triangles a wheel and the run slows
+/// fivefold; at 10 x 20 mm, 200.
+pub const MESH_DXY_2D_M: (f64, f64) = (0.01, 0.02);
 
 /// The ISO 8608 band, cycles/m.
 const ISO_BAND: (f64, f64) = (0.011, 2.83);
@@ -573,7 +576,8 @@ impl Ground {
                     .iter()
                     .map(|b| b.height * 0.5 * (PI / b.radius).powi(2))
                     .fold(0.0, f64::max);
-                m * (dx2 + MESH_DY_M * MESH_DY_M) / 8.0
+                let (dx, dy) = MESH_DXY_2D_M;
+                m * (dx * dx + dy * dy) / 8.0
             }
             (_, Detail::Road(tracks)) => {
                 // h = w p: |h''| <= |w''| sum a + 2 |w'| sum a k + sum a k^2
@@ -637,9 +641,14 @@ impl Ground {
     }
 
     /// The mesh over `x_min..x_max` and `|y| <= half_width_m`, sampled every [`MESH_DX_M`]
+    /// ([`MESH_DXY_2D_M`] where the ground varies across)
     /// along x (plus the kinks), in strips across y (see [`Ground::mesh_error_bound_m`]).
     pub fn mesh(&self, x_min: f64, x_max: f64, half_width_m: f64) -> Mesh {
-        self.mesh_sampled(x_min, x_max, half_width_m, MESH_DX_M, MESH_DY_M)
+        let (dx, dy) = match self.detail {
+            Detail::Bumps(_) => MESH_DXY_2D_M,
+            _ => (MESH_DX_M, MESH_DXY_2D_M.1),
+        };
+        self.mesh_sampled(x_min, x_max, half_width_m, dx, dy)
     }
 
     /// [`Ground::mesh`] at other spacings (e.g. a coarser mesh for display); the error bound

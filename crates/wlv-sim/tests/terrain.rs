@@ -9,7 +9,7 @@ fn obstacles(seed: u64) -> Terrain {
         seed,
         count: 40,
         height_range_m: [0.01, 0.04],
-        radius_range_m: [0.08, 0.2],
+        radius_range_m: [0.12, 0.25],
         start_x_m: 0.5,
         length_m: 3.0,
         half_width_m: 0.4,
@@ -124,7 +124,8 @@ fn seeded_terrains_are_reproducible() {
     }
 }
 
-/// Bumps have the heights asked for, never overlap into a taller mound, and sit in the field.
+/// Bumps have the heights asked for, never overlap into a taller mound, and sit in the field
+/// (centres within it, so a bump reaches out by at most its radius, 0.25 m).
 #[test]
 fn obstacles_stay_within_their_ranges() {
     let g = obstacles(11).build().unwrap();
@@ -133,14 +134,14 @@ fn obstacles_stay_within_their_ranges() {
         let (x, y) = (-0.5 + 5.0 * halton(i, 2), -1.0 + 2.0 * halton(i, 3));
         let h = g.height_at(x, y);
         assert!((0.0..=0.04 + 1e-12).contains(&h), "h({x}, {y}) = {h}");
-        if !(0.3..=3.7).contains(&x) || y.abs() > 0.6 {
+        if !(0.25..=3.75).contains(&x) || y.abs() > 0.65 {
             assert_eq!(h, 0.0, "a bump outside the field at ({x}, {y})");
         }
         highest = highest.max(h);
     }
     assert!(highest > 0.02, "highest point {highest}");
     let (lo, hi) = g.feature_x_range().unwrap();
-    assert!(lo >= 0.3 && hi <= 3.7 && hi > lo);
+    assert!(lo >= 0.25 && hi <= 3.75 && hi > lo);
 }
 
 /// An ISO 8608 road has the variance its class's PSD integrates to, and each class up is
