@@ -368,6 +368,36 @@ impl Simulation {
         }
     }
 
+    /// How far the joints are from what they should be: the largest distance between the two
+    /// bodies' anchors, m, and the largest angle between their joint axes, rad. Zero for the
+    /// multibody (exact by construction); impulse joints drift.
+    pub fn joint_constraint_error(&self) -> (f64, f64) {
+        let world = &self.asm.world;
+        let (mut gap, mut tilt) = (0.0f64, 0.0f64);
+        for parts in &self.asm.legs {
+            for h in [parts.hip, parts.knee, parts.axle] {
+                let JointHandle::Impulse(h, a, b) = h else {
+                    continue;
+                };
+                let (Some(j), Some(p), Some(c)) = (
+                    world.impulse_joints.get(h),
+                    world.bodies.get(a),
+                    world.bodies.get(b),
+                ) else {
+                    continue;
+                };
+                let (f1, f2) = (j.data.local_frame1, j.data.local_frame2);
+                let a1 = p.position().transform_point(f1.translation);
+                let a2 = c.position().transform_point(f2.translation);
+                gap = gap.max(f64::from((a1 - a2).length()));
+                let x1 = (*p.rotation() * f1.rotation) * Vector::X;
+                let x2 = (*c.rotation() * f2.rotation) * Vector::X;
+                tilt = tilt.max(f64::from(x1.dot(x2).clamp(-1.0, 1.0).acos()));
+            }
+        }
+        (gap, tilt)
+    }
+
     /// Kinetic plus gravitational potential energy of every body, J (potential from z = 0).
     pub fn mechanical_energy_j(&self) -> f64 {
         let g = f64::from(-self.asm.world.gravity.z);

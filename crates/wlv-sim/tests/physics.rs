@@ -257,3 +257,54 @@ fn contact_forces_carry_the_weight() {
         }
     }
 }
+
+/// The two joint models on terrain 2 without attitude control: the multibody's joints are exact;
+/// impulse joints (4 iterations) drift (measured: anchors 3.8 mm apart, axes 15 deg apart, a
+/// 1.5 deg roll a symmetric terrain cannot cause, the knee at its 150 N m peak), which is why
+/// the multibody is the default. Both agree on the geometry-driven pitch.
+#[test]
+fn impulse_joints_against_the_multibody_on_terrain_2() {
+    let mut out = Vec::new();
+    for joints in [wlv_sim::JointModel::Multibody, wlv_sim::JointModel::Impulse] {
+        let mut cfg = config(Mode::GroundRelative);
+        cfg.joints = joints;
+        cfg.terrain = Terrain::terrain_2(0.8);
+        cfg.setpoint.wheel_speed_deg_s = Signal(vec![[0.3, 0.0], [0.8, 100.0]]);
+        cfg.duration_s = 20.0;
+        let mut sim = Simulation::new(cfg).unwrap();
+        let (mut pitch, mut roll, mut gap, mut tilt, mut knee) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
+        for _ in 0..20_000 {
+            assert!(sim.step());
+            let s = sim.sample();
+            pitch = pitch.max(s.attitude.pitch_rad.to_degrees().abs());
+            roll = roll.max(s.attitude.roll_rad.to_degrees().abs());
+            let (g, t) = sim.joint_constraint_error();
+            gap = gap.max(g);
+            tilt = tilt.max(t.to_degrees());
+            knee = knee.max(
+                s.joints
+                    .iter()
+                    .skip(1)
+                    .step_by(3)
+                    .map(|j| j.applied_nm.abs())
+                    .fold(0.0, f64::max),
+            );
+        }
+        println!("{joints:?}: max |pitch| {pitch:.3} deg, |roll| {roll:.3} deg, anchor gap {:.3} mm, axis tilt {tilt:.3} deg, knee peak {knee:.1} N m", gap * 1e3);
+        out.push((pitch, roll, gap, tilt));
+    }
+    let (mb, ij) = (out[0], out[1]);
+    assert!(
+        mb.2 == 0.0 && mb.3 == 0.0,
+        "the multibody's joints are exact"
+    );
+    assert!(mb.1 < 0.05, "symmetric terrain, multibody roll {}", mb.1);
+    // the two agree on the geometry-driven pitch within 10 %
+    assert!(
+        (ij.0 - mb.0).abs() < 0.1 * mb.0,
+        "pitch {} vs {}",
+        ij.0,
+        mb.0
+    );
+}
