@@ -124,10 +124,10 @@ proptest! {
         }
     }
 
-    /// With roll the two-joint leg cannot move its wheel sideways: the wheel lands on the
-    /// nominal point only within the leg's plane. The miss is along the body's y axis and is
-    /// exactly the `sideways_m` the calculator reports (about h sin(roll), see the note on
-    /// `LegVector::sideways_m`).
+    /// With roll the two-joint leg cannot reach the nominal point (it is off the leg's plane):
+    /// the wheel lands at the nominal point's height and x, and misses only along the world's y,
+    /// by exactly the `sideways_m` the calculator reports; so the posed body's roll and pitch
+    /// are exactly the ones asked (the wheels still span the construction plane).
     #[test]
     fn with_roll_wheels_miss_only_sideways(roll_deg in -12.0..12.0f64, pitch_deg in -10.0..10.0f64, h in 0.25..0.45f64) {
         let g = VehicleGeometry::<f64>::default();
@@ -135,14 +135,14 @@ proptest! {
         let Ok(q) = g.joint_angles_for(posture) else { return Ok(()); };
         let vectors = g.leg_vectors(posture).expect("finite");
         let r = Attitude::new(posture.roll_rad, posture.pitch_rad, 0.0).world_from_body();
-        let body_y = r.column(1);
         let com = Vec3::new(0.0, 0.0, h);
         for (leg, nominal) in LegId::ALL.into_iter().zip(g.nominal_wheel_points()) {
             let wheel = com + r * g.wheel_in_body(leg, q[leg.index()]);
-            // The nominal point is reached once the unreachable sideways part is added back.
-            let miss = nominal - wheel;
+            let miss = wheel - nominal;
             let sideways = vectors[leg.index()].sideways_m;
-            prop_assert!((miss - body_y.scale(sideways)).norm() < 1e-9, "{leg}: miss {miss:?}, sideways {sideways}");
+            prop_assert!((miss - Vec3::new(0.0, sideways, 0.0)).norm() < 1e-9, "{leg}: miss {miss:?}, sideways {sideways}");
+            // about h sin(roll): a few centimetres at most here
+            prop_assert!(sideways.abs() <= 1.2 * (h + 0.1) * posture.roll_rad.sin().abs() + 1e-9, "{leg}: {sideways}");
         }
     }
 

@@ -31,6 +31,8 @@ enum Command {
     Check(cmd::check::CheckArgs),
     /// Run a grid or random sample over scenario fields, in parallel; or merge shards.
     Sweep(cmd::sweep::SweepArgs),
+    /// Run every experiment of the thesis and write docs/reproduction/REPORT.md.
+    Reproduce(cmd::reproduce::ReproduceArgs),
     /// Time the simulation loop: plant, controller, logging.
     Bench(cmd::bench::BenchArgs),
     /// List the bundled scenarios (run one by name: `wlv run terrain-2`).
@@ -65,6 +67,7 @@ fn main() -> ExitCode {
         Command::Scenarios(args) => cmd::scenarios::run(&args),
         Command::Bench(args) => cmd::bench::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
+        Command::Reproduce(args) => cmd::reproduce::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

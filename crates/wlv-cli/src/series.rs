@@ -47,14 +47,25 @@ pub struct TraceRow {
     pub roll_deg: f64,
     /// deg
     pub pitch_deg: f64,
+    /// Centre of mass above the mean of the wheel centres, m (the stand height on flat
+    /// ground with the body level).
+    pub stand_height_m: f64,
     /// Set-point roll, deg.
     pub desired_roll_deg: f64,
     /// Set-point pitch, deg.
     pub desired_pitch_deg: f64,
     /// Wheel centres' x, m.
     pub wheel_x_m: [f64; 4],
+    /// Wheel centres' z, m.
+    pub wheel_z_m: [f64; 4],
     /// Applied joint torques, N m.
     pub torque_nm: [f64; JOINTS],
+    /// The controller's torques before the motors, N m.
+    pub commanded_nm: [f64; JOINTS],
+    /// Joint speeds, rad/s.
+    pub speed_rad_s: [f64; JOINTS],
+    /// Set-point height, m.
+    pub desired_height_m: f64,
     /// Joint angles, deg.
     pub angle_deg: [f64; JOINTS],
 }
@@ -72,13 +83,18 @@ impl TraceRow {
             desired_pitch_deg: f64::from(sp.pitch_rad).to_degrees(),
             ..TraceRow::default()
         };
-        for (slot, w) in r.wheel_x_m.iter_mut().zip(&s.wheel_centre_m) {
-            *slot = w.x;
+        for (i, w) in s.wheel_centre_m.iter().enumerate() {
+            r.wheel_x_m[i] = w.x;
+            r.wheel_z_m[i] = w.z;
         }
         for (k, j) in s.joints.iter().enumerate() {
             r.torque_nm[k] = j.applied_nm;
+            r.commanded_nm[k] = j.commanded_nm;
+            r.speed_rad_s[k] = j.speed_rad_s;
             r.angle_deg[k] = j.angle_rad.to_degrees();
         }
+        r.desired_height_m = f64::from(sp.height_m);
+        r.stand_height_m = r.z_m - r.wheel_z_m.iter().sum::<f64>() / 4.0;
         r
     }
 }
@@ -94,6 +110,8 @@ pub struct EventTracker {
     pub liftoffs: [u32; 4],
     /// Time each wheel spent off the ground, s.
     pub airborne_s: [f64; 4],
+    /// The current and the longest single time off the ground, per wheel, s.
+    pub episode_s: [(f64, f64); 4],
     /// Saturation episodes.
     pub saturations: u32,
 }
@@ -131,6 +149,11 @@ impl EventTracker {
                 }
                 if !contact[i] {
                     self.airborne_s[i] += dt_s;
+                    let e = &mut self.episode_s[i];
+                    e.0 += dt_s;
+                    e.1 = e.1.max(e.0);
+                } else {
+                    self.episode_s[i].0 = 0.0;
                 }
             }
             let rising = limited & !self.torque_limited;
@@ -291,8 +314,10 @@ pub struct Metrics {
     pub mean_speed_mps: f64,
     /// Wheel lift-offs in the whole run.
     pub liftoffs: u32,
-    /// Longest time any wheel spent off the ground in the whole run, s.
+    /// Total time off the ground of the wheel that spent the most, over the whole run, s.
     pub max_airborne_s: f64,
+    /// The longest single lift-off of any wheel, s.
+    pub longest_liftoff_s: f64,
     /// Simulated time, s.
     pub sim_time_s: f64,
     /// Wall-clock time of the simulation, s.
@@ -351,6 +376,7 @@ pub fn metrics(
         window_to_s: to,
         liftoffs: events.liftoffs.iter().sum(),
         max_airborne_s: events.airborne_s.iter().copied().fold(0.0, f64::max),
+        longest_liftoff_s: events.episode_s.iter().map(|e| e.1).fold(0.0, f64::max),
         ..Metrics::default()
     };
     let (Some(first), Some(last)) = (inside.first(), inside.last()) else {

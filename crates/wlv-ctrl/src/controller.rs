@@ -50,6 +50,8 @@ pub struct ControllerState<T> {
     pub height: PidState<T>,
     /// Wheel speed integrators, N m.
     pub wheel_integral_nm: [T; 4],
+    /// Joint-servo integrators of [`Mode::Position`] (hip, knee per leg), N m.
+    pub joint_integral_nm: [[T; 2]; 4],
     /// World height estimate of the centre of mass, m.
     pub world_height_m: T,
     /// Whether `world_height_m` has been initialised.
@@ -313,12 +315,21 @@ impl<T: Real> Controller<T> {
             let (hip, knee) = match p.mode {
                 Mode::Position => {
                     let pd = &p.position;
-                    (
-                        pd.kp_nm_per_rad * (q_des.hip_rad - qi.hip_rad)
-                            - pd.kd_nm_s_per_rad * qdi.hip_rad,
-                        pd.kp_nm_per_rad * (q_des.knee_rad - qi.knee_rad)
-                            - pd.kd_nm_s_per_rad * qdi.knee_rad,
-                    )
+                    let peak = p.joint_motor.peak_torque_nm;
+                    let mut out = [T::ZERO; 2];
+                    if let Some(integral) = st.joint_integral_nm.get_mut(i) {
+                        let errors = [
+                            (q_des.hip_rad - qi.hip_rad, qdi.hip_rad),
+                            (q_des.knee_rad - qi.knee_rad, qdi.knee_rad),
+                        ];
+                        for ((o, acc), (e, rate)) in
+                            out.iter_mut().zip(integral.iter_mut()).zip(errors)
+                        {
+                            *acc = (*acc + pd.ki_nm_per_rad_s * e * dt).clamp_to(-peak, peak);
+                            *o = pd.kp_nm_per_rad * e - pd.kd_nm_s_per_rad * rate + *acc;
+                        }
+                    }
+                    (out[0], out[1])
                 }
                 Mode::Vmc | Mode::VmcIk | Mode::GroundRelative | Mode::Attitude => {
                     // Eq 4-6, 4-7 with z up (z = -y) and zero desired velocities: differentiating

@@ -52,7 +52,8 @@ pub struct VmcGains<T> {
     pub kdz: T,
 }
 
-/// The stiff joint PD of [`Mode::Position`].
+/// The stiff joint servo of [`Mode::Position`]: a PID on each joint angle, its integral held
+/// within the joint motor's peak torque (without it the legs sag by load / kp: 1 deg at 2000).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
@@ -61,6 +62,8 @@ pub struct PositionGains<T> {
     pub kp_nm_per_rad: T,
     /// Damping, N m s/rad. Default 50.
     pub kd_nm_s_per_rad: T,
+    /// Integral gain, N m per rad s. Default 20000 (the sag decays in kp / ki = 0.1 s).
+    pub ki_nm_per_rad_s: T,
 }
 
 /// The wheel speed loop: a PI on the wheel speed error.
@@ -172,6 +175,7 @@ impl<T: Real> Default for Params<T> {
             position: PositionGains {
                 kp_nm_per_rad: f(2000.0),
                 kd_nm_s_per_rad: f(50.0),
+                ki_nm_per_rad_s: f(20000.0),
             },
             attitude: AttitudeLoops {
                 pitch: attitude_pid,
@@ -287,6 +291,12 @@ impl<T: Real> Params<T> {
             "position.kd_nm_s_per_rad",
             p.kd_nm_s_per_rad,
             p.kd_nm_s_per_rad >= z,
+            ">= 0",
+        )?;
+        check(
+            "position.ki_nm_per_rad_s",
+            p.ki_nm_per_rad_s,
+            p.ki_nm_per_rad_s >= z,
             ">= 0",
         )?;
         let a = &self.attitude;

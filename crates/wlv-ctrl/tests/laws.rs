@@ -90,15 +90,36 @@ fn ik_compensation_adds_kp_times_the_angle_error() {
     assert_eq!(gr.legs, ik.legs);
 }
 
-/// Position mode: a stiff PD on the IK angles, 2000 N m/rad and 50 N m s/rad.
+/// Position mode: a stiff PID on the IK angles, 2000 N m/rad, 50 N m s/rad and 20000 N m/(rad
+/// s): on the first step the integral holds ki e dt.
 #[test]
-fn position_mode_is_a_joint_pd() {
+fn position_mode_is_a_joint_pid() {
     let mut s = at_rest();
     s.legs[1].knee_rad -= 0.01;
     s.legs[1].hip_rad_s = 0.2;
     let cmd = step(Mode::Position, &s, &Setpoint::standing(0.335));
-    assert!((cmd.legs[1].knee_nm - 20.0).abs() < 1e-9);
+    let integral = 20000.0 * 0.01 * s.dt_s;
+    assert!(
+        (cmd.legs[1].knee_nm - (20.0 + integral)).abs() < 1e-9,
+        "{}",
+        cmd.legs[1].knee_nm
+    );
     assert!((cmd.legs[1].hip_nm - -10.0).abs() < 1e-9);
+    // the integral grows while the error stays, and is held within the motor's peak
+    let mut c = wlv_ctrl::Controller::new(wlv_ctrl::Params {
+        mode: Mode::Position,
+        ..wlv_ctrl::Params::default()
+    })
+    .unwrap();
+    let mut last = 0.0;
+    for k in 0..5000 {
+        let cmd = c.step(&s, &Setpoint::standing(0.335));
+        if k == 1 {
+            assert!((cmd.legs[1].knee_nm - (20.0 + 2.0 * integral)).abs() < 1e-9);
+        }
+        last = cmd.legs[1].knee_nm;
+    }
+    assert!((last - 150.0).abs() < 1e-9, "{last}");
 }
 
 /// Wheel speed PI: 1 rad/s of error gives kp + ki dt = 8 + 40 * 0.001 N m on the first step.

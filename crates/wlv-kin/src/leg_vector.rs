@@ -38,9 +38,12 @@ impl<T: Real> Posture<T> {
 pub struct LegVector<T> {
     /// In the hip frame (x forward, y down), m: what the leg's two joints can produce.
     pub in_hip_m: Vec2<T>,
-    /// The component along the body's y axis (positive to the left), m, that a two-joint leg
-    /// cannot produce. Zero without roll; with roll the thesis's method ignores it, so the
-    /// wheel ends up this far sideways (in the body frame) from its nominal point.
+    /// How far the wheel ends up from its nominal point along the world's y (positive to the
+    /// left), m. A two-joint leg moves its wheel only in its own plane; with roll that plane
+    /// does not pass through the nominal point, so the wheel is put where the plane meets the
+    /// nominal point's world-horizontal line across the track: at the right height and x, and
+    /// this far sideways (about `h sin(roll)`; the wheel slides there on the ground). Zero
+    /// without roll.
     pub sideways_m: T,
 }
 
@@ -98,11 +101,27 @@ impl<T: Real> VehicleGeometry<T> {
             let og = Vec3::new(T::ZERO, T::ZERO, posture.stand_height_m);
             let ga = world_from_body * self.hip_frame_origin_in_body(leg);
             let ab_world = ob - og - ga;
-            // Eq 2-8: to the body frame, then to the hip frame.
-            let ab_body = body_from_world * ab_world;
+            // Eq 2-8 takes `ab` to the body frame and drops its y, which a planar leg cannot
+            // produce; with roll that also changes the wheel's height, and the body reaches
+            // only atan(sin r) of the roll asked (9.85 deg of 10). Instead solve for the point
+            // of the leg's plane (body y = 0 from A) with the world x and z of `ab`:
+            // [R00 R02; R20 R22] (x, z) = (ab_x, ab_z), det = cos(roll).
+            let m = &world_from_body.m;
+            let (r00, r02, r20, r22) = (m[0][0], m[0][2], m[2][0], m[2][2]);
+            let det = r00 * r22 - r02 * r20;
+            let (x, z) = if det.abs() > T::from_f64(1e-9) {
+                (
+                    (ab_world.x * r22 - r02 * ab_world.z) / det,
+                    (r00 * ab_world.z - r20 * ab_world.x) / det,
+                )
+            } else {
+                let ab_body = body_from_world * ab_world;
+                (ab_body.x, ab_body.z)
+            };
+            let reached_y = m[1][0] * x + m[1][2] * z;
             *slot = LegVector {
-                in_hip_m: Vec2::new(ab_body.x, -ab_body.z),
-                sideways_m: ab_body.y,
+                in_hip_m: Vec2::new(x, -z),
+                sideways_m: reached_y - ab_world.y,
             };
         }
         Ok(out)
