@@ -30,7 +30,12 @@ fn checks(v: &Value) -> Vec<(String, String, f64, Option<bool>)> {
         }
     }
     for c in v["motor_limits"].as_array().unwrap() {
-        out.push(("motor".into(), c["name"].as_str().unwrap().to_string(), c["value"].as_f64().unwrap(), c["pass"].as_bool()));
+        out.push((
+            "motor".into(),
+            c["name"].as_str().unwrap().to_string(),
+            c["value"].as_f64().unwrap(),
+            c["pass"].as_bool(),
+        ));
     }
     out
 }
@@ -49,10 +54,19 @@ fn thesis_targets_hold_and_the_committed_report_is_current() {
     let all = checks(&fresh);
     // issue 6's targets, read from what the simulation produced
     assert!(value(&all, "pitch-test", "pitch tracking error once") < 0.1);
-    assert!(value(&all, "pitch-test", "largest joint-angle difference from Table 5-2") < 0.05);
+    assert!(
+        value(
+            &all,
+            "pitch-test",
+            "largest joint-angle difference from Table 5-2"
+        ) < 0.05
+    );
     assert!(value(&all, "roll-test", "roll tracking error once") < 0.1);
     let gr2 = value(&all, "terrain-2", "ground-relative: max |pitch|");
-    assert!((6.0..=9.0).contains(&gr2), "terrain 2 without control: {gr2}");
+    assert!(
+        (6.0..=9.0).contains(&gr2),
+        "terrain 2 without control: {gr2}"
+    );
     assert!(value(&all, "terrain-2", "attitude-tuned: max |pitch|") <= 0.5);
     assert!(value(&all, "terrain-3", "ground-relative: max |roll|") >= 3.0);
     assert!(value(&all, "terrain-3", "attitude-tuned: max |roll|") <= 0.2);
@@ -62,7 +76,13 @@ fn thesis_targets_hold_and_the_committed_report_is_current() {
     assert!(value(&all, "step-test", "attitude: steady height error") < 2.0);
     assert!(value(&all, "terrain-1", "peak hip torque asked") < 150.0);
     assert!(value(&all, "terrain-1", "peak knee torque asked") < 150.0);
-    assert!(value(&all, "motor", "largest applied torque over its motor's peak") <= 1.0 + 1e-9);
+    assert!(
+        value(
+            &all,
+            "motor",
+            "largest applied torque over its motor's peak"
+        ) <= 1.0 + 1e-9
+    );
     assert!(value(&all, "motor", "largest joint speed") <= 1.0);
     // every target but those of the thesis's own gains (reported as missed, with the reason)
     for (id, name, v, pass) in &all {
@@ -74,13 +94,21 @@ fn thesis_targets_hold_and_the_committed_report_is_current() {
     // the committed report has the same numbers (the simulation is deterministic; wall-clock
     // figures are not compared)
     let committed: Value = serde_json::from_str(
-        &std::fs::read_to_string("../../docs/reproduction/results.json").expect("committed results.json"),
+        &std::fs::read_to_string("../../docs/reproduction/results.json")
+            .expect("committed results.json"),
     )
     .unwrap();
     let old = checks(&committed);
-    assert_eq!(old.len(), all.len(), "the set of checks changed: regenerate docs/reproduction with `wlv reproduce`");
+    assert_eq!(
+        old.len(),
+        all.len(),
+        "the set of checks changed: regenerate docs/reproduction with `wlv reproduce`"
+    );
     for ((id, name, a, pa), (_, name_b, b, pb)) in all.iter().zip(&old) {
-        assert_eq!(name, name_b, "{id}: checks reordered: regenerate docs/reproduction");
+        assert_eq!(
+            name, name_b,
+            "{id}: checks reordered: regenerate docs/reproduction"
+        );
         assert!((a - b).abs() <= 1e-6 + 1e-3 * b.abs(), "{id}: {name}: fresh {a} vs committed {b}: regenerate docs/reproduction with `cargo run --release -p wlv-cli -- reproduce`");
         assert_eq!(pa, pb, "{id}: {name}");
     }

@@ -467,12 +467,7 @@ fn torque_plot(rows: &[TraceRow], e: &mut Experiment, dir: &Path) -> Result<()> 
     Ok(())
 }
 
-fn overlay(
-    t: &Traces,
-    e: &mut Experiment,
-    dir: &Path,
-    panels: &[Panel],
-) -> Result<()> {
+fn overlay(t: &Traces, e: &mut Experiment, dir: &Path, panels: &[Panel]) -> Result<()> {
     let data: Vec<Series> = panels
         .iter()
         .map(|(_, _, f)| {
@@ -809,22 +804,21 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Failure> {
     let bar = progress(args.quiet, "reproduce");
     bar.set_length(jobs.len() as u64);
     let started = std::time::Instant::now();
-    let results: Vec<Result<Finished>> =
-        pool.install(|| {
-            jobs.par_iter()
-                .map(|(id, s, r)| {
-                    let (res, trace) = run_one(
-                        s,
-                        r,
-                        None,
-                        Arc::new(AtomicBool::new(false)),
-                        indicatif::ProgressBar::hidden(),
-                    )?;
-                    bar.inc(1);
-                    Ok((*id, r.variant.clone(), res, trace))
-                })
-                .collect()
-        });
+    let results: Vec<Result<Finished>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|(id, s, r)| {
+                let (res, trace) = run_one(
+                    s,
+                    r,
+                    None,
+                    Arc::new(AtomicBool::new(false)),
+                    indicatif::ProgressBar::hidden(),
+                )?;
+                bar.inc(1);
+                Ok((*id, r.variant.clone(), res, trace))
+            })
+            .collect()
+    });
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
     let mut all: BTreeMap<&'static str, Traces> = BTreeMap::new();
