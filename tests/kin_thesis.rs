@@ -426,3 +426,45 @@ fn singularity_margin_is_zero_straight_and_one_at_right_angle() {
     let q = JointAngles::new(2.6, -2.1);
     assert!((l.jacobian(q).det() - 0.29 * 0.28 * (-2.1f64).sin()).abs() < 1e-15);
 }
+
+/// The f32 sine and cosine (f32 arithmetic only, for the MCU) stay within their stated bound,
+/// 2.5e-7, of the true values, on a dense grid over the joint-angle range and on random
+/// arguments up to the 8192 rad where the fast path ends.
+#[test]
+fn fast_f32_sine_and_cosine_are_within_their_bound() {
+    use wlv_kin::Real;
+    let check = |x: f32| {
+        let (s, c) = <f32 as Real>::sin_cos(x);
+        let (ts, tc) = f64::from(x).sin_cos();
+        let e = (f64::from(s) - ts).abs().max((f64::from(c) - tc).abs());
+        assert!(
+            e <= 2.5e-7,
+            "x = {x}: sin {s} vs {ts}, cos {c} vs {tc}, error {e:e}"
+        );
+        assert_eq!(<f32 as Real>::sin(x).to_bits(), s.to_bits());
+        assert_eq!(<f32 as Real>::cos(x).to_bits(), c.to_bits());
+        e
+    };
+    let mut worst: f64 = 0.0;
+    for i in -200_000..=200_000 {
+        worst = worst.max(check(i as f32 * 5e-5));
+    }
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    for _ in 0..200_000 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        let x = ((seed >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0) * 8192.0;
+        worst = worst.max(check(x));
+    }
+    println!("worst error {worst:e}");
+    // beyond the fast range, and for NaN, libm
+    assert_eq!(<f32 as Real>::sin(1e6).to_bits(), libm::sinf(1e6).to_bits());
+    assert!(<f32 as Real>::sin(f32::NAN).is_nan());
+    // and it is not libm's f64-based routine (which would make this test vacuous)
+    let differs = (0..10_000).any(|i| {
+        let x = i as f32 * 1e-3;
+        <f32 as Real>::sin(x).to_bits() != libm::sinf(x).to_bits()
+    });
+    assert!(differs);
+}

@@ -33,6 +33,8 @@ enum Command {
     Sweep(cmd::sweep::SweepArgs),
     /// Run every experiment of the thesis and write docs/reproduction/REPORT.md.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Replay a log's controller inputs through the current controller; export a firmware trace.
+    Replay(cmd::replay::ReplayArgs),
     /// Time the simulation loop: plant, controller, logging.
     Bench(cmd::bench::BenchArgs),
     /// List the bundled scenarios (run one by name: `wlv run terrain-2`).
@@ -68,6 +70,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
+        Command::Replay(args) => cmd::replay::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

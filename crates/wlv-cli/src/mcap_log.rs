@@ -22,7 +22,7 @@ const POSE_IN_FRAME: &str = include_str!("../assets/schemas/PoseInFrame.json");
 const LOG: &str = include_str!("../assets/schemas/Log.json");
 
 /// Every topic with its schema name; `wlv.*` schemas are derived from the first message.
-pub const TOPICS: [(&str, &str); 11] = [
+pub const TOPICS: [(&str, &str); 12] = [
     ("/tf", "foxglove.FrameTransforms"),
     ("/scene", "foxglove.SceneUpdate"),
     ("/terrain", "foxglove.SceneUpdate"),
@@ -34,6 +34,7 @@ pub const TOPICS: [(&str, &str); 11] = [
     ("/vmc", "wlv.Vmc"),
     ("/wheels", "wlv.Wheels"),
     ("/events", "foxglove.Log"),
+    ("/controller/io", "wlv.ControllerIo"),
 ];
 
 /// Simulated seconds to nanoseconds.
@@ -640,6 +641,29 @@ impl McapLog {
             &SceneMsg {
                 deletions: [],
                 entities: &entities,
+            },
+        )
+    }
+
+    /// One control step's exact input and output on `/controller/io` (the words of
+    /// `wlv_ctrl::trace`: f32 as bits), for `wlv replay`.
+    pub fn write_control(&mut self, t_s: f64, input: &[u32], output: &[u32]) -> Result<()> {
+        #[derive(Serialize)]
+        struct Io<'a> {
+            timestamp: Time,
+            layout_version: u32,
+            input: &'a [u32],
+            output: &'a [u32],
+        }
+        let t = ns(t_s);
+        self.write(
+            "/controller/io",
+            t,
+            &Io {
+                timestamp: Time::of(t),
+                layout_version: wlv_ctrl::trace::TRACE_VERSION,
+                input,
+                output,
             },
         )
     }

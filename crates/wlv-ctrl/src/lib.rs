@@ -23,6 +23,7 @@ mod io;
 mod motor;
 mod params;
 mod pid;
+pub mod trace;
 
 pub use controller::{sensors_at_rest, Controller, ControllerState, Diagnostics, LegDiagnostics};
 pub use error::ParamError;

@@ -105,6 +105,81 @@ pub trait Real:
 }
 
 /// Implements [`Real`] for a primitive float with the given libm functions.
+/// f32 sine and cosine in f32 arithmetic only (Cephes' `sinf`/`cosf`: reduction by pi/4 in
+/// three parts, degree-7 and degree-8 polynomials on [-pi/4, pi/4]). libm's `sinf` computes in
+/// f64, which a Cortex-M4F does in software: about 1,200 instructions a call, and the controller
+/// makes some fifty a step (115k of the 133k instructions measured under QEMU). These take about
+/// 40. Error: within 2.5e-7 absolute of the true value for |x| <= 8192 rad (7.5e-8 measured against
+/// f64 `sin`/`cos` by `tests/kin_thesis.rs`); beyond that, libm. The same code runs on the
+/// host, so host and MCU still agree bit for bit.
+mod fast_trig {
+    const FOPI: f32 = 1.273_239_5; // 4 / pi
+    const DP1: f32 = 0.785_156_25;
+    const DP2: f32 = 2.418_756_5e-4;
+    const DP3: f32 = 3.774_895e-8;
+    const LIMIT: f32 = 8192.0;
+
+    /// (sin, cos) of `x`.
+    #[inline]
+    pub fn sincosf_fast(x: f32) -> (f32, f32) {
+        if x.is_nan() || x.abs() > LIMIT {
+            // large or NaN: the exact (slow) routine
+            return libm::sincosf(x);
+        }
+        let (sign_x, ax) = if x < 0.0 { (-1.0f32, -x) } else { (1.0f32, x) };
+        // the octant, made even
+        let mut j = (ax * FOPI) as u32;
+        let mut y = j as f32;
+        if j & 1 != 0 {
+            j += 1;
+            y += 1.0;
+        }
+        let j = j & 7;
+        let r = ((ax - y * DP1) - y * DP2) - y * DP3;
+        let z = r * r;
+        let sin_p = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
+        let cos_p =
+            ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+        // octant 0: (sin, cos); 2: (cos, -sin); 4: (-sin, -cos); 6: (-cos, sin)
+        let (s, c) = match j {
+            0 => (sin_p, cos_p),
+            2 => (cos_p, -sin_p),
+            4 => (-sin_p, -cos_p),
+            _ => (-cos_p, sin_p),
+        };
+        (sign_x * s, c)
+    }
+
+    /// sin of `x`.
+    #[inline]
+    pub fn sinf_fast(x: f32) -> f32 {
+        sincosf_fast(x).0
+    }
+
+    /// cos of `x`.
+    #[inline]
+    pub fn cosf_fast(x: f32) -> f32 {
+        sincosf_fast(x).1
+    }
+
+    /// `sqrt(x^2 + y^2)` in f32: libm's `hypotf` works in f64 (soft-float on the M4F, some
+    /// 300 instructions). The lengths here are metres and newtons, far from overflow; the
+    /// result is within 1 ulp of the exact one.
+    #[inline]
+    pub fn hypotf_fast(x: f32, y: f32) -> f32 {
+        if x.is_infinite() || y.is_infinite() {
+            return f32::INFINITY;
+        }
+        libm::sqrtf(x * x + y * y)
+    }
+}
+
+/// libm's functions plus the fast f32 sine and cosine, so the macro below names them alike.
+mod libm {
+    pub use super::fast_trig::{cosf_fast, hypotf_fast, sincosf_fast, sinf_fast};
+    pub use ::libm::*;
+}
+
 macro_rules! impl_real {
     ($t:ident, $consts:ident, $sin:ident, $cos:ident, $sincos:ident, $atan2:ident, $sqrt:ident, $acos:ident, $abs:ident, $hypot:ident) => {
         impl Real for $t {
@@ -163,5 +238,16 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32, f32, sinf, cosf, sincosf, atan2f, sqrtf, acosf, fabsf, hypotf);
+impl_real!(
+    f32,
+    f32,
+    sinf_fast,
+    cosf_fast,
+    sincosf_fast,
+    atan2f,
+    sqrtf,
+    acosf,
+    fabsf,
+    hypotf_fast
+);
 impl_real!(f64, f64, sin, cos, sincos, atan2, sqrt, acos, fabs, hypot);

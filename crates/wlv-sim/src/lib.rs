@@ -24,5 +24,5 @@ pub use rng::SplitMix64;
 pub use runner::{run, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
-pub use sim::{JointSample, Sample, SimConfig, Simulation};
+pub use sim::{ControlStep, JointSample, Sample, SimConfig, Simulation};
 pub use terrain::{Ground, Mesh, Terrain, MESH_DXY_2D_M, MESH_DX_M};

@@ -14,6 +14,22 @@ pub trait Recorder {
     fn stop_requested(&self) -> Option<String> {
         None
     }
+
+    /// Whether [`Recorder::record_control`] should be called at every control step.
+    fn wants_control_steps(&self) -> bool {
+        false
+    }
+
+    /// One control step: the controller's exact input and output (when
+    /// [`Recorder::wants_control_steps`]).
+    fn record_control(
+        &mut self,
+        _t_s: f64,
+        _sensors: &wlv_ctrl::Sensors<f32>,
+        _setpoint: &wlv_ctrl::Setpoint<f32>,
+        _command: &wlv_ctrl::Command<f32>,
+    ) {
+    }
 }
 
 /// Keeps every sample in memory.
@@ -105,10 +121,16 @@ pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary,
     let mut stall = (0.0, cfg.start_x_m);
     let mut outcome = Outcome::Completed;
     let mut steps = 0;
+    let control_log = recorder.wants_control_steps();
     recorder.record(&sim.sample());
     while steps < total {
         let finite = sim.step();
         steps += 1;
+        if control_log {
+            if let Some((t, s, sp, c)) = sim.control_step() {
+                recorder.record_control(t, s, sp, c);
+            }
+        }
         if !finite {
             outcome = Outcome::Failed {
                 reason: "the simulation diverged: the state is no longer finite".into(),

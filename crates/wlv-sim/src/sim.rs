@@ -74,6 +74,14 @@ impl Default for SimConfig {
     }
 }
 
+/// One control step: when (s), and what the controller read, was asked and answered.
+pub type ControlStep<'a> = (
+    f64,
+    &'a Sensors<f32>,
+    &'a wlv_ctrl::Setpoint<f32>,
+    &'a Command<f32>,
+);
+
 /// One joint's state in a sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct JointSample {
@@ -125,6 +133,9 @@ pub struct Simulation {
     controller: Controller<f32>,
     command: Command<f32>,
     sensors: Sensors<f32>,
+    setpoint: wlv_ctrl::Setpoint<f32>,
+    /// Simulated time of the controller's step during the last physics step, if it ran.
+    control_ran_at: Option<f64>,
     applied: [f64; 12],
     previous_velocity: Vector,
     time_s: f64,
@@ -234,6 +245,8 @@ impl Simulation {
             controller,
             command: Command::default(),
             sensors: Sensors::default(),
+            setpoint: wlv_ctrl::Setpoint::standing(0.0),
+            control_ran_at: None,
             applied: [0.0; 12],
             previous_velocity,
             time_s: 0.0,
@@ -247,6 +260,13 @@ impl Simulation {
     /// The configuration.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// If the last [`Simulation::step`] ran the controller: when, and exactly what it read, was
+    /// asked and answered (for controller-I/O logs and replays).
+    pub fn control_step(&self) -> Option<ControlStep<'_>> {
+        self.control_ran_at
+            .map(|t| (t, &self.sensors, &self.setpoint, &self.command))
     }
 
     /// The ground, built from the configuration's terrain.
@@ -308,9 +328,14 @@ impl Simulation {
             let ideal = self.read_sensors();
             self.sensors = self.pipeline.process(ideal);
             let sp = self.config.setpoint.at(self.time_s);
+            self.control_ran_at = None;
             if self.config.control_enabled {
                 self.command = self.controller.step(&self.sensors, &sp);
+                self.setpoint = sp;
+                self.control_ran_at = Some(self.time_s);
             }
+        } else {
+            self.control_ran_at = None;
         }
         if let Some(body) = self.body() {
             self.previous_velocity = body.linvel();

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check;
 pub mod pose;
+pub mod replay;
 pub mod reproduce;
 pub mod run;
 pub mod scenarios;

@@ -32,6 +32,10 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Also log the controller's exact inputs and outputs at the control rate on
+    /// `/controller/io`, for `wlv replay`.
+    #[arg(long)]
+    pub log_controller_io: bool,
 }
 
 /// One run's entry in summary.json.
@@ -74,6 +78,7 @@ struct RunRecorder {
     interrupted: Arc<AtomicBool>,
     progress: ProgressBar,
     last_t: f64,
+    controller_io: bool,
 }
 
 impl RunRecorder {
@@ -102,6 +107,29 @@ impl Recorder for RunRecorder {
     fn record(&mut self, sample: &Sample) {
         if self.error.is_none() {
             if let Err(e) = self.record_inner(sample) {
+                self.error = Some(e);
+            }
+        }
+    }
+
+    fn wants_control_steps(&self) -> bool {
+        self.controller_io && self.mcap.is_some()
+    }
+
+    fn record_control(
+        &mut self,
+        t_s: f64,
+        sensors: &wlv_ctrl::Sensors<f32>,
+        setpoint: &wlv_ctrl::Setpoint<f32>,
+        command: &wlv_ctrl::Command<f32>,
+    ) {
+        if self.error.is_some() {
+            return;
+        }
+        let input = wlv_ctrl::trace::encode_input(sensors, setpoint);
+        let output = wlv_ctrl::trace::encode_output(command);
+        if let Some(log) = &mut self.mcap {
+            if let Err(e) = log.write_control(t_s, &input, &output) {
                 self.error = Some(e);
             }
         }
@@ -136,6 +164,18 @@ pub fn run_one(
     dir: Option<&Path>,
     interrupted: Arc<AtomicBool>,
     progress: ProgressBar,
+) -> Result<(RunResult, Vec<TraceRow>)> {
+    run_one_with(scenario, run, dir, interrupted, progress, false)
+}
+
+/// [`run_one`], optionally logging the controller's I/O at the control rate.
+pub fn run_one_with(
+    scenario: &Scenario,
+    run: &Run,
+    dir: Option<&Path>,
+    interrupted: Arc<AtomicBool>,
+    progress: ProgressBar,
+    controller_io: bool,
 ) -> Result<(RunResult, Vec<TraceRow>)> {
     let cfg = run.config.clone();
     let ground: Ground = cfg.validate()?;
@@ -187,6 +227,7 @@ pub fn run_one(
         interrupted,
         progress: progress.clone(),
         last_t: 0.0,
+        controller_io,
     };
     if let Some(log) = &mut rec.mcap {
         log.write_event(&Event {
@@ -328,8 +369,15 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let mut traces = Vec::new();
     for run in &scenario.runs {
         let pb = progress(args.quiet, &format!("{}/{}", scenario.name, run.variant));
-        let (result, trace) = run_one(&scenario, run, Some(&dir), interrupted.clone(), pb)
-            .map_err(|e| Failure { code: 1, error: e })?;
+        let (result, trace) = run_one_with(
+            &scenario,
+            run,
+            Some(&dir),
+            interrupted.clone(),
+            pb,
+            args.log_controller_io,
+        )
+        .map_err(|e| Failure { code: 1, error: e })?;
         results.push(result);
         traces.push((run.variant.clone(), trace));
         if interrupted.load(Ordering::Relaxed) {

@@ -1,0 +1,81 @@
+//! The word layout of the controller's inputs and outputs round-trips exactly.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use proptest::prelude::*;
+use wlv_ctrl::trace::{
+    decode_input, encode_input, encode_output, trace_header, trace_records, INPUT_WORDS,
+    OUTPUT_WORDS,
+};
+use wlv_ctrl::{Controller, HeightReference, Params, Sensors, Setpoint};
+
+fn sensors(v: &[f32], flags: (bool, bool)) -> Sensors<f32> {
+    let mut s = Sensors::<f32>::default();
+    let mut it = v.iter().copied();
+    let mut f = || it.next().unwrap();
+    let i = &mut s.imu;
+    i.attitude.roll_rad = f();
+    i.attitude.pitch_rad = f();
+    i.attitude.yaw_rad = f();
+    i.angular_velocity_rad_s.x = f();
+    i.linear_acceleration_m_s2.z = f();
+    i.velocity_m_s.y = f();
+    i.height_m = f();
+    (i.has_velocity, i.has_height) = flags;
+    for l in &mut s.legs {
+        l.hip_rad = f();
+        l.knee_rad_s = f();
+        l.wheel_rad_s = f();
+    }
+    s.dt_s = f();
+    s
+}
+
+proptest! {
+    #[test]
+    fn inputs_round_trip_bit_for_bit(v in prop::collection::vec(any::<f32>(), 20), flags in any::<(bool, bool)>(), world in any::<bool>(), sp in prop::collection::vec(any::<f32>(), 4)) {
+        let s = sensors(&v, flags);
+        let setpoint = Setpoint {
+            roll_rad: sp[0], pitch_rad: sp[1], height_m: sp[2],
+            height_reference: if world { HeightReference::World } else { HeightReference::Ground },
+            wheel_speed_rad_s: sp[3],
+        };
+        let w = encode_input(&s, &setpoint);
+        let (s2, sp2) = decode_input(&w);
+        // compare as words: NaN payloads included
+        prop_assert_eq!(encode_input(&s2, &sp2), w);
+        prop_assert_eq!(s2.imu.has_velocity, flags.0);
+        prop_assert_eq!(sp2.height_reference, setpoint.height_reference);
+    }
+}
+
+#[test]
+fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
+    let s = wlv_ctrl::sensors_at_rest(
+        &[wlv_kin::JointAngles::new(2.6, -2.1); 4],
+        wlv_kin::Attitude::default(),
+        0.001f32,
+    );
+    let sp = Setpoint::standing(0.335f32);
+    let rec = encode_input(&s, &sp);
+    let mut bytes = trace_header(3).to_vec();
+    for _ in 0..3 {
+        bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
+    }
+    let back: Vec<[u32; INPUT_WORDS]> = trace_records(&bytes).unwrap().collect();
+    assert_eq!(back, vec![rec; 3]);
+    assert!(
+        trace_records(&bytes[..bytes.len() - 1]).is_none(),
+        "truncated"
+    );
+    let mut foreign = bytes.clone();
+    foreign[0] = b'X';
+    assert!(trace_records(&foreign).is_none(), "bad magic");
+    // outputs: torques first, as f32 bits
+    let mut c = Controller::new(Params::<f32>::default()).unwrap();
+    let cmd = c.step(&s, &sp);
+    let out = encode_output(&cmd);
+    assert_eq!(out.len(), OUTPUT_WORDS);
+    assert_eq!(f32::from_bits(out[1]), cmd.legs[0].knee_nm);
+    assert_eq!(out[12], u32::from(cmd.status.torque_limited));
+}
