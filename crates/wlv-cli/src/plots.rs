@@ -17,6 +17,22 @@ fn register_font() {
     });
 }
 
+/// The range of the finite points (x0, x1, y0, y1); the unit square when there are none.
+fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> (f64, f64, f64, f64) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in points.filter(|(x, y)| x.is_finite() && y.is_finite()) {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        (0.0, 1.0, 0.0, 1.0)
+    } else {
+        (x0, x1, y0, y1)
+    }
+}
+
 /// One line of a panel.
 pub struct Line<'a> {
     /// Legend text.
@@ -51,20 +67,7 @@ fn panel(
     lines: &[Line<'_>],
 ) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("plot `{title}`: {e}");
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for l in lines {
-        for &(x, y) in l.points {
-            if x.is_finite() && y.is_finite() {
-                x0 = x0.min(x);
-                x1 = x1.max(x);
-                y0 = y0.min(y);
-                y1 = y1.max(y);
-            }
-        }
-    }
-    if x0 > x1 {
-        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-    }
+    let (x0, x1, y0, y1) = bounds(lines.iter().flat_map(|l| l.points.iter()));
     let pad = ((y1 - y0) * 0.08).max(1e-6);
     let (y0, y1) = (y0 - pad, y1 + pad);
     let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
@@ -247,20 +250,7 @@ pub fn scatter(
     {
         let root = BitMapBackend::new(&tmp, (900, 560)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
-        let pts = series
-            .iter()
-            .flat_map(|(_, p)| p.iter())
-            .filter(|(x, y)| x.is_finite() && y.is_finite());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-        for &(x, y) in pts {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        if x0 > x1 {
-            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-        }
+        let (x0, x1, y0, y1) = bounds(series.iter().flat_map(|(_, p)| p.iter()));
         let (px, py) = (((x1 - x0) * 0.05).max(1e-6), ((y1 - y0) * 0.08).max(1e-6));
         let mut chart = ChartBuilder::on(&root)
             .caption(title, ("sans-serif", 20))
