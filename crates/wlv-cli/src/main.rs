@@ -33,6 +33,8 @@ enum Command {
     Sweep(cmd::sweep::SweepArgs),
     /// Run every experiment of the thesis and write docs/reproduction/REPORT.md.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Run the design study and write docs/design-study/REPORT.md.
+    Study(cmd::study::StudyArgs),
     /// Replay a log's controller inputs through the current controller; export a firmware trace.
     Replay(cmd::replay::ReplayArgs),
     /// Time the simulation loop: plant, controller, logging.
@@ -60,7 +62,28 @@ impl Failure {
     }
 }
 
+/// `wlv ... | head` should end quietly when head has read enough, as Unix tools do, not with
+/// a panic message: `println!` panics on a closed pipe, and this hook turns that one panic into
+/// the exit status of a process killed by SIGPIPE (141). The workspace forbids `unsafe`, so
+/// restoring SIGPIPE's default action is not an option.
+fn quiet_broken_pipe() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| info.payload().downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if msg.contains("Broken pipe") {
+            std::process::exit(141);
+        }
+        default(info);
+    }));
+}
+
 fn main() -> ExitCode {
+    quiet_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Pose(args) => cmd::pose::run(&args),
@@ -71,6 +94,7 @@ fn main() -> ExitCode {
         Command::Sweep(args) => cmd::sweep::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
         Command::Replay(args) => cmd::replay::run(&args),
+        Command::Study(args) => cmd::study::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

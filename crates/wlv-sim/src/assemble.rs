@@ -124,18 +124,28 @@ pub fn assemble(
     let com_z = wheel_z.iter().copied().fold(f64::MIN, f64::max) + drop_m;
     let [bx, by, bz] = plant.body_size_m;
     let mb = plant.body_mass_kg;
+    // a payload: a small 0.1 m cube of its mass at its place in the body frame
+    let mp = plant.payload_kg;
+    let [px, py, pz] = plant.payload_position_m;
+    let payload = MassProperties::new(
+        Vector::new(px as Real, py as Real, pz as Real),
+        mp as Real,
+        Vector::splat((mp * 0.02 / 12.0) as Real),
+    );
     let body = world.bodies.insert(
         RigidBodyBuilder::dynamic()
             .translation(Vector::new(start_x_m as Real, 0.0, com_z as Real))
-            .additional_mass_properties(MassProperties::new(
-                Vector::ZERO,
-                mb as Real,
-                Vector::new(
-                    (mb * (by * by + bz * bz) / 12.0) as Real,
-                    (mb * (bx * bx + bz * bz) / 12.0) as Real,
-                    (mb * (bx * bx + by * by) / 12.0) as Real,
-                ),
-            ))
+            .additional_mass_properties(
+                MassProperties::new(
+                    Vector::ZERO,
+                    mb as Real,
+                    Vector::new(
+                        (mb * (by * by + bz * bz) / 12.0) as Real,
+                        (mb * (bx * bx + bz * bz) / 12.0) as Real,
+                        (mb * (bx * bx + by * by) / 12.0) as Real,
+                    ),
+                ) + payload,
+            )
             .can_sleep(false)
             .build(),
     );

@@ -15,6 +15,11 @@ pub struct Plant {
     pub body_mass_kg: f64,
     /// The brick's size (x, y, z), m. Default 0.80 x 0.30 x 0.10.
     pub body_size_m: [f64; 3],
+    /// A payload on the body, kg (a 0.1 m cube). Default 0. The body frame stays at the
+    /// brick's centre; the centre of mass moves, and the controller is not told.
+    pub payload_kg: f64,
+    /// Where the payload sits in the body frame, m. Default the brick's centre.
+    pub payload_position_m: [f64; 3],
     /// Thigh mass, kg. Default 0.3.
     pub thigh_mass_kg: f64,
     /// Calf mass, kg. Default 0.3.
@@ -44,6 +49,8 @@ impl Default for Plant {
             geometry: VehicleGeometry::default(),
             body_mass_kg: 60.0,
             body_size_m: [0.8, 0.3, 0.1],
+            payload_kg: 0.0,
+            payload_position_m: [0.0, 0.0, 0.0],
             thigh_mass_kg: 0.3,
             calf_mass_kg: 0.3,
             wheel_mass_kg: 2.5,
@@ -59,7 +66,9 @@ impl Default for Plant {
 impl Plant {
     /// Total mass, kg.
     pub fn total_mass_kg(&self) -> f64 {
-        self.body_mass_kg + 4.0 * (self.thigh_mass_kg + self.calf_mass_kg + self.wheel_mass_kg)
+        self.body_mass_kg
+            + self.payload_kg
+            + 4.0 * (self.thigh_mass_kg + self.calf_mass_kg + self.wheel_mass_kg)
     }
 }
 
@@ -115,6 +124,27 @@ impl Plant {
                     format!("plant.body_size_m[{i}]"),
                     *v,
                     "0 < size <= 10 m",
+                ));
+            }
+        }
+        if !(self.payload_kg.is_finite() && (0.0..=1e3).contains(&self.payload_kg)) {
+            return Err(SimError::invalid(
+                "plant.payload_kg",
+                self.payload_kg,
+                "0..1000",
+            ));
+        }
+        for (i, (v, half)) in self
+            .payload_position_m
+            .iter()
+            .zip(self.body_size_m)
+            .enumerate()
+        {
+            if !(v.is_finite() && v.abs() <= half) {
+                return Err(SimError::invalid(
+                    format!("plant.payload_position_m[{i}]"),
+                    *v,
+                    "on the body: |x| <= its size along that axis",
                 ));
             }
         }

@@ -122,6 +122,10 @@ pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary,
     let mut outcome = Outcome::Completed;
     let mut steps = 0;
     let control_log = recorder.wants_control_steps();
+    let end_x = match (cfg.end_past_terrain_m > 0.0, sim.ground().feature_x_range()) {
+        (true, Some((_, hi))) => Some(hi + cfg.end_past_terrain_m),
+        _ => None,
+    };
     recorder.record(&sim.sample());
     while steps < total {
         let finite = sim.step();
@@ -156,6 +160,12 @@ pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary,
                     reason,
                     time_s: sim.time_s(),
                 };
+                break;
+            }
+            if end_x.is_some_and(|x| sample.wheel_centre_m.iter().all(|w| w.x > x)) {
+                if steps % log_every != 0 {
+                    recorder.record(&sample);
+                }
                 break;
             }
         }

@@ -49,6 +49,9 @@ pub struct SimConfig {
     /// The run fails when the commanded wheel speed is non-zero and the body has moved less
     /// than 5 mm in this long, s. Default 3.
     pub stall_time_s: f64,
+    /// End the run (completed) once every wheel is this far past the terrain's feature, m;
+    /// 0 runs the whole duration. For sweeps over speed, where one duration does not fit all.
+    pub end_past_terrain_m: f64,
 }
 
 impl Default for SimConfig {
@@ -70,6 +73,7 @@ impl Default for SimConfig {
             control_enabled: true,
             max_tilt_deg: 45.0,
             stall_time_s: 3.0,
+            end_past_terrain_m: 0.0,
         }
     }
 }
@@ -189,6 +193,12 @@ impl SimConfig {
             f64::from(self.solver_iterations),
             self.solver_iterations <= 64,
             "0 (the model's default) to 64",
+        )?;
+        check(
+            "end_past_terrain_m",
+            self.end_past_terrain_m,
+            self.end_past_terrain_m >= 0.0,
+            ">= 0 m (0: off)",
         )?;
         let h = self.drop_height_m;
         check("drop_height_m", h, (0.0..=1.0).contains(&h), "0..1 m")?;

@@ -7,4 +7,5 @@ pub mod replay;
 pub mod reproduce;
 pub mod run;
 pub mod scenarios;
+pub mod study;
 pub mod sweep;

@@ -2,7 +2,7 @@
 //! one CSV row of metrics per run, plots of each metric against each swept field; shards for
 //! cluster array jobs and `wlv sweep merge` to join them.
 
-use crate::cmd::run::{progress, run_one};
+use crate::cmd::run::{progress, run_one, RunResult};
 use crate::scenario::{self, Scenario};
 use crate::{output, plots, Failure};
 use anyhow::{anyhow, bail, Context, Result};
@@ -80,6 +80,10 @@ struct SweepFile {
     grid: BTreeMap<String, Vec<toml::Value>>,
     /// Or a seeded uniform sample.
     random: Option<RandomSample>,
+    /// Or explicit points, each a table `field = value` (every point the same fields): for
+    /// fields that must change together.
+    #[serde(default)]
+    points: Vec<BTreeMap<String, toml::Value>>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -94,13 +98,29 @@ struct RandomSample {
 
 /// One point of the sweep.
 #[derive(Clone, Debug)]
-struct Point {
-    index: usize,
-    values: Vec<(String, toml::Value)>,
+pub struct Point {
+    /// Its index in the whole sweep.
+    pub index: usize,
+    /// The swept fields' values.
+    pub values: Vec<(String, toml::Value)>,
 }
 
 fn points(f: &SweepFile) -> Result<Vec<Point>> {
     let mut out = Vec::new();
+    if !f.points.is_empty() {
+        if f.random.is_some() || !f.grid.is_empty() {
+            bail!("give one of [grid], [random] or [[points]]");
+        }
+        let keys: Vec<&String> = f.points[0].keys().collect();
+        for (index, p) in f.points.iter().enumerate() {
+            if p.keys().collect::<Vec<_>>() != keys {
+                bail!("point {index} does not set the same fields as point 0");
+            }
+            let values = p.iter().map(|(k, v)| (k.clone(), v.clone())).collect();
+            out.push(Point { index, values });
+        }
+        return Ok(out);
+    }
     match (&f.random, f.grid.is_empty()) {
         (Some(_), false) => bail!("give either [grid] or [random], not both"),
         (None, true) => bail!("nothing to sweep: add a [grid] or a [random] table"),
@@ -149,7 +169,7 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
 }
 
 /// Metrics plotted against each swept field.
-const PLOTTED: [&str; 6] = [
+pub const PLOTTED: [&str; 6] = [
     "max_abs_pitch_deg",
     "max_abs_roll_deg",
     "height_rise_m",
@@ -158,12 +178,9 @@ const PLOTTED: [&str; 6] = [
     "mean_speed_mps",
 ];
 
-fn load_sweep(path: &Path) -> Result<(SweepFile, Scenario, PathBuf), Failure> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the sweep file {}", path.display()))
-        .map_err(Failure::input)?;
+fn load_sweep(path: &Path, text: &str) -> Result<(SweepFile, Scenario, PathBuf), Failure> {
     let file: SweepFile =
-        toml::from_str(&text).map_err(|e| Failure::input(anyhow!("{}: {e}", path.display())))?;
+        toml::from_str(text).map_err(|e| Failure::input(anyhow!("{}: {e}", path.display())))?;
     let scenario_path = {
         let p = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
         if p.exists() {
@@ -176,7 +193,27 @@ fn load_sweep(path: &Path) -> Result<(SweepFile, Scenario, PathBuf), Failure> {
     Ok((file, base, scenario_path))
 }
 
-/// Runs `wlv sweep`.
+/// What a sweep produced.
+pub struct SweepOutcome {
+    /// The sweep's name (its file stem).
+    pub stem: String,
+    /// Its description.
+    pub description: String,
+    /// The swept fields, in column order.
+    pub fields: Vec<String>,
+    /// Per run: the point, the variant, the result, in run order.
+    pub rows: Vec<(Point, String, RunResult)>,
+    /// Wall-clock time, s.
+    pub wall_s: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// The CSV written.
+    pub csv_path: PathBuf,
+    /// Plot files written (names in the output directory).
+    pub plots: Vec<String>,
+}
+
+/// Runs `wlv sweep`./// Runs `wlv sweep`.
 pub fn run(args: &SweepArgs) -> Result<(), Failure> {
     if let Some(SweepCommand::Merge(m)) = &args.command {
         return merge(m).map_err(Failure::input);
@@ -186,14 +223,65 @@ pub fn run(args: &SweepArgs) -> Result<(), Failure> {
         .sweep
         .as_ref()
         .ok_or_else(|| Failure::input(anyhow!("give a sweep file (or `wlv sweep merge`)")))?;
-    let (file, base, scenario_path) = load_sweep(path)?;
-    let all = points(&file).map_err(|e| Failure::input(anyhow!("{}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the sweep file {}", path.display()))
+        .map_err(Failure::input)?;
     let shard = a
         .shard
         .as_deref()
         .map(parse_shard)
         .transpose()
         .map_err(Failure::input)?;
+    let stem = path
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+    let dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out/sweeps").join(&stem));
+    let o = execute(path, &text, &dir, a.jobs, shard, a.quiet, &PLOTTED)?;
+    let failed = o
+        .rows
+        .iter()
+        .filter(|(_, _, r)| r.outcome == "failed")
+        .count();
+    println!(
+        "{}: {} runs ({} failed) in {:.1} s on {} jobs: {:.2} runs/s{}\nwrote {} and {} plots{}",
+        o.stem,
+        o.rows.len(),
+        failed,
+        o.wall_s,
+        o.threads,
+        o.rows.len() as f64 / o.wall_s.max(1e-9),
+        if o.description.is_empty() {
+            String::new()
+        } else {
+            format!("\n{}", o.description)
+        },
+        o.csv_path.display(),
+        o.plots.len(),
+        if shard.is_some() {
+            " (merge the shards with `wlv sweep merge`)"
+        } else {
+            ""
+        }
+    );
+    Ok(())
+}
+
+/// Runs a sweep given as text (`path` names it and anchors its relative scenario path) into
+/// `dir`: every point validated first, then the runs in parallel, then the CSV and the plots.
+pub fn execute(
+    path: &Path,
+    text: &str,
+    dir: &Path,
+    threads: Option<usize>,
+    shard: Option<(usize, usize)>,
+    quiet: bool,
+    plotted: &[&str],
+) -> Result<SweepOutcome, Failure> {
+    let (file, base, scenario_path) = load_sweep(path, text)?;
+    let all = points(&file).map_err(|e| Failure::input(anyhow!("{}: {e}", path.display())))?;
     let mine: Vec<Point> = match shard {
         Some((k, n)) => all
             .iter()
@@ -226,15 +314,11 @@ pub fn run(args: &SweepArgs) -> Result<(), Failure> {
     let stem = path
         .file_stem()
         .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("out/sweeps").join(&stem));
-    std::fs::create_dir_all(&dir)
+    std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create {}", dir.display()))
         .map_err(Failure::input)?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.jobs.unwrap_or(0))
+        .num_threads(threads.unwrap_or(0))
         .build()
         .map_err(|e| Failure::input(anyhow!("--jobs: {e}")))?;
     let interrupted = Arc::new(AtomicBool::new(false));
@@ -242,11 +326,11 @@ pub fn run(args: &SweepArgs) -> Result<(), Failure> {
         let flag = interrupted.clone();
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
-    let bar = progress(a.quiet, &stem);
+    let bar = progress(quiet, &stem);
     bar.set_length(jobs.len() as u64);
     let done = AtomicUsize::new(0);
     let started = std::time::Instant::now();
-    let results: Vec<Result<(Point, String, crate::cmd::run::RunResult)>> = pool.install(|| {
+    let results: Vec<Result<(Point, String, RunResult)>> = pool.install(|| {
         jobs.par_iter()
             .map(|(p, s, r)| {
                 let (res, _) = run_one(
@@ -314,9 +398,9 @@ pub fn run(args: &SweepArgs) -> Result<(), Failure> {
     })?;
     output::write_atomic(&csv_path, &bytes).map_err(|e| Failure { code: 1, error: e })?;
     // plots: each metric against each numeric field, one colour per variant
-    let mut plots_written = 0;
+    let mut plots = Vec::new();
     for (fi, field) in fields.iter().enumerate() {
-        for metric in PLOTTED {
+        for &metric in plotted {
             let mut by_variant: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
             for (p, v, r) in &rows {
                 let x = match &p.values[fi].1 {
@@ -347,24 +431,19 @@ pub fn run(args: &SweepArgs) -> Result<(), Failure> {
                 &series,
             )
             .map_err(|e| Failure { code: 1, error: e })?;
-            plots_written += 1;
+            plots.push(name);
         }
     }
-    let failed = rows
-        .iter()
-        .filter(|(_, _, r)| r.outcome == "failed")
-        .count();
-    println!(
-        "{stem}: {} runs ({} failed) in {wall:.1} s on {} jobs: {:.2} runs/s{}\nwrote {} and {plots_written} plots{}",
-        rows.len(),
-        failed,
-        pool.current_num_threads(),
-        rows.len() as f64 / wall.max(1e-9),
-        if file.description.is_empty() { String::new() } else { format!("\n{}", file.description) },
-        csv_path.display(),
-        if shard.is_some() { " (merge the shards with `wlv sweep merge`)" } else { "" }
-    );
-    Ok(())
+    Ok(SweepOutcome {
+        stem,
+        description: file.description.clone(),
+        fields,
+        rows,
+        wall_s: wall,
+        threads: pool.current_num_threads(),
+        csv_path,
+        plots,
+    })
 }
 
 /// `wlv sweep merge`: same header in every shard, rows sorted by run, no run twice.
