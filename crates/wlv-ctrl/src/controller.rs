@@ -279,6 +279,30 @@ impl<T: Real> Controller<T> {
         // leg vectors (Eq 2-8); the inputs are finite here, so this cannot fail
         let vectors = g.leg_vectors(limited).unwrap_or_default();
 
+        // skyhook: each hip's world height and vertical speed against the desired body pose
+        let mut sky_force = [T::ZERO; 4];
+        if p.mode == Mode::Skyhook {
+            let sk = &p.skyhook;
+            let z_des = base_height + g.wheel_radius_m;
+            let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
+            let v_z = if s.imu.has_velocity {
+                s.imu.velocity_m_s.z
+            } else {
+                T::ZERO
+            };
+            let w = level_from_body * s.imu.angular_velocity_rad_s;
+            let weight = sk.supported_mass_kg * T::from_f64(9.80665) / T::from_f64(4.0);
+            for (f, leg) in sky_force.iter_mut().zip(LegId::ALL) {
+                let h = level_from_body * g.hip_frame_origin_in_body(leg);
+                let z_hip = st.world_height_m + h.z;
+                let z_hip_des = z_des + (want * g.hip_frame_origin_in_body(leg)).z;
+                // (w x h).z
+                let v_hip = v_z + w.x * h.y - w.y * h.x;
+                // the force on the wheel, up positive, is minus the lift on the hip
+                *f = -(weight + sk.kpz * (z_hip_des - z_hip) - sk.kdz * v_hip);
+            }
+        }
+
         let ik_kp = p.ik_comp_kp_nm_per_rad();
         let mut legs = [LegTorques::default(); 4];
         for (i, leg) in LegId::ALL.iter().enumerate() {
@@ -330,6 +354,15 @@ impl<T: Real> Controller<T> {
                         }
                     }
                     (out[0], out[1])
+                }
+                Mode::Skyhook => {
+                    let vmc = &p.vmc;
+                    let fx = vmc.kpx * (target.x - measured.x) - vmc.kdx * velocity.x;
+                    let fz = sky_force.get(i).copied().unwrap_or(T::ZERO)
+                        + p.skyhook.leg_kdz * velocity.y;
+                    d.virtual_force_n = Vec2::new(fx, fz);
+                    let tau = links.joint_torques(*qi, Vec2::new(fx, -fz));
+                    (tau.hip_nm, tau.knee_nm)
                 }
                 Mode::Vmc | Mode::VmcIk | Mode::GroundRelative | Mode::Attitude => {
                     // Eq 4-6, 4-7 with z up (z = -y) and zero desired velocities: differentiating

@@ -31,6 +31,8 @@ pub use io::{
     motor_index, Command, HeightReference, Imu, LegSensors, LegTorques, Sensors, Setpoint, Status,
 };
 pub use motor::MotorLimits;
-pub use params::{AttitudeLoops, Mode, Params, PositionGains, PostureLimits, VmcGains, WheelGains};
+pub use params::{
+    AttitudeLoops, Mode, Params, PositionGains, PostureLimits, SkyhookGains, VmcGains, WheelGains,
+};
 pub use pid::{PidConfig, PidState, PidTerms};
 pub use wlv_kin;

@@ -22,6 +22,12 @@ pub enum Mode {
     /// leg vectors, VMC and IK compensation.
     #[default]
     Attitude,
+    /// Not in the thesis: each leg's vertical virtual spring and damper act between its hip and
+    /// an inertial reference (the desired body pose in the world, from the IMU and the world
+    /// height estimate), not between the hip and the wheel, plus the supported weight as
+    /// feed-forward: the wheels follow the ground while the body is held in space
+    /// ("skyhook"). Forward as VMC. No attitude PID, no IK compensation.
+    Skyhook,
 }
 
 impl Mode {
@@ -33,6 +39,7 @@ impl Mode {
             Mode::Vmc => "vmc",
             Mode::VmcIk => "vmc-ik",
             Mode::Attitude => "attitude",
+            Mode::Skyhook => "skyhook",
         }
     }
 }
@@ -98,6 +105,23 @@ pub struct AttitudeLoops<T> {
     pub height_enabled: bool,
 }
 
+/// The legs of [`Mode::Skyhook`]: vertical spring and damper to the inertial reference, a
+/// little damping of the leg itself, and the weight each leg carries.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
+pub struct SkyhookGains<T> {
+    /// Stiffness on the hip's world height error, N/m. Default 5000.
+    pub kpz: T,
+    /// Damping on the hip's world vertical velocity, N s/m. Default 1500.
+    pub kdz: T,
+    /// Damping on the leg's own extension rate, N s/m. Default 100.
+    pub leg_kdz: T,
+    /// Mass the four legs carry (body and links), kg: its weight is shared as feed-forward.
+    /// Default 62.4.
+    pub supported_mass_kg: T,
+}
+
 /// Limits on the posture the controller asks the legs for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -145,6 +169,8 @@ pub struct Params<T> {
     pub wheel_motor: MotorLimits<T>,
     /// Posture limits.
     pub posture_limits: PostureLimits<T>,
+    /// The legs of [`Mode::Skyhook`].
+    pub skyhook: SkyhookGains<T>,
     /// Margin the clamping IK keeps from the joint domain's edges, rad. Default 0.02.
     pub ik_margin_rad: T,
     /// Steps of rejected input during which the last valid joint torques are held; after
@@ -204,6 +230,12 @@ impl<T: Real> Default for Params<T> {
             },
             ik_margin_rad: f(0.02),
             max_hold_steps: 100,
+            skyhook: SkyhookGains {
+                kpz: f(5000.0),
+                kdz: f(1500.0),
+                leg_kdz: f(100.0),
+                supported_mass_kg: f(62.4),
+            },
         }
     }
 }
@@ -299,6 +331,15 @@ impl<T: Real> Params<T> {
             p.ki_nm_per_rad_s >= z,
             ">= 0",
         )?;
+        let sk = &self.skyhook;
+        for (field, v) in [
+            ("skyhook.kpz", sk.kpz),
+            ("skyhook.kdz", sk.kdz),
+            ("skyhook.leg_kdz", sk.leg_kdz),
+            ("skyhook.supported_mass_kg", sk.supported_mass_kg),
+        ] {
+            check(field, v, v >= z, ">= 0")?;
+        }
         let a = &self.attitude;
         check_pid(
             [

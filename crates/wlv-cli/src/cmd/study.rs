@@ -67,6 +67,8 @@ fn parts() -> Vec<Part> {
         part!("payload", 0.5, 0.5),
         part!("pitch-pid", 0.5, 90.0),
         part!("vmc", 0.5, 0.5),
+        part!("skyhook", 0.5, 90.0),
+        part!("skyhook-noise", 0.5, 0.5),
     ]
 }
 
