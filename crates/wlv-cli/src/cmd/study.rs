@@ -59,6 +59,7 @@ fn parts() -> Vec<Part> {
     vec![
         part!("speed-terrain-2", 0.5, 90.0),
         part!("speed-terrain-3", 0.5, 0.5),
+        part!("speed-best-platform", 0.5, 90.0),
         part!("terrain-shape", 0.5, 90.0),
         part!("legs", 0.5, 90.0),
         part!("wheel", 0.5, 90.0),
