@@ -220,7 +220,7 @@ fn run_writes_every_output_and_the_mcap_follows_its_schemas() {
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["scenario"], "terrain-2");
     let runs = s["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), 4); // ground-relative, attitude, attitude-tuned, skyhook
+    assert_eq!(runs.len(), 5); // ground-relative, attitude, attitude-tuned, skyhook, skyhook-robust
     for r in runs {
         assert!(r["variant"].is_string());
         assert_eq!(r["outcome"], "completed");
