@@ -361,3 +361,38 @@ proptest! {
         prop_assert!(cmd.torques().iter().all(|t| t.is_finite()));
     }
 }
+
+/// Skyhook: with the body at its reference world height, level and still, each leg pushes with
+/// exactly a quarter of the supported weight; a body 10 mm too low adds kpz x 10 mm; a body
+/// sinking at 0.1 m/s adds kdz x 0.1 m/s. (The force on the wheel is up-positive: the leg pushes
+/// the body up with its negative.)
+#[test]
+fn skyhook_legs_hold_the_body_to_its_world_reference() {
+    let params = Params {
+        mode: Mode::Skyhook,
+        ..Params::default()
+    };
+    let sk = params.skyhook;
+    let weight = sk.supported_mass_kg * 9.80665 / 4.0;
+    let force = |height_offset: f64, v_z: f64| {
+        let mut c = Controller::new(params).unwrap();
+        let mut s = at_rest();
+        s.imu.has_velocity = true;
+        s.imu.velocity_m_s.z = v_z;
+        // the first step takes the kinematic height as the world height: 0.335 + 0.1
+        let mut sp = Setpoint::standing(0.435 + height_offset);
+        sp.height_reference = wlv_ctrl::HeightReference::World;
+        c.step(&s, &sp);
+        c.diagnostics().legs.map(|l| l.virtual_force_n.y)
+    };
+    for f in force(0.0, 0.0) {
+        assert!((f + weight).abs() < 1e-6, "{f} vs {weight}");
+    }
+    for f in force(0.01, 0.0) {
+        assert!((f + weight + sk.kpz * 0.01).abs() < 1e-6, "{f}");
+    }
+    // a sinking body (v_z < 0) is pushed up harder; the leg's own rate is zero here
+    for f in force(0.0, -0.1) {
+        assert!((f + weight + sk.kdz * 0.1).abs() < 1e-6, "{f}");
+    }
+}
