@@ -251,6 +251,41 @@ pub fn run(args: &StudyArgs) -> Result<(), Failure> {
             let _ = writeln!(sections, "\nEffect of `{field}` over its range: max |pitch| changes by {dp:.3} deg, max |roll| by {dr:.3} deg (range of the means over the other fields).");
             all_effects.push((part.name.to_string(), field, dp, dr));
         }
+        // one swept quantity: where each variant stops passing, and why
+        if o.rows.first().is_some_and(|(p, _, _)| p.values.len() <= 2) {
+            let mut variants: Vec<&String> = o.rows.iter().map(|(_, v, _)| v).collect();
+            variants.sort();
+            variants.dedup();
+            for v in variants {
+                let rows: Vec<_> = o.rows.iter().filter(|(_, vv, _)| vv == v).collect();
+                let describe = |p: &crate::cmd::sweep::Point| {
+                    p.values
+                        .iter()
+                        .map(|(k, x)| format!("`{k}` = {}", value_text(x)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                match rows.iter().find(|(_, _, r)| verdict(r, &part).is_some()) {
+                    Some((p, _, r)) => {
+                        let why = verdict(r, &part).unwrap_or_default();
+                        let lim = limits(r);
+                        let _ = writeln!(
+                            sections,
+                            "\n`{v}` first stops passing at {}: {why}{}.",
+                            describe(p),
+                            if lim.is_empty() {
+                                String::new()
+                            } else {
+                                format!(" ({lim})")
+                            }
+                        );
+                    }
+                    None => {
+                        let _ = writeln!(sections, "\n`{v}` passes at every point of this part.");
+                    }
+                }
+            }
+        }
         if part.name.starts_with("speed-") {
             for (v, best) in fastest(&o, &part) {
                 let text = match best {
