@@ -4,24 +4,11 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::{text, wlv};
+
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn wlv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wlv"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("wlv runs")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
 
 fn record(out: &Path, io: bool) {
     let mut args = vec![

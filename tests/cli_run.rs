@@ -4,18 +4,14 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
+use common::wlv;
+
 use serde_json::Value;
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn wlv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wlv"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("wlv runs")
-}
 
 fn scenario(name: &str) -> String {
     format!("../../scenarios/{name}.toml")

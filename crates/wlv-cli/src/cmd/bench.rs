@@ -63,40 +63,39 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             });
             Ok(())
         };
-    best("multibody: plant + controller", &|| {
-        let r = wlv_sim::run(run.config.clone(), &mut Null).map_err(|e| fail(e.into()))?;
-        Ok(r.real_time_factor)
-    })?;
     let dir = tempfile_dir().map_err(fail)?;
-    best("multibody: + MCAP, CSV, trace, plots", &|| {
-        let (r, _) = run_one(
-            &s,
-            run,
-            Some(&dir),
-            Arc::new(AtomicBool::new(false)),
-            progress(true, ""),
-        )
-        .map_err(fail)?;
-        Ok(r.metrics.real_time_factor)
-    })?;
-    // the same with impulse joints (4 solver iterations), for the joint-model comparison
-    let mut impulse_run = run.clone();
-    impulse_run.config.joints = wlv_sim::JointModel::Impulse;
-    best("impulse: plant + controller", &|| {
-        let r = wlv_sim::run(impulse_run.config.clone(), &mut Null).map_err(|e| fail(e.into()))?;
-        Ok(r.real_time_factor)
-    })?;
-    best("impulse: + MCAP, CSV, trace, plots", &|| {
-        let (r, _) = run_one(
-            &s,
-            &impulse_run,
-            Some(&dir),
-            Arc::new(AtomicBool::new(false)),
-            progress(true, ""),
-        )
-        .map_err(fail)?;
-        Ok(r.metrics.real_time_factor)
-    })?;
+    // both joint models (impulse joints at their default 4 solver iterations), without and with
+    // the logs
+    for (model, bare_name, logged_name) in [
+        (
+            wlv_sim::JointModel::Multibody,
+            "multibody: plant + controller",
+            "multibody: + MCAP, CSV, trace, plots",
+        ),
+        (
+            wlv_sim::JointModel::Impulse,
+            "impulse: plant + controller",
+            "impulse: + MCAP, CSV, trace, plots",
+        ),
+    ] {
+        let mut this = run.clone();
+        this.config.joints = model;
+        best(bare_name, &|| {
+            let r = wlv_sim::run(this.config.clone(), &mut Null).map_err(|e| fail(e.into()))?;
+            Ok(r.real_time_factor)
+        })?;
+        best(logged_name, &|| {
+            let (r, _) = run_one(
+                &s,
+                &this,
+                Some(&dir),
+                Arc::new(AtomicBool::new(false)),
+                progress(true, ""),
+            )
+            .map_err(fail)?;
+            Ok(r.metrics.real_time_factor)
+        })?;
+    }
     let _ = std::fs::remove_dir_all(&dir);
     if args.json {
         println!(

@@ -584,6 +584,15 @@ fn step_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()> {
     )
 }
 
+/// Which gains an attitude variant uses, for check names (the test keys on "Table 6-1").
+fn gains_label(variant: &str) -> &'static str {
+    if variant == "attitude" {
+        " (Table 6-1 gains)"
+    } else {
+        " (tuned gains)"
+    }
+}
+
 fn terrain2(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()> {
     let m = |v: &str| get(t, v).map(|x| x.0.metrics.clone());
     let gr = m("ground-relative")?;
@@ -605,11 +614,7 @@ fn terrain2(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()> {
     ));
     for v in ["attitude", "attitude-tuned"] {
         let a = m(v)?;
-        let gains = if v == "attitude" {
-            " (Table 6-1 gains)"
-        } else {
-            " (tuned gains)"
-        };
+        let gains = gains_label(v);
         e.checks.push(check(
             &format!("{v}: max |pitch|{gains}"),
             a.max_abs_pitch_deg,
@@ -643,11 +648,7 @@ fn terrain3(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()> {
     ));
     for v in ["attitude", "attitude-tuned"] {
         let a = m(v)?;
-        let gains = if v == "attitude" {
-            " (Table 6-1 gains)"
-        } else {
-            " (tuned gains)"
-        };
+        let gains = gains_label(v);
         e.checks.push(check(
             &format!("{v}: max |roll|{gains}"),
             a.max_abs_roll_deg,
