@@ -1,7 +1,7 @@
 //! The controller: one `step` from sensor readings and a setpoint to twelve motor torques.
 
 use crate::io::{motor_index, Command, HeightReference, LegTorques, Sensors, Setpoint, Status};
-use crate::{Mode, ParamError, Params, PidState, PidTerms};
+use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalSource, VerticalState};
 use wlv_kin::{JointAngles, LegId, Posture, Real, Vec2, Vec3};
 
 /// What the controller computed for one leg in its last step (for logging and plots).
@@ -29,6 +29,8 @@ pub struct Diagnostics<T> {
     pub measured_stand_height_m: T,
     /// The controller's estimate of the centre of mass's world height, m.
     pub world_height_estimate_m: T,
+    /// The controller's estimate of the centre of mass's vertical speed, m/s.
+    pub vertical_velocity_estimate_m_s: T,
     /// Pitch loop terms, degrees.
     pub pitch_pid: PidTerms<T>,
     /// Roll loop terms, degrees.
@@ -52,10 +54,8 @@ pub struct ControllerState<T> {
     pub wheel_integral_nm: [T; 4],
     /// Joint-servo integrators of [`Mode::Position`] (hip, knee per leg), N m.
     pub joint_integral_nm: [[T; 2]; 4],
-    /// World height estimate of the centre of mass, m.
-    pub world_height_m: T,
-    /// Whether `world_height_m` has been initialised.
-    pub world_height_started: bool,
+    /// World height and vertical speed of the centre of mass, as estimated.
+    pub vertical: VerticalState<T>,
     /// The last command computed from valid input.
     pub last_valid: Command<T>,
     /// Whether `last_valid` holds anything yet.
@@ -204,20 +204,36 @@ impl<T: Real> Controller<T> {
         let stand_height = -mean_z / T::from_f64(4.0);
         diag.measured_stand_height_m = stand_height;
 
-        // world height of the centre of mass: the IMU's estimate, or its vertical velocity
-        // integrated from a start on flat ground
+        // world height and vertical speed of the centre of mass
         let kinematic_world = stand_height + g.wheel_radius_m;
-        if s.imu.has_height {
-            st.world_height_m = s.imu.height_m;
-        } else if !st.world_height_started {
-            st.world_height_m = kinematic_world;
-        } else if s.imu.has_velocity {
-            st.world_height_m += s.imu.velocity_m_s.z * dt;
-        } else {
-            st.world_height_m = kinematic_world;
+        let vs = &mut st.vertical;
+        match p.estimator.source {
+            VerticalSource::Imu => {
+                // the IMU's estimate, or its vertical velocity integrated from a start on
+                // flat ground
+                vs.velocity_m_s = if s.imu.has_velocity {
+                    s.imu.velocity_m_s.z
+                } else {
+                    T::ZERO
+                };
+                vs.height_m = if s.imu.has_height {
+                    s.imu.height_m
+                } else if vs.started && s.imu.has_velocity {
+                    vs.height_m + vs.velocity_m_s * dt
+                } else {
+                    kinematic_world
+                };
+                vs.started = true;
+            }
+            VerticalSource::Inertial => {
+                let f = (level_from_body * s.imu.linear_acceleration_m_s2).z;
+                p.estimator.update(vs, f, kinematic_world, dt);
+            }
         }
-        st.world_height_started = true;
-        diag.world_height_estimate_m = st.world_height_m;
+        let world_height = vs.height_m;
+        let vertical_velocity = vs.velocity_m_s;
+        diag.world_height_estimate_m = world_height;
+        diag.vertical_velocity_estimate_m_s = vertical_velocity;
 
         // the posture handed to the leg-vector calculator
         let base_height = match sp.height_reference {
@@ -254,7 +270,7 @@ impl<T: Real> Controller<T> {
             if a.height_enabled {
                 let measured = match sp.height_reference {
                     HeightReference::Ground => stand_height,
-                    HeightReference::World => st.world_height_m,
+                    HeightReference::World => world_height,
                 };
                 let t = a.height.update(&mut st.height, sp.height_m, measured, dt);
                 posture.stand_height_m += t.output;
@@ -285,16 +301,12 @@ impl<T: Real> Controller<T> {
             let sk = &p.skyhook;
             let z_des = base_height + g.wheel_radius_m;
             let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
-            let v_z = if s.imu.has_velocity {
-                s.imu.velocity_m_s.z
-            } else {
-                T::ZERO
-            };
+            let v_z = vertical_velocity;
             let w = level_from_body * s.imu.angular_velocity_rad_s;
             let weight = sk.supported_mass_kg * T::from_f64(9.80665) / T::from_f64(4.0);
             for (f, leg) in sky_force.iter_mut().zip(LegId::ALL) {
                 let h = level_from_body * g.hip_frame_origin_in_body(leg);
-                let z_hip = st.world_height_m + h.z;
+                let z_hip = world_height + h.z;
                 let z_hip_des = z_des + (want * g.hip_frame_origin_in_body(leg)).z;
                 // (w x h).z
                 let v_hip = v_z + w.x * h.y - w.y * h.x;

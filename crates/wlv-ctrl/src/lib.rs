@@ -19,6 +19,7 @@
 
 mod controller;
 mod error;
+mod estimator;
 mod io;
 mod motor;
 mod params;
@@ -27,6 +28,7 @@ pub mod trace;
 
 pub use controller::{sensors_at_rest, Controller, ControllerState, Diagnostics, LegDiagnostics};
 pub use error::ParamError;
+pub use estimator::{VerticalEstimator, VerticalSource, VerticalState, GRAVITY_M_S2};
 pub use io::{
     motor_index, Command, HeightReference, Imu, LegSensors, LegTorques, Sensors, Setpoint, Status,
 };

@@ -1,6 +1,6 @@
 //! The controller's parameters: modes, gains and limits, with the thesis's defaults.
 
-use crate::{MotorLimits, ParamError, PidConfig};
+use crate::{MotorLimits, ParamError, PidConfig, VerticalEstimator};
 use wlv_kin::{Real, VehicleGeometry};
 
 /// Which control law runs.
@@ -171,6 +171,9 @@ pub struct Params<T> {
     pub posture_limits: PostureLimits<T>,
     /// The legs of [`Mode::Skyhook`].
     pub skyhook: SkyhookGains<T>,
+    /// Where the body's world height and vertical speed come from (the skyhook legs and the
+    /// world-height loop use them).
+    pub estimator: VerticalEstimator<T>,
     /// Margin the clamping IK keeps from the joint domain's edges, rad. Default 0.02.
     pub ik_margin_rad: T,
     /// Steps of rejected input during which the last valid joint torques are held; after
@@ -236,6 +239,7 @@ impl<T: Real> Default for Params<T> {
                 leg_kdz: f(100.0),
                 supported_mass_kg: f(62.4),
             },
+            estimator: VerticalEstimator::default(),
         }
     }
 }
@@ -340,6 +344,25 @@ impl<T: Real> Params<T> {
         ] {
             check(field, v, v >= z, ">= 0")?;
         }
+        let e = &self.estimator;
+        check(
+            "estimator.crossover_hz",
+            e.crossover_hz,
+            e.crossover_hz > z && e.crossover_hz <= T::from_f64(50.0),
+            "> 0 and <= 50 (well below the control rate)",
+        )?;
+        check(
+            "estimator.damping",
+            e.damping,
+            e.damping > z && e.damping <= T::from_f64(10.0),
+            "> 0 and <= 10",
+        )?;
+        check(
+            "estimator.bias_crossover_hz",
+            e.bias_crossover_hz,
+            e.bias_crossover_hz >= z && e.bias_crossover_hz < e.crossover_hz,
+            ">= 0 and below estimator.crossover_hz",
+        )?;
         let a = &self.attitude;
         check_pid(
             [

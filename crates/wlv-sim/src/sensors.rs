@@ -25,6 +25,8 @@ pub struct SensorModel {
     pub gyro_bias_deg_s: [f64; 3],
     /// Accelerometer noise, m/s^2.
     pub accel_noise_m_s2: f64,
+    /// Accelerometer bias (x, y, z in the body frame), m/s^2.
+    pub accel_bias_m_s2: [f64; 3],
     /// Velocity-estimate noise, m/s.
     pub velocity_noise_m_s: f64,
     /// Joint-encoder noise, degrees.
@@ -75,6 +77,7 @@ impl SensorModel {
         for (field, b) in [
             ("sensors.attitude_bias_deg", self.attitude_bias_deg),
             ("sensors.gyro_bias_deg_s", self.gyro_bias_deg_s),
+            ("sensors.accel_bias_m_s2", self.accel_bias_m_s2),
         ] {
             if let Some(v) = b.iter().copied().find(|v| !v.is_finite()) {
                 return Err(SimError::invalid(field, v, "finite"));
@@ -137,8 +140,11 @@ impl SensorPipeline {
         noisy(&mut w.y, gn, gb[1].to_radians());
         noisy(&mut w.z, gn, gb[2].to_radians());
         let f = &mut s.imu.linear_acceleration_m_s2;
-        for c in [&mut f.x, &mut f.y, &mut f.z] {
-            noisy(c, m.accel_noise_m_s2, 0.0);
+        for (c, b) in [&mut f.x, &mut f.y, &mut f.z]
+            .into_iter()
+            .zip(m.accel_bias_m_s2)
+        {
+            noisy(c, m.accel_noise_m_s2, b);
         }
         let v = &mut s.imu.velocity_m_s;
         for c in [&mut v.x, &mut v.y, &mut v.z] {

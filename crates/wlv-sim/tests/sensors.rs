@@ -114,3 +114,73 @@ fn bad_sensor_models_name_the_field() {
     .expect_err("rejected");
     assert!(e.to_string().contains("sensors.encoder_noise_deg"), "{e}");
 }
+
+/// The on-board vertical estimator (accelerometer and legs) against the body's true heave:
+/// on flat ground, where legs and accelerometer agree, a 60 mm rise of the stand height in
+/// 0.2 s is followed in height and speed. This checks the simulated accelerometer (frame,
+/// sign, gravity) and the controller's use of it, in the closed loop.
+#[test]
+fn the_inertial_estimator_follows_the_true_heave() {
+    use wlv_ctrl::{VerticalEstimator, VerticalSource};
+    use wlv_sim::{SetpointSchedule, Signal};
+    let cfg = SimConfig {
+        controller: Params {
+            mode: Mode::GroundRelative,
+            estimator: VerticalEstimator {
+                source: VerticalSource::Inertial,
+                ..VerticalEstimator::default()
+            },
+            ..Params::default()
+        },
+        setpoint: SetpointSchedule {
+            height_m: Signal(vec![[0.5, 0.335], [0.7, 0.395]]),
+            ..SetpointSchedule::default()
+        },
+        duration_s: 2.0,
+        log_rate_hz: 1000.0,
+        ..SimConfig::default()
+    };
+    let mut rec = VecRecorder::default();
+    run(cfg, &mut rec).unwrap();
+    let (mut worst_v, mut peak_v, mut worst_h, mut rise) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let z0 = rec.samples[400].position_m.z;
+    for s in &rec.samples[400..] {
+        let d = &s.diagnostics;
+        // the estimate is the height above the ground (z = 0 here) of the centre of mass
+        worst_h = worst_h.max((f64::from(d.world_height_estimate_m) - s.position_m.z).abs());
+        worst_v =
+            worst_v.max((f64::from(d.vertical_velocity_estimate_m_s) - s.velocity_m_s.z).abs());
+        peak_v = peak_v.max(s.velocity_m_s.z.abs());
+        rise = rise.max(s.position_m.z - z0);
+    }
+    assert!(rise > 0.05, "the body rose only {rise} m");
+    assert!(worst_h < 2e-3, "height off by {worst_h} m");
+    assert!(
+        worst_v < 0.05 * peak_v,
+        "speed off by {worst_v} m/s of {peak_v}"
+    );
+}
+
+/// An accelerometer bias offsets the reading by exactly the bias; the thesis's modes do not read
+/// the accelerometer, so the run is otherwise the same.
+#[test]
+fn accelerometer_bias_offsets_the_reading() {
+    let ideal = record(SensorModel::default());
+    let biased = record(SensorModel {
+        accel_bias_m_s2: [0.2, -0.1, 0.3],
+        ..SensorModel::default()
+    });
+    let mut at_rest = 0.0;
+    for (a, b) in ideal.samples.iter().zip(&biased.samples).skip(1) {
+        let (fa, fb) = (
+            a.sensors.imu.linear_acceleration_m_s2,
+            b.sensors.imu.linear_acceleration_m_s2,
+        );
+        for (d, want) in [(fb.x - fa.x, 0.2), (fb.y - fa.y, -0.1), (fb.z - fa.z, 0.3)] {
+            assert!((f64::from(d) - want).abs() < 1e-5, "{d} vs {want}");
+        }
+        at_rest = f64::from(fa.z);
+    }
+    // standing still at the end: the accelerometer reads one g up
+    assert!((at_rest - 9.80665).abs() < 0.05, "{at_rest}");
+}
