@@ -52,6 +52,10 @@ pub struct ControllerState<T> {
     pub height: PidState<T>,
     /// Wheel speed integrators, N m.
     pub wheel_integral_nm: [T; 4],
+    /// The wheel speed set point after the rate limit, rad/s (when one is set).
+    pub wheel_speed_target_rad_s: T,
+    /// Skyhook hip-height integrators, N (up on the hip).
+    pub skyhook_integral_n: [T; 4],
     /// Joint-servo integrators of [`Mode::Position`] (hip, knee per leg), N m.
     pub joint_integral_nm: [[T; 2]; 4],
     /// World height and vertical speed of the centre of mass, as estimated.
@@ -303,17 +307,56 @@ impl<T: Real> Controller<T> {
             let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
             let v_z = vertical_velocity;
             let w = level_from_body * s.imu.angular_velocity_rad_s;
-            let weight = sk.supported_mass_kg * T::from_f64(9.80665) / T::from_f64(4.0);
-            for (f, leg) in sky_force.iter_mut().zip(LegId::ALL) {
+            // the weight's static shares: the front pair carries W (-x_rear) / (x_front - x_rear)
+            let weight = sk.supported_mass_kg * T::from_f64(crate::GRAVITY_M_S2);
+            let axle_x = |a: LegId, b: LegId| {
+                (g.hip_frame_origin_in_body(a).x + g.hip_frame_origin_in_body(b).x)
+                    / T::from_f64(2.0)
+            };
+            let x_front = axle_x(LegId::FrontLeft, LegId::FrontRight);
+            let x_rear = axle_x(LegId::RearLeft, LegId::RearRight);
+            let span = x_front - x_rear;
+            let front_share = if span > T::from_f64(1e-6) {
+                (-x_rear / span).clamp_to(T::ZERO, T::ONE)
+            } else {
+                T::from_f64(0.5)
+            };
+            let half = T::from_f64(0.5);
+            for ((f, leg), integral) in sky_force
+                .iter_mut()
+                .zip(LegId::ALL)
+                .zip(st.skyhook_integral_n.iter_mut())
+            {
+                let share = if leg.is_front() {
+                    front_share
+                } else {
+                    T::ONE - front_share
+                };
+                let carried = weight * half * share;
                 let h = level_from_body * g.hip_frame_origin_in_body(leg);
                 let z_hip = world_height + h.z;
                 let z_hip_des = z_des + (want * g.hip_frame_origin_in_body(leg)).z;
                 // (w x h).z
                 let v_hip = v_z + w.x * h.y - w.y * h.x;
+                let error = z_hip_des - z_hip;
+                // the integral sees the tilt only: the heave's low frequencies are the
+                // estimator's (it follows the legs there), an integral on them would fight it
+                let tilt_error = (want * g.hip_frame_origin_in_body(leg)).z - h.z;
+                *integral = (*integral + sk.ki * tilt_error * dt).clamp_to(-carried, carried);
                 // the force on the wheel, up positive, is minus the lift on the hip
-                *f = -(weight + sk.kpz * (z_hip_des - z_hip) - sk.kdz * v_hip);
+                *f = -(carried + sk.kpz * error - sk.kdz * v_hip + *integral);
             }
         }
+
+        // the wheel speed set point, rate-limited if asked
+        let wheel_target = if p.wheel.max_accel_rad_s2 > T::ZERO {
+            let step = p.wheel.max_accel_rad_s2 * dt;
+            let t = &mut st.wheel_speed_target_rad_s;
+            *t += (sp.wheel_speed_rad_s - *t).clamp_to(-step, step);
+            *t
+        } else {
+            sp.wheel_speed_rad_s
+        };
 
         let ik_kp = p.ik_comp_kp_nm_per_rad();
         let mut legs = [LegTorques::default(); 4];
@@ -397,7 +440,7 @@ impl<T: Real> Controller<T> {
             // wheel speed PI, the integrator held within the motor's peak
             let w = &p.wheel;
             let peak = p.wheel_motor.peak_torque_nm;
-            let err = sp.wheel_speed_rad_s - ls.wheel_rad_s;
+            let err = wheel_target - ls.wheel_rad_s;
             let mut wheel = T::ZERO;
             if let Some(integral) = st.wheel_integral_nm.get_mut(i) {
                 *integral = (*integral + w.ki_nm_per_rad * err * dt).clamp_to(-peak, peak);

@@ -82,6 +82,10 @@ pub struct WheelGains<T> {
     pub kp_nm_s_per_rad: T,
     /// Integral gain, N m per rad. Default 40.
     pub ki_nm_per_rad: T,
+    /// Largest rate of change of the wheel speed set point, rad/s^2 (a step from the operator
+    /// becomes a ramp); 0: no limit. Default 0.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub max_accel_rad_s2: T,
 }
 
 /// The attitude loop (6.1, 6.2): one PID each on pitch, roll (degrees, as in Table 6-1) and
@@ -117,9 +121,14 @@ pub struct SkyhookGains<T> {
     pub kdz: T,
     /// Damping on the leg's own extension rate, N s/m. Default 100.
     pub leg_kdz: T,
-    /// Mass the four legs carry (body and links), kg: its weight is shared as feed-forward.
-    /// Default 62.4.
+    /// Mass the four legs carry (body and links), kg: its weight is shared as feed-forward,
+    /// front and rear by the static moment balance about the body origin. Default 62.4.
     pub supported_mass_kg: T,
+    /// Integral gain on the tilt part of each hip's height error (the desired attitude's
+    /// against the measured one), N per (m s): removes the static pitch and roll an unknown load
+    /// leaves; each integral is held within the leg's share of the weight. Default 0 (off).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub ki: T,
 }
 
 /// Limits on the posture the controller asks the legs for.
@@ -223,6 +232,7 @@ impl<T: Real> Default for Params<T> {
             wheel: WheelGains {
                 kp_nm_s_per_rad: f(8.0),
                 ki_nm_per_rad: f(40.0),
+                max_accel_rad_s2: f(0.0),
             },
             joint_motor: MotorLimits::thesis_joint(),
             wheel_motor: MotorLimits::thesis_wheel(),
@@ -238,6 +248,7 @@ impl<T: Real> Default for Params<T> {
                 kdz: f(1500.0),
                 leg_kdz: f(100.0),
                 supported_mass_kg: f(62.4),
+                ki: f(0.0),
             },
             estimator: VerticalEstimator::default(),
         }
@@ -341,6 +352,7 @@ impl<T: Real> Params<T> {
             ("skyhook.kdz", sk.kdz),
             ("skyhook.leg_kdz", sk.leg_kdz),
             ("skyhook.supported_mass_kg", sk.supported_mass_kg),
+            ("skyhook.ki", sk.ki),
         ] {
             check(field, v, v >= z, ">= 0")?;
         }
@@ -406,6 +418,12 @@ impl<T: Real> Params<T> {
             w.ki_nm_per_rad,
             w.ki_nm_per_rad >= z,
             ">= 0",
+        )?;
+        check(
+            "wheel.max_accel_rad_s2",
+            w.max_accel_rad_s2,
+            w.max_accel_rad_s2 >= z,
+            ">= 0 (0: no limit)",
         )?;
         check_motor(
             [

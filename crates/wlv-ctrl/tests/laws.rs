@@ -7,7 +7,7 @@ use wlv_ctrl::{
     sensors_at_rest, Command, Controller, HeightReference, Mode, MotorLimits, ParamError, Params,
     PidConfig, PidState, Sensors, Setpoint,
 };
-use wlv_kin::{Attitude, JointAngles, VehicleGeometry};
+use wlv_kin::{Attitude, JointAngles, LegId, VehicleGeometry};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
 
@@ -131,6 +131,41 @@ fn wheel_speed_loop_matches_hand_computation() {
     for l in cmd.legs {
         assert!((l.wheel_nm - 8.04).abs() < 1e-12, "{}", l.wheel_nm);
     }
+}
+
+/// The rate limit turns a step of the wheel speed set point into a ramp of max_accel * dt per
+/// step: with the wheels still, the first steps ask kp times the ramp's value (plus the integral).
+#[test]
+fn wheel_speed_set_point_is_rate_limited() {
+    let mut c = wlv_ctrl::Controller::new(wlv_ctrl::Params {
+        wheel: wlv_ctrl::WheelGains {
+            max_accel_rad_s2: 100.0,
+            ..wlv_ctrl::Params::<f64>::default().wheel
+        },
+        ..wlv_ctrl::Params::default()
+    })
+    .unwrap();
+    let mut sp = Setpoint::standing(0.335);
+    sp.wheel_speed_rad_s = 50.0;
+    let s = at_rest();
+    let mut integral = 0.0;
+    for k in 1..=3 {
+        let cmd = c.step(&s, &sp);
+        let target = 100.0 * s.dt_s * k as f64;
+        integral += 40.0 * target * s.dt_s;
+        let want = 8.0 * target + integral;
+        assert!(
+            (cmd.legs[0].wheel_nm - want).abs() < 1e-9,
+            "step {k}: {}",
+            cmd.legs[0].wheel_nm
+        );
+    }
+    assert!((c.state().wheel_speed_target_rad_s - 0.3).abs() < 1e-12);
+    // and it reaches the set point and stays there
+    for _ in 0..1000 {
+        c.step(&s, &sp);
+    }
+    assert_eq!(c.state().wheel_speed_target_rad_s, 50.0);
 }
 
 #[test]
@@ -366,6 +401,64 @@ proptest! {
 /// exactly a quarter of the supported weight; a body 10 mm too low adds kpz x 10 mm; a body
 /// sinking at 0.1 m/s adds kdz x 0.1 m/s. (The force on the wheel is up-positive: the leg pushes
 /// the body up with its negative.)
+/// The weight's feed-forward follows the static moment balance: with the rear hips at -0.2 m
+/// and the front ones at +0.32 m, the front pair carries 0.2 / 0.52 of it. The integral on each
+/// hip's tilt error adds ki * error * dt a step, held within the leg's share.
+#[test]
+fn skyhook_shares_the_weight_by_the_hips_and_integrates_the_tilt_error() {
+    let mut params = Params {
+        mode: Mode::Skyhook,
+        ..Params::default()
+    };
+    params.geometry.hip_rear_x_m = -0.2;
+    params.skyhook.ki = 2000.0;
+    let sk = params.skyhook;
+    let w = sk.supported_mass_kg * 9.80665;
+    let front = w / 2.0 * 0.2 / 0.52;
+    let rear = w / 2.0 * 0.32 / 0.52;
+    let mut c = Controller::new(params).unwrap();
+    let mut s = at_rest();
+    s.imu.has_velocity = true;
+    // at the world height asked (0.335 + 0.1), 0.01 rad nose down asked: the tilt error of a
+    // hip is its height in the wanted pose less its height now
+    let mut sp = Setpoint::standing(0.435);
+    sp.height_reference = wlv_ctrl::HeightReference::World;
+    sp.pitch_rad = 0.01;
+    let want = Attitude::new(0.0, 0.01, 0.0).world_from_body();
+    for k in 1..=3 {
+        c.step(&s, &sp);
+        let f = c.diagnostics().legs.map(|l| -l.virtual_force_n.y);
+        for (i, (leg, carried)) in [
+            (LegId::FrontLeft, front),
+            (LegId::FrontRight, front),
+            (LegId::RearLeft, rear),
+            (LegId::RearRight, rear),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let h = params.geometry.hip_frame_origin_in_body(leg);
+            let tilt = (want * h).z - h.z;
+            let want_f = carried + sk.kpz * tilt + sk.ki * tilt * s.dt_s * k as f64;
+            assert!(
+                (f[i] - want_f).abs() < 1e-6,
+                "step {k} leg {i}: {} vs {want_f}",
+                f[i]
+            );
+        }
+    }
+    // a large tilt error for long: each integral stops at its leg's share
+    sp.pitch_rad = 0.2;
+    for _ in 0..100_000 {
+        c.step(&s, &sp);
+    }
+    let held = c.state().skyhook_integral_n;
+    assert!(
+        (held[0] + front).abs() < 1e-9 && (held[3] - rear).abs() < 1e-9,
+        "{held:?}"
+    );
+}
+
 #[test]
 fn skyhook_legs_hold_the_body_to_its_world_reference() {
     let params = Params {
