@@ -8,28 +8,36 @@
 use serde_json::Value;
 use std::process::Command;
 
+/// The speed runs of the study: 573 deg/s, the waves 3 m out.
+const AT_SPEED: &[&str] = &[
+    "setpoint.wheel_speed_deg_s=573",
+    "terrain.start_x_m=3.0",
+    "duration_s=40",
+    "end_past_terrain_m=0.3",
+];
+
 fn run(terrain: &str, variants: &[&str]) -> Value {
+    run_with(terrain, variants, AT_SPEED)
+}
+
+fn run_with(terrain: &str, variants: &[&str], sets: &[&str]) -> Value {
     let dir = tempfile::tempdir().unwrap();
     let mut out = Vec::new();
     for v in variants {
+        let mut args = vec![
+            "run".to_string(),
+            format!("../../scenarios/{terrain}.toml"),
+            "--variant".into(),
+            v.to_string(),
+            "--quiet".into(),
+            "--out".into(),
+            dir.path().join(v).to_str().unwrap().into(),
+        ];
+        for s in sets {
+            args.extend(["--set".to_string(), s.to_string()]);
+        }
         let o = Command::new(env!("CARGO_BIN_EXE_wlv"))
-            .args([
-                "run",
-                &format!("../../scenarios/{terrain}.toml"),
-                "--variant",
-                v,
-                "--quiet",
-                "--set",
-                "setpoint.wheel_speed_deg_s=573",
-                "--set",
-                "terrain.start_x_m=3.0",
-                "--set",
-                "duration_s=40",
-                "--set",
-                "end_past_terrain_m=0.3",
-                "--out",
-                dir.path().join(v).to_str().unwrap(),
-            ])
+            .args(&args)
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
@@ -77,5 +85,61 @@ fn skyhook_passes_both_terrains_at_one_metre_per_second() {
     assert!(
         sky["peak_knee_torque_nm"].as_f64().unwrap() < 150.0,
         "{sky}"
+    );
+}
+
+/// The same on terrain 3 with the robot's own sensors: the on-board estimator (accelerometer
+/// and legs), 2 ms latency, 14-bit encoders, IMU noise, an accelerometer bias.
+#[test]
+fn robust_skyhook_passes_terrain_3_with_the_robots_sensors() {
+    let mut sets = AT_SPEED.to_vec();
+    sets.extend([
+        "controller.estimator.source=\"inertial\"",
+        "sensors.seed=3",
+        "sensors.attitude_noise_deg=0.05",
+        "sensors.gyro_noise_deg_s=0.5",
+        "sensors.encoder_resolution_deg=0.022",
+        "sensors.latency_s=0.002",
+        "sensors.accel_noise_m_s2=0.05",
+        "sensors.accel_bias_m_s2=[0.1, 0.0, 0.1]",
+    ]);
+    let t3 = run_with("terrain-3", &["skyhook-robust"], &sets);
+    let m = &t3[0]["metrics"];
+    assert_eq!(t3[0]["outcome"], "completed");
+    assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 0.5, "{m}");
+    assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 0.5, "{m}");
+    assert!(m["peak_knee_torque_nm"].as_f64().unwrap() < 150.0, "{m}");
+    assert!(m["mean_speed_mps"].as_f64().unwrap() > 0.85, "{m}");
+}
+
+/// On an 8 deg ramp (0.28 m up), holding the world height of an external estimator folds the
+/// legs to their stop; the on-board estimator's height follows the ground and the legs stay
+/// near their stand height.
+#[test]
+fn skyhook_on_a_slope_needs_the_on_board_estimator() {
+    let slope = "terrain={kind=\"slope\", start_x_m=1.0, angle_deg=8.0, length_m=2.0}";
+    let base = [slope, "duration_s=14", "setpoint.wheel_speed_deg_s=300"];
+    let mut results = Vec::new();
+    for source in ["imu", "inertial"] {
+        let est = format!("controller.estimator.source=\"{source}\"");
+        let mut sets = base.to_vec();
+        sets.push(&est);
+        let r = run_with("terrain-2", &["skyhook-robust"], &sets);
+        results.push(r[0]["metrics"].clone());
+    }
+    let (imu, inertial) = (&results[0], &results[1]);
+    // 0.335 m at the start; the controller's own lower posture limit is 0.12 m
+    assert!(imu["min_stand_height_m"].as_f64().unwrap() < 0.12, "{imu}");
+    let lo = inertial["min_stand_height_m"].as_f64().unwrap();
+    let hi = inertial["max_stand_height_m"].as_f64().unwrap();
+    assert!(lo > 0.29 && hi < 0.38, "{inertial}");
+    assert!(
+        inertial["max_abs_pitch_deg"].as_f64().unwrap() <= 0.5,
+        "{inertial}"
+    );
+    // and the body did climb the ramp
+    assert!(
+        inertial["height_rise_m"].as_f64().unwrap() > 0.25,
+        "{inertial}"
     );
 }
