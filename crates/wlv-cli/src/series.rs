@@ -302,6 +302,11 @@ pub struct Metrics {
     pub height_rise_m: f64,
     /// Mean centre-of-mass height, m.
     pub mean_height_m: f64,
+    /// Lowest and highest stand height (centre of mass above the mean of the wheel centres),
+    /// m: how far the legs folded and stretched.
+    pub min_stand_height_m: f64,
+    /// See `min_stand_height_m`.
+    pub max_stand_height_m: f64,
     /// Largest |applied torque| of any hip, N m.
     pub peak_hip_torque_nm: f64,
     /// Of any knee, N m.
@@ -393,6 +398,7 @@ pub fn metrics(
     let (p_lo, p_hi) = fold(&|r| r.pitch_deg);
     let (r_lo, r_hi) = fold(&|r| r.roll_deg);
     let (z_lo, z_hi) = fold(&|r| r.z_m);
+    (m.min_stand_height_m, m.max_stand_height_m) = fold(&|r| r.stand_height_m);
     m.max_abs_pitch_deg = p_lo.abs().max(p_hi.abs());
     m.pitch_ptp_deg = p_hi - p_lo;
     m.max_abs_roll_deg = r_lo.abs().max(r_hi.abs());

@@ -924,10 +924,10 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Failure> {
     let motors = motor_checks(&all, &scenarios);
     let report = render(&experiments, &motors, wall, pool.current_num_threads());
     output::write_atomic(&args.out.join("REPORT.md"), report.as_bytes()).map_err(fail)?;
-    let json = serde_json::to_vec_pretty(
-        &serde_json::json!({"experiments": experiments, "motor_limits": motors}),
-    )
-    .map_err(|e| fail(e.into()))?;
+    // without the wall-clock figures, so that the file changes only when a result does
+    let mut results = serde_json::json!({"experiments": experiments, "motor_limits": motors});
+    strip_timings(&mut results);
+    let json = serde_json::to_vec_pretty(&results).map_err(|e| fail(e.into()))?;
     output::write_atomic(&args.out.join("results.json"), &json).map_err(fail)?;
     let failed: Vec<String> = experiments
         .iter()
@@ -980,6 +980,19 @@ fn fmt_value(c: &Check) -> String {
         format!("{:.3}", c.value)
     };
     format!("{v} {}", c.unit)
+}
+
+/// Removes the wall-clock fields (`wall_time_s`, `real_time_factor`) everywhere in `v`.
+fn strip_timings(v: &mut serde_json::Value) {
+    match v {
+        serde_json::Value::Object(m) => {
+            m.remove("wall_time_s");
+            m.remove("real_time_factor");
+            m.values_mut().for_each(strip_timings);
+        }
+        serde_json::Value::Array(a) => a.iter_mut().for_each(strip_timings),
+        _ => {}
+    }
 }
 
 fn render(experiments: &[Experiment], motors: &[Check], wall: f64, jobs: usize) -> String {
