@@ -33,8 +33,9 @@ fn a_study_part_is_run_and_written_up() {
     // every row has a verdict that agrees with its own max |pitch| and the 0.5 deg bound
     for r in &rows {
         let cells: Vec<&str> = r.split('|').map(str::trim).collect();
-        let pitch: f64 = cells[3].parse().unwrap();
-        let pass = cells[8] == "pass";
+        // | variant | mass | speed | pitch | roll | rise | stand | torques | over | result | limits |
+        let pitch: f64 = cells[4].parse().unwrap();
+        let pass = cells[10] == "pass";
         assert_eq!(pass, pitch <= 0.5, "{r}");
     }
     let csv = std::fs::read_to_string(dir.path().join("mass/runs.csv")).unwrap();

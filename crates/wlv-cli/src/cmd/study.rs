@@ -59,7 +59,9 @@ fn parts() -> Vec<Part> {
     vec![
         part!("speed-terrain-2", 0.5, 90.0),
         part!("speed-terrain-3", 0.5, 0.5),
-        part!("speed-best-platform", 0.5, 90.0),
+        part!("speed-top-terrain-2", 0.5, 90.0),
+        part!("speed-top-terrain-3", 0.5, 0.5),
+        part!("speed-map", 0.5, 90.0),
         part!("terrain-shape", 0.5, 90.0),
         part!("legs", 0.5, 90.0),
         part!("wheel", 0.5, 90.0),
@@ -69,7 +71,9 @@ fn parts() -> Vec<Part> {
         part!("pitch-pid", 0.5, 90.0),
         part!("vmc", 0.5, 0.5),
         part!("skyhook", 0.5, 90.0),
-        part!("skyhook-noise", 0.5, 0.5),
+        part!("skyhook-estimator", 0.5, 0.5),
+        part!("skyhook-slope", 0.5, 90.0),
+        part!("skyhook-payload", 0.5, 0.5),
     ]
 }
 
@@ -85,6 +89,20 @@ fn verdict(r: &crate::cmd::run::RunResult, part: &Part) -> Option<String> {
     }
     if m.max_abs_roll_deg > part.roll_limit {
         why.push(format!("roll {:.2} deg", m.max_abs_roll_deg));
+    }
+    // the legs folded or stretched past what the controller may ask of them
+    let lim = wlv_ctrl::Params::<f64>::default().posture_limits;
+    if m.min_stand_height_m < lim.min_stand_height_m {
+        why.push(format!(
+            "legs folded to a {:.0} mm stand height",
+            m.min_stand_height_m * 1e3
+        ));
+    }
+    if m.max_stand_height_m > lim.max_stand_height_m {
+        why.push(format!(
+            "legs stretched to a {:.0} mm stand height",
+            m.max_stand_height_m * 1e3
+        ));
     }
     (!why.is_empty()).then(|| why.join(", "))
 }
@@ -154,31 +172,183 @@ fn effects(o: &SweepOutcome) -> Vec<(String, f64, f64)> {
     out
 }
 
-/// Per variant of a speed sweep: the highest speed passed with every lower speed passed too.
-fn fastest(o: &SweepOutcome, part: &Part) -> BTreeMap<String, Option<f64>> {
-    let mut by_variant: BTreeMap<String, Vec<(f64, bool)>> = BTreeMap::new();
+/// The swept field that is the wheel speed.
+const SPEED: &str = "setpoint.wheel_speed_deg_s";
+
+/// One run of a speed sweep: the wheel speed asked (deg/s), whether it passed, the body's mean
+/// speed measured over the terrain (m/s).
+#[derive(Clone, Copy)]
+struct SpeedPoint {
+    asked_deg_s: f64,
+    passed: bool,
+    measured_m_s: f64,
+}
+
+/// The fastest run passed with every slower run passed too.
+fn fastest_of(mut pts: Vec<SpeedPoint>) -> Option<SpeedPoint> {
+    pts.sort_by(|a, b| a.asked_deg_s.total_cmp(&b.asked_deg_s));
+    pts.into_iter().take_while(|p| p.passed).last()
+}
+
+/// A sweep over the wheel speed (and maybe other fields), grouped: per variant and value of
+/// the other fields (in run order), its points.
+type SpeedGroups = Vec<(String, String, Vec<SpeedPoint>)>;
+
+fn by_speed(o: &SweepOutcome, part: &Part) -> SpeedGroups {
+    let mut groups: SpeedGroups = Vec::new();
     for (p, v, r) in &o.rows {
-        if let Some(speed) = p.values.first().and_then(|(_, x)| as_number(x)) {
-            by_variant
-                .entry(v.clone())
-                .or_default()
-                .push((speed, verdict(r, part).is_none()));
+        let Some(speed) = p
+            .values
+            .iter()
+            .find(|(k, _)| k == SPEED)
+            .and_then(|(_, x)| as_number(x))
+        else {
+            continue;
+        };
+        let others = p
+            .values
+            .iter()
+            .filter(|(k, _)| k != SPEED)
+            .map(|(_, x)| value_text(x))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let point = SpeedPoint {
+            asked_deg_s: speed,
+            passed: verdict(r, part).is_none(),
+            measured_m_s: r.metrics.mean_speed_mps,
+        };
+        match groups.iter_mut().find(|g| g.0 == *v && g.1 == others) {
+            Some(g) => g.2.push(point),
+            None => groups.push((v.clone(), others, vec![point])),
         }
     }
-    by_variant
-        .into_iter()
-        .map(|(v, mut pts)| {
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let mut best = None;
-            for (s, ok) in pts {
-                if !ok {
-                    break;
-                }
-                best = Some(s);
+    groups
+}
+
+fn speed_text(best: Option<SpeedPoint>) -> String {
+    match best {
+        Some(p) => format!(
+            "up to **{:.0} deg/s ({:.2} m/s measured over the waves)**",
+            p.asked_deg_s, p.measured_m_s
+        ),
+        None => "not even at the lowest speed".to_string(),
+    }
+}
+
+/// Whether a sweep is a map: the speed and one other field, several speeds per value of it.
+fn is_map(o: &SweepOutcome, part: &Part) -> bool {
+    o.fields.len() == 2
+        && o.fields.iter().any(|f| f == SPEED)
+        && by_speed(o, part).iter().all(|g| g.2.len() >= 3)
+}
+
+/// The map of a sweep over the speed and one other field: per variant, a table of max |pitch|
+/// (bold where it fails) with the fastest pass per row, and a plot of the fastest pass.
+fn speed_map(o: &SweepOutcome, part: &Part, dir: &Path, summary: &mut String) -> String {
+    let mut out = String::new();
+    let Some(other) = o.fields.iter().find(|f| *f != SPEED) else {
+        return out;
+    };
+    let mut speeds: Vec<f64> = o
+        .rows
+        .iter()
+        .flat_map(|(p, _, _)| p.values.iter())
+        .filter(|(k, _)| k == SPEED)
+        .filter_map(|(_, x)| as_number(x))
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let groups = by_speed(o, part);
+    let mut variants: Vec<&String> = Vec::new();
+    for g in &groups {
+        if !variants.contains(&&g.0) {
+            variants.push(&g.0);
+        }
+    }
+    let mut series = Vec::new();
+    for v in variants {
+        let _ = writeln!(out, "
+Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (columns); **bold** fails.
+");
+        let _ = write!(out, "| `{other}` |");
+        for s in &speeds {
+            let _ = write!(out, " {s:.0} |");
+        }
+        let _ = writeln!(out, " fastest pass |\n|{}", "---|".repeat(speeds.len() + 2));
+        let mut points = Vec::new();
+        let mut best_row: Option<(String, SpeedPoint)> = None;
+        for (_, row, pts) in groups.iter().filter(|g| g.0 == *v) {
+            let _ = write!(out, "| {row} |");
+            for s in &speeds {
+                let cell = o.rows.iter().find(|(p, vv, _)| {
+                    vv == v
+                        && p.values.iter().any(|(k, x)| {
+                            k == SPEED && as_number(x).is_some_and(|x| x.to_bits() == s.to_bits())
+                        })
+                        && p.values
+                            .iter()
+                            .filter(|(k, _)| k != SPEED)
+                            .map(|(_, x)| value_text(x))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                            == *row
+                });
+                let text = match cell {
+                    Some((_, _, r)) if verdict(r, part).is_none() => {
+                        format!("{:.2}", r.metrics.max_abs_pitch_deg)
+                    }
+                    Some((_, _, r)) if r.failure.is_some() => "**failed**".to_string(),
+                    Some((_, _, r)) => format!("**{:.2}**", r.metrics.max_abs_pitch_deg),
+                    None => String::new(),
+                };
+                let _ = write!(out, " {text} |");
             }
-            (v, best)
-        })
-        .collect()
+            let best = fastest_of(pts.clone());
+            let _ = writeln!(
+                out,
+                " {} |",
+                best.map_or("none".into(), |b| format!(
+                    "{:.0} ({:.2} m/s)",
+                    b.asked_deg_s, b.measured_m_s
+                ))
+            );
+            if let (Ok(x), Some(b)) = (row.parse::<f64>(), best) {
+                points.push((x, b.asked_deg_s));
+                if best_row
+                    .as_ref()
+                    .is_none_or(|(_, bb)| b.asked_deg_s > bb.asked_deg_s)
+                {
+                    best_row = Some((row.clone(), b));
+                }
+            }
+        }
+        if let Some((row, b)) = best_row {
+            let _ = writeln!(
+                summary,
+                "- `{}`, `{v}`: the best `{other}` is {row}, passing {}.",
+                part.name,
+                speed_text(Some(b))
+            );
+        }
+        series.push((v.clone(), points));
+    }
+    let name = "fastest_pass_map.png";
+    match crate::plots::scatter(
+        &dir.join(name),
+        &format!(
+            "{}: fastest pass (max |pitch| <= {} deg)",
+            part.name, part.pitch_limit
+        ),
+        other,
+        "fastest wheel speed passed, deg/s",
+        &series,
+    ) {
+        Ok(()) => {
+            let _ = writeln!(out, "\n![{name}]({}/{name})", part.name);
+        }
+        Err(e) => eprintln!("wlv: warning: {e}"),
+    }
+    out
 }
 
 /// Runs `wlv study`.
@@ -223,12 +393,17 @@ pub fn run(args: &StudyArgs) -> Result<(), Failure> {
         runs += o.rows.len();
         let _ = writeln!(sections, "\n## {}\n\n{}\n", part.name, o.description);
         let _ = writeln!(sections, "Sweep file: `scenarios/sweeps/study/{}.toml`; {} runs in {:.1} s; data: [{}/runs.csv]({}/runs.csv). Pass: completed, max |pitch| <= {} deg{}.\n", part.name, o.rows.len(), o.wall_s, part.name, part.name, part.pitch_limit, if part.roll_limit < 90.0 { format!(", max |roll| <= {} deg", part.roll_limit) } else { String::new() });
+        let map = is_map(&o, &part);
+        if map {
+            sections.push_str(&speed_map(&o, &part, &dir, &mut summary));
+            let _ = writeln!(sections, "\nEvery run:\n");
+        }
         let _ = write!(sections, "| variant |");
         for f in &o.fields {
             let _ = write!(sections, " `{f}` |");
         }
-        let _ = writeln!(sections, " max \\|pitch\\| deg | max \\|roll\\| deg | rise mm | knee N m | time over continuous s | result | limits |");
-        let _ = writeln!(sections, "|{}", "---|".repeat(o.fields.len() + 8));
+        let _ = writeln!(sections, " speed m/s | max \\|pitch\\| deg | max \\|roll\\| deg | rise mm | stand height mm | hip / knee / wheel N m | time over continuous s | result | limits |");
+        let _ = writeln!(sections, "|{}", "---|".repeat(o.fields.len() + 10));
         for (p, v, r) in &o.rows {
             let m = &r.metrics;
             let _ = write!(sections, "| {v} |");
@@ -238,11 +413,16 @@ pub fn run(args: &StudyArgs) -> Result<(), Failure> {
             let result = verdict(r, &part).map_or("pass".to_string(), |w| format!("**no**: {w}"));
             let _ = writeln!(
                 sections,
-                " {:.3} | {:.3} | {:.1} | {:.0} | {:.2} | {result} | {} |",
+                " {:.2} | {:.3} | {:.3} | {:.1} | {:.0}..{:.0} | {:.0} / {:.0} / {:.0} | {:.2} | {result} | {} |",
+                m.mean_speed_mps,
                 m.max_abs_pitch_deg,
                 m.max_abs_roll_deg,
                 m.height_rise_m * 1e3,
+                m.min_stand_height_m * 1e3,
+                m.max_stand_height_m * 1e3,
+                m.peak_hip_torque_nm,
                 m.peak_knee_torque_nm,
+                m.peak_wheel_torque_nm,
                 m.time_over_continuous_torque_s,
                 limits(r)
             );
@@ -252,7 +432,7 @@ pub fn run(args: &StudyArgs) -> Result<(), Failure> {
             all_effects.push((part.name.to_string(), field, dp, dr));
         }
         // one swept quantity: where each variant stops passing, and why
-        if o.rows.first().is_some_and(|(p, _, _)| p.values.len() <= 2) {
+        if !map && o.rows.first().is_some_and(|(p, _, _)| p.values.len() <= 2) {
             let mut variants: Vec<&String> = o.rows.iter().map(|(_, v, _)| v).collect();
             variants.sort();
             variants.dedup();
@@ -286,12 +466,9 @@ pub fn run(args: &StudyArgs) -> Result<(), Failure> {
                 }
             }
         }
-        if part.name.starts_with("speed-") {
-            for (v, best) in fastest(&o, &part) {
-                let text = match best {
-                    Some(s) => format!("up to **{s:.0} deg/s ({:.2} m/s)**", s.to_radians() * 0.1),
-                    None => "not even at the lowest speed".to_string(),
-                };
+        if o.fields.len() == 1 && o.fields.iter().any(|f| f == SPEED) {
+            for (v, _, pts) in by_speed(&o, &part) {
+                let text = speed_text(fastest_of(pts));
                 let _ = writeln!(sections, "\nFastest pass, `{v}`: {text}.");
                 let _ = writeln!(summary, "- `{}`, `{v}`: passes {text}.", part.name);
             }
@@ -324,4 +501,35 @@ pub fn run(args: &StudyArgs) -> Result<(), Failure> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(v: &[(f64, bool)]) -> Vec<SpeedPoint> {
+        v.iter()
+            .map(|&(asked_deg_s, passed)| SpeedPoint {
+                asked_deg_s,
+                passed,
+                measured_m_s: asked_deg_s.to_radians() * 0.1,
+            })
+            .collect()
+    }
+
+    /// The fastest pass needs every slower run passed: a pass above a failure does not count.
+    #[test]
+    fn fastest_pass_stops_at_the_first_failure() {
+        let best = |v: &[(f64, bool)]| fastest_of(pts(v)).map(|p| p.asked_deg_s);
+        assert_eq!(
+            best(&[(300.0, true), (100.0, true), (200.0, true)]),
+            Some(300.0)
+        );
+        assert_eq!(
+            best(&[(100.0, true), (200.0, false), (300.0, true)]),
+            Some(100.0)
+        );
+        assert_eq!(best(&[(100.0, false), (200.0, true)]), None);
+        assert_eq!(best(&[]), None);
+    }
 }
