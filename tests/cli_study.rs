@@ -39,6 +39,6 @@ fn a_study_part_is_run_and_written_up() {
         assert_eq!(pass, pitch <= 0.5, "{r}");
     }
     let csv = std::fs::read_to_string(dir.path().join("mass/runs.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 6);
+    assert_eq!(csv.lines().count(), 11); // 5 masses x 2 controllers + the header
     assert!(report.contains("Effect of `plant.body_mass_kg`"));
 }

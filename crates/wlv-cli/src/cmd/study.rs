@@ -66,6 +66,7 @@ fn parts() -> Vec<Part> {
         part!("legs", 0.5, 90.0),
         part!("wheel", 0.5, 90.0),
         part!("wheelbase", 0.5, 90.0),
+        part!("track", 0.5, 0.5),
         part!("mass", 0.5, 90.0),
         part!("payload", 0.5, 0.5),
         part!("pitch-pid", 0.5, 90.0),
