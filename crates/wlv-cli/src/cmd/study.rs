@@ -195,6 +195,16 @@ fn fastest_of(mut pts: Vec<SpeedPoint>) -> Option<SpeedPoint> {
 /// the other fields (in run order), its points.
 type SpeedGroups = Vec<(String, String, Vec<SpeedPoint>)>;
 
+/// The values of a point's fields other than the speed, as text.
+fn others_text(p: &crate::cmd::sweep::Point) -> String {
+    p.values
+        .iter()
+        .filter(|(k, _)| k != SPEED)
+        .map(|(_, x)| value_text(x))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn by_speed(o: &SweepOutcome, part: &Part) -> SpeedGroups {
     let mut groups: SpeedGroups = Vec::new();
     for (p, v, r) in &o.rows {
@@ -206,13 +216,7 @@ fn by_speed(o: &SweepOutcome, part: &Part) -> SpeedGroups {
         else {
             continue;
         };
-        let others = p
-            .values
-            .iter()
-            .filter(|(k, _)| k != SPEED)
-            .map(|(_, x)| value_text(x))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let others = others_text(p);
         let point = SpeedPoint {
             asked_deg_s: speed,
             passed: verdict(r, part).is_none(),
@@ -286,13 +290,7 @@ Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (col
                         && p.values.iter().any(|(k, x)| {
                             k == SPEED && as_number(x).is_some_and(|x| x.to_bits() == s.to_bits())
                         })
-                        && p.values
-                            .iter()
-                            .filter(|(k, _)| k != SPEED)
-                            .map(|(_, x)| value_text(x))
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                            == *row
+                        && others_text(p) == *row
                 });
                 let text = match cell {
                     Some((_, _, r)) if verdict(r, part).is_none() => {
