@@ -54,7 +54,7 @@ pub struct ControllerState<T> {
     pub wheel_integral_nm: [T; 4],
     /// The wheel speed set point after the rate limit, rad/s (when one is set).
     pub wheel_speed_target_rad_s: T,
-    /// Skyhook hip-height integrators, N (up on the hip).
+    /// Skyhook integrators of each hip's tilt error, N (up on the hip).
     pub skyhook_integral_n: [T; 4],
     /// Joint-servo integrators of [`Mode::Position`] (hip, knee per leg), N m.
     pub joint_integral_nm: [[T; 2]; 4],
@@ -334,14 +334,13 @@ impl<T: Real> Controller<T> {
                 };
                 let carried = weight * half * share;
                 let h = level_from_body * g.hip_frame_origin_in_body(leg);
-                let z_hip = world_height + h.z;
-                let z_hip_des = z_des + (want * g.hip_frame_origin_in_body(leg)).z;
+                let h_des = want * g.hip_frame_origin_in_body(leg);
                 // (w x h).z
                 let v_hip = v_z + w.x * h.y - w.y * h.x;
-                let error = z_hip_des - z_hip;
+                let error = (z_des + h_des.z) - (world_height + h.z);
                 // the integral sees the tilt only: the heave's low frequencies are the
                 // estimator's (it follows the legs there), an integral on them would fight it
-                let tilt_error = (want * g.hip_frame_origin_in_body(leg)).z - h.z;
+                let tilt_error = h_des.z - h.z;
                 *integral = (*integral + sk.ki * tilt_error * dt).clamp_to(-carried, carried);
                 // the force on the wheel, up positive, is minus the lift on the hip
                 *f = -(carried + sk.kpz * error - sk.kdz * v_hip + *integral);
