@@ -199,6 +199,9 @@ pub fn csv_header() -> Vec<String> {
         "stand_height_m",
         "imu_roll_deg",
         "imu_pitch_deg",
+        "vertical_speed_m_s",
+        "estimated_height_m",
+        "estimated_vertical_speed_m_s",
     ]
     .iter()
     .map(|s| (*s).to_string())
@@ -253,6 +256,9 @@ pub fn csv_row(s: &Sample, sp: &Setpoint<f32>) -> Vec<f64> {
         f64::from(d.measured_stand_height_m),
         deg(s.sensors.imu.attitude.roll_rad),
         deg(s.sensors.imu.attitude.pitch_rad),
+        s.velocity_m_s.z,
+        f64::from(d.world_height_estimate_m),
+        f64::from(d.vertical_velocity_estimate_m_s),
     ];
     for j in &s.joints {
         r.extend([
