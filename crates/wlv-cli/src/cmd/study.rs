@@ -516,6 +516,101 @@ mod tests {
             .collect()
     }
 
+    /// A sweep over the rear hips and the speed for two variants, with made-up max |pitch|.
+    fn map_sweep() -> SweepOutcome {
+        let mut rows = Vec::new();
+        // (variant, hip x, speed, pitch)
+        let cases = [
+            ("a", -0.3, 100.0, 0.1),
+            ("a", -0.3, 200.0, 0.2),
+            ("a", -0.3, 300.0, 0.7),
+            ("a", -0.4, 100.0, 0.1),
+            ("a", -0.4, 200.0, 0.3),
+            ("a", -0.4, 300.0, 0.4),
+            ("b", -0.3, 100.0, 0.9),
+            ("b", -0.3, 200.0, 0.1),
+            ("b", -0.3, 300.0, 0.1),
+            ("b", -0.4, 100.0, 0.2),
+            ("b", -0.4, 200.0, 0.2),
+            ("b", -0.4, 300.0, 0.6),
+        ];
+        for (i, (v, x, speed, pitch)) in cases.into_iter().enumerate() {
+            let point = crate::cmd::sweep::Point {
+                index: i,
+                values: vec![
+                    ("plant.geometry.hip_rear_x_m".into(), toml::Value::Float(x)),
+                    (SPEED.into(), toml::Value::Float(speed)),
+                ],
+            };
+            let result = crate::cmd::run::RunResult {
+                variant: v.into(),
+                outcome: "completed",
+                failure: None,
+                failure_time_s: None,
+                metrics: crate::series::Metrics {
+                    max_abs_pitch_deg: pitch,
+                    mean_speed_mps: speed / 1000.0,
+                    min_stand_height_m: 0.3,
+                    max_stand_height_m: 0.35,
+                    ..Default::default()
+                },
+                files: Vec::new(),
+            };
+            rows.push((point, v.to_string(), result));
+        }
+        SweepOutcome {
+            stem: "map".into(),
+            description: String::new(),
+            fields: vec!["plant.geometry.hip_rear_x_m".into(), SPEED.into()],
+            rows,
+            wall_s: 1.0,
+            threads: 1,
+            csv_path: PathBuf::new(),
+            plots: Vec::new(),
+        }
+    }
+
+    /// The map's tables: one row per hip position, bold where it fails, and the fastest pass
+    /// per row; the summary names each variant's best row.
+    #[test]
+    fn the_map_marks_failures_and_finds_the_best_row() {
+        let o = map_sweep();
+        let part = Part {
+            name: "map",
+            text: "",
+            pitch_limit: 0.5,
+            roll_limit: 90.0,
+        };
+        assert!(is_map(&o, &part));
+        let dir = tempfile::tempdir().unwrap();
+        let mut summary = String::new();
+        let text = speed_map(&o, &part, dir.path(), &mut summary);
+        let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| -0.")).collect();
+        assert_eq!(
+            rows,
+            [
+                "| -0.3 | 0.10 | 0.20 | **0.70** | 200 (0.20 m/s) |",
+                "| -0.4 | 0.10 | 0.30 | 0.40 | 300 (0.30 m/s) |",
+                "| -0.3 | **0.90** | 0.10 | 0.10 | none |",
+                "| -0.4 | 0.20 | 0.20 | **0.60** | 200 (0.20 m/s) |",
+            ],
+            "{text}"
+        );
+        assert!(
+            summary.contains(
+                "`a`: the best `plant.geometry.hip_rear_x_m` is -0.4, passing up to **300 deg/s"
+            ),
+            "{summary}"
+        );
+        assert!(
+            summary.contains(
+                "`b`: the best `plant.geometry.hip_rear_x_m` is -0.4, passing up to **200 deg/s"
+            ),
+            "{summary}"
+        );
+        assert!(dir.path().join("fastest_pass_map.png").exists());
+    }
+
     /// The fastest pass needs every slower run passed: a pass above a failure does not count.
     #[test]
     fn fastest_pass_stops_at_the_first_failure() {
