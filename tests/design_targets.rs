@@ -88,10 +88,10 @@ fn skyhook_passes_both_terrains_at_one_metre_per_second() {
     );
 }
 
-/// The same on terrain 3 with the robot's own sensors: the on-board estimator (accelerometer
-/// and legs), 2 ms latency, 14-bit encoders, IMU noise, an accelerometer bias.
+/// The same on both terrains with the robot's own sensors: the on-board estimator
+/// (accelerometer and legs), 2 ms latency, 14-bit encoders, IMU noise, an accelerometer bias.
 #[test]
-fn robust_skyhook_passes_terrain_3_with_the_robots_sensors() {
+fn robust_skyhook_passes_both_terrains_with_the_robots_sensors() {
     let mut sets = AT_SPEED.to_vec();
     sets.extend([
         "controller.estimator.source=\"inertial\"",
@@ -103,13 +103,33 @@ fn robust_skyhook_passes_terrain_3_with_the_robots_sensors() {
         "sensors.accel_noise_m_s2=0.05",
         "sensors.accel_bias_m_s2=[0.1, 0.0, 0.1]",
     ]);
-    let t3 = run_with("terrain-3", &["skyhook-robust"], &sets);
-    let m = &t3[0]["metrics"];
-    assert_eq!(t3[0]["outcome"], "completed");
-    assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 0.5, "{m}");
-    assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 0.5, "{m}");
-    assert!(m["peak_knee_torque_nm"].as_f64().unwrap() < 150.0, "{m}");
-    assert!(m["mean_speed_mps"].as_f64().unwrap() > 0.85, "{m}");
+    for terrain in ["terrain-2", "terrain-3"] {
+        let r = run_with(terrain, &["skyhook-robust"], &sets);
+        let m = &r[0]["metrics"];
+        assert_eq!(r[0]["outcome"], "completed", "{terrain}");
+        assert!(
+            m["max_abs_pitch_deg"].as_f64().unwrap() <= 0.5,
+            "{terrain}: {m}"
+        );
+        if terrain == "terrain-3" {
+            assert!(
+                m["max_abs_roll_deg"].as_f64().unwrap() <= 0.5,
+                "{terrain}: {m}"
+            );
+        }
+        assert!(
+            m["peak_knee_torque_nm"].as_f64().unwrap() < 150.0,
+            "{terrain}: {m}"
+        );
+        assert!(
+            m["peak_hip_torque_nm"].as_f64().unwrap() < 150.0,
+            "{terrain}: {m}"
+        );
+        assert!(
+            m["mean_speed_mps"].as_f64().unwrap() > 0.85,
+            "{terrain}: {m}"
+        );
+    }
 }
 
 /// On an 8 deg ramp (0.28 m up), holding the world height of an external estimator folds the
