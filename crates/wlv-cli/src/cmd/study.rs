@@ -281,7 +281,9 @@ Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (col
         }
         let _ = writeln!(out, " fastest pass |\n|{}", "---|".repeat(speeds.len() + 2));
         let mut points = Vec::new();
-        let mut best_row: Option<(String, SpeedPoint)> = None;
+        // the rows that pass fastest (ties kept), and that speed
+        let mut best_rows: Vec<String> = Vec::new();
+        let mut best: Option<SpeedPoint> = None;
         for (_, row, pts) in groups.iter().filter(|g| g.0 == *v) {
             let _ = write!(out, "| {row} |");
             for s in &speeds {
@@ -302,31 +304,38 @@ Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (col
                 };
                 let _ = write!(out, " {text} |");
             }
-            let best = fastest_of(pts.clone());
+            let row_best = fastest_of(pts.clone());
             let _ = writeln!(
                 out,
                 " {} |",
-                best.map_or("none".into(), |b| format!(
+                row_best.map_or("none".into(), |b| format!(
                     "{:.0} ({:.2} m/s)",
                     b.asked_deg_s, b.measured_m_s
                 ))
             );
-            if let (Ok(x), Some(b)) = (row.parse::<f64>(), best) {
+            if let (Ok(x), Some(b)) = (row.parse::<f64>(), row_best) {
                 points.push((x, b.asked_deg_s));
-                if best_row
-                    .as_ref()
-                    .is_none_or(|(_, bb)| b.asked_deg_s > bb.asked_deg_s)
-                {
-                    best_row = Some((row.clone(), b));
+                match best {
+                    Some(bb) if b.asked_deg_s < bb.asked_deg_s => {}
+                    Some(bb) if b.asked_deg_s == bb.asked_deg_s => best_rows.push(row.clone()),
+                    _ => {
+                        best = Some(b);
+                        best_rows = vec![row.clone()];
+                    }
                 }
             }
         }
-        if let Some((row, b)) = best_row {
+        if let Some(b) = best {
+            let top = speeds
+                .last()
+                .is_some_and(|t| t.to_bits() == b.asked_deg_s.to_bits());
             let _ = writeln!(
                 summary,
-                "- `{}`, `{v}`: the best `{other}` is {row}, passing {}.",
+                "- `{}`, `{v}`: the best `{other}` is {}, passing {}{}.",
                 part.name,
-                speed_text(Some(b))
+                best_rows.join(", "),
+                speed_text(Some(b)),
+                if top { ", the top of the map" } else { "" }
             );
         }
         series.push((v.clone(), points));
@@ -527,9 +536,9 @@ mod tests {
             ("a", -0.4, 100.0, 0.1),
             ("a", -0.4, 200.0, 0.3),
             ("a", -0.4, 300.0, 0.4),
-            ("b", -0.3, 100.0, 0.9),
+            ("b", -0.3, 100.0, 0.2),
             ("b", -0.3, 200.0, 0.1),
-            ("b", -0.3, 300.0, 0.1),
+            ("b", -0.3, 300.0, 0.9),
             ("b", -0.4, 100.0, 0.2),
             ("b", -0.4, 200.0, 0.2),
             ("b", -0.4, 300.0, 0.6),
@@ -591,23 +600,18 @@ mod tests {
             [
                 "| -0.3 | 0.10 | 0.20 | **0.70** | 200 (0.20 m/s) |",
                 "| -0.4 | 0.10 | 0.30 | 0.40 | 300 (0.30 m/s) |",
-                "| -0.3 | **0.90** | 0.10 | 0.10 | none |",
+                "| -0.3 | 0.20 | 0.10 | **0.90** | 200 (0.20 m/s) |",
                 "| -0.4 | 0.20 | 0.20 | **0.60** | 200 (0.20 m/s) |",
             ],
             "{text}"
         );
-        assert!(
-            summary.contains(
-                "`a`: the best `plant.geometry.hip_rear_x_m` is -0.4, passing up to **300 deg/s"
-            ),
-            "{summary}"
-        );
-        assert!(
-            summary.contains(
-                "`b`: the best `plant.geometry.hip_rear_x_m` is -0.4, passing up to **200 deg/s"
-            ),
-            "{summary}"
-        );
+        let a = "`a`: the best `plant.geometry.hip_rear_x_m` is -0.4, passing up to \
+                 **300 deg/s (0.30 m/s measured over the waves)**, the top of the map.";
+        assert!(summary.contains(a), "{summary}");
+        // a tie: both rows pass up to 200 deg/s, below the top
+        let b = "`b`: the best `plant.geometry.hip_rear_x_m` is -0.3, -0.4, passing up to \
+                 **200 deg/s (0.20 m/s measured over the waves)**.";
+        assert!(summary.contains(b), "{summary}");
         assert!(dir.path().join("fastest_pass_map.png").exists());
     }
 
