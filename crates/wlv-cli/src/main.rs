@@ -2,13 +2,7 @@
 //!
 //! Exit status: 0 success, 1 a check failed (e.g. a run failed), 2 bad input or usage.
 
-mod bundled;
 mod cmd;
-mod mcap_log;
-mod output;
-mod plots;
-mod scenario;
-mod series;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -58,6 +52,27 @@ impl Failure {
         Self {
             code: 2,
             error: error.into(),
+        }
+    }
+
+    /// A run failed or a check did not hold (exit status 1).
+    pub fn check(error: impl Into<anyhow::Error>) -> Self {
+        Self {
+            code: 1,
+            error: error.into(),
+        }
+    }
+}
+
+impl From<wlv_cli::Error> for Failure {
+    fn from(e: wlv_cli::Error) -> Self {
+        let code = match e.kind {
+            wlv_cli::ErrorKind::Input => 2,
+            wlv_cli::ErrorKind::Run => 1,
+        };
+        Self {
+            code,
+            error: e.error,
         }
     }
 }

@@ -2,11 +2,13 @@
 //!
 //! A multibody simulation of a four-legged wheel-legged vehicle on rapier3d, replacing the
 //! thesis's Simscape model: the plant ([`Plant`]) on a generated [`Terrain`], the motors'
-//! torque limits between controller and plant, and the controller of `wlv-ctrl` seeing the
-//! plant only through [`wlv_ctrl::Sensors`] and acting only through [`wlv_ctrl::Command`].
+//! torque limits between controller and plant, and a controller (the thesis's, from `wlv-ctrl`,
+//! or any [`VehicleController`]) seeing the plant only through [`wlv_ctrl::Sensors`] and acting
+//! only through [`wlv_ctrl::Command`].
 //! Files are not written here: runs hand [`Sample`]s to a [`Recorder`].
 
 mod assemble;
+mod controller;
 mod convert;
 mod error;
 mod model;
@@ -18,10 +20,11 @@ mod sim;
 mod terrain;
 
 pub use assemble::JointModel;
+pub use controller::VehicleController;
 pub use error::SimError;
 pub use model::Plant;
 pub use rng::SplitMix64;
-pub use runner::{run, Outcome, Recorder, RunSummary, VecRecorder};
+pub use runner::{run, run_with, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
 pub use sim::{ControlStep, JointSample, Sample, SimConfig, Simulation};

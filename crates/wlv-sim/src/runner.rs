@@ -1,6 +1,6 @@
 //! The run loop: step, check for failure, hand samples to a recorder at the log rate.
 
-use crate::{Sample, SimConfig, SimError, Simulation};
+use crate::{Sample, SimConfig, SimError, Simulation, VehicleController};
 use std::time::Instant;
 use wlv_kin::Vec3;
 
@@ -109,9 +109,22 @@ fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64)) -> Option<Strin
     None
 }
 
-/// Runs a configuration to its end or its failure. What was recorded up to a failure is kept.
+/// Runs a configuration, with the thesis's controller of `config.controller`, to its end or its
+/// failure. What was recorded up to a failure is kept.
 pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary, SimError> {
-    let mut sim = Simulation::new(config)?;
+    run_loop(Simulation::new(config)?, recorder)
+}
+
+/// [`run`] with a controller of the caller's.
+pub fn run_with(
+    config: SimConfig,
+    controller: Box<dyn VehicleController>,
+    recorder: &mut dyn Recorder,
+) -> Result<RunSummary, SimError> {
+    run_loop(Simulation::with_controller(config, controller)?, recorder)
+}
+
+fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSummary, SimError> {
     let cfg = sim.config().clone();
     let log_every = ((1.0 / cfg.log_rate_hz) / cfg.physics_dt_s)
         .round()

@@ -3,7 +3,7 @@
 use crate::assemble::{assemble, Assembly, JointHandle, JointModel};
 use crate::convert::k3;
 use crate::sensors::SensorPipeline;
-use crate::{Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain};
+use crate::{Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain, VehicleController};
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
 use wlv_ctrl::{Command, Controller, Params, Sensors};
@@ -134,7 +134,7 @@ pub struct Simulation {
     ground: Ground,
     pipeline: SensorPipeline,
     asm: Assembly,
-    controller: Controller<f32>,
+    controller: Box<dyn VehicleController>,
     command: Command<f32>,
     sensors: Sensors<f32>,
     setpoint: wlv_ctrl::Setpoint<f32>,
@@ -223,10 +223,28 @@ impl SimConfig {
 }
 
 impl Simulation {
-    /// Builds the world and the controller.
+    /// Builds the world and the thesis's controller from `config.controller`.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
         let ground = config.validate()?;
         let controller = Controller::new(config.controller).map_err(SimError::controller)?;
+        Self::build(config, ground, Box::new(controller))
+    }
+
+    /// Builds the world around a controller of the caller's (`config.controller` is then
+    /// only validated, not used).
+    pub fn with_controller(
+        config: SimConfig,
+        controller: Box<dyn VehicleController>,
+    ) -> Result<Self, SimError> {
+        let ground = config.validate()?;
+        Self::build(config, ground, controller)
+    }
+
+    fn build(
+        config: SimConfig,
+        ground: Ground,
+        controller: Box<dyn VehicleController>,
+    ) -> Result<Self, SimError> {
         let ratio = config.control_dt_s / config.physics_dt_s;
         let speed = config
             .setpoint
@@ -453,7 +471,7 @@ impl Simulation {
             t_s: self.time_s,
             sensors: self.sensors,
             command: self.command,
-            diagnostics: *self.controller.diagnostics(),
+            diagnostics: self.controller.diagnostics().copied().unwrap_or_default(),
             ..Sample::default()
         };
         if let Some(body) = self.body() {

@@ -1,8 +1,9 @@
 //! `wlv check`: validate a scenario, run nothing, write nothing.
 
-use crate::{scenario, Failure};
+use crate::Failure;
 use clap::Args;
 use std::path::PathBuf;
+use wlv_cli::scenario;
 
 /// Arguments of `wlv check`.
 #[derive(Args, Debug)]

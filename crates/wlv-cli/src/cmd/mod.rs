@@ -1,4 +1,4 @@
-//! One module per verb.
+//! One module per verb: its clap arguments and their mapping onto the library's calls.
 
 pub mod bench;
 pub mod check;

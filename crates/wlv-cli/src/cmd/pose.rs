@@ -4,7 +4,8 @@ use crate::Failure;
 use anyhow::anyhow;
 use clap::Args;
 use serde::Serialize;
-use wlv_kin::{LegId, Posture, VehicleGeometry};
+use wlv_cli::pose::{legs, LegPose};
+use wlv_kin::VehicleGeometry;
 
 /// Arguments of `wlv pose`.
 #[derive(Args, Debug)]
@@ -24,17 +25,8 @@ pub struct PoseArgs {
 }
 
 #[derive(Serialize)]
-struct LegOut {
-    leg: &'static str,
-    hip_deg: f64,
-    knee_deg: f64,
-    x_m: f64,
-    y_m: f64,
-}
-
-#[derive(Serialize)]
 struct PoseOut {
-    legs: Vec<LegOut>,
+    legs: Vec<LegPose>,
 }
 
 /// Runs `wlv pose`.
@@ -50,35 +42,20 @@ pub fn run(args: &PoseArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let geometry = VehicleGeometry::<f64>::default();
-    let posture = Posture {
-        roll_rad: args.roll_deg.to_radians(),
-        pitch_rad: args.pitch_deg.to_radians(),
-        stand_height_m: args.height_m,
-    };
-    let unreachable = |e| {
+    let legs = legs(
+        &VehicleGeometry::<f64>::default(),
+        args.roll_deg,
+        args.pitch_deg,
+        args.height_m,
+    )
+    .map_err(|e| {
         Failure::input(anyhow!(
             "posture roll {} deg, pitch {} deg, height {} m is unreachable: {e}",
             args.roll_deg,
             args.pitch_deg,
             args.height_m
         ))
-    };
-    let vectors = geometry.leg_vectors(posture).map_err(unreachable)?;
-    let angles = geometry.joint_angles_for(posture).map_err(unreachable)?;
-    let legs: Vec<LegOut> = LegId::ALL
-        .iter()
-        .map(|&leg| {
-            let (v, q) = (vectors[leg.index()], angles[leg.index()]);
-            LegOut {
-                leg: leg.name(),
-                hip_deg: q.hip_rad.to_degrees(),
-                knee_deg: q.knee_rad.to_degrees(),
-                x_m: v.in_hip_m.x,
-                y_m: v.in_hip_m.y,
-            }
-        })
-        .collect();
+    })?;
     if args.json {
         let text = serde_json::to_string(&PoseOut { legs }).map_err(Failure::input)?;
         println!("{text}");

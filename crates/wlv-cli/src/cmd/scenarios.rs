@@ -1,8 +1,9 @@
 //! `wlv scenarios`: the bundled scenarios and what each is for.
 
-use crate::{bundled, scenario, Failure};
+use crate::Failure;
 use clap::Args;
 use std::path::Path;
+use wlv_cli::scenario::{self, bundled};
 
 /// Arguments of `wlv scenarios`.
 #[derive(Args, Debug)]

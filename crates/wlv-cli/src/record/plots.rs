@@ -1,13 +1,13 @@
 //! PNG plots (plotters, bitmap backend, DejaVu Sans embedded so they work on any machine).
 
-use crate::series::TraceRow;
+use super::trace::{joint_name, TraceRow};
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 fn register_font() {
@@ -141,10 +141,7 @@ pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
         .filter(|k| k % 3 != 2)
         .map(|k| col(&|r| r.torque_nm[k]))
         .collect();
-    let names: Vec<String> = (0..12)
-        .filter(|k| k % 3 != 2)
-        .map(crate::series::joint_name)
-        .collect();
+    let names: Vec<String> = (0..12).filter(|k| k % 3 != 2).map(joint_name).collect();
     let torque_lines: Vec<Line<'_>> = torques
         .iter()
         .zip(&names)

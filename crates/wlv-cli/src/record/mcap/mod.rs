@@ -1,11 +1,14 @@
-//! The MCAP log of one run, laid out as `../shared/LOGGING.md` describes: JSON messages with
+//! The MCAP log of one run, laid out as `docs/logging.md` describes: JSON messages with
 //! JSON Schemas on every channel, Foxglove's schemas for the 3D scene, `wlv.*` types for plots.
 
-use crate::series::Event;
+mod messages;
+
+use super::events::Event;
+use super::trace::{leg_name, CONTACT_N};
 use anyhow::{Context, Result};
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Attachment, Compression, WriteOptions};
-use serde::ser::{SerializeMap, Serializer};
+use messages::*;
 use serde::Serialize;
 use serde_json::{json, Map, Value};
 use std::borrow::Cow;
@@ -16,10 +19,10 @@ use std::path::{Path, PathBuf};
 use wlv_kin::{LegId, VehicleGeometry};
 use wlv_sim::{Ground, Plant, Sample};
 
-const FRAME_TRANSFORMS: &str = include_str!("../assets/schemas/FrameTransforms.json");
-const SCENE_UPDATE: &str = include_str!("../assets/schemas/SceneUpdate.json");
-const POSE_IN_FRAME: &str = include_str!("../assets/schemas/PoseInFrame.json");
-const LOG: &str = include_str!("../assets/schemas/Log.json");
+const FRAME_TRANSFORMS: &str = include_str!("../../../assets/schemas/FrameTransforms.json");
+const SCENE_UPDATE: &str = include_str!("../../../assets/schemas/SceneUpdate.json");
+const POSE_IN_FRAME: &str = include_str!("../../../assets/schemas/PoseInFrame.json");
+const LOG: &str = include_str!("../../../assets/schemas/Log.json");
 
 /// Every topic with its schema name; `wlv.*` schemas are derived from the first message.
 pub const TOPICS: [(&str, &str); 12] = [
@@ -326,25 +329,30 @@ impl McapLog {
         )
     }
 
-    /// Every per-tick topic for one sample (typed messages: this runs at the log rate, and
-    /// building `serde_json::Value`s cost a third of the loop).
+    /// Every per-tick topic for one sample.
     pub fn write_sample(&mut self, s: &Sample, setpoint: &wlv_ctrl::Setpoint<f32>) -> Result<()> {
         let t = ns(s.t_s);
+        self.write_frames(s, t)?;
+        self.write_attitude(s, setpoint, t)?;
+        self.write_joints(s, t)?;
+        self.write_imu(s, t)?;
+        self.write_legs(s, t)?;
+        self.write_intent(s)
+    }
+
+    /// The body's orientation as a quaternion message.
+    fn body_rotation(s: &Sample) -> Quat {
+        let [x, y, z, w] = s.orientation_xyzw;
+        Quat { x, y, z, w }
+    }
+
+    /// `/tf` (the whole tree: world -> base_link -> hip -> thigh -> calf -> wheel per leg) and
+    /// `/body/pose`.
+    fn write_frames(&mut self, s: &Sample, t: u64) -> Result<()> {
         let ts = Time::of(t);
         let g = self.geometry;
-        let q = s.orientation_xyzw;
-        let body_q = Quat {
-            x: q[0],
-            y: q[1],
-            z: q[2],
-            w: q[3],
-        };
-        let p = s.position_m;
-        let p3 = V3 {
-            x: p.x,
-            y: p.y,
-            z: p.z,
-        };
+        let body_q = Self::body_rotation(s);
+        let p3 = V3::from(s.position_m);
         let mut transforms = Vec::with_capacity(17);
         transforms.push(Tf {
             timestamp: ts,
@@ -356,44 +364,31 @@ impl McapLog {
         for leg in LegId::ALL {
             let k = 3 * leg.index();
             let f = &FRAMES[leg.index()];
-            let h = g.hip_in_body(leg);
             let out = if leg.is_left() {
                 g.wheel_outboard_m
             } else {
                 -g.wheel_outboard_m
             };
+            let thigh = V3 {
+                x: g.thigh_length_m,
+                y: 0.0,
+                z: 0.0,
+            };
+            let calf = V3 {
+                x: g.calf_length_m,
+                y: out,
+                z: 0.0,
+            };
             let links = [
                 (
                     "base_link",
                     f[0],
-                    V3 {
-                        x: h.x,
-                        y: h.y,
-                        z: h.z,
-                    },
+                    V3::from(g.hip_in_body(leg)),
                     Quat::IDENTITY,
                 ),
                 (f[0], f[1], V3::ZERO, Quat::about_y(s.joints[k].angle_rad)),
-                (
-                    f[1],
-                    f[2],
-                    V3 {
-                        x: g.thigh_length_m,
-                        y: 0.0,
-                        z: 0.0,
-                    },
-                    Quat::about_y(s.joints[k + 1].angle_rad),
-                ),
-                (
-                    f[2],
-                    f[3],
-                    V3 {
-                        x: g.calf_length_m,
-                        y: out,
-                        z: 0.0,
-                    },
-                    Quat::about_y(s.joints[k + 2].angle_rad),
-                ),
+                (f[1], f[2], thigh, Quat::about_y(s.joints[k + 1].angle_rad)),
+                (f[2], f[3], calf, Quat::about_y(s.joints[k + 2].angle_rad)),
             ];
             for (parent, child, translation, rotation) in links {
                 transforms.push(Tf {
@@ -417,18 +412,27 @@ impl McapLog {
                     orientation: body_q,
                 },
             },
-        )?;
+        )
+    }
+
+    /// `/attitude`: the truth, the set point, the virtual posture and the estimates.
+    fn write_attitude(
+        &mut self,
+        s: &Sample,
+        setpoint: &wlv_ctrl::Setpoint<f32>,
+        t: u64,
+    ) -> Result<()> {
         let d = &s.diagnostics;
         let deg = |r: f32| f64::from(r).to_degrees();
         self.write(
             "/attitude",
             t,
             &AttitudeMsg {
-                timestamp: ts,
+                timestamp: Time::of(t),
                 roll_deg: s.attitude.roll_rad.to_degrees(),
                 pitch_deg: s.attitude.pitch_rad.to_degrees(),
                 yaw_deg: s.attitude.yaw_rad.to_degrees(),
-                height_m: p.z,
+                height_m: s.position_m.z,
                 stand_height_m: f64::from(d.measured_stand_height_m),
                 estimated_height_m: f64::from(d.world_height_estimate_m),
                 vertical_speed_m_s: s.velocity_m_s.z,
@@ -441,7 +445,11 @@ impl McapLog {
                 virtual_stand_height_m: f64::from(d.virtual_posture.stand_height_m),
                 speed_m_s: s.velocity_m_s.x,
             },
-        )?;
+        )
+    }
+
+    /// `/joints`: every joint keyed by name.
+    fn write_joints(&mut self, s: &Sample, t: u64) -> Result<()> {
         let joints: Vec<(&'static str, JointMsg)> = s
             .joints
             .iter()
@@ -462,17 +470,22 @@ impl McapLog {
             "/joints",
             t,
             &Keyed {
-                timestamp: ts,
+                timestamp: Time::of(t),
                 items: &joints,
             },
-        )?;
+        )
+    }
+
+    /// `/imu`: what the controller read.
+    fn write_imu(&mut self, s: &Sample, t: u64) -> Result<()> {
         let imu = &s.sensors.imu;
+        let deg = |r: f32| f64::from(r).to_degrees();
         let (w, a) = (imu.angular_velocity_rad_s, imu.linear_acceleration_m_s2);
         self.write(
             "/imu",
             t,
             &ImuMsg {
-                timestamp: ts,
+                timestamp: Time::of(t),
                 roll_deg: deg(imu.attitude.roll_rad),
                 pitch_deg: deg(imu.attitude.pitch_rad),
                 yaw_deg: deg(imu.attitude.yaw_rad),
@@ -487,7 +500,12 @@ impl McapLog {
                     z: f64::from(a.z),
                 },
             },
-        )?;
+        )
+    }
+
+    /// `/vmc` (each leg's virtual force and targets) and `/wheels` (speed and contact).
+    fn write_legs(&mut self, s: &Sample, t: u64) -> Result<()> {
+        let d = &s.diagnostics;
         let mut vmc = Vec::with_capacity(4);
         let mut wheels = Vec::with_capacity(4);
         for leg in LegId::ALL {
@@ -509,15 +527,12 @@ impl McapLog {
                 leg_name(leg),
                 WheelMsg {
                     speed_deg_s: s.joints[3 * i + 2].speed_rad_s.to_degrees(),
-                    contact_force_n: V3 {
-                        x: f.x,
-                        y: f.y,
-                        z: f.z,
-                    },
-                    in_contact: f.z > crate::series::CONTACT_N,
+                    contact_force_n: V3::from(f),
+                    in_contact: f.z > CONTACT_N,
                 },
             ));
         }
+        let ts = Time::of(t);
         self.write(
             "/vmc",
             t,
@@ -533,8 +548,7 @@ impl McapLog {
                 timestamp: ts,
                 items: &wheels,
             },
-        )?;
-        self.write_intent(s)
+        )
     }
 
     /// The controller's intent beside the physics: each leg's virtual spring from the hip to
@@ -559,24 +573,13 @@ impl McapLog {
                 leg,
                 wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)),
             );
-            let w3 = V3 {
-                x: w.x,
-                y: w.y,
-                z: w.z,
-            };
+            let w3 = V3::from(w);
             lines.push(LineMsg {
                 r#type: 0,
                 pose: Pose::IDENTITY,
                 thickness: 0.01,
                 scale_invariant: false,
-                points: [
-                    V3 {
-                        x: o.x,
-                        y: o.y,
-                        z: o.z,
-                    },
-                    w3,
-                ],
+                points: [V3::from(o), w3],
                 color: orange,
                 colors: [],
                 indices: [],
@@ -693,280 +696,4 @@ impl McapLog {
         std::fs::rename(&self.tmp, &self.path)?;
         Ok(self.path)
     }
-}
-
-/// `fl`, `fr`, `rl`, `rr`.
-pub fn leg_name(leg: LegId) -> &'static str {
-    match leg {
-        LegId::FrontLeft => "fl",
-        LegId::FrontRight => "fr",
-        LegId::RearLeft => "rl",
-        LegId::RearRight => "rr",
-    }
-}
-
-/// Frame names per leg: hip, thigh, calf, wheel.
-const FRAMES: [[&str; 4]; 4] = [
-    ["fl_hip", "fl_thigh", "fl_calf", "fl_wheel"],
-    ["fr_hip", "fr_thigh", "fr_calf", "fr_wheel"],
-    ["rl_hip", "rl_thigh", "rl_calf", "rl_wheel"],
-    ["rr_hip", "rr_thigh", "rr_calf", "rr_wheel"],
-];
-
-/// Joint names in `motor_index` order.
-const JOINT_NAMES: [&str; 12] = [
-    "fl_hip", "fl_knee", "fl_wheel", "fr_hip", "fr_knee", "fr_wheel", "rl_hip", "rl_knee",
-    "rl_wheel", "rr_hip", "rr_knee", "rr_wheel",
-];
-
-#[derive(Serialize, Clone, Copy)]
-struct Time {
-    sec: u64,
-    nsec: u64,
-}
-
-impl Time {
-    fn of(t_ns: u64) -> Self {
-        Self {
-            sec: t_ns / 1_000_000_000,
-            nsec: t_ns % 1_000_000_000,
-        }
-    }
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct V3 {
-    x: f64,
-    y: f64,
-    z: f64,
-}
-
-impl V3 {
-    const ZERO: V3 = V3 {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-    };
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Quat {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
-}
-
-impl Quat {
-    const IDENTITY: Quat = Quat {
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-        w: 1.0,
-    };
-
-    fn about_y(angle: f64) -> Self {
-        Quat {
-            x: 0.0,
-            y: (angle / 2.0).sin(),
-            z: 0.0,
-            w: (angle / 2.0).cos(),
-        }
-    }
-
-    /// From roll, pitch, yaw (`Rz Ry Rx`).
-    fn rpy(roll: f64, pitch: f64, yaw: f64) -> Self {
-        let (sr, cr) = (roll / 2.0).sin_cos();
-        let (sp, cp) = (pitch / 2.0).sin_cos();
-        let (sy, cy) = (yaw / 2.0).sin_cos();
-        Quat {
-            x: sr * cp * cy - cr * sp * sy,
-            y: cr * sp * cy + sr * cp * sy,
-            z: cr * cp * sy - sr * sp * cy,
-            w: cr * cp * cy + sr * sp * sy,
-        }
-    }
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Pose {
-    position: V3,
-    orientation: Quat,
-}
-
-impl Pose {
-    const IDENTITY: Pose = Pose {
-        position: V3::ZERO,
-        orientation: Quat::IDENTITY,
-    };
-}
-
-#[derive(Serialize, Clone, Copy)]
-struct Rgba {
-    r: f64,
-    g: f64,
-    b: f64,
-    a: f64,
-}
-
-#[derive(Serialize)]
-struct Tf {
-    timestamp: Time,
-    parent_frame_id: &'static str,
-    child_frame_id: &'static str,
-    translation: V3,
-    rotation: Quat,
-}
-
-#[derive(Serialize)]
-struct TfMsg {
-    transforms: Vec<Tf>,
-}
-
-#[derive(Serialize)]
-struct PoseMsg {
-    timestamp: Time,
-    frame_id: &'static str,
-    pose: Pose,
-}
-
-#[derive(Serialize)]
-struct AttitudeMsg {
-    timestamp: Time,
-    roll_deg: f64,
-    pitch_deg: f64,
-    yaw_deg: f64,
-    height_m: f64,
-    stand_height_m: f64,
-    /// The controller's estimate of `height_m` (`controller.estimator`).
-    estimated_height_m: f64,
-    vertical_speed_m_s: f64,
-    estimated_vertical_speed_m_s: f64,
-    desired_roll_deg: f64,
-    desired_pitch_deg: f64,
-    desired_height_m: f64,
-    virtual_roll_deg: f64,
-    virtual_pitch_deg: f64,
-    virtual_stand_height_m: f64,
-    speed_m_s: f64,
-}
-
-#[derive(Serialize)]
-struct JointMsg {
-    angle_deg: f64,
-    velocity_deg_s: f64,
-    commanded_torque_nm: f64,
-    applied_torque_nm: f64,
-}
-
-#[derive(Serialize)]
-struct ImuMsg {
-    timestamp: Time,
-    roll_deg: f64,
-    pitch_deg: f64,
-    yaw_deg: f64,
-    angular_velocity_deg_s: V3,
-    linear_acceleration_m_s2: V3,
-}
-
-#[derive(Serialize)]
-struct VmcMsg {
-    force_x_n: f64,
-    force_z_n: f64,
-    desired_x_m: f64,
-    desired_down_m: f64,
-    measured_x_m: f64,
-    measured_down_m: f64,
-}
-
-#[derive(Serialize)]
-struct WheelMsg {
-    speed_deg_s: f64,
-    contact_force_n: V3,
-    in_contact: bool,
-}
-
-/// `{"timestamp": .., "fl": .., "fr": ..}`: objects keyed by leg or joint keep plot paths short.
-struct Keyed<'a, T> {
-    timestamp: Time,
-    items: &'a [(&'static str, T)],
-}
-
-impl<T: Serialize> Serialize for Keyed<'_, T> {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        let mut m = s.serialize_map(Some(self.items.len() + 1))?;
-        m.serialize_entry("timestamp", &self.timestamp)?;
-        for (k, v) in self.items {
-            m.serialize_entry(k, v)?;
-        }
-        m.end()
-    }
-}
-
-#[derive(Serialize)]
-struct LineMsg {
-    r#type: u8,
-    pose: Pose,
-    thickness: f64,
-    scale_invariant: bool,
-    points: [V3; 2],
-    color: Rgba,
-    colors: [Rgba; 0],
-    indices: [u32; 0],
-}
-
-#[derive(Serialize)]
-struct ShapeMsg {
-    pose: Pose,
-    size: V3,
-    color: Rgba,
-}
-
-#[derive(Serialize)]
-struct KeyValue {
-    key: String,
-    value: String,
-}
-
-#[derive(Serialize)]
-struct EntityMsg<'a> {
-    timestamp: Time,
-    frame_id: &'static str,
-    id: &'static str,
-    lifetime: Time,
-    frame_locked: bool,
-    metadata: &'a [KeyValue],
-    arrows: &'a [ShapeMsg],
-    cubes: &'a [ShapeMsg],
-    spheres: &'a [ShapeMsg],
-    cylinders: &'a [ShapeMsg],
-    lines: &'a [LineMsg],
-    triangles: &'a [ShapeMsg],
-    texts: &'a [ShapeMsg],
-    models: &'a [ShapeMsg],
-}
-
-impl EntityMsg<'_> {
-    const EMPTY: EntityMsg<'static> = EntityMsg {
-        timestamp: Time { sec: 0, nsec: 0 },
-        frame_id: "",
-        id: "",
-        lifetime: Time { sec: 0, nsec: 0 },
-        frame_locked: false,
-        metadata: &[],
-        arrows: &[],
-        cubes: &[],
-        spheres: &[],
-        cylinders: &[],
-        lines: &[],
-        triangles: &[],
-        texts: &[],
-        models: &[],
-    };
-}
-
-#[derive(Serialize)]
-struct SceneMsg<'a> {
-    deletions: [Time; 0],
-    entities: &'a [EntityMsg<'a>],
 }

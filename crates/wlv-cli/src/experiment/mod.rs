@@ -1,0 +1,8 @@
+//! Experiments: one scenario run with every recorder, sweeps over its fields, the design study,
+//! the reproduction of the thesis, and the loop's benchmark.
+
+pub mod bench;
+pub mod reproduce;
+pub mod run;
+pub mod study;
+pub mod sweep;

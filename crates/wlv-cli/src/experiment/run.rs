@@ -1,0 +1,338 @@
+//! One scenario run: a variant simulated with every recorder, its metrics and files; and a
+//! whole scenario (every variant, the overlay plot, summary.json).
+
+use crate::output;
+use crate::record::{
+    metrics, plots, CsvLog, Event, McapLog, Metrics, RunInfo, RunRecorder, TraceRow,
+};
+use crate::scenario::{Run, Scenario};
+use anyhow::Result;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use wlv_sim::{Ground, Outcome, SimConfig, VehicleController};
+
+/// One run's entry in summary.json.
+#[derive(Serialize, Debug, Clone)]
+pub struct RunResult {
+    /// Variant name.
+    pub variant: String,
+    /// "completed" or "failed".
+    pub outcome: &'static str,
+    /// Why it failed.
+    pub failure: Option<String>,
+    /// When it failed, s.
+    pub failure_time_s: Option<f64>,
+    /// The metrics.
+    pub metrics: Metrics,
+    /// Files written, relative to the output directory.
+    pub files: Vec<String>,
+}
+
+/// summary.json.
+#[derive(Serialize, Debug)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// wlv version.
+    pub wlv_version: &'static str,
+    /// One per variant.
+    pub runs: Vec<RunResult>,
+}
+
+/// How to run: where the files go (none: metrics only), what else to log, when to stop.
+#[derive(Clone)]
+pub struct RunOptions {
+    /// Output directory for `<variant>.mcap`, `.csv` and `.png`; `None` writes nothing.
+    pub out_dir: Option<PathBuf>,
+    /// Also log the controller's exact I/O at the control rate on `/controller/io`.
+    pub controller_io: bool,
+    /// Set to stop the run (it ends as failed, "interrupted"; the logs are closed and kept).
+    pub interrupted: Arc<AtomicBool>,
+    /// Progress in simulated milliseconds.
+    pub progress: ProgressBar,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            out_dir: None,
+            controller_io: false,
+            interrupted: Arc::new(AtomicBool::new(false)),
+            progress: ProgressBar::hidden(),
+        }
+    }
+}
+
+impl RunOptions {
+    /// Files into `dir`, no progress bar.
+    pub fn into_dir(dir: &Path) -> Self {
+        Self {
+            out_dir: Some(dir.to_path_buf()),
+            ..Self::default()
+        }
+    }
+}
+
+/// What one run gives: its summary.json entry and its trace.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The result.
+    pub result: RunResult,
+    /// Every logged sample, reduced for plots.
+    pub trace: Vec<TraceRow>,
+}
+
+/// The seeds of a run, for the log's metadata.
+fn seeds(cfg: &SimConfig) -> String {
+    let terrain = match cfg.terrain {
+        wlv_sim::Terrain::Obstacles { seed, .. } | wlv_sim::Terrain::Iso8608 { seed, .. } => {
+            format!("terrain {seed}")
+        }
+        _ => "terrain none".into(),
+    };
+    format!("{terrain}, sensors {}", cfg.sensors.seed)
+}
+
+/// Opens the MCAP and CSV logs of a run in `dir`.
+fn open_logs(
+    scenario: &Scenario,
+    run: &Run,
+    ground: &Ground,
+    dir: &Path,
+) -> Result<(McapLog, CsvLog)> {
+    let cfg = &run.config;
+    let x_end = cfg.start_x_m
+        + cfg.setpoint.wheel_speed_deg_s.max_abs().to_radians()
+            * cfg.plant.geometry.wheel_radius_m
+            * cfg.duration_s
+        + 1.0;
+    let config_toml = toml::to_string(cfg).unwrap_or_default();
+    let info = RunInfo {
+        scenario: &scenario.name,
+        variant: &run.variant,
+        scenario_toml: &scenario.text,
+        config_toml: &config_toml,
+        seeds: &seeds(cfg),
+    };
+    let mcap = McapLog::create(
+        &dir.join(format!("{}.mcap", run.variant)),
+        &info,
+        &cfg.plant,
+        ground,
+        (cfg.start_x_m - 1.0, x_end),
+    )?;
+    let csv = CsvLog::create(&dir.join(format!("{}.csv", run.variant)))?;
+    Ok((mcap, csv))
+}
+
+/// Runs one variant with the thesis's controller of its configuration.
+pub fn run_variant(scenario: &Scenario, run: &Run, opts: &RunOptions) -> Result<RunOutput> {
+    run_variant_with(scenario, run, opts, None)
+}
+
+/// [`run_variant`], with a controller of the caller's when one is given.
+pub fn run_variant_with(
+    scenario: &Scenario,
+    run: &Run,
+    opts: &RunOptions,
+    controller: Option<Box<dyn VehicleController>>,
+) -> Result<RunOutput> {
+    let cfg = run.config.clone();
+    let ground: Ground = cfg.validate()?;
+    let dir = opts.out_dir.as_deref();
+    let mut files = Vec::new();
+    let (mcap, csv) = match dir {
+        Some(dir) => {
+            let (m, c) = open_logs(scenario, run, &ground, dir)?;
+            files.push(format!("{}.mcap", run.variant));
+            files.push(format!("{}.csv", run.variant));
+            (Some(m), Some(c))
+        }
+        None => (None, None),
+    };
+    opts.progress.set_length((cfg.duration_s * 1000.0) as u64);
+    let mut rec = RunRecorder::new(
+        cfg.setpoint.clone(),
+        mcap,
+        csv,
+        opts.interrupted.clone(),
+        opts.progress.clone(),
+        opts.controller_io,
+    );
+    if let Some(log) = &mut rec.mcap {
+        log.write_event(&Event {
+            t_s: 0.0,
+            level: 2,
+            message: format!("start: {} / {}", scenario.name, run.variant),
+        })?;
+    }
+    let summary = match controller {
+        Some(c) => wlv_sim::run_with(cfg.clone(), c, &mut rec)?,
+        None => wlv_sim::run(cfg.clone(), &mut rec)?,
+    };
+    opts.progress.finish_and_clear();
+    let (outcome, failure, failure_time_s) = match &summary.outcome {
+        Outcome::Completed => ("completed", None, None),
+        Outcome::Failed { reason, time_s } => ("failed", Some(reason.clone()), Some(*time_s)),
+    };
+    // close the files, also after a failure or Ctrl-C: what was recorded is kept
+    if let Some(mut log) = rec.mcap.take() {
+        let t = summary.sim_time_s.max(rec.last_t);
+        let end = match &failure {
+            Some(r) => Event {
+                t_s: t,
+                level: 4,
+                message: format!("failed: {r}"),
+            },
+            None => Event {
+                t_s: t,
+                level: 2,
+                message: "end: completed".into(),
+            },
+        };
+        log.write_event(&end)?;
+        log.finish()?;
+    }
+    if let Some(w) = rec.csv.take() {
+        w.finish()?;
+    }
+    if let Some(e) = rec.error.take() {
+        return Err(e);
+    }
+    let mut metrics = metrics::metrics(&rec.trace, &cfg, &ground, &run.metrics, &rec.tracker);
+    metrics.sim_time_s = summary.sim_time_s;
+    metrics.wall_time_s = summary.wall_time_s;
+    metrics.real_time_factor = summary.real_time_factor;
+    if let Some(dir) = dir {
+        let png = format!("{}.png", run.variant);
+        plots::run_plot(
+            &dir.join(&png),
+            &format!("{} / {}", scenario.name, run.variant),
+            &rec.trace,
+        )?;
+        files.push(png);
+    }
+    Ok(RunOutput {
+        result: RunResult {
+            variant: run.variant.clone(),
+            outcome,
+            failure,
+            failure_time_s,
+            metrics,
+            files,
+        },
+        trace: rec.trace,
+    })
+}
+
+/// What running a whole scenario gave.
+#[derive(Debug)]
+pub struct ScenarioOutput {
+    /// One per variant run.
+    pub results: Vec<RunResult>,
+    /// Whether the overlay plot was written (more than one variant).
+    pub overlay: bool,
+    /// Whether it was interrupted before every variant ran.
+    pub interrupted: bool,
+}
+
+/// Runs every variant of a scenario into `dir` (each with a progress bar made by
+/// `progress(label)`), then writes `overlay.png` and `summary.json`. An error from a run is
+/// returned as it happens; nothing already written is lost.
+pub fn run_scenario(
+    scenario: &Scenario,
+    dir: &Path,
+    controller_io: bool,
+    interrupted: Arc<AtomicBool>,
+    progress: &dyn Fn(&str) -> ProgressBar,
+) -> Result<ScenarioOutput> {
+    let mut results = Vec::new();
+    let mut traces = Vec::new();
+    for run in &scenario.runs {
+        let opts = RunOptions {
+            out_dir: Some(dir.to_path_buf()),
+            controller_io,
+            interrupted: interrupted.clone(),
+            progress: progress(&format!("{}/{}", scenario.name, run.variant)),
+        };
+        let out = run_variant(scenario, run, &opts)?;
+        results.push(out.result);
+        traces.push((run.variant.clone(), out.trace));
+        if interrupted.load(Ordering::Relaxed) {
+            break;
+        }
+    }
+    let overlay: Vec<(String, &[TraceRow])> = traces
+        .iter()
+        .map(|(n, t)| (n.clone(), t.as_slice()))
+        .collect();
+    if overlay.len() > 1 {
+        plots::overlay_plot(&dir.join("overlay.png"), &scenario.name, &overlay)?;
+    }
+    let summary = Summary {
+        scenario: scenario.name.clone(),
+        wlv_version: env!("CARGO_PKG_VERSION"),
+        runs: results.clone(),
+    };
+    output::write_atomic(
+        &dir.join("summary.json"),
+        &serde_json::to_vec_pretty(&summary)?,
+    )?;
+    Ok(ScenarioOutput {
+        results,
+        overlay: overlay.len() > 1,
+        interrupted: interrupted.load(Ordering::Relaxed),
+    })
+}
+
+/// The summary table printed after a run.
+pub fn table(results: &[RunResult]) -> String {
+    let mut s = format!(
+        "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}\n",
+        "variant", "outcome", "|pitch|", "|roll|", "rise", "hip", "knee", "wheel", "RTF"
+    );
+    s += &format!(
+        "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}\n",
+        "", "", "max deg", "max deg", "mm", "N m", "N m", "N m", ""
+    );
+    for r in results {
+        let m = &r.metrics;
+        s += &format!(
+            "{:<22} {:>9} {:>9.3} {:>9.3} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>6.1}\n",
+            r.variant,
+            r.outcome,
+            m.max_abs_pitch_deg,
+            m.max_abs_roll_deg,
+            m.height_rise_m * 1000.0,
+            m.peak_hip_torque_nm,
+            m.peak_knee_torque_nm,
+            m.peak_wheel_torque_nm,
+            m.real_time_factor
+        );
+        if let Some(f) = &r.failure {
+            s += &format!(
+                "    failed at {:.2} s: {f}\n",
+                r.failure_time_s.unwrap_or(0.0)
+            );
+        }
+    }
+    s
+}
+
+/// A progress bar on stderr, hidden when quiet or not a terminal.
+pub fn progress(quiet: bool, label: &str) -> ProgressBar {
+    if quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(1);
+    if let Ok(style) =
+        ProgressStyle::with_template("{prefix:>24} [{bar:40}] {pos:>6}/{len} ms sim  {elapsed}")
+    {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb.set_prefix(label.to_string());
+    pb
+}

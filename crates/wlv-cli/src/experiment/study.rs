@@ -1,0 +1,659 @@
+//! The design study the thesis asked for (its item 2.(3)): the bundled sweeps of
+//! `scenarios/sweeps/study/`, run and written up as `docs/design-study/REPORT.md`.
+
+use crate::experiment::run::RunResult;
+use crate::experiment::sweep::{execute, Point, SweepOutcome};
+use crate::{output, Error};
+use anyhow::anyhow;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What to run and where.
+#[derive(Clone, Debug, Default)]
+pub struct StudyOptions {
+    /// Output directory (the report, and a folder per part).
+    pub out: PathBuf,
+    /// Parallel runs; `None`: all cores (and the first part also measures the scaling).
+    pub jobs: Option<usize>,
+    /// Only these parts (empty: all).
+    pub only: Vec<String>,
+    /// No progress bars.
+    pub quiet: bool,
+}
+
+/// What the study wrote.
+#[derive(Clone, Debug)]
+pub struct StudyOutput {
+    /// The report.
+    pub report: PathBuf,
+    /// Runs done.
+    pub runs: usize,
+    /// Wall-clock time, s.
+    pub wall_s: f64,
+}
+
+/// The metrics the study plots against each swept field.
+const PLOTS: &[&str] = &["max_abs_pitch_deg", "max_abs_roll_deg"];
+
+/// One part of the study: a bundled sweep and what passing means for it.
+struct Part {
+    name: &'static str,
+    text: &'static str,
+    /// Largest |pitch| and |roll| that pass, deg.
+    pitch_limit: f64,
+    roll_limit: f64,
+}
+
+macro_rules! part {
+    ($name:literal, $pitch:expr, $roll:expr) => {
+        Part {
+            name: $name,
+            text: include_str!(concat!(
+                "../../../../scenarios/sweeps/study/",
+                $name,
+                ".toml"
+            )),
+            pitch_limit: $pitch,
+            roll_limit: $roll,
+        }
+    };
+}
+
+/// The parts, in report order. Terrain 2 is judged on pitch (the thesis's 0.5 deg), terrain 3 on
+/// pitch and roll (0.5 deg each, issue 7's bound).
+fn parts() -> Vec<Part> {
+    vec![
+        part!("speed-terrain-2", 0.5, 90.0),
+        part!("speed-terrain-3", 0.5, 0.5),
+        part!("speed-top-terrain-2", 0.5, 90.0),
+        part!("speed-top-terrain-3", 0.5, 0.5),
+        part!("speed-map", 0.5, 90.0),
+        part!("terrain-shape", 0.5, 90.0),
+        part!("legs", 0.5, 90.0),
+        part!("wheel", 0.5, 90.0),
+        part!("wheelbase", 0.5, 90.0),
+        part!("track", 0.5, 0.5),
+        part!("mass", 0.5, 90.0),
+        part!("payload", 0.5, 0.5),
+        part!("pitch-pid", 0.5, 90.0),
+        part!("vmc", 0.5, 0.5),
+        part!("skyhook", 0.5, 90.0),
+        part!("skyhook-estimator", 0.5, 0.5),
+        part!("skyhook-slope", 0.5, 90.0),
+        part!("skyhook-payload", 0.5, 0.5),
+    ]
+}
+
+/// Why a run does not pass, or `None`.
+fn verdict(r: &RunResult, part: &Part) -> Option<String> {
+    let m = &r.metrics;
+    if let Some(f) = &r.failure {
+        return Some(f.clone());
+    }
+    let mut why = Vec::new();
+    if m.max_abs_pitch_deg > part.pitch_limit {
+        why.push(format!("pitch {:.2} deg", m.max_abs_pitch_deg));
+    }
+    if m.max_abs_roll_deg > part.roll_limit {
+        why.push(format!("roll {:.2} deg", m.max_abs_roll_deg));
+    }
+    // the legs folded or stretched past what the controller may ask of them
+    let lim = wlv_ctrl::Params::<f64>::default().posture_limits;
+    if m.min_stand_height_m < lim.min_stand_height_m {
+        why.push(format!(
+            "legs folded to a {:.0} mm stand height",
+            m.min_stand_height_m * 1e3
+        ));
+    }
+    if m.max_stand_height_m > lim.max_stand_height_m {
+        why.push(format!(
+            "legs stretched to a {:.0} mm stand height",
+            m.max_stand_height_m * 1e3
+        ));
+    }
+    (!why.is_empty()).then(|| why.join(", "))
+}
+
+/// What limits a run besides pass/fail: motors at their peak, wheels leaving the ground.
+fn limits(r: &RunResult) -> String {
+    let m = &r.metrics;
+    let mut v = Vec::new();
+    for (name, peak, limit) in [
+        ("hip", m.peak_hip_torque_nm, 150.0),
+        ("knee", m.peak_knee_torque_nm, 150.0),
+        ("wheel", m.peak_wheel_torque_nm, 27.0),
+    ] {
+        if peak >= 0.999 * limit {
+            v.push(format!("{name} at peak"));
+        }
+    }
+    if m.liftoffs > 0 {
+        v.push(format!(
+            "{} lift-offs (longest {:.2} s)",
+            m.liftoffs, m.longest_liftoff_s
+        ));
+    }
+    v.join(", ")
+}
+
+fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        other => other.to_string(),
+    }
+}
+
+fn as_number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    }
+}
+
+/// Per field: the range of the mean max |pitch| and |roll| over its values (its effect).
+fn effects(o: &SweepOutcome) -> Vec<(String, f64, f64)> {
+    let mut out = Vec::new();
+    for (fi, field) in o.fields.iter().enumerate() {
+        let mut groups: BTreeMap<String, (f64, f64, usize)> = BTreeMap::new();
+        for (p, _, r) in &o.rows {
+            let Some((_, v)) = p.values.get(fi) else {
+                continue;
+            };
+            let g = groups.entry(value_text(v)).or_default();
+            g.0 += r.metrics.max_abs_pitch_deg;
+            g.1 += r.metrics.max_abs_roll_deg;
+            g.2 += 1;
+        }
+        let means: Vec<(f64, f64)> = groups
+            .values()
+            .map(|g| (g.0 / g.2 as f64, g.1 / g.2 as f64))
+            .collect();
+        let span = |f: &dyn Fn(&(f64, f64)) -> f64| {
+            let lo = means.iter().map(f).fold(f64::INFINITY, f64::min);
+            let hi = means.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+            hi - lo
+        };
+        out.push((field.clone(), span(&|m| m.0), span(&|m| m.1)));
+    }
+    out
+}
+
+/// The swept field that is the wheel speed.
+const SPEED: &str = "setpoint.wheel_speed_deg_s";
+
+/// One run of a speed sweep: the wheel speed asked (deg/s), whether it passed, the body's mean
+/// speed measured over the terrain (m/s).
+#[derive(Clone, Copy)]
+struct SpeedPoint {
+    asked_deg_s: f64,
+    passed: bool,
+    measured_m_s: f64,
+}
+
+/// The fastest run passed with every slower run passed too.
+fn fastest_of(mut pts: Vec<SpeedPoint>) -> Option<SpeedPoint> {
+    pts.sort_by(|a, b| a.asked_deg_s.total_cmp(&b.asked_deg_s));
+    pts.into_iter().take_while(|p| p.passed).last()
+}
+
+/// A sweep over the wheel speed (and maybe other fields), grouped: per variant and value of
+/// the other fields (in run order), its points.
+type SpeedGroups = Vec<(String, String, Vec<SpeedPoint>)>;
+
+/// The values of a point's fields other than the speed, as text.
+fn others_text(p: &Point) -> String {
+    p.values
+        .iter()
+        .filter(|(k, _)| k != SPEED)
+        .map(|(_, x)| value_text(x))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn by_speed(o: &SweepOutcome, part: &Part) -> SpeedGroups {
+    let mut groups: SpeedGroups = Vec::new();
+    for (p, v, r) in &o.rows {
+        let Some(speed) = p
+            .values
+            .iter()
+            .find(|(k, _)| k == SPEED)
+            .and_then(|(_, x)| as_number(x))
+        else {
+            continue;
+        };
+        let others = others_text(p);
+        let point = SpeedPoint {
+            asked_deg_s: speed,
+            passed: verdict(r, part).is_none(),
+            measured_m_s: r.metrics.mean_speed_mps,
+        };
+        match groups.iter_mut().find(|g| g.0 == *v && g.1 == others) {
+            Some(g) => g.2.push(point),
+            None => groups.push((v.clone(), others, vec![point])),
+        }
+    }
+    groups
+}
+
+fn speed_text(best: Option<SpeedPoint>) -> String {
+    match best {
+        Some(p) => format!(
+            "up to **{:.0} deg/s ({:.2} m/s measured over the waves)**",
+            p.asked_deg_s, p.measured_m_s
+        ),
+        None => "not even at the lowest speed".to_string(),
+    }
+}
+
+/// Whether a sweep is a map: the speed and one other field, several speeds per value of it.
+fn is_map(o: &SweepOutcome, part: &Part) -> bool {
+    o.fields.len() == 2
+        && o.fields.iter().any(|f| f == SPEED)
+        && by_speed(o, part).iter().all(|g| g.2.len() >= 3)
+}
+
+/// The map of a sweep over the speed and one other field: per variant, a table of max |pitch|
+/// (bold where it fails) with the fastest pass per row, and a plot of the fastest pass.
+fn speed_map(o: &SweepOutcome, part: &Part, dir: &Path, summary: &mut String) -> String {
+    let mut out = String::new();
+    let Some(other) = o.fields.iter().find(|f| *f != SPEED) else {
+        return out;
+    };
+    let mut speeds: Vec<f64> = o
+        .rows
+        .iter()
+        .flat_map(|(p, _, _)| p.values.iter())
+        .filter(|(k, _)| k == SPEED)
+        .filter_map(|(_, x)| as_number(x))
+        .collect();
+    speeds.sort_by(f64::total_cmp);
+    speeds.dedup();
+    let groups = by_speed(o, part);
+    let mut variants: Vec<&String> = Vec::new();
+    for g in &groups {
+        if !variants.contains(&&g.0) {
+            variants.push(&g.0);
+        }
+    }
+    let mut series = Vec::new();
+    for v in variants {
+        let _ = writeln!(out, "
+Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (columns); **bold** fails.
+");
+        let _ = write!(out, "| `{other}` |");
+        for s in &speeds {
+            let _ = write!(out, " {s:.0} |");
+        }
+        let _ = writeln!(out, " fastest pass |\n|{}", "---|".repeat(speeds.len() + 2));
+        let mut points = Vec::new();
+        // the rows that pass fastest (ties kept), and that speed
+        let mut best_rows: Vec<String> = Vec::new();
+        let mut best: Option<SpeedPoint> = None;
+        for (_, row, pts) in groups.iter().filter(|g| g.0 == *v) {
+            let _ = write!(out, "| {row} |");
+            for s in &speeds {
+                let cell = o.rows.iter().find(|(p, vv, _)| {
+                    vv == v
+                        && p.values.iter().any(|(k, x)| {
+                            k == SPEED && as_number(x).is_some_and(|x| x.to_bits() == s.to_bits())
+                        })
+                        && others_text(p) == *row
+                });
+                let text = match cell {
+                    Some((_, _, r)) if verdict(r, part).is_none() => {
+                        format!("{:.2}", r.metrics.max_abs_pitch_deg)
+                    }
+                    Some((_, _, r)) if r.failure.is_some() => "**failed**".to_string(),
+                    Some((_, _, r)) => format!("**{:.2}**", r.metrics.max_abs_pitch_deg),
+                    None => String::new(),
+                };
+                let _ = write!(out, " {text} |");
+            }
+            let row_best = fastest_of(pts.clone());
+            let _ = writeln!(
+                out,
+                " {} |",
+                row_best.map_or("none".into(), |b| format!(
+                    "{:.0} ({:.2} m/s)",
+                    b.asked_deg_s, b.measured_m_s
+                ))
+            );
+            if let (Ok(x), Some(b)) = (row.parse::<f64>(), row_best) {
+                points.push((x, b.asked_deg_s));
+                match best {
+                    Some(bb) if b.asked_deg_s < bb.asked_deg_s => {}
+                    Some(bb) if b.asked_deg_s == bb.asked_deg_s => best_rows.push(row.clone()),
+                    _ => {
+                        best = Some(b);
+                        best_rows = vec![row.clone()];
+                    }
+                }
+            }
+        }
+        if let Some(b) = best {
+            let top = speeds
+                .last()
+                .is_some_and(|t| t.to_bits() == b.asked_deg_s.to_bits());
+            let _ = writeln!(
+                summary,
+                "- `{}`, `{v}`: the best `{other}` is {}, passing {}{}.",
+                part.name,
+                best_rows.join(", "),
+                speed_text(Some(b)),
+                if top { ", the top of the map" } else { "" }
+            );
+        }
+        series.push((v.clone(), points));
+    }
+    let name = "fastest_pass_map.png";
+    match crate::record::plots::scatter(
+        &dir.join(name),
+        &format!(
+            "{}: fastest pass (max |pitch| <= {} deg)",
+            part.name, part.pitch_limit
+        ),
+        other,
+        "fastest wheel speed passed, deg/s",
+        &series,
+    ) {
+        Ok(()) => {
+            let _ = writeln!(out, "\n![{name}]({}/{name})", part.name);
+        }
+        Err(e) => eprintln!("wlv: warning: {e}"),
+    }
+    out
+}
+
+/// A part's section of the report after its heading: every run, each field's effect, where
+/// each variant stops passing, the fastest pass, the plots.
+fn part_section(
+    o: &SweepOutcome,
+    part: &Part,
+    map: bool,
+    summary: &mut String,
+    all_effects: &mut Vec<(String, String, f64, f64)>,
+) -> String {
+    let mut sections = String::new();
+    let _ = write!(sections, "| variant |");
+    for f in &o.fields {
+        let _ = write!(sections, " `{f}` |");
+    }
+    let _ = writeln!(sections, " speed m/s | max \\|pitch\\| deg | max \\|roll\\| deg | rise mm | stand height mm | hip / knee / wheel N m | time over continuous s | result | limits |");
+    let _ = writeln!(sections, "|{}", "---|".repeat(o.fields.len() + 10));
+    for (p, v, r) in &o.rows {
+        let m = &r.metrics;
+        let _ = write!(sections, "| {v} |");
+        for (_, x) in &p.values {
+            let _ = write!(sections, " {} |", value_text(x));
+        }
+        let result = verdict(r, part).map_or("pass".to_string(), |w| format!("**no**: {w}"));
+        let _ = writeln!(
+            sections,
+            " {:.2} | {:.3} | {:.3} | {:.1} | {:.0}..{:.0} | {:.0} / {:.0} / {:.0} | {:.2} | {result} | {} |",
+            m.mean_speed_mps,
+            m.max_abs_pitch_deg,
+            m.max_abs_roll_deg,
+            m.height_rise_m * 1e3,
+            m.min_stand_height_m * 1e3,
+            m.max_stand_height_m * 1e3,
+            m.peak_hip_torque_nm,
+            m.peak_knee_torque_nm,
+            m.peak_wheel_torque_nm,
+            m.time_over_continuous_torque_s,
+            limits(r)
+        );
+    }
+    for (field, dp, dr) in effects(o) {
+        let _ = writeln!(sections, "\nEffect of `{field}` over its range: max |pitch| changes by {dp:.3} deg, max |roll| by {dr:.3} deg (range of the means over the other fields).");
+        all_effects.push((part.name.to_string(), field, dp, dr));
+    }
+    // one swept quantity: where each variant stops passing, and why
+    if !map && o.rows.first().is_some_and(|(p, _, _)| p.values.len() <= 2) {
+        let mut variants: Vec<&String> = o.rows.iter().map(|(_, v, _)| v).collect();
+        variants.sort();
+        variants.dedup();
+        for v in variants {
+            let rows: Vec<_> = o.rows.iter().filter(|(_, vv, _)| vv == v).collect();
+            let describe = |p: &Point| {
+                p.values
+                    .iter()
+                    .map(|(k, x)| format!("`{k}` = {}", value_text(x)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            match rows.iter().find(|(_, _, r)| verdict(r, part).is_some()) {
+                Some((p, _, r)) => {
+                    let why = verdict(r, part).unwrap_or_default();
+                    let lim = limits(r);
+                    let _ = writeln!(
+                        sections,
+                        "\n`{v}` first stops passing at {}: {why}{}.",
+                        describe(p),
+                        if lim.is_empty() {
+                            String::new()
+                        } else {
+                            format!(" ({lim})")
+                        }
+                    );
+                }
+                None => {
+                    let _ = writeln!(sections, "\n`{v}` passes at every point of this part.");
+                }
+            }
+        }
+    }
+    if o.fields.len() == 1 && o.fields.iter().any(|f| f == SPEED) {
+        for (v, _, pts) in by_speed(o, part) {
+            let text = speed_text(fastest_of(pts));
+            let _ = writeln!(sections, "\nFastest pass, `{v}`: {text}.");
+            let _ = writeln!(summary, "- `{}`, `{v}`: passes {text}.", part.name);
+        }
+    }
+    for plot in o
+        .plots
+        .iter()
+        .filter(|p| p.starts_with("max_abs_pitch") || p.starts_with("max_abs_roll"))
+    {
+        let _ = writeln!(sections, "\n![{plot}]({}/{plot})", part.name);
+    }
+    sections
+}
+
+/// Runs the study's parts and writes `REPORT.md` into `opts.out`.
+pub fn run(args: &StudyOptions) -> Result<StudyOutput, Error> {
+    let started = std::time::Instant::now();
+    let mut sections = String::new();
+    let mut summary = String::new();
+    let mut all_effects: Vec<(String, String, f64, f64)> = Vec::new();
+    let mut runs = 0usize;
+    let mut scaling = None;
+    for part in parts() {
+        if !args.only.is_empty() && !args.only.iter().any(|o| o == part.name) {
+            continue;
+        }
+        let dir = args.out.join(part.name);
+        let label = Path::new("scenarios/sweeps/study").join(format!("{}.toml", part.name));
+        // the first part also measures how a sweep scales with threads (1, then all)
+        if scaling.is_none() && args.jobs.is_none() {
+            let one = execute(&label, part.text, &dir, Some(1), None, true, PLOTS)?;
+            scaling = Some((one.rows.len() as f64 / one.wall_s, one.rows.clone()));
+        }
+        let o = execute(&label, part.text, &dir, args.jobs, None, args.quiet, PLOTS)?;
+        if let Some((one_rate, one_rows)) = &scaling {
+            if one_rows.len() == o.rows.len() {
+                let same = one_rows.iter().zip(&o.rows).all(|(a, b)| {
+                    a.2.metrics.max_abs_pitch_deg.to_bits()
+                        == b.2.metrics.max_abs_pitch_deg.to_bits()
+                });
+                let rate = o.rows.len() as f64 / o.wall_s;
+                let _ = writeln!(
+                    summary,
+                    "- Speed: `{}` ({} runs) at {one_rate:.2} runs/s on 1 thread and {rate:.2} runs/s on {} threads ({:.2}x); the results are {} between the two.",
+                    part.name,
+                    o.rows.len(),
+                    o.threads,
+                    rate / one_rate,
+                    if same { "bit-identical" } else { "NOT identical" }
+                );
+                scaling = Some((f64::NAN, Vec::new()));
+            }
+        }
+        runs += o.rows.len();
+        let _ = writeln!(sections, "\n## {}\n\n{}\n", part.name, o.description);
+        let _ = writeln!(sections, "Sweep file: `scenarios/sweeps/study/{}.toml`; {} runs in {:.1} s; data: [{}/runs.csv]({}/runs.csv). Pass: completed, max |pitch| <= {} deg{}.\n", part.name, o.rows.len(), o.wall_s, part.name, part.name, part.pitch_limit, if part.roll_limit < 90.0 { format!(", max |roll| <= {} deg", part.roll_limit) } else { String::new() });
+        let map = is_map(&o, &part);
+        if map {
+            sections.push_str(&speed_map(&o, &part, &dir, &mut summary));
+            let _ = writeln!(sections, "\nEvery run:\n");
+        }
+        sections.push_str(&part_section(
+            &o,
+            &part,
+            map,
+            &mut summary,
+            &mut all_effects,
+        ));
+    }
+    all_effects.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let mut report = String::new();
+    let _ = writeln!(report, "# Design study: how the platform's parameters decide how fast and how steadily it passes sinusoidal roads\n");
+    let _ = writeln!(report, "Generated by `cargo run --release -p wlv-cli -- study` (wlv {}; {runs} runs in {:.0} s). Every number comes from the sweeps in `scenarios/sweeps/study/`; rerun the command to regenerate this page, its CSVs and plots. Speeds are wheel speeds; 100 deg/s on the 0.1 m wheel is 0.17 m/s.\n", env!("CARGO_PKG_VERSION"), started.elapsed().as_secs_f64());
+    let _ = writeln!(report, "## Summary\n\n{summary}");
+    let _ = writeln!(report, "Parameters by their effect on max |pitch| (largest first):\n\n| part | parameter | effect on max \\|pitch\\| deg | on max \\|roll\\| deg |\n|---|---|---|---|");
+    for (part, field, dp, dr) in &all_effects {
+        let _ = writeln!(report, "| {part} | `{field}` | {dp:.3} | {dr:.3} |");
+    }
+    report.push_str(&sections);
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| Error::input(anyhow!("cannot create {}: {e}", args.out.display())))?;
+    let path = args.out.join("REPORT.md");
+    output::write_atomic(&path, report.as_bytes()).map_err(Error::run)?;
+    Ok(StudyOutput {
+        report: path,
+        runs,
+        wall_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pts(v: &[(f64, bool)]) -> Vec<SpeedPoint> {
+        v.iter()
+            .map(|&(asked_deg_s, passed)| SpeedPoint {
+                asked_deg_s,
+                passed,
+                measured_m_s: asked_deg_s.to_radians() * 0.1,
+            })
+            .collect()
+    }
+
+    /// A sweep over the rear hips and the speed for two variants, with made-up max |pitch|.
+    fn map_sweep() -> SweepOutcome {
+        let mut rows = Vec::new();
+        // (variant, hip x, speed, pitch)
+        let cases = [
+            ("a", -0.3, 100.0, 0.1),
+            ("a", -0.3, 200.0, 0.2),
+            ("a", -0.3, 300.0, 0.7),
+            ("a", -0.4, 100.0, 0.1),
+            ("a", -0.4, 200.0, 0.3),
+            ("a", -0.4, 300.0, 0.4),
+            ("b", -0.3, 100.0, 0.2),
+            ("b", -0.3, 200.0, 0.1),
+            ("b", -0.3, 300.0, 0.9),
+            ("b", -0.4, 100.0, 0.2),
+            ("b", -0.4, 200.0, 0.2),
+            ("b", -0.4, 300.0, 0.6),
+        ];
+        for (i, (v, x, speed, pitch)) in cases.into_iter().enumerate() {
+            let point = Point {
+                index: i,
+                values: vec![
+                    ("plant.geometry.hip_rear_x_m".into(), toml::Value::Float(x)),
+                    (SPEED.into(), toml::Value::Float(speed)),
+                ],
+            };
+            let result = RunResult {
+                variant: v.into(),
+                outcome: "completed",
+                failure: None,
+                failure_time_s: None,
+                metrics: crate::record::Metrics {
+                    max_abs_pitch_deg: pitch,
+                    mean_speed_mps: speed / 1000.0,
+                    min_stand_height_m: 0.3,
+                    max_stand_height_m: 0.35,
+                    ..Default::default()
+                },
+                files: Vec::new(),
+            };
+            rows.push((point, v.to_string(), result));
+        }
+        SweepOutcome {
+            stem: "map".into(),
+            description: String::new(),
+            fields: vec!["plant.geometry.hip_rear_x_m".into(), SPEED.into()],
+            rows,
+            wall_s: 1.0,
+            threads: 1,
+            csv_path: PathBuf::new(),
+            plots: Vec::new(),
+        }
+    }
+
+    /// The map's tables: one row per hip position, bold where it fails, and the fastest pass
+    /// per row; the summary names each variant's best row.
+    #[test]
+    fn the_map_marks_failures_and_finds_the_best_row() {
+        let o = map_sweep();
+        let part = Part {
+            name: "map",
+            text: "",
+            pitch_limit: 0.5,
+            roll_limit: 90.0,
+        };
+        assert!(is_map(&o, &part));
+        let dir = tempfile::tempdir().unwrap();
+        let mut summary = String::new();
+        let text = speed_map(&o, &part, dir.path(), &mut summary);
+        let rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| -0.")).collect();
+        assert_eq!(
+            rows,
+            [
+                "| -0.3 | 0.10 | 0.20 | **0.70** | 200 (0.20 m/s) |",
+                "| -0.4 | 0.10 | 0.30 | 0.40 | 300 (0.30 m/s) |",
+                "| -0.3 | 0.20 | 0.10 | **0.90** | 200 (0.20 m/s) |",
+                "| -0.4 | 0.20 | 0.20 | **0.60** | 200 (0.20 m/s) |",
+            ],
+            "{text}"
+        );
+        let a = "`a`: the best `plant.geometry.hip_rear_x_m` is -0.4, passing up to \
+                 **300 deg/s (0.30 m/s measured over the waves)**, the top of the map.";
+        assert!(summary.contains(a), "{summary}");
+        // a tie: both rows pass up to 200 deg/s, below the top
+        let b = "`b`: the best `plant.geometry.hip_rear_x_m` is -0.3, -0.4, passing up to \
+                 **200 deg/s (0.20 m/s measured over the waves)**.";
+        assert!(summary.contains(b), "{summary}");
+        assert!(dir.path().join("fastest_pass_map.png").exists());
+    }
+
+    /// The fastest pass needs every slower run passed: a pass above a failure does not count.
+    #[test]
+    fn fastest_pass_stops_at_the_first_failure() {
+        let best = |v: &[(f64, bool)]| fastest_of(pts(v)).map(|p| p.asked_deg_s);
+        assert_eq!(
+            best(&[(300.0, true), (100.0, true), (200.0, true)]),
+            Some(300.0)
+        );
+        assert_eq!(
+            best(&[(100.0, true), (200.0, false), (300.0, true)]),
+            Some(100.0)
+        );
+        assert_eq!(best(&[(100.0, false), (200.0, true)]), None);
+        assert_eq!(best(&[]), None);
+    }
+}

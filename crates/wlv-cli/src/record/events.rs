@@ -1,0 +1,97 @@
+//! Events worth a line in the log panel: motors entering saturation, wheels leaving and
+//! regaining the ground.
+
+use super::trace::{joint_name, leg_name, CONTACT_N, JOINTS};
+use wlv_kin::LegId;
+use wlv_sim::Sample;
+
+/// Something worth a line in the log panel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    /// When, s.
+    pub t_s: f64,
+    /// foxglove.Log level: 2 INFO, 3 WARNING, 4 ERROR.
+    pub level: u8,
+    /// What happened.
+    pub message: String,
+}
+
+/// Turns the samples into events: motors entering saturation, wheels leaving and regaining the
+/// ground. Also counts lift-offs and time in the air.
+#[derive(Clone, Debug, Default)]
+pub struct EventTracker {
+    started: bool,
+    in_contact: [bool; 4],
+    torque_limited: u16,
+    /// Lift-offs per wheel.
+    pub liftoffs: [u32; 4],
+    /// Time each wheel spent off the ground, s.
+    pub airborne_s: [f64; 4],
+    /// The current and the longest single time off the ground, per wheel, s.
+    pub episode_s: [(f64, f64); 4],
+    /// Saturation episodes.
+    pub saturations: u32,
+}
+
+impl EventTracker {
+    /// The events since the last sample (`dt_s` since it).
+    pub fn update(&mut self, s: &Sample, dt_s: f64) -> Vec<Event> {
+        let mut out = Vec::new();
+        let contact: Vec<bool> = s.contact_force_n.iter().map(|f| f.z > CONTACT_N).collect();
+        let limited = s.command.status.torque_limited;
+        if self.started {
+            for (i, leg) in LegId::ALL.iter().enumerate() {
+                let name = leg_name(*leg);
+                match (self.in_contact[i], contact[i]) {
+                    (true, false) => {
+                        self.liftoffs[i] += 1;
+                        out.push(Event {
+                            t_s: s.t_s,
+                            level: 3,
+                            message: format!(
+                                "lift-off: {name} wheel left the ground at x = {:.3} m",
+                                s.wheel_centre_m[i].x
+                            ),
+                        });
+                    }
+                    (false, true) => out.push(Event {
+                        t_s: s.t_s,
+                        level: 2,
+                        message: format!(
+                            "touch-down: {name} wheel back on the ground after {:.3} s in the air",
+                            self.airborne_s[i]
+                        ),
+                    }),
+                    _ => {}
+                }
+                if !contact[i] {
+                    self.airborne_s[i] += dt_s;
+                    let e = &mut self.episode_s[i];
+                    e.0 += dt_s;
+                    e.1 = e.1.max(e.0);
+                } else {
+                    self.episode_s[i].0 = 0.0;
+                }
+            }
+            let rising = limited & !self.torque_limited;
+            if rising != 0 {
+                self.saturations += 1;
+                let names: Vec<String> = (0..JOINTS)
+                    .filter(|k| rising & (1 << k) != 0)
+                    .map(joint_name)
+                    .collect();
+                out.push(Event {
+                    t_s: s.t_s,
+                    level: 3,
+                    message: format!("torque limit reached: {}", names.join(", ")),
+                });
+            }
+        }
+        self.started = true;
+        for (slot, c) in self.in_contact.iter_mut().zip(contact) {
+            *slot = c;
+        }
+        self.torque_limited = limited;
+        out
+    }
+}

@@ -1,0 +1,188 @@
+//! The metrics of summary.json, taken over a window of the trace.
+
+use super::events::EventTracker;
+use super::trace::{TraceRow, JOINTS};
+use serde::{Deserialize, Serialize};
+use wlv_sim::{Ground, SimConfig};
+
+/// When the metrics are taken.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MetricsWindow {
+    /// Start, s. Default: when the first wheel reaches the terrain feature; on flat ground,
+    /// `settle_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub from_s: Option<f64>,
+    /// End, s. Default: when the last wheel leaves the feature; else the end of the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub to_s: Option<f64>,
+    /// Settling time skipped on flat ground, s. Default 1 (in `Default`, 0: see `settle`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub settle_s: Option<f64>,
+}
+
+impl MetricsWindow {
+    /// The settling time, s.
+    pub fn settle(&self) -> f64 {
+        self.settle_s.unwrap_or(1.0)
+    }
+}
+
+/// The metrics of summary.json (names are an interface: keep them).
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct Metrics {
+    /// Window start, s.
+    pub window_from_s: f64,
+    /// Window end, s.
+    pub window_to_s: f64,
+    /// deg
+    pub max_abs_pitch_deg: f64,
+    /// deg
+    pub pitch_ptp_deg: f64,
+    /// deg
+    pub max_abs_roll_deg: f64,
+    /// deg
+    pub roll_ptp_deg: f64,
+    /// Largest pitch tracking error |pitch - set point|, deg.
+    pub max_pitch_error_deg: f64,
+    /// Largest roll tracking error, deg.
+    pub max_roll_error_deg: f64,
+    /// Range of the centre of mass's world height, m.
+    pub height_range_m: f64,
+    /// Largest rise of the centre of mass above its height at the window's start, m.
+    pub height_rise_m: f64,
+    /// Mean centre-of-mass height, m.
+    pub mean_height_m: f64,
+    /// Lowest and highest stand height (centre of mass above the mean of the wheel centres),
+    /// m: how far the legs folded and stretched.
+    pub min_stand_height_m: f64,
+    /// See `min_stand_height_m`.
+    pub max_stand_height_m: f64,
+    /// Largest |applied torque| of any hip, N m.
+    pub peak_hip_torque_nm: f64,
+    /// Of any knee, N m.
+    pub peak_knee_torque_nm: f64,
+    /// Of any wheel, N m.
+    pub peak_wheel_torque_nm: f64,
+    /// Time during which at least one motor gave more than its continuous torque, s.
+    pub time_over_continuous_torque_s: f64,
+    /// Mean forward speed of the centre of mass, m/s.
+    pub mean_speed_mps: f64,
+    /// Wheel lift-offs in the whole run.
+    pub liftoffs: u32,
+    /// Total time off the ground of the wheel that spent the most, over the whole run, s.
+    pub max_airborne_s: f64,
+    /// The longest single lift-off of any wheel, s.
+    pub longest_liftoff_s: f64,
+    /// Simulated time, s.
+    pub sim_time_s: f64,
+    /// Wall-clock time of the simulation, s.
+    pub wall_time_s: f64,
+    /// Simulated over wall-clock time.
+    pub real_time_factor: f64,
+}
+
+/// The window: explicit bounds, else the terrain feature crossing, else after settling.
+pub fn window(
+    rows: &[TraceRow],
+    cfg: &SimConfig,
+    ground: &Ground,
+    w: &MetricsWindow,
+) -> (f64, f64) {
+    let end = rows.last().map_or(0.0, |r| r.t_s);
+    let r = cfg.plant.geometry.wheel_radius_m;
+    let (mut from, mut to) = match ground.feature_x_range() {
+        Some((lo, hi)) => {
+            let first = rows
+                .iter()
+                .find(|row| row.wheel_x_m.iter().any(|&x| x + r >= lo))
+                .map_or(0.0, |row| row.t_s);
+            let last = rows
+                .iter()
+                .find(|row| row.wheel_x_m.iter().all(|&x| x - r > hi))
+                .map_or(end, |row| row.t_s);
+            (first, last)
+        }
+        None => (w.settle().min(end), end),
+    };
+    if let Some(f) = w.from_s {
+        from = f;
+    }
+    if let Some(t) = w.to_s {
+        to = t;
+    }
+    (from, to.max(from))
+}
+
+/// The metrics over the window.
+pub fn metrics(
+    rows: &[TraceRow],
+    cfg: &SimConfig,
+    ground: &Ground,
+    w: &MetricsWindow,
+    events: &EventTracker,
+) -> Metrics {
+    let (from, to) = window(rows, cfg, ground, w);
+    let inside: Vec<&TraceRow> = rows
+        .iter()
+        .filter(|r| r.t_s >= from - 1e-9 && r.t_s <= to + 1e-9)
+        .collect();
+    let mut m = Metrics {
+        window_from_s: from,
+        window_to_s: to,
+        liftoffs: events.liftoffs.iter().sum(),
+        max_airborne_s: events.airborne_s.iter().copied().fold(0.0, f64::max),
+        longest_liftoff_s: events.episode_s.iter().map(|e| e.1).fold(0.0, f64::max),
+        ..Metrics::default()
+    };
+    let (Some(first), Some(last)) = (inside.first(), inside.last()) else {
+        return m;
+    };
+    let fold = |f: &dyn Fn(&TraceRow) -> f64| {
+        inside
+            .iter()
+            .map(|r| f(r))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    };
+    let (p_lo, p_hi) = fold(&|r| r.pitch_deg);
+    let (r_lo, r_hi) = fold(&|r| r.roll_deg);
+    let (z_lo, z_hi) = fold(&|r| r.z_m);
+    (m.min_stand_height_m, m.max_stand_height_m) = fold(&|r| r.stand_height_m);
+    m.max_abs_pitch_deg = p_lo.abs().max(p_hi.abs());
+    m.pitch_ptp_deg = p_hi - p_lo;
+    m.max_abs_roll_deg = r_lo.abs().max(r_hi.abs());
+    m.roll_ptp_deg = r_hi - r_lo;
+    m.max_pitch_error_deg = fold(&|r| (r.pitch_deg - r.desired_pitch_deg).abs()).1;
+    m.max_roll_error_deg = fold(&|r| (r.roll_deg - r.desired_roll_deg).abs()).1;
+    m.height_range_m = z_hi - z_lo;
+    m.height_rise_m = (z_hi - first.z_m).max(0.0);
+    m.mean_height_m = inside.iter().map(|r| r.z_m).sum::<f64>() / inside.len() as f64;
+    let peak = |j: usize| {
+        inside
+            .iter()
+            .flat_map(|r| (0..4).map(move |l| r.torque_nm[3 * l + j].abs()))
+            .fold(0.0, f64::max)
+    };
+    m.peak_hip_torque_nm = peak(0);
+    m.peak_knee_torque_nm = peak(1);
+    m.peak_wheel_torque_nm = peak(2);
+    let cont = |k: usize| {
+        if k % 3 == 2 {
+            cfg.plant.wheel_motor.continuous_torque_nm
+        } else {
+            cfg.plant.joint_motor.continuous_torque_nm
+        }
+    };
+    let dt = 1.0 / cfg.log_rate_hz;
+    m.time_over_continuous_torque_s = inside
+        .iter()
+        .filter(|r| (0..JOINTS).any(|k| r.torque_nm[k].abs() > cont(k)))
+        .count() as f64
+        * dt;
+    if last.t_s > first.t_s {
+        m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
+    }
+    m
+}

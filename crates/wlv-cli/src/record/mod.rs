@@ -1,0 +1,21 @@
+//! What a run leaves behind: the [`wlv_sim::Recorder`]s that write the MCAP log and the CSV,
+//! the in-memory trace with its events and metrics, and the plots.
+//!
+//! Each piece works on its own: [`McapLog`] records any loop's samples (a doctest in the
+//! crate's documentation drives one from a user's own loop), [`RunRecorder`] combines them all
+//! for one scenario run.
+
+pub mod csv;
+pub mod events;
+pub mod mcap;
+pub mod metrics;
+pub mod plots;
+mod run;
+pub mod trace;
+
+pub use self::csv::CsvLog;
+pub use events::{Event, EventTracker};
+pub use mcap::{McapLog, RunInfo};
+pub use metrics::{Metrics, MetricsWindow};
+pub use run::RunRecorder;
+pub use trace::TraceRow;

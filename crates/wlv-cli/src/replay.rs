@@ -1,0 +1,310 @@
+//! Replays: a log's recorded controller inputs through the current wlv-ctrl, compared word by
+//! word with the recorded outputs; firmware traces exported from logs, and a firmware's outputs
+//! checked against the host's on the same trace.
+
+use crate::{output, scenario, Error};
+use anyhow::{anyhow, bail, Context, Result};
+use std::path::Path;
+use wlv_ctrl::trace::{
+    decode_input, encode_output, output_is_f32, trace_header, trace_records, INPUT_WORDS,
+    OUTPUT_NAMES, OUTPUT_WORDS,
+};
+use wlv_ctrl::{Controller, Params};
+
+/// Largest difference per output word.
+#[derive(Default, Clone, Copy, Debug)]
+pub struct Diff {
+    /// Steps at which it differed.
+    pub steps: usize,
+    /// Largest absolute difference.
+    pub max_abs: f64,
+    /// Largest difference in units in the last place (f32 words).
+    pub max_ulp: u64,
+}
+
+/// Distance in units in the last place between two f32s (bits ordered by sign and magnitude).
+pub fn ulps(a: u32, b: u32) -> u64 {
+    let key = |x: u32| -> i64 {
+        if x & 0x8000_0000 != 0 {
+            -i64::from(x & 0x7fff_ffff)
+        } else {
+            i64::from(x)
+        }
+    };
+    key(a).abs_diff(key(b))
+}
+
+/// How a controller's outputs compare with the wanted ones, word by word.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    /// Per output word.
+    pub diffs: [Diff; OUTPUT_WORDS],
+    /// Steps compared.
+    pub steps: usize,
+}
+
+impl Default for Comparison {
+    fn default() -> Self {
+        Self {
+            diffs: [Diff::default(); OUTPUT_WORDS],
+            steps: 0,
+        }
+    }
+}
+
+impl Comparison {
+    /// Adds one step.
+    pub fn add(&mut self, got: &[u32; OUTPUT_WORDS], want: &[u32]) {
+        self.steps += 1;
+        for (i, (d, (&g, &w))) in self.diffs.iter_mut().zip(got.iter().zip(want)).enumerate() {
+            if g == w {
+                continue;
+            }
+            d.steps += 1;
+            if output_is_f32(i) {
+                let (a, b) = (f64::from(f32::from_bits(g)), f64::from(f32::from_bits(w)));
+                let abs = (a - b).abs();
+                d.max_abs = d
+                    .max_abs
+                    .max(if abs.is_nan() { f64::INFINITY } else { abs });
+                d.max_ulp = d.max_ulp.max(ulps(g, w));
+            } else {
+                d.max_abs = d.max_abs.max((f64::from(g) - f64::from(w)).abs());
+            }
+        }
+    }
+
+    /// Whether every word was the same at every step.
+    pub fn identical(&self) -> bool {
+        self.diffs.iter().all(|d| d.steps == 0)
+    }
+
+    /// The report: how many outputs differ and, for each, by how much.
+    pub fn table(&self, what: &str) -> String {
+        let differing: Vec<(usize, &Diff)> = self
+            .diffs
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.steps > 0)
+            .collect();
+        let mut s = format!(
+            "{what}: {} steps x {OUTPUT_WORDS} outputs compared: {} output(s) differ\n",
+            self.steps,
+            differing.len()
+        );
+        if !differing.is_empty() {
+            s += &format!(
+                "  {:<18} {:>8} {:>14} {:>12}\n",
+                "output", "steps", "max |diff|", "max ulp"
+            );
+            for (i, d) in differing {
+                s += &format!(
+                    "  {:<18} {:>8} {:>14.6e} {:>12}\n",
+                    OUTPUT_NAMES[i], d.steps, d.max_abs, d.max_ulp
+                );
+            }
+        }
+        s
+    }
+}
+
+/// One recorded control step: log time (ns), input words, output words.
+pub type IoRecord = (u64, [u32; INPUT_WORDS], Vec<u32>);
+
+/// The controller I/O records of a log, and the run's configuration.
+pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let summary = mcap::read::Summary::read(&bytes)
+        .map_err(|e| {
+            anyhow!(
+                "{}: not a readable MCAP file ({e}); truncated?",
+                path.display()
+            )
+        })?
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: the MCAP has no summary section (not finished?)",
+                path.display()
+            )
+        })?;
+    let mut config = None;
+    for idx in &summary.metadata_indexes {
+        let m = mcap::read::metadata(&bytes, idx)
+            .map_err(|e| anyhow!("{}: metadata: {e}", path.display()))?;
+        if m.name == "wlv.run" {
+            config = m.metadata.get("config_toml").cloned();
+        }
+    }
+    let config = config.ok_or_else(|| {
+        anyhow!(
+            "{}: no `wlv.run` metadata with the run's configuration: not a wlv log",
+            path.display()
+        )
+    })?;
+    if !summary
+        .channels
+        .values()
+        .any(|c| c.topic == "/controller/io")
+    {
+        bail!(
+            "{}: no /controller/io channel: record the log with `wlv run --log-controller-io`",
+            path.display()
+        );
+    }
+    let mut records = Vec::new();
+    for m in mcap::MessageStream::new(&bytes).map_err(|e| anyhow!("{}: {e}", path.display()))? {
+        let m = m.map_err(|e| anyhow!("{}: damaged message data: {e}", path.display()))?;
+        if m.channel.topic != "/controller/io" {
+            continue;
+        }
+        let v: serde_json::Value = serde_json::from_slice(&m.data)
+            .with_context(|| format!("{}: a /controller/io message is not JSON", path.display()))?;
+        let words = |key: &str| -> Result<Vec<u32>> {
+            v[key]
+                .as_array()
+                .ok_or_else(|| anyhow!("{}: /controller/io without `{key}`", path.display()))?
+                .iter()
+                .map(|x| {
+                    x.as_u64()
+                        .and_then(|x| u32::try_from(x).ok())
+                        .ok_or_else(|| anyhow!("{}: bad word in `{key}`", path.display()))
+                })
+                .collect()
+        };
+        let input: [u32; INPUT_WORDS] = words("input")?.try_into().map_err(|_| {
+            anyhow!(
+                "{}: /controller/io input is not {INPUT_WORDS} words",
+                path.display()
+            )
+        })?;
+        let output = words("output")?;
+        if output.len() != OUTPUT_WORDS {
+            bail!(
+                "{}: /controller/io output is not {OUTPUT_WORDS} words",
+                path.display()
+            );
+        }
+        records.push((m.log_time, input, output));
+    }
+    Ok((records, config))
+}
+
+/// The input records of a firmware trace file.
+pub fn read_trace(trace: &Path) -> Result<Vec<[u32; INPUT_WORDS]>> {
+    let bytes = std::fs::read(trace).with_context(|| format!("cannot read {}", trace.display()))?;
+    let records: Option<Vec<[u32; INPUT_WORDS]>> = trace_records(&bytes).map(Iterator::collect);
+    records.ok_or_else(|| {
+        anyhow!(
+            "{}: not a wlv trace (magic, version or length wrong)",
+            trace.display()
+        )
+    })
+}
+
+/// The host's commands for a trace, in the firmware's `C <step> <words>` format.
+pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
+    let mut c = Controller::new(Params::<f32>::default()).map_err(|e| anyhow!("{e}"))?;
+    let mut lines = Vec::new();
+    for (i, rec) in read_trace(trace)?.iter().enumerate() {
+        let (s, sp) = decode_input(rec);
+        let words: Vec<String> = encode_output(&c.step(&s, &sp))
+            .iter()
+            .map(|w| format!("{w:08x}"))
+            .collect();
+        lines.push(format!("C {i} {}", words.join(" ")));
+    }
+    Ok(lines)
+}
+
+/// The host's default controller on a trace against a firmware's output (`C <step> <words>`
+/// lines).
+pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
+    let records = read_trace(trace)?;
+    let text =
+        std::fs::read_to_string(fw).with_context(|| format!("cannot read {}", fw.display()))?;
+    let mut fw_out = Vec::new();
+    for line in text.lines().filter(|l| l.starts_with("C ")) {
+        let words: Result<Vec<u32>, _> = line
+            .split_whitespace()
+            .skip(2)
+            .map(|w| u32::from_str_radix(w, 16))
+            .collect();
+        let words = words.map_err(|e| anyhow!("{}: bad line `{line}`: {e}", fw.display()))?;
+        if words.len() != OUTPUT_WORDS {
+            bail!(
+                "{}: a line has {} words, expected {OUTPUT_WORDS}",
+                fw.display(),
+                words.len()
+            );
+        }
+        fw_out.push(words);
+    }
+    if fw_out.len() != records.len() {
+        bail!(
+            "{}: {} output lines for {} trace records (did the firmware finish?)",
+            fw.display(),
+            fw_out.len(),
+            records.len()
+        );
+    }
+    let mut c = Controller::new(Params::<f32>::default()).map_err(|e| anyhow!("{e}"))?;
+    let mut cmp = Comparison::default();
+    for (rec, want) in records.iter().zip(&fw_out) {
+        let (s, sp) = decode_input(rec);
+        cmp.add(&encode_output(&c.step(&s, &sp)), want);
+    }
+    Ok(cmp)
+}
+
+/// Writes the inputs recorded between `from_s` and `to_s` as a firmware trace; returns the
+/// steps and bytes written.
+pub fn export_trace(
+    records: &[IoRecord],
+    from_s: f64,
+    to_s: f64,
+    out: &Path,
+) -> Result<(usize, usize), Error> {
+    let picked: Vec<&[u32; INPUT_WORDS]> = records
+        .iter()
+        .filter(|(t, _, _)| {
+            let t = *t as f64 * 1e-9;
+            t >= from_s - 1e-9 && t <= to_s + 1e-9
+        })
+        .map(|(_, i, _)| i)
+        .collect();
+    if picked.is_empty() {
+        return Err(Error::input(anyhow!(
+            "no control steps between {from_s} s and {to_s} s"
+        )));
+    }
+    let mut bytes = trace_header(picked.len() as u32).to_vec();
+    for rec in &picked {
+        bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
+    }
+    output::write_atomic(out, &bytes).map_err(Error::run)?;
+    Ok((picked.len(), bytes.len()))
+}
+
+/// Feeds the recorded inputs through the run's controller (its configuration `config`, as the
+/// log holds it, with `sets` applied; `label` names it in errors) and compares its outputs with
+/// the recorded ones.
+pub fn replay(
+    records: &[IoRecord],
+    config: String,
+    sets: &[String],
+    label: &Path,
+) -> Result<Comparison, Error> {
+    let s = scenario::from_text(label, config, sets, None).map_err(Error::input)?;
+    let params = s
+        .runs
+        .first()
+        .map(|r| r.config.controller)
+        .ok_or_else(|| Error::input(anyhow!("no run in the log's configuration")))?;
+    let mut c = Controller::new(params).map_err(|e| Error::input(anyhow!("{e}")))?;
+    let mut cmp = Comparison::default();
+    for (_, input, want) in records {
+        let (s, sp) = decode_input(input);
+        cmp.add(&encode_output(&c.step(&s, &sp)), want);
+    }
+    Ok(cmp)
+}

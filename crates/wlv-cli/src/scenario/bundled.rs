@@ -1,0 +1,51 @@
+//! The scenarios shipped in `scenarios/`, compiled in so `wlv run terrain-2` works anywhere.
+
+/// Name and text of every bundled scenario (a test checks this matches the folder).
+pub const BUNDLED: &[(&str, &str)] = &[
+    (
+        "accel-test",
+        include_str!("../../../../scenarios/accel-test.toml"),
+    ),
+    (
+        "drop-test",
+        include_str!("../../../../scenarios/drop-test.toml"),
+    ),
+    (
+        "iso-road-c",
+        include_str!("../../../../scenarios/iso-road-c.toml"),
+    ),
+    (
+        "pitch-test",
+        include_str!("../../../../scenarios/pitch-test.toml"),
+    ),
+    (
+        "roll-test",
+        include_str!("../../../../scenarios/roll-test.toml"),
+    ),
+    (
+        "step-test",
+        include_str!("../../../../scenarios/step-test.toml"),
+    ),
+    (
+        "terrain-1",
+        include_str!("../../../../scenarios/terrain-1.toml"),
+    ),
+    (
+        "terrain-2",
+        include_str!("../../../../scenarios/terrain-2.toml"),
+    ),
+    (
+        "terrain-3",
+        include_str!("../../../../scenarios/terrain-3.toml"),
+    ),
+];
+
+/// The text of a bundled scenario.
+pub fn find(name: &str) -> Option<&'static str> {
+    BUNDLED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+/// The names of the bundled scenarios.
+pub fn names() -> Vec<&'static str> {
+    BUNDLED.iter().map(|(n, _)| *n).collect()
+}

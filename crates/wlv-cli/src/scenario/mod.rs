@@ -1,0 +1,497 @@
+//! Scenario files: TOML over the thesis's defaults, `[[variant]]` overrides and `--set`, with
+//! errors that point at the file, line, column and field.
+//!
+//! How: the file, a TOML rendering of the defaults and each `--set` value are parsed into
+//! span-keeping tables, each shifted into its own range of one virtual source; a run's table is
+//! defaults <- file <- variant <- sets (tables merge key by key; a table with a `kind` replaces
+//! the one below it, as kinds have different fields); it is then deserialized with
+//! `deny_unknown_fields`, and validated. Any error's span (serde's or the validator's field,
+//! looked up in the merged table) maps back to where the value was written.
+
+// A scenario error is made once per process, on the way out: its size does not matter.
+#![allow(clippy::result_large_err)]
+
+pub mod bundled;
+mod error;
+mod table;
+
+pub use error::{Location, ScenarioError};
+
+use crate::record::MetricsWindow;
+use error::{read_error, Sources};
+use serde::{Deserialize, Serialize};
+use std::ops::Range;
+use std::path::Path;
+use table::{locate_de_error, merge, set_path, shift_table, shift_value, span_of, Table, Value};
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+use wlv_sim::{SimConfig, SimError};
+
+/// One run of a scenario.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// The variant's name ("default" when the file has none).
+    pub variant: String,
+    /// The simulation.
+    pub config: SimConfig,
+    /// The metrics window.
+    pub metrics: MetricsWindow,
+}
+
+/// A loaded scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Its name (the `name` field, else the file stem).
+    pub name: String,
+    /// What it is for.
+    pub description: String,
+    /// The file's text, as read.
+    pub text: String,
+    /// One per variant.
+    pub runs: Vec<Run>,
+}
+
+/// The keys of a scenario file that are not simulation fields.
+const META_KEYS: [&str; 4] = ["name", "description", "metrics", "variant"];
+
+/// A default `SimConfig` as TOML: what a scenario file writes over.
+pub fn defaults_toml() -> String {
+    toml::to_string(&SimConfig::default()).unwrap_or_default()
+}
+
+/// Loads a scenario: `sets` are `key=value` overrides (TOML values; a bare word is a
+/// string), `only` keeps one variant. `path` may also be the bare name of a bundled scenario.
+pub fn load(path: &Path, sets: &[String], only: Option<&str>) -> Result<Scenario, ScenarioError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) => {
+            // a bare name of a bundled scenario
+            let name = path.to_string_lossy();
+            match bundled::find(name.trim_end_matches(".toml")) {
+                Some(t) if path.components().count() == 1 => t.to_string(),
+                _ => {
+                    return Err(read_error(
+                        path,
+                        format!(
+                            "cannot read the scenario file: {e} (bundled scenarios: {})",
+                            bundled::names().join(", ")
+                        ),
+                    ))
+                }
+            }
+        }
+    };
+    from_text(path, text, sets, only)
+}
+
+/// Builds errors that point into the virtual source.
+struct Errors<'a> {
+    path: &'a Path,
+    sources: Sources<'a>,
+}
+
+impl Errors<'_> {
+    fn at(
+        &self,
+        variant: Option<&str>,
+        span: Option<Range<usize>>,
+        field: Option<String>,
+        message: String,
+    ) -> ScenarioError {
+        ScenarioError {
+            file: self.path.to_path_buf(),
+            variant: variant.map(str::to_string),
+            location: span.map(|s| self.sources.locate(&s)),
+            field,
+            message,
+        }
+    }
+}
+
+/// What a scenario file holds besides the simulation fields.
+struct FileParts<'i> {
+    name: String,
+    description: String,
+    metrics: Option<Value<'i>>,
+    variants: Vec<Value<'i>>,
+}
+
+/// A variant as written: its name, its overrides and its metrics window overrides.
+struct Variant<'i> {
+    name: String,
+    table: Table<'i>,
+    metrics: Option<Table<'i>>,
+}
+
+/// `key=value` pairs of the `--set` arguments.
+fn split_sets(path: &Path, sets: &[String]) -> Result<Vec<(String, String)>, ScenarioError> {
+    sets.iter()
+        .map(|s| match s.split_once('=') {
+            Some((k, v)) => Ok((k.trim().to_string(), v.trim().to_string())),
+            None => Err(read_error(
+                path,
+                format!("--set {s}: expected key=value, e.g. controller.vmc.kpz=6000"),
+            )),
+        })
+        .collect()
+}
+
+/// Removes a string-valued meta key.
+fn take_str(
+    t: &mut Table<'_>,
+    key: &str,
+    errors: &Errors<'_>,
+) -> Result<Option<String>, ScenarioError> {
+    match t.remove(key) {
+        None => Ok(None),
+        Some(v) => match v.get_ref().as_str() {
+            Some(s) => Ok(Some(s.to_string())),
+            None => Err(errors.at(
+                None,
+                Some(v.span()),
+                Some(key.into()),
+                "expected a string".into(),
+            )),
+        },
+    }
+}
+
+/// Takes the meta keys out of the file's table.
+fn take_meta<'i>(
+    file: &mut Table<'i>,
+    path: &Path,
+    errors: &Errors<'_>,
+) -> Result<FileParts<'i>, ScenarioError> {
+    let name = take_str(file, "name", errors)?.unwrap_or_else(|| {
+        path.file_stem()
+            .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned())
+    });
+    let description = take_str(file, "description", errors)?.unwrap_or_default();
+    let metrics = file.remove("metrics");
+    let variants = match file.remove("variant") {
+        None => Vec::new(),
+        Some(v) => {
+            let span = v.span();
+            match v.into_inner() {
+                DeValue::Array(a) if a.is_empty() => {
+                    return Err(errors.at(
+                        None,
+                        Some(span),
+                        Some("variant".into()),
+                        "the variant list is empty: remove it or add [[variant]] tables".into(),
+                    ))
+                }
+                DeValue::Array(a) => a.iter().cloned().collect(),
+                _ => {
+                    return Err(errors.at(
+                        None,
+                        Some(span),
+                        Some("variant".into()),
+                        "expected [[variant]] tables".into(),
+                    ))
+                }
+            }
+        }
+    };
+    Ok(FileParts {
+        name,
+        description,
+        metrics,
+        variants,
+    })
+}
+
+/// The `[[variant]]` tables by name (one "default" when there are none), filtered to `only`.
+fn named_variants<'i>(
+    variants: Vec<Value<'i>>,
+    only: Option<&str>,
+    errors: &Errors<'_>,
+) -> Result<Vec<Variant<'i>>, ScenarioError> {
+    let mut named: Vec<Variant<'i>> = Vec::new();
+    if variants.is_empty() {
+        named.push(Variant {
+            name: "default".into(),
+            table: Table::new(),
+            metrics: None,
+        });
+    }
+    for v in variants {
+        let span = v.span();
+        let DeValue::Table(mut t) = v.into_inner() else {
+            return Err(errors.at(
+                None,
+                Some(span),
+                Some("variant".into()),
+                "expected a table".into(),
+            ));
+        };
+        let vname = take_str(&mut t, "name", errors)?.ok_or_else(|| {
+            errors.at(
+                None,
+                Some(span.clone()),
+                Some("variant.name".into()),
+                "every [[variant]] needs a name".into(),
+            )
+        })?;
+        if vname.is_empty() || named.iter().any(|n| n.name == vname) {
+            return Err(errors.at(
+                None,
+                Some(span),
+                Some("variant.name".into()),
+                format!("variant names must be non-empty and distinct (`{vname}`)"),
+            ));
+        }
+        let metrics = match t.remove("metrics") {
+            Some(m) => match m.into_inner() {
+                DeValue::Table(mt) => Some(mt),
+                _ => None,
+            },
+            None => None,
+        };
+        named.push(Variant {
+            name: vname,
+            table: t,
+            metrics,
+        });
+    }
+    if let Some(want) = only {
+        let names: Vec<String> = named.iter().map(|n| n.name.clone()).collect();
+        named.retain(|n| n.name == want);
+        if named.is_empty() {
+            return Err(errors.at(
+                None,
+                None,
+                Some("--variant".into()),
+                format!(
+                    "no variant `{want}`; the variants are: {}",
+                    names.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(named)
+}
+
+/// One variant's simulation: defaults <- file <- variant <- sets, deserialized, the
+/// controller's model following the plant where the file does not set it, validated.
+fn resolve_config<'i>(
+    base: &Table<'i>,
+    over: Table<'i>,
+    sets: &[(&str, Value<'i>)],
+    vn: Option<&str>,
+    errors: &Errors<'_>,
+    source_len: usize,
+) -> Result<SimConfig, ScenarioError> {
+    let mut table = base.clone();
+    merge(&mut table, over);
+    for (k, v) in sets {
+        let path: Vec<&str> = k.split('.').collect();
+        if path.first().is_some_and(|p| META_KEYS.contains(p)) {
+            if *k == "metrics" || k.starts_with("metrics.") {
+                continue;
+            }
+            return Err(errors.at(
+                vn,
+                Some(v.span()),
+                Some((*k).into()),
+                "cannot be set from the command line".into(),
+            ));
+        }
+        set_path(&mut table, &path, v.clone())
+            .map_err(|m| errors.at(vn, Some(v.span()), Some((*k).into()), m))?;
+    }
+    let mut config: SimConfig = SimConfig::deserialize(toml::de::Deserializer::from(Spanned::new(
+        0..source_len,
+        table.clone(),
+    )))
+    .map_err(|e| {
+        let (field, span) = locate_de_error(&table, &e, "");
+        errors.at(vn, span, field, e.message().to_string())
+    })?;
+    // the controller's model of the vehicle is the plant unless the file says otherwise
+    // (so a sweep over leg lengths changes both)
+    for key in ["geometry", "joint_motor", "wheel_motor"] {
+        let written = span_of(&table, &format!("controller.{key}"))
+            .map(|s| errors.sources.locate(&s))
+            .is_some_and(|l| l != Location::Default);
+        if !written {
+            follow_plant(&mut config, key);
+        }
+    }
+    if let Err(e) = config.validate() {
+        let (field, message) = match &e {
+            SimError::Config {
+                field,
+                value,
+                allowed,
+            } => (
+                Some(field.clone()),
+                format!("{value} is out of range: allowed {allowed}"),
+            ),
+            other => (None, other.to_string()),
+        };
+        let span = field.as_deref().and_then(|f| span_of(&table, f));
+        return Err(errors.at(vn, span, field, message));
+    }
+    Ok(config)
+}
+
+/// One variant's metrics window: file, then variant, then sets; each bound within the run.
+fn resolve_metrics<'i>(
+    file: Option<&Value<'i>>,
+    over: Option<Table<'i>>,
+    sets: &[(&str, Value<'i>)],
+    vn: Option<&str>,
+    errors: &Errors<'_>,
+    duration_s: f64,
+) -> Result<MetricsWindow, ScenarioError> {
+    let mut mt = Table::new();
+    if let Some(m) = file {
+        if let DeValue::Table(t) = m.get_ref() {
+            mt = t.clone();
+        }
+    }
+    if let Some(m) = over {
+        merge(&mut mt, m);
+    }
+    for (k, v) in sets {
+        if let Some(rest) = k.strip_prefix("metrics.") {
+            let path: Vec<&str> = rest.split('.').collect();
+            set_path(&mut mt, &path, v.clone())
+                .map_err(|m| errors.at(vn, Some(v.span()), Some((*k).into()), m))?;
+        }
+    }
+    let metrics: MetricsWindow =
+        MetricsWindow::deserialize(toml::de::Deserializer::from(Spanned::new(0..0, mt.clone())))
+            .map_err(|e| {
+                let (field, span) = locate_de_error(&mt, &e, "metrics");
+                errors.at(
+                    vn,
+                    span,
+                    field.or(Some("metrics".into())),
+                    e.message().to_string(),
+                )
+            })?;
+    for (f, v) in [
+        ("from_s", metrics.from_s),
+        ("to_s", metrics.to_s),
+        ("settle_s", metrics.settle_s),
+    ] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v >= 0.0 && v <= duration_s) {
+                return Err(errors.at(
+                    vn,
+                    None,
+                    Some(format!("metrics.{f}")),
+                    format!("{v} is out of range: allowed 0..duration_s ({duration_s} s)"),
+                ));
+            }
+        }
+    }
+    Ok(metrics)
+}
+
+/// [`load`] from text already read.
+pub fn from_text(
+    path: &Path,
+    text: String,
+    sets: &[String],
+    only: Option<&str>,
+) -> Result<Scenario, ScenarioError> {
+    let defaults = defaults_toml();
+    let set_values = split_sets(path, sets)?;
+    // one virtual source: file, defaults, then each set value
+    let defaults_at = text.len() + 1;
+    let mut at = defaults_at + defaults.len() + 1;
+    let mut set_spans = Vec::new();
+    for (_, v) in &set_values {
+        set_spans.push(at);
+        at += v.len() + 1;
+    }
+    let errors = Errors {
+        path,
+        sources: Sources {
+            file: &text,
+            defaults_at,
+            sets: set_spans
+                .iter()
+                .copied()
+                .zip(sets.iter().map(String::as_str))
+                .collect(),
+        },
+    };
+
+    let mut file = DeTable::parse(&text)
+        .map_err(|e| errors.at(None, e.span(), None, e.message().to_string()))?
+        .into_inner();
+    let base_defaults = DeTable::parse(&defaults)
+        .map_err(|e| errors.at(None, None, None, format!("internal: defaults: {e}")))?
+        .into_inner();
+    let mut base = shift_table(base_defaults, defaults_at);
+    let parts = take_meta(&mut file, path, &errors)?;
+    merge(&mut base, file);
+
+    // the sets, parsed once
+    let parsed_sets: Vec<(&str, Value<'_>)> = set_values
+        .iter()
+        .zip(&set_spans)
+        .map(|((k, v), at)| {
+            let value = DeValue::parse(v)
+                .unwrap_or_else(|_| Spanned::new(0..v.len(), DeValue::String(v.as_str().into())));
+            (k.as_str(), shift_value(value, *at))
+        })
+        .collect();
+
+    let has_variants = !parts.variants.is_empty();
+    let mut runs = Vec::new();
+    for variant in named_variants(parts.variants, only, &errors)? {
+        let vn = has_variants.then_some(variant.name.as_str());
+        let config = resolve_config(&base, variant.table, &parsed_sets, vn, &errors, text.len())?;
+        let metrics = resolve_metrics(
+            parts.metrics.as_ref(),
+            variant.metrics,
+            &parsed_sets,
+            vn,
+            &errors,
+            config.duration_s,
+        )?;
+        runs.push(Run {
+            variant: variant.name,
+            config,
+            metrics,
+        });
+    }
+    Ok(Scenario {
+        name: parts.name,
+        description: parts.description,
+        text,
+        runs,
+    })
+}
+
+/// Copies the plant's `key` (geometry or a motor) into the controller's f32 parameters.
+fn follow_plant(config: &mut SimConfig, key: &str) {
+    fn cast<A: Serialize, B: serde::de::DeserializeOwned>(a: &A) -> Option<B> {
+        toml::Value::try_from(a).ok()?.try_into().ok()
+    }
+    let c = &mut config.controller;
+    let p = &config.plant;
+    match key {
+        "geometry" => {
+            if let Some(g) = cast(&p.geometry) {
+                c.geometry = g;
+            }
+        }
+        "joint_motor" => {
+            if let Some(m) = cast(&p.joint_motor) {
+                c.joint_motor = m;
+            }
+        }
+        "wheel_motor" => {
+            if let Some(m) = cast(&p.wheel_motor) {
+                c.wheel_motor = m;
+            }
+        }
+        _ => {}
+    }
+}
