@@ -1,8 +1,10 @@
 //! The controller: one `step` from sensor readings and a setpoint to twelve motor torques.
 
-use crate::io::{motor_index, Command, HeightReference, LegTorques, Sensors, Setpoint, Status};
-use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalSource, VerticalState};
-use wlv_kin::{JointAngles, LegId, Posture, Real, Vec2, Vec3};
+use crate::io::{Command, LegTorques, Sensors, Setpoint, Status};
+use crate::motor::limit_leg;
+use crate::{posture, skyhook, vmc};
+use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
+use wlv_kin::{JointAngles, LegId, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry};
 
 /// What the controller computed for one leg in its last step (for logging and plots).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -178,6 +180,7 @@ impl<T: Real> Controller<T> {
         cmd
     }
 
+    /// One step on valid input, as the thesis's Fig 6-1 draws it.
     fn compute(&mut self, s: &Sensors<T>, sp: &Setpoint<T>) -> Command<T> {
         let p = &self.params;
         let st = &mut self.state;
@@ -187,176 +190,82 @@ impl<T: Real> Controller<T> {
         let mut status = Status::default();
         let mut diag = Diagnostics::default();
 
-        // measured leg state
+        // the measured leg state, and the stand height it gives with the IMU's attitude
         let mut q = [JointAngles::default(); 4];
         let mut q_dot = [JointAngles::default(); 4];
-        for ((qi, qdi), l) in q.iter_mut().zip(q_dot.iter_mut()).zip(s.legs.iter()) {
-            *qi = JointAngles::new(l.hip_rad, l.knee_rad);
-            *qdi = JointAngles::new(l.hip_rad_s, l.knee_rad_s);
-        }
-
-        // stand height from the encoders: wheel centres into a level frame by the IMU's roll
-        // and pitch, then the centre of mass's height above their mean
+        measured_joints(s, &mut q, &mut q_dot);
         let attitude = s.imu.attitude;
         let level_from_body =
             wlv_kin::Attitude::new(attitude.roll_rad, attitude.pitch_rad, T::ZERO)
                 .world_from_body();
-        let mut mean_z = T::ZERO;
-        for (leg, qi) in LegId::ALL.iter().zip(q.iter()) {
-            mean_z += (level_from_body * g.wheel_in_body(*leg, *qi)).z;
-        }
-        let stand_height = -mean_z / T::from_f64(4.0);
+        let stand_height = stand_height(g, &level_from_body, &q);
         diag.measured_stand_height_m = stand_height;
 
         // world height and vertical speed of the centre of mass
-        let kinematic_world = stand_height + g.wheel_radius_m;
-        let vs = &mut st.vertical;
-        match p.estimator.source {
-            VerticalSource::Imu => {
-                // the IMU's estimate, or its vertical velocity integrated from a start on
-                // flat ground
-                vs.velocity_m_s = if s.imu.has_velocity {
-                    s.imu.velocity_m_s.z
-                } else {
-                    T::ZERO
-                };
-                vs.height_m = if s.imu.has_height {
-                    s.imu.height_m
-                } else if vs.started && s.imu.has_velocity {
-                    vs.height_m + vs.velocity_m_s * dt
-                } else {
-                    kinematic_world
-                };
-                vs.started = true;
-            }
-            VerticalSource::Inertial => {
-                let f = (level_from_body * s.imu.linear_acceleration_m_s2).z;
-                p.estimator.update(vs, f, kinematic_world, dt);
-            }
-        }
-        let world_height = vs.height_m;
-        let vertical_velocity = vs.velocity_m_s;
-        diag.world_height_estimate_m = world_height;
-        diag.vertical_velocity_estimate_m_s = vertical_velocity;
+        let vertical = p.estimator.estimate(
+            &mut st.vertical,
+            &s.imu,
+            &level_from_body,
+            stand_height + g.wheel_radius_m,
+            dt,
+        );
+        diag.world_height_estimate_m = vertical.height_m;
+        diag.vertical_velocity_estimate_m_s = vertical.velocity_m_s;
 
-        // the posture handed to the leg-vector calculator
-        let base_height = match sp.height_reference {
-            HeightReference::Ground => sp.height_m,
-            HeightReference::World => sp.height_m - g.wheel_radius_m,
-        };
-        let mut posture = Posture {
-            roll_rad: sp.roll_rad,
-            pitch_rad: sp.pitch_rad,
-            stand_height_m: base_height,
-        };
-        if p.mode == Mode::Attitude {
-            let a = &p.attitude;
-            if a.pitch_enabled {
-                let t = a.pitch.update(
-                    &mut st.pitch,
-                    sp.pitch_rad.rad_to_deg(),
-                    attitude.pitch_rad.rad_to_deg(),
-                    dt,
-                );
-                posture.pitch_rad += t.output.deg_to_rad();
-                diag.pitch_pid = t;
+        // the posture handed to the leg-vector calculator: in attitude mode the virtual
+        // desired posture (6.2), then the posture limits
+        let set_height = posture::set_stand_height(sp, g.wheel_radius_m);
+        let wanted = if p.mode == Mode::Attitude {
+            let states = posture::LoopStates {
+                pitch: &mut st.pitch,
+                roll: &mut st.roll,
+                height: &mut st.height,
+            };
+            let measured = posture::Measured {
+                roll_rad: attitude.roll_rad,
+                pitch_rad: attitude.pitch_rad,
+                stand_height_m: stand_height,
+                world_height_m: vertical.height_m,
+            };
+            posture::virtual_posture(&p.attitude, states, sp, set_height, measured, dt, &mut diag)
+        } else {
+            Posture {
+                roll_rad: sp.roll_rad,
+                pitch_rad: sp.pitch_rad,
+                stand_height_m: set_height,
             }
-            if a.roll_enabled {
-                let t = a.roll.update(
-                    &mut st.roll,
-                    sp.roll_rad.rad_to_deg(),
-                    attitude.roll_rad.rad_to_deg(),
-                    dt,
-                );
-                posture.roll_rad += t.output.deg_to_rad();
-                diag.roll_pid = t;
-            }
-            if a.height_enabled {
-                let measured = match sp.height_reference {
-                    HeightReference::Ground => stand_height,
-                    HeightReference::World => world_height,
-                };
-                let t = a.height.update(&mut st.height, sp.height_m, measured, dt);
-                posture.stand_height_m += t.output;
-                diag.height_pid = t;
-            }
-        }
-        let lim = &p.posture_limits;
-        let limited = Posture {
-            roll_rad: posture
-                .roll_rad
-                .clamp_to(-lim.max_tilt_rad, lim.max_tilt_rad),
-            pitch_rad: posture
-                .pitch_rad
-                .clamp_to(-lim.max_tilt_rad, lim.max_tilt_rad),
-            stand_height_m: posture
-                .stand_height_m
-                .clamp_to(lim.min_stand_height_m, lim.max_stand_height_m),
         };
-        status.posture_limited = limited != posture;
+        let (limited, moved) = p.posture_limits.apply(wanted);
+        status.posture_limited = moved;
         diag.virtual_posture = limited;
 
         // leg vectors (Eq 2-8); the inputs are finite here, so this cannot fail
         let vectors = g.leg_vectors(limited).unwrap_or_default();
 
-        // skyhook: each hip's world height and vertical speed against the desired body pose
-        let mut sky_force = [T::ZERO; 4];
-        if p.mode == Mode::Skyhook {
-            let sk = &p.skyhook;
-            let z_des = base_height + g.wheel_radius_m;
+        // skyhook: each hip against the desired body pose in the world
+        let sky_force = if p.mode == Mode::Skyhook {
+            let body = skyhook::BodyState {
+                level_from_body,
+                angular_velocity_rad_s: s.imu.angular_velocity_rad_s,
+                height_m: vertical.height_m,
+                vertical_speed_m_s: vertical.velocity_m_s,
+            };
             let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
-            let v_z = vertical_velocity;
-            let w = level_from_body * s.imu.angular_velocity_rad_s;
-            // the weight's static shares: the front pair carries W (-x_rear) / (x_front - x_rear)
-            let weight = sk.supported_mass_kg * T::from_f64(crate::GRAVITY_M_S2);
-            let axle_x = |a: LegId, b: LegId| {
-                (g.hip_frame_origin_in_body(a).x + g.hip_frame_origin_in_body(b).x)
-                    / T::from_f64(2.0)
-            };
-            let x_front = axle_x(LegId::FrontLeft, LegId::FrontRight);
-            let x_rear = axle_x(LegId::RearLeft, LegId::RearRight);
-            let span = x_front - x_rear;
-            let front_share = if span > T::from_f64(1e-6) {
-                (-x_rear / span).clamp_to(T::ZERO, T::ONE)
-            } else {
-                T::from_f64(0.5)
-            };
-            let half = T::from_f64(0.5);
-            for ((f, leg), integral) in sky_force
-                .iter_mut()
-                .zip(LegId::ALL)
-                .zip(st.skyhook_integral_n.iter_mut())
-            {
-                let share = if leg.is_front() {
-                    front_share
-                } else {
-                    T::ONE - front_share
-                };
-                let carried = weight * half * share;
-                let h = level_from_body * g.hip_frame_origin_in_body(leg);
-                let h_des = want * g.hip_frame_origin_in_body(leg);
-                // (w x h).z
-                let v_hip = v_z + w.x * h.y - w.y * h.x;
-                let error = (z_des + h_des.z) - (world_height + h.z);
-                // the integral sees the tilt only: the heave's low frequencies are the
-                // estimator's (it follows the legs there), an integral on them would fight it
-                let tilt_error = h_des.z - h.z;
-                *integral = (*integral + sk.ki * tilt_error * dt).clamp_to(-carried, carried);
-                // the force on the wheel, up positive, is minus the lift on the hip
-                *f = -(carried + sk.kpz * error - sk.kdz * v_hip + *integral);
-            }
-        }
-
-        // the wheel speed set point, rate-limited if asked
-        let wheel_target = if p.wheel.max_accel_rad_s2 > T::ZERO {
-            let step = p.wheel.max_accel_rad_s2 * dt;
-            let t = &mut st.wheel_speed_target_rad_s;
-            *t += (sp.wheel_speed_rad_s - *t).clamp_to(-step, step);
-            *t
+            p.skyhook.wheel_forces(
+                g,
+                &body,
+                set_height + g.wheel_radius_m,
+                &want,
+                &mut st.skyhook_integral_n,
+                dt,
+            )
         } else {
-            sp.wheel_speed_rad_s
+            [T::ZERO; 4]
         };
 
+        let wheel_target =
+            p.wheel
+                .target(&mut st.wheel_speed_target_rad_s, sp.wheel_speed_rad_s, dt);
         let ik_kp = p.ik_comp_kp_nm_per_rad();
         let mut legs = [LegTorques::default(); 4];
         for (i, leg) in LegId::ALL.iter().enumerate() {
@@ -371,8 +280,8 @@ impl<T: Real> Controller<T> {
                 continue;
             };
             // desired joint angles: the IK of the leg vector, clamped into the workspace
-            let ik = links.ik_clamped(leg.branch(), v.in_hip_m, p.ik_margin_rad);
-            let (q_des, target) = match ik {
+            let (q_des, target) = match links.ik_clamped(leg.branch(), v.in_hip_m, p.ik_margin_rad)
+            {
                 Ok(c) => {
                     if c.clamped {
                         status.ik_clamped |= 1 << i;
@@ -391,105 +300,90 @@ impl<T: Real> Controller<T> {
             d.desired_angles = q_des;
 
             let (hip, knee) = match p.mode {
-                Mode::Position => {
-                    let pd = &p.position;
-                    let peak = p.joint_motor.peak_torque_nm;
-                    let mut out = [T::ZERO; 2];
-                    if let Some(integral) = st.joint_integral_nm.get_mut(i) {
-                        let errors = [
-                            (q_des.hip_rad - qi.hip_rad, qdi.hip_rad),
-                            (q_des.knee_rad - qi.knee_rad, qdi.knee_rad),
-                        ];
-                        for ((o, acc), (e, rate)) in
-                            out.iter_mut().zip(integral.iter_mut()).zip(errors)
-                        {
-                            *acc = (*acc + pd.ki_nm_per_rad_s * e * dt).clamp_to(-peak, peak);
-                            *o = pd.kp_nm_per_rad * e - pd.kd_nm_s_per_rad * rate + *acc;
-                        }
-                    }
-                    (out[0], out[1])
-                }
+                Mode::Position => match st.joint_integral_nm.get_mut(i) {
+                    Some(integral) => p.position.torques(
+                        integral,
+                        q_des,
+                        *qi,
+                        *qdi,
+                        p.joint_motor.peak_torque_nm,
+                        dt,
+                    ),
+                    None => (T::ZERO, T::ZERO),
+                },
                 Mode::Skyhook => {
-                    let vmc = &p.vmc;
-                    let fx = vmc.kpx * (target.x - measured.x) - vmc.kdx * velocity.x;
+                    let fx = vmc::forward_force(&p.vmc, target, measured, velocity);
                     let fz = sky_force.get(i).copied().unwrap_or(T::ZERO)
                         + p.skyhook.leg_kdz * velocity.y;
                     d.virtual_force_n = Vec2::new(fx, fz);
-                    let tau = links.joint_torques(*qi, Vec2::new(fx, -fz));
-                    (tau.hip_nm, tau.knee_nm)
+                    vmc::joint_torques(&links, *qi, d.virtual_force_n)
                 }
                 Mode::Vmc | Mode::VmcIk | Mode::GroundRelative | Mode::Attitude => {
-                    // Eq 4-6, 4-7 with z up (z = -y) and zero desired velocities: differentiating
-                    // the virtual posture feeds its noise into the dampers
-                    let vmc = &p.vmc;
-                    let fx = vmc.kpx * (target.x - measured.x) - vmc.kdx * velocity.x;
-                    let fz = vmc.kpz * (measured.y - target.y) + vmc.kdz * velocity.y;
-                    d.virtual_force_n = Vec2::new(fx, fz);
-                    // Eq 4-10, the force in (x, down)
-                    let tau = links.joint_torques(*qi, Vec2::new(fx, -fz));
+                    d.virtual_force_n = vmc::virtual_force(&p.vmc, target, measured, velocity);
+                    let tau = vmc::joint_torques(&links, *qi, d.virtual_force_n);
                     // 6.3: inverse-kinematics compensation
                     let kp = if p.mode == Mode::Vmc { T::ZERO } else { ik_kp };
-                    (
-                        tau.hip_nm + kp * (q_des.hip_rad - qi.hip_rad),
-                        tau.knee_nm + kp * (q_des.knee_rad - qi.knee_rad),
-                    )
+                    vmc::ik_compensation(tau, kp, q_des, *qi)
                 }
             };
 
-            // wheel speed PI, the integrator held within the motor's peak
-            let w = &p.wheel;
-            let peak = p.wheel_motor.peak_torque_nm;
-            let err = wheel_target - ls.wheel_rad_s;
-            let mut wheel = T::ZERO;
-            if let Some(integral) = st.wheel_integral_nm.get_mut(i) {
-                *integral = (*integral + w.ki_nm_per_rad * err * dt).clamp_to(-peak, peak);
-                wheel = w.kp_nm_s_per_rad * err + *integral;
-            }
-
-            // motor limits
-            let mut limited = [T::ZERO; 3];
-            for (j, (torque, speed)) in [
-                (hip, ls.hip_rad_s),
-                (knee, ls.knee_rad_s),
-                (wheel, ls.wheel_rad_s),
-            ]
-            .into_iter()
-            .enumerate()
-            {
-                let motor = if j == 2 {
-                    &p.wheel_motor
-                } else {
-                    &p.joint_motor
-                };
-                let (t, cut, by_speed) = motor.limit(torque, speed);
-                let bit = 1u16 << motor_index(*leg, j);
-                if cut {
-                    status.torque_limited |= bit;
-                }
-                if by_speed {
-                    status.speed_limited |= bit;
-                }
-                if let (Some(slot), Some(total)) = (
-                    limited.get_mut(j),
-                    st.time_over_continuous_s.get_mut(motor_index(*leg, j)),
-                ) {
-                    *slot = t;
-                    if t.abs() > motor.continuous_torque_nm {
-                        *total += dt;
-                    }
-                }
-            }
-            let [h, k, wl] = limited;
-            *out = LegTorques {
-                hip_nm: h,
-                knee_nm: k,
-                wheel_nm: wl,
+            let wheel = match st.wheel_integral_nm.get_mut(i) {
+                Some(integral) => p.wheel.torque(
+                    integral,
+                    wheel_target - ls.wheel_rad_s,
+                    p.wheel_motor.peak_torque_nm,
+                    dt,
+                ),
+                None => T::ZERO,
             };
+
+            *out = limit_leg(
+                &p.joint_motor,
+                &p.wheel_motor,
+                *leg,
+                [
+                    (hip, ls.hip_rad_s),
+                    (knee, ls.knee_rad_s),
+                    (wheel, ls.wheel_rad_s),
+                ],
+                &mut status,
+                &mut st.time_over_continuous_s,
+                dt,
+            );
         }
         status.time_over_continuous_s = st.time_over_continuous_s;
         st.diagnostics = diag;
         Command { legs, status }
     }
+}
+
+/// The encoders' joint angles and speeds per leg.
+#[inline]
+fn measured_joints<T: Real>(
+    s: &Sensors<T>,
+    q: &mut [JointAngles<T>; 4],
+    q_dot: &mut [JointAngles<T>; 4],
+) {
+    for ((qi, qdi), l) in q.iter_mut().zip(q_dot.iter_mut()).zip(s.legs.iter()) {
+        *qi = JointAngles::new(l.hip_rad, l.knee_rad);
+        *qdi = JointAngles::new(l.hip_rad_s, l.knee_rad_s);
+    }
+}
+
+/// The stand height from the encoders: the wheel centres put into a level frame by the IMU's
+/// roll and pitch, then the centre of mass's height above their mean (2.5's construction
+/// plane).
+#[inline]
+fn stand_height<T: Real>(
+    g: &VehicleGeometry<T>,
+    level_from_body: &Mat3<T>,
+    q: &[JointAngles<T>; 4],
+) -> T {
+    let mut mean_z = T::ZERO;
+    for (leg, qi) in LegId::ALL.iter().zip(q.iter()) {
+        mean_z += (*level_from_body * g.wheel_in_body(*leg, *qi)).z;
+    }
+    -mean_z / T::from_f64(4.0)
 }
 
 /// Synthesises the sensor readings of a vehicle standing at rest in a posture, from the

@@ -20,7 +20,8 @@
 //! `(s^2 + 2 zeta wc s + wc^2)(s + wb)`. Above the crossover the legs still leak in by about
 //! `(2 zeta wc + wb) / w`: the estimate follows a fifth of a bump at five times `wc`.
 
-use wlv_kin::Real;
+use crate::io::Imu;
+use wlv_kin::{Mat3, Real};
 
 /// Where the controller takes the body's world height and vertical speed from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -121,6 +122,46 @@ impl<T: Real> VerticalEstimator<T> {
         state.accel_bias_m_s2 -= k3 * error * dt_s;
         state.velocity_m_s += (accel - state.accel_bias_m_s2 + k2 * error) * dt_s;
         *state
+    }
+}
+
+impl<T: Real> VerticalEstimator<T> {
+    /// The vertical state from this step's readings, by the configured source: the IMU's own
+    /// estimate (its height, or its vertical velocity integrated from the legs' height at the
+    /// first step, which assumes flat ground there), or the complementary filter of
+    /// [`VerticalEstimator::update`] on the accelerometer levelled by `level_from_body`.
+    /// `leg_height_m` is the centre of mass's height above the ground from the encoders.
+    #[inline]
+    pub fn estimate(
+        &self,
+        state: &mut VerticalState<T>,
+        imu: &Imu<T>,
+        level_from_body: &Mat3<T>,
+        leg_height_m: T,
+        dt_s: T,
+    ) -> VerticalState<T> {
+        match self.source {
+            VerticalSource::Imu => {
+                state.velocity_m_s = if imu.has_velocity {
+                    imu.velocity_m_s.z
+                } else {
+                    T::ZERO
+                };
+                state.height_m = if imu.has_height {
+                    imu.height_m
+                } else if state.started && imu.has_velocity {
+                    state.height_m + state.velocity_m_s * dt_s
+                } else {
+                    leg_height_m
+                };
+                state.started = true;
+                *state
+            }
+            VerticalSource::Inertial => {
+                let f = (*level_from_body * imu.linear_acceleration_m_s2).z;
+                self.update(state, f, leg_height_m, dt_s)
+            }
+        }
     }
 }
 

@@ -24,7 +24,12 @@ mod io;
 mod motor;
 mod params;
 mod pid;
+mod posture;
+mod servo;
+mod skyhook;
 pub mod trace;
+mod vmc;
+mod wheel;
 
 pub use controller::{sensors_at_rest, Controller, ControllerState, Diagnostics, LegDiagnostics};
 pub use error::ParamError;

@@ -1,6 +1,7 @@
 //! Motor limits: peak torque, and torque falling linearly to zero at the no-load speed.
 
-use wlv_kin::Real;
+use crate::io::{motor_index, LegTorques, Status};
+use wlv_kin::{LegId, Real};
 
 /// The ratings of one kind of motor (Table 2-1).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,5 +78,88 @@ impl<T: Real> MotorLimits<T> {
         let by_speed = magnitude <= self.peak_torque_nm;
         let cut = if positive { available } else { -available };
         (cut, true, by_speed)
+    }
+}
+
+/// A leg's (torque, speed) pairs (hip, knee, wheel) cut by their motors. Each cut sets
+/// the joint's bit in `status` (`torque_limited`, and `speed_limited` when the torque-speed
+/// line did it); time above the continuous torque accumulates in `over_continuous_s`.
+#[inline]
+pub(crate) fn limit_leg<T: Real>(
+    joint_motor: &MotorLimits<T>,
+    wheel_motor: &MotorLimits<T>,
+    leg: LegId,
+    torque_and_speed: [(T, T); 3],
+    status: &mut Status<T>,
+    over_continuous_s: &mut [T; 12],
+    dt: T,
+) -> LegTorques<T> {
+    let mut limited = [T::ZERO; 3];
+    for (j, (torque, speed)) in torque_and_speed.into_iter().enumerate() {
+        let motor = if j == 2 { wheel_motor } else { joint_motor };
+        let (t, cut, by_speed) = motor.limit(torque, speed);
+        let bit = 1u16 << motor_index(leg, j);
+        if cut {
+            status.torque_limited |= bit;
+        }
+        if by_speed {
+            status.speed_limited |= bit;
+        }
+        if let (Some(slot), Some(total)) = (
+            limited.get_mut(j),
+            over_continuous_s.get_mut(motor_index(leg, j)),
+        ) {
+            *slot = t;
+            if t.abs() > motor.continuous_torque_nm {
+                *total += dt;
+            }
+        }
+    }
+    let [hip_nm, knee_nm, wheel_nm] = limited;
+    LegTorques {
+        hip_nm,
+        knee_nm,
+        wheel_nm,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_leg_is_cut_joint_by_joint_and_flagged() {
+        let (j, w) = (
+            MotorLimits::<f64>::thesis_joint(),
+            MotorLimits::<f64>::thesis_wheel(),
+        );
+        let mut status = Status::default();
+        let mut over = [0.0; 12];
+        let half = j.no_load_speed_rad_s / 2.0;
+        let out = limit_leg(
+            &j,
+            &w,
+            LegId::RearLeft,
+            [(200.0, 0.0), (60.0, half), (-30.0, 0.0)],
+            &mut status,
+            &mut over,
+            0.001,
+        );
+        // hip: the 150 N m peak; knee: 60 is under the 75 N m left at half the no-load speed
+        // but over the 50 continuous; wheel: the 27 N m peak
+        assert_eq!(
+            (out.hip_nm, out.knee_nm, out.wheel_nm),
+            (150.0, 60.0, -27.0)
+        );
+        let (hip, knee, wheel) = (
+            motor_index(LegId::RearLeft, 0),
+            motor_index(LegId::RearLeft, 1),
+            motor_index(LegId::RearLeft, 2),
+        );
+        assert_eq!(status.torque_limited, (1 << hip) | (1 << wheel));
+        assert_eq!(status.speed_limited, 0);
+        assert_eq!((over[hip], over[knee], over[wheel]), (0.001, 0.001, 0.001));
+        let other: f64 = over.iter().sum::<f64>() - 0.003;
+        assert!(other.abs() < 1e-15);
     }
 }
