@@ -309,122 +309,19 @@ impl<T: Real> Params<T> {
     /// Checks every field; the error names the field (as its path in `Params`) and the
     /// allowed range.
     pub fn validate(&self) -> Result<(), ParamError<T>> {
-        let z = T::ZERO;
         self.geometry.validate().map_err(ParamError::Geometry)?;
-        let v = &self.vmc;
-        check("vmc.kpx", v.kpx, v.kpx >= z, ">= 0 N/m")?;
-        check("vmc.kdx", v.kdx, v.kdx >= z, ">= 0 N s/m")?;
-        check(
-            "vmc.kpz",
-            v.kpz,
-            v.kpz > z,
-            "> 0 N/m (the legs must carry the body)",
-        )?;
-        check("vmc.kdz", v.kdz, v.kdz >= z, ">= 0 N s/m")?;
+        self.vmc.validate()?;
         check(
             "ik_comp_kp_nm_per_deg",
             self.ik_comp_kp_nm_per_deg,
-            self.ik_comp_kp_nm_per_deg >= z,
+            self.ik_comp_kp_nm_per_deg >= T::ZERO,
             ">= 0 N m/deg",
         )?;
-        let p = &self.position;
-        check(
-            "position.kp_nm_per_rad",
-            p.kp_nm_per_rad,
-            p.kp_nm_per_rad > z,
-            "> 0",
-        )?;
-        check(
-            "position.kd_nm_s_per_rad",
-            p.kd_nm_s_per_rad,
-            p.kd_nm_s_per_rad >= z,
-            ">= 0",
-        )?;
-        check(
-            "position.ki_nm_per_rad_s",
-            p.ki_nm_per_rad_s,
-            p.ki_nm_per_rad_s >= z,
-            ">= 0",
-        )?;
-        let sk = &self.skyhook;
-        for (field, v) in [
-            ("skyhook.kpz", sk.kpz),
-            ("skyhook.kdz", sk.kdz),
-            ("skyhook.leg_kdz", sk.leg_kdz),
-            ("skyhook.supported_mass_kg", sk.supported_mass_kg),
-            ("skyhook.ki", sk.ki),
-        ] {
-            check(field, v, v >= z, ">= 0")?;
-        }
-        let e = &self.estimator;
-        check(
-            "estimator.crossover_hz",
-            e.crossover_hz,
-            e.crossover_hz > z && e.crossover_hz <= T::from_f64(50.0),
-            "> 0 and <= 50 (well below the control rate)",
-        )?;
-        check(
-            "estimator.damping",
-            e.damping,
-            e.damping > z && e.damping <= T::from_f64(10.0),
-            "> 0 and <= 10",
-        )?;
-        check(
-            "estimator.bias_crossover_hz",
-            e.bias_crossover_hz,
-            e.bias_crossover_hz >= z && e.bias_crossover_hz < e.crossover_hz,
-            ">= 0 and below estimator.crossover_hz",
-        )?;
-        let a = &self.attitude;
-        check_pid(
-            [
-                "attitude.pitch.kp",
-                "attitude.pitch.ki",
-                "attitude.pitch.kd",
-                "attitude.pitch.d_filter_hz",
-                "attitude.pitch.output_limit",
-            ],
-            &a.pitch,
-        )?;
-        check_pid(
-            [
-                "attitude.roll.kp",
-                "attitude.roll.ki",
-                "attitude.roll.kd",
-                "attitude.roll.d_filter_hz",
-                "attitude.roll.output_limit",
-            ],
-            &a.roll,
-        )?;
-        check_pid(
-            [
-                "attitude.height.kp",
-                "attitude.height.ki",
-                "attitude.height.kd",
-                "attitude.height.d_filter_hz",
-                "attitude.height.output_limit",
-            ],
-            &a.height,
-        )?;
-        let w = &self.wheel;
-        check(
-            "wheel.kp_nm_s_per_rad",
-            w.kp_nm_s_per_rad,
-            w.kp_nm_s_per_rad >= z,
-            ">= 0",
-        )?;
-        check(
-            "wheel.ki_nm_per_rad",
-            w.ki_nm_per_rad,
-            w.ki_nm_per_rad >= z,
-            ">= 0",
-        )?;
-        check(
-            "wheel.max_accel_rad_s2",
-            w.max_accel_rad_s2,
-            w.max_accel_rad_s2 >= z,
-            ">= 0 (0: no limit)",
-        )?;
+        self.position.validate()?;
+        self.skyhook.validate()?;
+        self.estimator.validate()?;
+        self.attitude.validate()?;
+        self.wheel.validate()?;
         check_motor(
             [
                 "joint_motor.peak_torque_nm",
@@ -441,30 +338,181 @@ impl<T: Real> Params<T> {
             ],
             &self.wheel_motor,
         )?;
-        let l = &self.posture_limits;
+        self.posture_limits.validate()?;
+        check(
+            "ik_margin_rad",
+            self.ik_margin_rad,
+            self.ik_margin_rad >= T::ZERO && self.ik_margin_rad < T::from_f64(0.5),
+            "0 <= margin < 0.5 rad",
+        )
+    }
+}
+
+impl<T: Real> VmcGains<T> {
+    /// Checks every gain (field names under `vmc.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        check("vmc.kpx", self.kpx, self.kpx >= z, ">= 0 N/m")?;
+        check("vmc.kdx", self.kdx, self.kdx >= z, ">= 0 N s/m")?;
+        check(
+            "vmc.kpz",
+            self.kpz,
+            self.kpz > z,
+            "> 0 N/m (the legs must carry the body)",
+        )?;
+        check("vmc.kdz", self.kdz, self.kdz >= z, ">= 0 N s/m")
+    }
+}
+
+impl<T: Real> PositionGains<T> {
+    /// Checks every gain (field names under `position.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        check(
+            "position.kp_nm_per_rad",
+            self.kp_nm_per_rad,
+            self.kp_nm_per_rad > z,
+            "> 0",
+        )?;
+        check(
+            "position.kd_nm_s_per_rad",
+            self.kd_nm_s_per_rad,
+            self.kd_nm_s_per_rad >= z,
+            ">= 0",
+        )?;
+        check(
+            "position.ki_nm_per_rad_s",
+            self.ki_nm_per_rad_s,
+            self.ki_nm_per_rad_s >= z,
+            ">= 0",
+        )
+    }
+}
+
+impl<T: Real> SkyhookGains<T> {
+    /// Checks every gain (field names under `skyhook.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        for (field, v) in [
+            ("skyhook.kpz", self.kpz),
+            ("skyhook.kdz", self.kdz),
+            ("skyhook.leg_kdz", self.leg_kdz),
+            ("skyhook.supported_mass_kg", self.supported_mass_kg),
+            ("skyhook.ki", self.ki),
+        ] {
+            check(field, v, v >= z, ">= 0")?;
+        }
+        Ok(())
+    }
+}
+
+impl<T: Real> VerticalEstimator<T> {
+    /// Checks the filter's frequencies and damping (field names under `estimator.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        check(
+            "estimator.crossover_hz",
+            self.crossover_hz,
+            self.crossover_hz > z && self.crossover_hz <= T::from_f64(50.0),
+            "> 0 and <= 50 (well below the control rate)",
+        )?;
+        check(
+            "estimator.damping",
+            self.damping,
+            self.damping > z && self.damping <= T::from_f64(10.0),
+            "> 0 and <= 10",
+        )?;
+        check(
+            "estimator.bias_crossover_hz",
+            self.bias_crossover_hz,
+            self.bias_crossover_hz >= z && self.bias_crossover_hz < self.crossover_hz,
+            ">= 0 and below estimator.crossover_hz",
+        )
+    }
+}
+
+impl<T: Real> AttitudeLoops<T> {
+    /// Checks the three loops' PIDs (field names under `attitude.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        check_pid(
+            [
+                "attitude.pitch.kp",
+                "attitude.pitch.ki",
+                "attitude.pitch.kd",
+                "attitude.pitch.d_filter_hz",
+                "attitude.pitch.output_limit",
+            ],
+            &self.pitch,
+        )?;
+        check_pid(
+            [
+                "attitude.roll.kp",
+                "attitude.roll.ki",
+                "attitude.roll.kd",
+                "attitude.roll.d_filter_hz",
+                "attitude.roll.output_limit",
+            ],
+            &self.roll,
+        )?;
+        check_pid(
+            [
+                "attitude.height.kp",
+                "attitude.height.ki",
+                "attitude.height.kd",
+                "attitude.height.d_filter_hz",
+                "attitude.height.output_limit",
+            ],
+            &self.height,
+        )
+    }
+}
+
+impl<T: Real> WheelGains<T> {
+    /// Checks the wheel loop (field names under `wheel.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        check(
+            "wheel.kp_nm_s_per_rad",
+            self.kp_nm_s_per_rad,
+            self.kp_nm_s_per_rad >= z,
+            ">= 0",
+        )?;
+        check(
+            "wheel.ki_nm_per_rad",
+            self.ki_nm_per_rad,
+            self.ki_nm_per_rad >= z,
+            ">= 0",
+        )?;
+        check(
+            "wheel.max_accel_rad_s2",
+            self.max_accel_rad_s2,
+            self.max_accel_rad_s2 >= z,
+            ">= 0 (0: no limit)",
+        )
+    }
+}
+
+impl<T: Real> PostureLimits<T> {
+    /// Checks the limits (field names under `posture_limits.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
         check(
             "posture_limits.max_tilt_rad",
-            l.max_tilt_rad,
-            l.max_tilt_rad > z && l.max_tilt_rad < T::FRAC_PI_2,
+            self.max_tilt_rad,
+            self.max_tilt_rad > z && self.max_tilt_rad < T::FRAC_PI_2,
             "0 < max tilt < pi/2 rad",
         )?;
         check(
             "posture_limits.min_stand_height_m",
-            l.min_stand_height_m,
-            l.min_stand_height_m > z,
+            self.min_stand_height_m,
+            self.min_stand_height_m > z,
             "> 0 m",
         )?;
         check(
             "posture_limits.max_stand_height_m",
-            l.max_stand_height_m,
-            l.max_stand_height_m > l.min_stand_height_m,
+            self.max_stand_height_m,
+            self.max_stand_height_m > self.min_stand_height_m,
             "> posture_limits.min_stand_height_m",
-        )?;
-        check(
-            "ik_margin_rad",
-            self.ik_margin_rad,
-            self.ik_margin_rad >= z && self.ik_margin_rad < T::from_f64(0.5),
-            "0 <= margin < 0.5 rad",
         )
     }
 }

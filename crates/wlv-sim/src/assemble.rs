@@ -9,7 +9,7 @@
 //! wlv-kin (positive from forward toward down).
 
 use crate::convert::v3;
-use crate::{Ground, SimConfig, SimError};
+use crate::{Ground, Plant, SimConfig, SimError};
 use rapier3d::prelude::*;
 use wlv_kin::LegId;
 
@@ -78,13 +78,43 @@ pub fn assemble(
     solver_iterations: usize,
 ) -> Result<Assembly, SimError> {
     let plant = &config.plant;
-    let (start_x_m, dt_s, drop_m, model) = (
-        config.start_x_m,
-        config.physics_dt_s,
-        config.drop_height_m,
-        config.joints,
-    );
-    let g = &plant.geometry;
+    let mut world = new_world(plant, config.physics_dt_s, solver_iterations);
+    let ground = insert_ground(
+        &mut world,
+        plant,
+        terrain,
+        (config.start_x_m - 2.0, x_end_m + 2.0),
+    )?;
+    let com_z = start_height(plant, terrain, config.start_x_m) + config.drop_height_m;
+    let start = Vector::new(config.start_x_m as Real, 0.0, com_z as Real);
+    let body = insert_body(&mut world, plant, start);
+    let mut legs = Vec::with_capacity(4);
+    for leg in LegId::ALL {
+        legs.push(insert_leg(
+            &mut world,
+            plant,
+            body,
+            leg,
+            start,
+            config.joints,
+        )?);
+    }
+    let legs: [LegParts; 4] = legs
+        .try_into()
+        .map_err(|_| SimError::Assembly("expected four legs"))?;
+    if config.joints == JointModel::Multibody {
+        set_default_angles(&mut world, &plant.geometry, &legs)?;
+    }
+    Ok(Assembly {
+        world,
+        body,
+        legs,
+        ground,
+    })
+}
+
+/// An empty world: gravity, the step, the solver iterations and the contact softness.
+fn new_world(plant: &Plant, dt_s: f64, solver_iterations: usize) -> PhysicsWorld {
     let mut world = PhysicsWorld {
         gravity: Vector::new(0.0, 0.0, -9.80665),
         ..PhysicsWorld::default()
@@ -95,15 +125,23 @@ pub fn assemble(
         plant.contact_natural_frequency_hz as Real,
         plant.contact_damping_ratio as Real,
     );
+    world
+}
 
-    // ground
-    let mesh = terrain.mesh(start_x_m - 2.0, x_end_m + 2.0, GROUND_HALF_WIDTH_M);
+/// The ground as a trimesh over `x_range` (see [`Ground::mesh`]).
+fn insert_ground(
+    world: &mut PhysicsWorld,
+    plant: &Plant,
+    terrain: &Ground,
+    (x0, x1): (f64, f64),
+) -> Result<ColliderHandle, SimError> {
+    let mesh = terrain.mesh(x0, x1, GROUND_HALF_WIDTH_M);
     let vertices: Vec<Vector> = mesh
         .vertices
         .iter()
         .map(|p| Vector::new(p[0] as Real, p[1] as Real, p[2] as Real))
         .collect();
-    let ground_collider = ColliderBuilder::trimesh_with_flags(
+    let collider = ColliderBuilder::trimesh_with_flags(
         vertices,
         mesh.triangles,
         TriMeshFlags::FIX_INTERNAL_EDGES,
@@ -111,20 +149,27 @@ pub fn assemble(
     .map_err(|e| SimError::Terrain(format!("{e:?}")))?
     .friction(plant.friction as Real)
     .build();
-    let ground = world.colliders.insert(ground_collider);
+    Ok(world.colliders.insert(collider))
+}
 
-    // body: its centre of mass high enough that the lowest wheel clears the ground by drop_m
-    let wheel_z: Vec<f64> = LegId::ALL
+/// The centre of mass's height at which, in the default posture, the lowest wheel just
+/// touches the ground, m.
+fn start_height(plant: &Plant, terrain: &Ground, start_x_m: f64) -> f64 {
+    let g = &plant.geometry;
+    LegId::ALL
         .iter()
         .map(|&leg| {
             let w = g.wheel_in_body(leg, g.default_angles(leg));
             terrain.height_at(start_x_m + w.x, w.y) - w.z + g.wheel_radius_m
         })
-        .collect();
-    let com_z = wheel_z.iter().copied().fold(f64::MIN, f64::max) + drop_m;
+        .fold(f64::MIN, f64::max)
+}
+
+/// The body: a uniform brick with its centre of mass at `at`, plus the payload (a small
+/// 0.1 m cube of its mass at its place in the body frame).
+fn insert_body(world: &mut PhysicsWorld, plant: &Plant, at: Vector) -> RigidBodyHandle {
     let [bx, by, bz] = plant.body_size_m;
     let mb = plant.body_mass_kg;
-    // a payload: a small 0.1 m cube of its mass at its place in the body frame
     let mp = plant.payload_kg;
     let [px, py, pz] = plant.payload_position_m;
     let payload = MassProperties::new(
@@ -132,177 +177,201 @@ pub fn assemble(
         mp as Real,
         Vector::splat((mp * 0.02 / 12.0) as Real),
     );
-    let body = world.bodies.insert(
+    let brick = MassProperties::new(
+        Vector::ZERO,
+        mb as Real,
+        Vector::new(
+            (mb * (by * by + bz * bz) / 12.0) as Real,
+            (mb * (bx * bx + bz * bz) / 12.0) as Real,
+            (mb * (bx * bx + by * by) / 12.0) as Real,
+        ),
+    );
+    world.bodies.insert(
         RigidBodyBuilder::dynamic()
-            .translation(Vector::new(start_x_m as Real, 0.0, com_z as Real))
-            .additional_mass_properties(
-                MassProperties::new(
-                    Vector::ZERO,
-                    mb as Real,
-                    Vector::new(
-                        (mb * (by * by + bz * bz) / 12.0) as Real,
-                        (mb * (bx * bx + bz * bz) / 12.0) as Real,
-                        (mb * (bx * bx + by * by) / 12.0) as Real,
-                    ),
-                ) + payload,
-            )
+            .translation(at)
+            .additional_mass_properties(brick + payload)
             .can_sleep(false)
             .build(),
-    );
+    )
+}
 
-    let rod = |m: f64, l: f64| {
-        let transverse = (m * l * l / 12.0) as Real;
-        MassProperties::new(
-            Vector::new((l / 2.0) as Real, 0.0, 0.0),
-            m as Real,
-            Vector::new(1e-5, transverse, transverse),
-        )
-    };
+/// A slender rod of mass `m` and length `l` along its body's +x from the origin.
+fn rod(m: f64, l: f64) -> MassProperties {
+    let transverse = (m * l * l / 12.0) as Real;
+    MassProperties::new(
+        Vector::new((l / 2.0) as Real, 0.0, 0.0),
+        m as Real,
+        Vector::new(1e-5, transverse, transverse),
+    )
+}
+
+/// A link body at `at`, turned by `q` about +y.
+fn insert_link(
+    world: &mut PhysicsWorld,
+    mprops: MassProperties,
+    at: Vector,
+    q: Real,
+) -> RigidBodyHandle {
+    world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(at)
+            .rotation(Vector::new(0.0, q, 0.0))
+            .additional_mass_properties(mprops)
+            .can_sleep(false)
+            .build(),
+    )
+}
+
+/// A revolute joint about +y between two bodies, in the chosen model.
+fn insert_joint(
+    world: &mut PhysicsWorld,
+    model: JointModel,
+    (parent, child): (RigidBodyHandle, RigidBodyHandle),
+    anchor_in_parent: Vector,
+) -> Result<JointHandle, SimError> {
+    let joint = RevoluteJointBuilder::new(Vector::Y)
+        .local_anchor1(anchor_in_parent)
+        .local_anchor2(Vector::ZERO);
+    match model {
+        JointModel::Multibody => world
+            .multibody_joints
+            .insert(parent, child, joint, true)
+            .map(JointHandle::Multibody)
+            .ok_or(SimError::Assembly("a joint would close a kinematic loop")),
+        JointModel::Impulse => Ok(JointHandle::Impulse(
+            world.impulse_joints.insert(parent, child, joint, true),
+            parent,
+            child,
+        )),
+    }
+}
+
+/// One leg in its default posture: thigh, calf and wheel bodies, their joints, the wheel's
+/// collider.
+fn insert_leg(
+    world: &mut PhysicsWorld,
+    plant: &Plant,
+    body: RigidBodyHandle,
+    leg: LegId,
+    start: Vector,
+    model: JointModel,
+) -> Result<LegParts, SimError> {
+    let g = &plant.geometry;
     let (r, w, mw) = (g.wheel_radius_m, g.wheel_width_m, plant.wheel_mass_kg);
     let wheel_inertia = Vector::new(
         (mw * (3.0 * r * r + w * w) / 12.0) as Real,
         (mw * r * r / 2.0) as Real,
         (mw * (3.0 * r * r + w * w) / 12.0) as Real,
     );
-    let start = Vector::new(start_x_m as Real, 0.0, com_z as Real);
-    let mut legs = Vec::with_capacity(4);
-    for leg in LegId::ALL {
-        let new_link = |world: &mut PhysicsWorld, mprops: MassProperties, at: Vector, q: Real| {
-            world.bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .translation(at)
-                    .rotation(Vector::new(0.0, q, 0.0))
-                    .additional_mass_properties(mprops)
-                    .can_sleep(false)
-                    .build(),
-            )
-        };
-        let outboard = if leg.is_left() {
-            g.wheel_outboard_m
-        } else {
-            -g.wheel_outboard_m
-        };
-        // the default posture's link poses (a rotation by q about +y takes +x to (cos q, 0, -sin q))
-        let q = g.default_angles(leg);
-        let (q1, q12) = (q.hip_rad, q.hip_rad + q.knee_rad);
-        let along = |len: f64, angle: f64| {
-            Vector::new(
-                (len * angle.cos()) as Real,
-                0.0,
-                (-len * angle.sin()) as Real,
-            )
-        };
-        let hip_at = start + v3(g.hip_in_body(leg));
-        let knee_at = hip_at + along(g.thigh_length_m, q1);
-        let wheel_at =
-            knee_at + along(g.calf_length_m, q12) + Vector::new(0.0, outboard as Real, 0.0);
-        let thigh = new_link(
-            &mut world,
-            rod(plant.thigh_mass_kg, g.thigh_length_m),
-            hip_at,
-            q1 as Real,
-        );
-        let calf = new_link(
-            &mut world,
-            rod(plant.calf_mass_kg, g.calf_length_m),
-            knee_at,
-            q12 as Real,
-        );
-        let wheel = new_link(
-            &mut world,
-            MassProperties::new(Vector::ZERO, mw as Real, wheel_inertia),
-            wheel_at,
-            q12 as Real,
-        );
-        let joint = |anchor: Vector| {
-            RevoluteJointBuilder::new(Vector::Y)
-                .local_anchor1(anchor)
-                .local_anchor2(Vector::ZERO)
-        };
-        let mut insert = |a, b, anchor: Vector| match model {
-            JointModel::Multibody => world
-                .multibody_joints
-                .insert(a, b, joint(anchor), true)
-                .map(JointHandle::Multibody)
-                .ok_or(SimError::Assembly("a joint would close a kinematic loop")),
-            JointModel::Impulse => Ok(JointHandle::Impulse(
-                world.impulse_joints.insert(a, b, joint(anchor), true),
-                a,
-                b,
-            )),
-        };
-        let hip = insert(body, thigh, v3(g.hip_in_body(leg)))?;
-        let knee = insert(thigh, calf, Vector::new(g.thigh_length_m as Real, 0.0, 0.0))?;
-        let axle = insert(
-            calf,
-            wheel,
-            Vector::new(g.calf_length_m as Real, outboard as Real, 0.0),
-        )?;
-        let wheel_collider = world.colliders.insert_with_parent(
-            ColliderBuilder::ball(r as Real)
-                .density(0.0)
-                .friction(plant.friction as Real)
-                .build(),
-            wheel,
-            &mut world.bodies,
-        );
-        legs.push(LegParts {
-            thigh,
-            calf,
-            wheel,
-            hip,
-            knee,
-            axle,
-            wheel_collider,
-        });
-    }
-    let legs: [LegParts; 4] = legs
-        .try_into()
-        .map_err(|_| SimError::Assembly("expected four legs"))?;
+    let outboard = if leg.is_left() {
+        g.wheel_outboard_m
+    } else {
+        -g.wheel_outboard_m
+    };
+    // the default posture's link poses (a rotation by q about +y takes +x to (cos q, 0, -sin q))
+    let q = g.default_angles(leg);
+    let (q1, q12) = (q.hip_rad, q.hip_rad + q.knee_rad);
+    let along = |len: f64, angle: f64| {
+        Vector::new(
+            (len * angle.cos()) as Real,
+            0.0,
+            (-len * angle.sin()) as Real,
+        )
+    };
+    let hip_at = start + v3(g.hip_in_body(leg));
+    let knee_at = hip_at + along(g.thigh_length_m, q1);
+    let wheel_at = knee_at + along(g.calf_length_m, q12) + Vector::new(0.0, outboard as Real, 0.0);
+    let thigh = insert_link(
+        world,
+        rod(plant.thigh_mass_kg, g.thigh_length_m),
+        hip_at,
+        q1 as Real,
+    );
+    let calf = insert_link(
+        world,
+        rod(plant.calf_mass_kg, g.calf_length_m),
+        knee_at,
+        q12 as Real,
+    );
+    let wheel = insert_link(
+        world,
+        MassProperties::new(Vector::ZERO, mw as Real, wheel_inertia),
+        wheel_at,
+        q12 as Real,
+    );
+    let hip = insert_joint(world, model, (body, thigh), v3(g.hip_in_body(leg)))?;
+    let knee = insert_joint(
+        world,
+        model,
+        (thigh, calf),
+        Vector::new(g.thigh_length_m as Real, 0.0, 0.0),
+    )?;
+    let axle = insert_joint(
+        world,
+        model,
+        (calf, wheel),
+        Vector::new(g.calf_length_m as Real, outboard as Real, 0.0),
+    )?;
+    let wheel_collider = world.colliders.insert_with_parent(
+        ColliderBuilder::ball(r as Real)
+            .density(0.0)
+            .friction(plant.friction as Real)
+            .build(),
+        wheel,
+        &mut world.bodies,
+    );
+    Ok(LegParts {
+        thigh,
+        calf,
+        wheel,
+        hip,
+        knee,
+        axle,
+        wheel_collider,
+    })
+}
 
-    // initial joint angles, and no hidden joint damping
-    if model == JointModel::Multibody {
-        let mb_handle = |h: JointHandle| match h {
-            JointHandle::Multibody(m) => Some(m),
-            JointHandle::Impulse(..) => None,
-        };
-        let root = mb_handle(legs[0].hip).ok_or(SimError::Assembly("no multibody"))?;
-        let ndofs = world
-            .multibody_joints
-            .get(root)
-            .map(|(m, _)| m.ndofs())
-            .ok_or(SimError::Assembly("no multibody"))?;
-        let mut displacement = vec![Real::default(); ndofs];
-        for (leg, parts) in LegId::ALL.iter().zip(legs.iter()) {
-            let q = g.default_angles(*leg);
-            for (handle, angle) in [(parts.hip, q.hip_rad), (parts.knee, q.knee_rad)] {
-                let handle = mb_handle(handle).ok_or(SimError::Assembly("no multibody"))?;
-                let (multibody, link_id) = world
-                    .multibody_joints
-                    .get(handle)
-                    .ok_or(SimError::Assembly("no multibody"))?;
-                let link = multibody
-                    .link(link_id)
-                    .ok_or(SimError::Assembly("no link"))?;
-                if let Some(slot) = displacement.get_mut(link.assembly_id()) {
-                    *slot = angle as Real;
-                }
+/// The multibody's joints at the default angles (a multibody starts at q = 0), and no hidden
+/// joint damping (rapier's default is 0.1 N m s/rad on every DoF).
+fn set_default_angles(
+    world: &mut PhysicsWorld,
+    g: &wlv_kin::VehicleGeometry<f64>,
+    legs: &[LegParts; 4],
+) -> Result<(), SimError> {
+    let mb_handle = |h: JointHandle| match h {
+        JointHandle::Multibody(m) => Some(m),
+        JointHandle::Impulse(..) => None,
+    };
+    let root = mb_handle(legs[0].hip).ok_or(SimError::Assembly("no multibody"))?;
+    let ndofs = world
+        .multibody_joints
+        .get(root)
+        .map(|(m, _)| m.ndofs())
+        .ok_or(SimError::Assembly("no multibody"))?;
+    let mut displacement = vec![Real::default(); ndofs];
+    for (leg, parts) in LegId::ALL.iter().zip(legs.iter()) {
+        let q = g.default_angles(*leg);
+        for (handle, angle) in [(parts.hip, q.hip_rad), (parts.knee, q.knee_rad)] {
+            let handle = mb_handle(handle).ok_or(SimError::Assembly("no multibody"))?;
+            let (multibody, link_id) = world
+                .multibody_joints
+                .get(handle)
+                .ok_or(SimError::Assembly("no multibody"))?;
+            let link = multibody
+                .link(link_id)
+                .ok_or(SimError::Assembly("no link"))?;
+            if let Some(slot) = displacement.get_mut(link.assembly_id()) {
+                *slot = angle as Real;
             }
         }
-        let (multibody, _) = world
-            .multibody_joints
-            .get_mut(root)
-            .ok_or(SimError::Assembly("no multibody"))?;
-        multibody.apply_displacements(&displacement);
-        multibody.forward_kinematics(&world.bodies, true);
-        multibody.update_rigid_bodies(&mut world.bodies, true);
-        multibody.damping_mut().fill(0.0);
     }
-
-    Ok(Assembly {
-        world,
-        body,
-        legs,
-        ground,
-    })
+    let (multibody, _) = world
+        .multibody_joints
+        .get_mut(root)
+        .ok_or(SimError::Assembly("no multibody"))?;
+    multibody.apply_displacements(&displacement);
+    multibody.forward_kinematics(&world.bodies, true);
+    multibody.update_rigid_bodies(&mut world.bodies, true);
+    multibody.damping_mut().fill(0.0);
+    Ok(())
 }

@@ -1,8 +1,13 @@
 //! Terrains: a serde description ([`Terrain`]), the built ground ([`Ground`]) with its exact
 //! `height_at`, and the rapier trimesh made from it with a stated error bound.
 
-use crate::rng::SplitMix64;
+mod iso8608;
+mod mesh;
+mod obstacles;
+
 use crate::SimError;
+use iso8608::Wave;
+use obstacles::Bump;
 use std::f64::consts::{PI, TAU};
 
 /// One terrain. Heights are above the flat ground plane z = 0. Seeded kinds give the same
@@ -118,22 +123,6 @@ const ISO_BAND: (f64, f64) = (0.011, 2.83);
 /// The ISO road's fade-in and fade-out length, m.
 const ISO_FADE_M: f64 = 1.0;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Bump {
-    x: f64,
-    y: f64,
-    height: f64,
-    radius: f64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Wave {
-    amplitude: f64,
-    /// rad/m
-    k: f64,
-    phase: f64,
-}
-
 #[derive(Clone, Debug, PartialEq)]
 enum Detail {
     None,
@@ -201,10 +190,11 @@ impl Terrain {
         }
     }
 
-    /// Checks the description and draws its random parts.
-    pub fn build(&self) -> Result<Ground, SimError> {
-        let detail = match *self {
-            Terrain::Flat {} => Detail::None,
+    /// Checks every field of the kind (the error names it, e.g. `terrain.length_m`, with the
+    /// allowed range).
+    pub fn validate(&self) -> Result<(), SimError> {
+        match *self {
+            Terrain::Flat {} => {}
             Terrain::Sinewave {
                 wavelength_m,
                 amplitude_m,
@@ -231,16 +221,15 @@ impl Terrain {
                     left_lead_periods.abs() <= 100.0,
                     "-100..100",
                 )?;
-                Detail::None
             }
             Terrain::Obstacles {
-                seed,
                 count,
                 height_range_m,
                 radius_range_m,
                 start_x_m,
                 length_m,
                 half_width_m,
+                ..
             } => {
                 require(
                     "terrain.height_range_m",
@@ -273,26 +262,6 @@ impl Terrain {
                     count <= 10_000,
                     "0..10000",
                 )?;
-                let mut rng = SplitMix64::new(seed);
-                let mut bumps: Vec<Bump> = Vec::with_capacity(count as usize);
-                for _ in 0..count {
-                    for _attempt in 0..100 {
-                        let b = Bump {
-                            x: start_x_m + rng.uniform(0.0, length_m),
-                            y: rng.uniform(-half_width_m, half_width_m),
-                            height: rng.uniform(height_range_m[0], height_range_m[1]),
-                            radius: rng.uniform(radius_range_m[0], radius_range_m[1]),
-                        };
-                        let free = bumps
-                            .iter()
-                            .all(|o| (o.x - b.x).hypot(o.y - b.y) >= o.radius + b.radius);
-                        if free {
-                            bumps.push(b);
-                            break;
-                        }
-                    }
-                }
-                Detail::Bumps(bumps)
             }
             Terrain::Slope {
                 start_x_m,
@@ -312,7 +281,6 @@ impl Terrain {
                     length_m > 0.0 && length_m <= 1000.0,
                     "0 < length <= 1000 m",
                 )?;
-                Detail::None
             }
             Terrain::Step {
                 x_m,
@@ -332,17 +300,16 @@ impl Terrain {
                     (0.001..=1.0).contains(&edge_m),
                     "0.001..1 m",
                 )?;
-                Detail::None
             }
             Terrain::Iso8608 {
                 class,
-                seed,
                 start_x_m,
                 length_m,
                 track_correlation,
                 components,
+                ..
             } => {
-                let k = iso_class_index(class)
+                iso_class_index(class)
                     .ok_or_else(|| bad("terrain.class", f64::from(u32::from(class)), "A to H"))?;
                 require("terrain.start_x_m", start_x_m, true, "finite")?;
                 require(
@@ -363,45 +330,43 @@ impl Terrain {
                     (8..=4096).contains(&components),
                     "8..4096",
                 )?;
-                let gd0 = 16e-6 * 4f64.powi(k as i32);
-                let n0 = 0.1;
-                let (n_lo, n_hi) = ISO_BAND;
-                let dn = (n_hi - n_lo) / f64::from(components);
-                let mut rng = SplitMix64::new(seed);
-                // the independent part sits half a bin off the shared one's frequencies, so
-                // the tracks' cross terms average out along the road
-                let mut draw = |offset: f64| -> Vec<Wave> {
-                    (0..components)
-                        .map(|i| {
-                            let n = n_lo + (f64::from(i) + offset) * dn;
-                            let gd = gd0 * (n / n0).powi(-2);
-                            Wave {
-                                amplitude: (2.0 * gd * dn).sqrt(),
-                                k: TAU * n,
-                                phase: rng.uniform(0.0, TAU),
-                            }
-                        })
-                        .collect()
-                };
-                let shared = draw(0.25);
-                let own = draw(0.75);
-                let c = track_correlation;
-                let s = (1.0 - c * c).max(0.0).sqrt();
-                // left = c * right + sqrt(1 - c^2) * independent: same PSD, correlation c
-                let mut left: Vec<Wave> = shared
-                    .iter()
-                    .map(|w| Wave {
-                        amplitude: w.amplitude * c,
-                        ..*w
-                    })
-                    .collect();
-                left.extend(own.iter().map(|w| Wave {
-                    amplitude: w.amplitude * s,
-                    ..*w
-                }));
-                left.retain(|w| w.amplitude > 0.0);
-                Detail::Road([shared, left])
             }
+        }
+        Ok(())
+    }
+
+    /// Checks the description and draws its random parts into a [`Ground`].
+    pub fn build(&self) -> Result<Ground, SimError> {
+        self.validate()?;
+        let detail = match *self {
+            Terrain::Obstacles {
+                seed,
+                count,
+                height_range_m,
+                radius_range_m,
+                start_x_m,
+                length_m,
+                half_width_m,
+            } => Detail::Bumps(obstacles::draw(
+                seed,
+                count,
+                height_range_m,
+                radius_range_m,
+                start_x_m,
+                length_m,
+                half_width_m,
+            )),
+            Terrain::Iso8608 {
+                class,
+                seed,
+                components,
+                track_correlation,
+                ..
+            } => match iso_class_index(class) {
+                Some(k) => Detail::Road(iso8608::draw(k, seed, components, track_correlation)),
+                None => Detail::None,
+            },
+            _ => Detail::None,
         };
         Ok(Ground {
             terrain: self.clone(),
@@ -554,145 +519,5 @@ impl Ground {
             ) => Some((start_x_m, start_x_m + length_m)),
             _ => None,
         }
-    }
-
-    /// The largest vertical distance between the mesh and `height_at` anywhere on the mesh, m:
-    /// linear interpolation over a triangle of side lengths `dx`, `dy` errs by at most
-    /// `M (dx^2 + dy^2) / 8` where `M` bounds the second derivative along any direction.
-    /// Piecewise-linear kinds (flat, slope, step) have their kinks on mesh vertices: exact.
-    pub fn mesh_error_bound_m(&self) -> f64 {
-        let dx2 = MESH_DX_M * MESH_DX_M;
-        match (&self.terrain, &self.detail) {
-            (
-                &Terrain::Sinewave {
-                    wavelength_m,
-                    amplitude_m,
-                    ..
-                },
-                _,
-            ) => amplitude_m.abs() * (TAU / wavelength_m).powi(2) * dx2 / 8.0,
-            (_, Detail::Bumps(bumps)) => {
-                let m = bumps
-                    .iter()
-                    .map(|b| b.height * 0.5 * (PI / b.radius).powi(2))
-                    .fold(0.0, f64::max);
-                let (dx, dy) = MESH_DXY_2D_M;
-                m * (dx * dx + dy * dy) / 8.0
-            }
-            (_, Detail::Road(tracks)) => {
-                // h = w p: |h''| <= |w''| sum a + 2 |w'| sum a k + sum a k^2
-                let (w1, w2) = (
-                    PI / (2.0 * ISO_FADE_M),
-                    PI * PI / (2.0 * ISO_FADE_M.powi(2)),
-                );
-                tracks
-                    .iter()
-                    .map(|t| {
-                        let (a, ak, akk) = t.iter().fold((0.0, 0.0, 0.0), |acc, c| {
-                            (
-                                acc.0 + c.amplitude,
-                                acc.1 + c.amplitude * c.k,
-                                acc.2 + c.amplitude * c.k * c.k,
-                            )
-                        });
-                        (w2 * a + 2.0 * w1 * ak + akk) * dx2 / 8.0
-                    })
-                    .fold(0.0, f64::max)
-            }
-            _ => 0.0,
-        }
-    }
-
-    /// Where the profile has kinks along x (placed on mesh vertices).
-    fn kinks_x(&self) -> Vec<f64> {
-        match self.terrain {
-            Terrain::Slope {
-                start_x_m,
-                length_m,
-                ..
-            } => vec![start_x_m, start_x_m + length_m],
-            Terrain::Step { x_m, edge_m, .. } => vec![x_m, x_m + edge_m],
-            _ => Vec::new(),
-        }
-    }
-
-    /// The strips across y: `(y0, y1, rows)`. A profile that differs between the tracks gets
-    /// one strip per track, so the jump at y = 0 is not smeared over a triangle.
-    fn strips(&self, half_width_m: f64, dy: f64) -> Vec<(f64, f64, u32)> {
-        match (&self.terrain, &self.detail) {
-            (
-                &Terrain::Obstacles {
-                    half_width_m: w, ..
-                },
-                Detail::Bumps(bumps),
-            ) => {
-                let r = bumps.iter().map(|b| b.radius).fold(0.0, f64::max);
-                let inner = (w + r).min(half_width_m);
-                let rows = ((2.0 * inner) / dy).ceil().max(1.0) as u32;
-                let mut s = vec![(-inner, inner, rows)];
-                if inner < half_width_m {
-                    s.push((-half_width_m, -inner, 1));
-                    s.push((inner, half_width_m, 1));
-                }
-                s
-            }
-            _ => vec![(-half_width_m, -1e-6, 1), (1e-6, half_width_m, 1)],
-        }
-    }
-
-    /// The mesh over `x_min..x_max` and `|y| <= half_width_m`, sampled every [`MESH_DX_M`]
-    /// ([`MESH_DXY_2D_M`] where the ground varies across)
-    /// along x (plus the kinks), in strips across y (see [`Ground::mesh_error_bound_m`]).
-    pub fn mesh(&self, x_min: f64, x_max: f64, half_width_m: f64) -> Mesh {
-        let (dx, dy) = match self.detail {
-            Detail::Bumps(_) => MESH_DXY_2D_M,
-            _ => (MESH_DX_M, MESH_DXY_2D_M.1),
-        };
-        self.mesh_sampled(x_min, x_max, half_width_m, dx, dy)
-    }
-
-    /// [`Ground::mesh`] at other spacings (e.g. a coarser mesh for display); the error bound
-    /// holds only at the default spacings.
-    pub fn mesh_sampled(
-        &self,
-        x_min: f64,
-        x_max: f64,
-        half_width_m: f64,
-        dx: f64,
-        dy: f64,
-    ) -> Mesh {
-        let n = ((x_max - x_min) / dx).ceil().max(1.0) as u32;
-        let mut xs: Vec<f64> = (0..=n)
-            .map(|i| x_min + f64::from(i) * (x_max - x_min) / f64::from(n))
-            .collect();
-        xs.extend(
-            self.kinks_x()
-                .into_iter()
-                .filter(|&k| k > x_min && k < x_max),
-        );
-        xs.sort_by(f64::total_cmp);
-        xs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-        let mut mesh = Mesh::default();
-        for (y0, y1, rows) in self.strips(half_width_m, dy) {
-            let base = mesh.vertices.len() as u32;
-            let cols = rows + 1;
-            for &x in &xs {
-                for j in 0..cols {
-                    let y = y0 + (y1 - y0) * f64::from(j) / f64::from(rows);
-                    mesh.vertices.push([x, y, self.height_at(x, y)]);
-                }
-            }
-            for i in 0..(xs.len() as u32).saturating_sub(1) {
-                for j in 0..rows {
-                    // a = (x_i, y_j), b = (x_i, y_j+1), c = (x_i+1, y_j), d = (x_i+1, y_j+1)
-                    let a = base + i * cols + j;
-                    let (b, c) = (a + 1, a + cols);
-                    let d = c + 1;
-                    mesh.triangles.push([a, c, d]);
-                    mesh.triangles.push([a, d, b]);
-                }
-            }
-        }
-        mesh
     }
 }
