@@ -4,7 +4,7 @@
 
 use crate::experiment::run::{progress, run_variant, RunOptions, RunResult};
 use crate::record::plots;
-use crate::scenario::{self, Scenario};
+use crate::scenario::{self, Run, Scenario};
 use crate::{output, Error};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
@@ -168,35 +168,30 @@ pub struct SweepOutcome {
     pub plots: Vec<String>,
 }
 
-/// Runs a sweep given as text (`path` names it and anchors its relative scenario path) into
-/// `dir`: every point validated first, then the runs in parallel, then the CSV and the plots.
-pub fn execute(
-    path: &Path,
-    text: &str,
-    dir: &Path,
-    threads: Option<usize>,
+/// One run of a sweep: its point, the point's scenario and the variant's run.
+type Job = (Point, Scenario, Run);
+
+/// One finished run: its point, its variant, its result.
+type Row = (Point, String, RunResult);
+
+/// Every run of the points of this shard, each point loaded and validated before anything runs.
+fn plan(
+    file: &SweepFile,
+    base: &Scenario,
+    scenario_path: &Path,
+    points: &[Point],
     shard: Option<(usize, usize)>,
-    quiet: bool,
-    plotted: &[&str],
-) -> Result<SweepOutcome, Error> {
-    let (file, base, scenario_path) = load_sweep(path, text)?;
-    let all = points(&file).map_err(|e| Error::input(anyhow!("{}: {e}", path.display())))?;
-    let mine: Vec<Point> = match shard {
-        Some((k, n)) => all
-            .iter()
-            .filter(|p| p.index % n == k - 1)
-            .cloned()
-            .collect(),
-        None => all.clone(),
-    };
+) -> Result<Vec<Job>, Error> {
     let fixed: Vec<String> = file.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
-    // every point loads and validates before anything runs
     let mut jobs = Vec::new();
-    for p in &mine {
+    for p in points
+        .iter()
+        .filter(|p| shard.is_none_or(|(k, n)| p.index % n == k - 1))
+    {
         let mut sets = fixed.clone();
         sets.extend(p.values.iter().map(|(k, v)| format!("{k}={v}")));
         let s =
-            scenario::from_text(&scenario_path, base.text.clone(), &sets, None).map_err(|e| {
+            scenario::from_text(scenario_path, base.text.clone(), &sets, None).map_err(|e| {
                 Error::input(anyhow!("sweep point {} ({}): {e}", p.index, sets.join(" ")))
             })?;
         for r in s
@@ -210,26 +205,25 @@ pub fn execute(
     if jobs.is_empty() {
         return Err(Error::input(anyhow!("no runs: check `variants`")));
     }
-    let stem = path
-        .file_stem()
-        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create {}", dir.display()))
-        .map_err(Error::input)?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::input(anyhow!("--jobs: {e}")))?;
+    Ok(jobs)
+}
+
+/// The jobs on `pool`, with one progress bar over them all; the rows in run order.
+fn run_jobs(
+    jobs: &[Job],
+    pool: &rayon::ThreadPool,
+    quiet: bool,
+    label: &str,
+) -> Result<Vec<Row>, Error> {
     let interrupted = Arc::new(AtomicBool::new(false));
     {
         let flag = interrupted.clone();
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
-    let bar = progress(quiet, &stem);
+    let bar = progress(quiet, label);
     bar.set_length(jobs.len() as u64);
     let done = AtomicUsize::new(0);
-    let started = std::time::Instant::now();
-    let results: Vec<Result<(Point, String, RunResult)>> = pool.install(|| {
+    let results: Vec<Result<Row>> = pool.install(|| {
         jobs.par_iter()
             .map(|(p, s, r)| {
                 let opts = RunOptions {
@@ -244,34 +238,28 @@ pub fn execute(
             .collect()
     });
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
     let mut rows = Vec::new();
     for r in results {
         rows.push(r.map_err(Error::run)?);
     }
     rows.sort_by_key(|(p, v, _)| (p.index, v.clone()));
-    // the CSV
-    let fields: Vec<String> = all
-        .first()
-        .map(|p| p.values.iter().map(|(k, _)| k.clone()).collect())
-        .unwrap_or_default();
+    Ok(rows)
+}
+
+/// `runs.csv`: a row per run, the swept fields, the outcome and every metric.
+fn write_csv(path: &Path, fields: &[String], rows: &[Row]) -> Result<(), Error> {
     let metric_names: Vec<String> = rows
         .first()
         .and_then(|(_, _, r)| serde_json::to_value(&r.metrics).ok())
         .and_then(|v| v.as_object().map(|m| m.keys().cloned().collect()))
         .unwrap_or_default();
-    let csv_name = match shard {
-        Some((k, n)) => format!("runs-shard-{k}-of-{n}.csv"),
-        None => "runs.csv".into(),
-    };
-    let csv_path = dir.join(&csv_name);
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header = vec!["run".to_string(), "variant".into()];
     header.extend(fields.iter().cloned());
     header.extend(["outcome".to_string(), "failure".into()]);
     header.extend(metric_names.iter().cloned());
     w.write_record(&header).map_err(Error::run)?;
-    for (p, v, r) in &rows {
+    for (p, v, r) in rows {
         let mut rec = vec![p.index.to_string(), v.clone()];
         rec.extend(p.values.iter().map(|(_, x)| match x {
             toml::Value::String(s) => s.clone(),
@@ -286,13 +274,22 @@ pub fn execute(
     let bytes = w
         .into_inner()
         .map_err(|e| Error::run(anyhow!("csv: {e}")))?;
-    output::write_atomic(&csv_path, &bytes).map_err(Error::run)?;
-    // plots: each metric against each numeric field, one colour per variant
+    output::write_atomic(path, &bytes).map_err(Error::run)
+}
+
+/// Each metric against each numeric field, one colour per variant; the files written.
+fn write_plots(
+    dir: &Path,
+    stem: &str,
+    fields: &[String],
+    rows: &[Row],
+    plotted: &[&str],
+) -> Result<Vec<String>, Error> {
     let mut plots = Vec::new();
     for (fi, field) in fields.iter().enumerate() {
         for &metric in plotted {
             let mut by_variant: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-            for (p, v, r) in &rows {
+            for (p, v, r) in rows {
                 let x = match &p.values[fi].1 {
                     toml::Value::Float(f) => *f,
                     toml::Value::Integer(i) => *i as f64,
@@ -324,6 +321,47 @@ pub fn execute(
             plots.push(name);
         }
     }
+    Ok(plots)
+}
+
+/// Runs a sweep given as text (`path` names it and anchors its relative scenario path) into
+/// `dir`: every point validated first, then the runs in parallel, then the CSV and the plots.
+pub fn execute(
+    path: &Path,
+    text: &str,
+    dir: &Path,
+    threads: Option<usize>,
+    shard: Option<(usize, usize)>,
+    quiet: bool,
+    plotted: &[&str],
+) -> Result<SweepOutcome, Error> {
+    let (file, base, scenario_path) = load_sweep(path, text)?;
+    let all = points(&file).map_err(|e| Error::input(anyhow!("{}: {e}", path.display())))?;
+    let jobs = plan(&file, &base, &scenario_path, &all, shard)?;
+    let stem = path
+        .file_stem()
+        .map_or("sweep".into(), |s| s.to_string_lossy().into_owned());
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create {}", dir.display()))
+        .map_err(Error::input)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::input(anyhow!("--jobs: {e}")))?;
+    let started = std::time::Instant::now();
+    let rows = run_jobs(&jobs, &pool, quiet, &stem)?;
+    let wall = started.elapsed().as_secs_f64();
+    let fields: Vec<String> = all
+        .first()
+        .map(|p| p.values.iter().map(|(k, _)| k.clone()).collect())
+        .unwrap_or_default();
+    let csv_name = match shard {
+        Some((k, n)) => format!("runs-shard-{k}-of-{n}.csv"),
+        None => "runs.csv".into(),
+    };
+    let csv_path = dir.join(&csv_name);
+    write_csv(&csv_path, &fields, &rows)?;
+    let plots = write_plots(dir, &stem, &fields, &rows, plotted)?;
     Ok(SweepOutcome {
         stem,
         description: file.description.clone(),
