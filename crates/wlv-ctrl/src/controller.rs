@@ -1,6 +1,6 @@
 //! The controller: one `step` from sensor readings and a setpoint to twelve motor torques.
 
-use crate::io::{Command, LegTorques, Sensors, Setpoint, Status};
+use crate::io::{Command, LegSensors, LegTorques, Sensors, Setpoint, Status};
 use crate::motor::limit_leg;
 use crate::{posture, skyhook, vmc};
 use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
@@ -182,15 +182,58 @@ impl<T: Real> Controller<T> {
 
     /// One step on valid input, as the thesis's Fig 6-1 draws it.
     fn compute(&mut self, s: &Sensors<T>, sp: &Setpoint<T>) -> Command<T> {
-        let p = &self.params;
-        let st = &mut self.state;
-        let g = &p.geometry;
-        let links = g.links();
-        let dt = s.dt_s;
         let mut status = Status::default();
         let mut diag = Diagnostics::default();
+        // what the sensors say of the body and the legs
+        let m = self.measure(s, sp, &mut diag);
+        // the posture for the leg-vector calculator, and its leg vectors (Eq 2-8; the inputs
+        // are finite here, so this cannot fail)
+        let posture = self.posture(sp, &m, &mut status, &mut diag);
+        let vectors = self
+            .params
+            .geometry
+            .leg_vectors(posture)
+            .unwrap_or_default();
+        // the skyhook's vertical forces, the wheels' speed target
+        let sky_force = self.skyhook_forces(s, sp, &m);
+        let wheel_target = self.params.wheel.target(
+            &mut self.state.wheel_speed_target_rad_s,
+            sp.wheel_speed_rad_s,
+            m.dt,
+        );
+        // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
+        let mut legs = [LegTorques::default(); 4];
+        for (i, leg) in LegId::ALL.iter().enumerate() {
+            if let (Some(v), Some(ls), Some(out), Some(d), Some(f)) = (
+                vectors.get(i),
+                s.legs.get(i),
+                legs.get_mut(i),
+                diag.legs.get_mut(i),
+                sky_force.get(i),
+            ) {
+                let cmd = LegCommand {
+                    vector: v.in_hip_m,
+                    sky_force_n: *f,
+                    wheel_target_rad_s: wheel_target,
+                };
+                *out = self.leg(i, *leg, &cmd, &m, ls, &mut status, d);
+            }
+        }
+        status.time_over_continuous_s = self.state.time_over_continuous_s;
+        self.state.diagnostics = diag;
+        Command { legs, status }
+    }
 
-        // the measured leg state, and the stand height it gives with the IMU's attitude
+    /// The joints as measured, the stand height they give with the IMU's attitude, and the
+    /// world height and vertical speed of the centre of mass.
+    #[inline]
+    fn measure(
+        &mut self,
+        s: &Sensors<T>,
+        sp: &Setpoint<T>,
+        diag: &mut Diagnostics<T>,
+    ) -> Measurement<T> {
+        let g = &self.params.geometry;
         let mut q = [JointAngles::default(); 4];
         let mut q_dot = [JointAngles::default(); 4];
         measured_joints(s, &mut q, &mut q_dot);
@@ -200,21 +243,40 @@ impl<T: Real> Controller<T> {
                 .world_from_body();
         let stand_height = stand_height(g, &level_from_body, &q);
         diag.measured_stand_height_m = stand_height;
-
-        // world height and vertical speed of the centre of mass
-        let vertical = p.estimator.estimate(
-            &mut st.vertical,
+        let vertical = self.params.estimator.estimate(
+            &mut self.state.vertical,
             &s.imu,
             &level_from_body,
             stand_height + g.wheel_radius_m,
-            dt,
+            s.dt_s,
         );
         diag.world_height_estimate_m = vertical.height_m;
         diag.vertical_velocity_estimate_m_s = vertical.velocity_m_s;
+        Measurement {
+            q,
+            q_dot,
+            roll_rad: attitude.roll_rad,
+            pitch_rad: attitude.pitch_rad,
+            level_from_body,
+            stand_height_m: stand_height,
+            vertical,
+            set_stand_height_m: posture::set_stand_height(sp, g.wheel_radius_m),
+            dt: s.dt_s,
+        }
+    }
 
-        // the posture handed to the leg-vector calculator: in attitude mode the virtual
-        // desired posture (6.2), then the posture limits
-        let set_height = posture::set_stand_height(sp, g.wheel_radius_m);
+    /// The set posture, or in attitude mode the virtual desired posture (6.2), within the
+    /// posture limits.
+    #[inline]
+    fn posture(
+        &mut self,
+        sp: &Setpoint<T>,
+        m: &Measurement<T>,
+        status: &mut Status<T>,
+        diag: &mut Diagnostics<T>,
+    ) -> Posture<T> {
+        let p = &self.params;
+        let st = &mut self.state;
         let wanted = if p.mode == Mode::Attitude {
             let states = posture::LoopStates {
                 pitch: &mut st.pitch,
@@ -222,139 +284,176 @@ impl<T: Real> Controller<T> {
                 height: &mut st.height,
             };
             let measured = posture::Measured {
-                roll_rad: attitude.roll_rad,
-                pitch_rad: attitude.pitch_rad,
-                stand_height_m: stand_height,
-                world_height_m: vertical.height_m,
+                roll_rad: m.roll_rad,
+                pitch_rad: m.pitch_rad,
+                stand_height_m: m.stand_height_m,
+                world_height_m: m.vertical.height_m,
             };
-            posture::virtual_posture(&p.attitude, states, sp, set_height, measured, dt, &mut diag)
+            posture::virtual_posture(
+                &p.attitude,
+                states,
+                sp,
+                m.set_stand_height_m,
+                measured,
+                m.dt,
+                diag,
+            )
         } else {
             Posture {
                 roll_rad: sp.roll_rad,
                 pitch_rad: sp.pitch_rad,
-                stand_height_m: set_height,
+                stand_height_m: m.set_stand_height_m,
             }
         };
         let (limited, moved) = p.posture_limits.apply(wanted);
         status.posture_limited = moved;
         diag.virtual_posture = limited;
+        limited
+    }
 
-        // leg vectors (Eq 2-8); the inputs are finite here, so this cannot fail
-        let vectors = g.leg_vectors(limited).unwrap_or_default();
+    /// In skyhook mode, each leg's vertical force on its wheel against the desired body pose in
+    /// the world; zero otherwise.
+    #[inline]
+    fn skyhook_forces(&mut self, s: &Sensors<T>, sp: &Setpoint<T>, m: &Measurement<T>) -> [T; 4] {
+        let p = &self.params;
+        if p.mode != Mode::Skyhook {
+            return [T::ZERO; 4];
+        }
+        let body = skyhook::BodyState {
+            level_from_body: m.level_from_body,
+            angular_velocity_rad_s: s.imu.angular_velocity_rad_s,
+            height_m: m.vertical.height_m,
+            vertical_speed_m_s: m.vertical.velocity_m_s,
+        };
+        let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
+        p.skyhook.wheel_forces(
+            &p.geometry,
+            &body,
+            m.set_stand_height_m + p.geometry.wheel_radius_m,
+            &want,
+            &mut self.state.skyhook_integral_n,
+            m.dt,
+        )
+    }
 
-        // skyhook: each hip against the desired body pose in the world
-        let sky_force = if p.mode == Mode::Skyhook {
-            let body = skyhook::BodyState {
-                level_from_body,
-                angular_velocity_rad_s: s.imu.angular_velocity_rad_s,
-                height_m: vertical.height_m,
-                vertical_speed_m_s: vertical.velocity_m_s,
-            };
-            let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
-            p.skyhook.wheel_forces(
-                g,
-                &body,
-                set_height + g.wheel_radius_m,
-                &want,
-                &mut st.skyhook_integral_n,
-                dt,
-            )
-        } else {
-            [T::ZERO; 4]
+    /// One leg's torques: the IK of its leg vector (clamped into the workspace), the mode's
+    /// hip and knee law, the wheel speed loop, the motor limits.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn leg(
+        &mut self,
+        i: usize,
+        leg: LegId,
+        cmd: &LegCommand<T>,
+        m: &Measurement<T>,
+        ls: &LegSensors<T>,
+        status: &mut Status<T>,
+        d: &mut LegDiagnostics<T>,
+    ) -> LegTorques<T> {
+        let p = &self.params;
+        let st = &mut self.state;
+        let g = &p.geometry;
+        let links = g.links();
+        let dt = m.dt;
+        let (qi, qdi) = match (m.q.get(i), m.q_dot.get(i)) {
+            (Some(q), Some(qd)) => (*q, *qd),
+            _ => return LegTorques::default(),
+        };
+        let (q_des, target) = match links.ik_clamped(leg.branch(), cmd.vector, p.ik_margin_rad) {
+            Ok(c) => {
+                if c.clamped {
+                    status.ik_clamped |= 1 << i;
+                }
+                (c.angles, c.reached_m)
+            }
+            Err(_) => (
+                g.default_angles(leg),
+                links.wheel_in_hip(g.default_angles(leg)),
+            ),
+        };
+        let measured = links.wheel_in_hip(qi);
+        let velocity = links.wheel_velocity_in_hip(qi, qdi);
+        d.desired_m = target;
+        d.measured_m = measured;
+        d.desired_angles = q_des;
+
+        let (hip, knee) = match p.mode {
+            Mode::Position => match st.joint_integral_nm.get_mut(i) {
+                Some(integral) => {
+                    p.position
+                        .torques(integral, q_des, qi, qdi, p.joint_motor.peak_torque_nm, dt)
+                }
+                None => (T::ZERO, T::ZERO),
+            },
+            Mode::Skyhook => {
+                let fx = vmc::forward_force(&p.vmc, target, measured, velocity);
+                let fz = cmd.sky_force_n + p.skyhook.leg_kdz * velocity.y;
+                d.virtual_force_n = Vec2::new(fx, fz);
+                vmc::joint_torques(&links, qi, d.virtual_force_n)
+            }
+            Mode::Vmc | Mode::VmcIk | Mode::GroundRelative | Mode::Attitude => {
+                d.virtual_force_n = vmc::virtual_force(&p.vmc, target, measured, velocity);
+                let tau = vmc::joint_torques(&links, qi, d.virtual_force_n);
+                // 6.3: inverse-kinematics compensation
+                let kp = if p.mode == Mode::Vmc {
+                    T::ZERO
+                } else {
+                    p.ik_comp_kp_nm_per_rad()
+                };
+                vmc::ik_compensation(tau, kp, q_des, qi)
+            }
         };
 
-        let wheel_target =
-            p.wheel
-                .target(&mut st.wheel_speed_target_rad_s, sp.wheel_speed_rad_s, dt);
-        let ik_kp = p.ik_comp_kp_nm_per_rad();
-        let mut legs = [LegTorques::default(); 4];
-        for (i, leg) in LegId::ALL.iter().enumerate() {
-            let (Some(v), Some(qi), Some(qdi), Some(ls), Some(out), Some(d)) = (
-                vectors.get(i),
-                q.get(i),
-                q_dot.get(i),
-                s.legs.get(i),
-                legs.get_mut(i),
-                diag.legs.get_mut(i),
-            ) else {
-                continue;
-            };
-            // desired joint angles: the IK of the leg vector, clamped into the workspace
-            let (q_des, target) = match links.ik_clamped(leg.branch(), v.in_hip_m, p.ik_margin_rad)
-            {
-                Ok(c) => {
-                    if c.clamped {
-                        status.ik_clamped |= 1 << i;
-                    }
-                    (c.angles, c.reached_m)
-                }
-                Err(_) => (
-                    g.default_angles(*leg),
-                    links.wheel_in_hip(g.default_angles(*leg)),
-                ),
-            };
-            let measured = links.wheel_in_hip(*qi);
-            let velocity = links.wheel_velocity_in_hip(*qi, *qdi);
-            d.desired_m = target;
-            d.measured_m = measured;
-            d.desired_angles = q_des;
-
-            let (hip, knee) = match p.mode {
-                Mode::Position => match st.joint_integral_nm.get_mut(i) {
-                    Some(integral) => p.position.torques(
-                        integral,
-                        q_des,
-                        *qi,
-                        *qdi,
-                        p.joint_motor.peak_torque_nm,
-                        dt,
-                    ),
-                    None => (T::ZERO, T::ZERO),
-                },
-                Mode::Skyhook => {
-                    let fx = vmc::forward_force(&p.vmc, target, measured, velocity);
-                    let fz = sky_force.get(i).copied().unwrap_or(T::ZERO)
-                        + p.skyhook.leg_kdz * velocity.y;
-                    d.virtual_force_n = Vec2::new(fx, fz);
-                    vmc::joint_torques(&links, *qi, d.virtual_force_n)
-                }
-                Mode::Vmc | Mode::VmcIk | Mode::GroundRelative | Mode::Attitude => {
-                    d.virtual_force_n = vmc::virtual_force(&p.vmc, target, measured, velocity);
-                    let tau = vmc::joint_torques(&links, *qi, d.virtual_force_n);
-                    // 6.3: inverse-kinematics compensation
-                    let kp = if p.mode == Mode::Vmc { T::ZERO } else { ik_kp };
-                    vmc::ik_compensation(tau, kp, q_des, *qi)
-                }
-            };
-
-            let wheel = match st.wheel_integral_nm.get_mut(i) {
-                Some(integral) => p.wheel.torque(
-                    integral,
-                    wheel_target - ls.wheel_rad_s,
-                    p.wheel_motor.peak_torque_nm,
-                    dt,
-                ),
-                None => T::ZERO,
-            };
-
-            *out = limit_leg(
-                &p.joint_motor,
-                &p.wheel_motor,
-                *leg,
-                [
-                    (hip, ls.hip_rad_s),
-                    (knee, ls.knee_rad_s),
-                    (wheel, ls.wheel_rad_s),
-                ],
-                &mut status,
-                &mut st.time_over_continuous_s,
+        let wheel = match st.wheel_integral_nm.get_mut(i) {
+            Some(integral) => p.wheel.torque(
+                integral,
+                cmd.wheel_target_rad_s - ls.wheel_rad_s,
+                p.wheel_motor.peak_torque_nm,
                 dt,
-            );
-        }
-        status.time_over_continuous_s = st.time_over_continuous_s;
-        st.diagnostics = diag;
-        Command { legs, status }
+            ),
+            None => T::ZERO,
+        };
+
+        limit_leg(
+            &p.joint_motor,
+            &p.wheel_motor,
+            leg,
+            [
+                (hip, ls.hip_rad_s),
+                (knee, ls.knee_rad_s),
+                (wheel, ls.wheel_rad_s),
+            ],
+            status,
+            &mut st.time_over_continuous_s,
+            dt,
+        )
     }
+}
+
+/// What [`Controller::compute`]'s stages share: the measured state of this step.
+struct Measurement<T> {
+    q: [JointAngles<T>; 4],
+    q_dot: [JointAngles<T>; 4],
+    /// The IMU's roll and pitch, rad.
+    roll_rad: T,
+    pitch_rad: T,
+    /// Level frame from body frame, by the IMU's roll and pitch.
+    level_from_body: Mat3<T>,
+    stand_height_m: T,
+    vertical: VerticalState<T>,
+    /// The stand height the set point asks.
+    set_stand_height_m: T,
+    dt: T,
+}
+
+/// What one leg is asked.
+struct LegCommand<T> {
+    /// Desired wheel centre in the hip frame, m.
+    vector: Vec2<T>,
+    /// The skyhook's vertical force, N (zero in other modes).
+    sky_force_n: T,
+    /// The wheels' speed target, rad/s.
+    wheel_target_rad_s: T,
 }
 
 /// The encoders' joint angles and speeds per leg.
