@@ -11,7 +11,7 @@ use crate::{Branch, JointAngles, KinError, LegId, LegLinks, Real, Vec3};
 /// axle `wheel_outboard_m` outboard of that plane.
 ///
 /// Defaults (`Default`): the thesis's vehicle (Table 2-1, Table 3-2/3-3, 5.3.1), with the hip
-/// positions derived from Table 5-2 and the lateral values SPEC.md chose.
+/// positions derived from Table 5-2 and the lateral values wlv chose (docs/vehicle.md).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]

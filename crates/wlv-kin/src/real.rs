@@ -1,7 +1,7 @@
 //! The scalar type the kinematics is generic over.
 //!
 //! Every transcendental function goes through [`libm`], on the host as on the MCU, so that an
-//! f32 build gives the same bits on x86_64 and on a Cortex-M4F (see `EMBEDDED.md`).
+//! f32 build gives the same bits on x86_64 and on a Cortex-M4F (see `docs/embedded.md`).
 
 use core::fmt::{Debug, Display};
 use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};

@@ -4,7 +4,7 @@ use crate::SimError;
 use wlv_ctrl::MotorLimits;
 use wlv_kin::VehicleGeometry;
 
-/// The physical vehicle (SPEC.md's values by default).
+/// The physical vehicle (the thesis's values by default; see docs/vehicle.md).
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
