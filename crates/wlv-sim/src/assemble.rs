@@ -9,7 +9,7 @@
 //! wlv-kin (positive from forward toward down).
 
 use crate::convert::v3;
-use crate::{Ground, Plant, SimConfig, SimError};
+use crate::{Ground, Plant, SimConfig, SimError, WheelModel};
 use rapier3d::prelude::*;
 use wlv_kin::LegId;
 
@@ -312,11 +312,20 @@ fn insert_leg(
         (calf, wheel),
         Vector::new(g.calf_length_m as Real, outboard as Real, 0.0),
     )?;
+    let shape = match plant.wheel.model {
+        WheelModel::Ball | WheelModel::Tyre => ColliderBuilder::ball(r as Real),
+        // the cylinder's axis is its local y: the axle already
+        WheelModel::Cylinder => {
+            let crown = plant.wheel.crown_radius_m;
+            ColliderBuilder::round_cylinder(
+                (w / 2.0 - crown) as Real,
+                (r - crown) as Real,
+                crown as Real,
+            )
+        }
+    };
     let wheel_collider = world.colliders.insert_with_parent(
-        ColliderBuilder::ball(r as Real)
-            .density(0.0)
-            .friction(plant.friction as Real)
-            .build(),
+        shape.density(0.0).friction(plant.friction as Real).build(),
         wheel,
         &mut world.bodies,
     );

@@ -18,6 +18,7 @@ mod schedule;
 mod sensors;
 mod sim;
 mod terrain;
+mod tyre;
 
 pub use assemble::JointModel;
 pub use controller::VehicleController;
@@ -29,3 +30,4 @@ pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
 pub use sim::{ControlStep, JointSample, Sample, SimConfig, Simulation};
 pub use terrain::{Ground, Mesh, Terrain, MESH_DXY_2D_M, MESH_DX_M};
+pub use tyre::{WheelContact, WheelModel};

@@ -1,6 +1,6 @@
 //! The plant's description: geometry, masses, contact and motors. Read-only during a run.
 
-use crate::SimError;
+use crate::{SimError, WheelContact, WheelModel};
 use wlv_ctrl::MotorLimits;
 use wlv_kin::VehicleGeometry;
 
@@ -26,16 +26,23 @@ pub struct Plant {
     pub calf_mass_kg: f64,
     /// Wheel mass, kg. Default 2.5.
     pub wheel_mass_kg: f64,
+    /// How the wheels meet the ground: ball or tyre, and rolling resistance.
+    pub wheel: WheelContact,
     /// Friction coefficient wheel-ground. Default 0.9 (rapier has one coefficient: the
     /// thesis's dynamic 0.89 cannot be expressed).
     pub friction: f64,
     /// Contact stiffness expressed as rapier's contact natural frequency, Hz. Rapier's
-    /// contact is soft only in how it pushes penetration out: the effective stiffness is about
-    /// `m_wheel (2 pi f)^2`, so 100 Hz on a 2.5 kg wheel gives the thesis's 1e6 N/m (measured
-    /// static penetration 0.17 mm under 178 N). The thesis's 1e4 N s/m damping has no
-    /// counterpart: velocity-level contacts are inelastic. Default 100.
+    /// contact is rigid at velocity level and soft only in how it pushes penetration out, with
+    /// a stiffness of about `m_eff (2 pi f)^2`, `m_eff` the effective mass rapier sees at the
+    /// contact. 100 Hz gives the thesis's 1e6 N/m: measured from the static penetration under
+    /// each wheel's load, 1.02e6, 1.00e6 and 1.07e6 N/m at stand heights 0.25, 0.335 and 0.42 m
+    /// (`m_eff` changes with the legs' posture; tests/tyre.rs holds it within 20 %). Default
+    /// 100.
     pub contact_natural_frequency_hz: f64,
-    /// Damping ratio of that contact spring. Default 3 (= 1e4 / (2 sqrt(1e6 * 2.5))).
+    /// Damping ratio of that penetration correction. Default 3: the ratio the thesis's
+    /// 1e4 N s/m would have on 1e6 N/m and a 2.5 kg wheel (1e4 / (2 sqrt(1e6 * 2.5))), but it
+    /// only shapes how penetration is pushed out; the contact itself is inelastic (no rebound),
+    /// so the thesis's damping has no exact counterpart.
     pub contact_damping_ratio: f64,
     /// Hip and knee motors.
     pub joint_motor: MotorLimits<f64>,
@@ -54,6 +61,7 @@ impl Default for Plant {
             thigh_mass_kg: 0.3,
             calf_mass_kg: 0.3,
             wheel_mass_kg: 2.5,
+            wheel: WheelContact::default(),
             friction: 0.9,
             contact_natural_frequency_hz: 100.0,
             contact_damping_ratio: 3.0,
@@ -151,6 +159,33 @@ impl Plant {
         let f = self.friction;
         if !(f.is_finite() && (0.0..=3.0).contains(&f)) {
             return Err(SimError::invalid("plant.friction", f, "0..3"));
+        }
+        let w = &self.wheel;
+        let crown_max = (self.geometry.wheel_width_m / 2.0).min(self.geometry.wheel_radius_m);
+        if w.model != WheelModel::Ball
+            && !(w.crown_radius_m.is_finite()
+                && w.crown_radius_m > 0.0
+                && w.crown_radius_m <= crown_max)
+        {
+            return Err(SimError::invalid(
+                "plant.wheel.crown_radius_m",
+                w.crown_radius_m,
+                format!("0 < crown <= half the wheel's width and its radius ({crown_max} m)"),
+            ));
+        }
+        if !(w.tread_stiffness_n_m.is_finite() && w.tread_stiffness_n_m > 0.0) {
+            return Err(SimError::invalid(
+                "plant.wheel.tread_stiffness_n_m",
+                w.tread_stiffness_n_m,
+                "> 0 N/m",
+            ));
+        }
+        if !(w.rolling_resistance.is_finite() && (0.0..=0.5).contains(&w.rolling_resistance)) {
+            return Err(SimError::invalid(
+                "plant.wheel.rolling_resistance",
+                w.rolling_resistance,
+                "0..0.5",
+            ));
         }
         motor("plant.joint_motor", &self.joint_motor)?;
         motor("plant.wheel_motor", &self.wheel_motor)

@@ -3,7 +3,10 @@
 use crate::assemble::{assemble, Assembly, JointHandle, JointModel};
 use crate::convert::k3;
 use crate::sensors::SensorPipeline;
-use crate::{Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain, VehicleController};
+use crate::tyre::{camber_couple, rolling_resistance_nm, TyreShape};
+use crate::{
+    Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain, VehicleController, WheelModel,
+};
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
 use wlv_ctrl::{Command, Controller, Params, Sensors};
@@ -116,8 +119,12 @@ pub struct Sample {
     pub angular_velocity_rad_s: Vec3<f64>,
     /// Joints in `motor_index` order (leg-major: hip, knee, wheel).
     pub joints: [JointSample; 12],
-    /// Per wheel, the ground contact force in the world, N (zero when off the ground).
+    /// Per wheel, the ground's contact force on it in the world, N: the normal force and the
+    /// friction (zero when off the ground).
     pub contact_force_n: [Vec3<f64>; 4],
+    /// Per wheel, where the contact acts in the world, m (the centre of pressure: under the
+    /// centre for a ball, within the tread for a tyre; zero when off the ground).
+    pub contact_point_m: [Vec3<f64>; 4],
     /// Per wheel, its centre in the world, m.
     pub wheel_centre_m: [Vec3<f64>; 4],
     /// The sensor readings the controller was given.
@@ -126,6 +133,44 @@ pub struct Sample {
     pub command: Command<f32>,
     /// Its internals.
     pub diagnostics: wlv_ctrl::Diagnostics<f32>,
+}
+
+/// A wheel's contact at one step.
+#[derive(Clone, Copy, Debug)]
+struct WheelContactState {
+    /// The normal load, N.
+    load_n: f64,
+    /// The ground's force on the wheel, N.
+    force: Vector,
+    /// The ground's normal, up.
+    up: Vector,
+    /// The contact points on the wheel, weighted by their normal impulses.
+    point: Vector,
+    radius_m: Real,
+}
+
+impl WheelContactState {
+    /// The ball's contact point on `wheel`: under its centre along the normal.
+    fn ball_point(&self, wheel: &RigidBody) -> Vector {
+        wheel.translation() - self.up * self.radius_m
+    }
+
+    /// The tyre's centre of pressure on `wheel`.
+    fn tyre_point(&self, wheel: &RigidBody, shape: &TyreShape) -> Vector {
+        let axle = (wheel.rotation() * Vector::Y).normalize();
+        shape
+            .contact(wheel.translation(), axle, -self.up, self.load_n as Real)
+            .point
+    }
+
+    /// The camber couple on `wheel` (see `tyre.rs`).
+    fn couple(&self, wheel: &RigidBody, shape: &TyreShape) -> Vector {
+        camber_couple(
+            self.tyre_point(wheel, shape),
+            self.ball_point(wheel),
+            self.force,
+        )
+    }
 }
 
 /// A running simulation.
@@ -141,6 +186,10 @@ pub struct Simulation {
     /// Simulated time of the controller's step during the last physics step, if it ran.
     control_ran_at: Option<f64>,
     applied: [f64; 12],
+    /// Each wheel's contact at the last step.
+    contacts: [Option<WheelContactState>; 4],
+    /// A force on the body's centre of mass from outside (a push), world frame, N.
+    external_force: Vector,
     previous_velocity: Vector,
     time_s: f64,
     steps: u64,
@@ -276,6 +325,8 @@ impl Simulation {
             setpoint: wlv_ctrl::Setpoint::standing(0.0),
             control_ran_at: None,
             applied: [0.0; 12],
+            contacts: [None; 4],
+            external_force: Vector::ZERO,
             previous_velocity,
             time_s: 0.0,
             steps: 0,
@@ -349,6 +400,12 @@ impl Simulation {
         s
     }
 
+    /// Pushes the body's centre of mass with `force_n` (world frame) from the next step on,
+    /// until changed (zero to stop).
+    pub fn set_external_force(&mut self, force_n: Vec3<f64>) {
+        self.external_force = crate::convert::v3(force_n);
+    }
+
     /// One physics step (and a control step when one is due). Returns false once the state is
     /// no longer finite.
     pub fn step(&mut self) -> bool {
@@ -370,6 +427,7 @@ impl Simulation {
         }
         self.apply_torques();
         self.asm.world.step();
+        self.contacts = std::array::from_fn(|i| self.wheel_contact(i));
         self.steps += 1;
         self.time_s = self.steps as f64 * self.config.physics_dt_s;
         self.body().is_some_and(|b| {
@@ -379,9 +437,18 @@ impl Simulation {
 
     fn apply_torques(&mut self) {
         let torques = self.command.torques();
+        let (model, shape, contacts) = (
+            self.config.plant.wheel.model,
+            self.tyre_shape(),
+            self.contacts,
+        );
         let world = &mut self.asm.world;
         for (_, rb) in world.bodies.iter_mut() {
             rb.reset_torques(false);
+        }
+        if let Some(b) = world.bodies.get_mut(self.asm.body) {
+            b.reset_forces(false);
+            b.add_force(self.external_force, true);
         }
         let body_rot = world
             .bodies
@@ -413,12 +480,81 @@ impl Simulation {
                 let t = axis * tau as Real;
                 if let Some(c) = world.bodies.get_mut(child) {
                     c.add_torque(t, true);
+                    if j == 2 {
+                        // the ground's rolling resistance acts on the wheel alone
+                        let rr = rolling_resistance_nm(
+                            self.config.plant.wheel.rolling_resistance,
+                            contacts[leg.index()].map_or(0.0, |c| c.load_n),
+                            self.config.plant.geometry.wheel_radius_m,
+                            speed,
+                        );
+                        c.add_torque(axis * rr as Real, true);
+                        if let (WheelModel::Tyre, Some(contact)) = (model, contacts[leg.index()]) {
+                            c.add_torque(contact.couple(c, &shape), true);
+                        }
+                    }
                 }
                 if let Some(p) = world.bodies.get_mut(parent) {
                     p.add_torque(-t, true);
                 }
             }
         }
+    }
+
+    /// The wheels' shape as the tyre contact sees it.
+    fn tyre_shape(&self) -> TyreShape {
+        let g = &self.config.plant.geometry;
+        let w = &self.config.plant.wheel;
+        TyreShape {
+            radius_m: g.wheel_radius_m as Real,
+            half_width_m: (g.wheel_width_m / 2.0) as Real,
+            crown_radius_m: w.crown_radius_m as Real,
+            tread_stiffness_n_m: w.tread_stiffness_n_m as Real,
+        }
+    }
+
+    /// Wheel `i`'s contact with the ground at the last step, if it touches.
+    fn wheel_contact(&self, i: usize) -> Option<WheelContactState> {
+        let parts = self.asm.legs.get(i)?;
+        let world = &self.asm.world;
+        let pair = world
+            .narrow_phase
+            .contact_pair(self.asm.ground, parts.wheel_collider)?;
+        // the impulses act on the pair's second collider along the normal out of the first
+        // (measured: standing, the wheels' forces sum to +m g); the first gets the opposite
+        let sign: Real = if pair.collider1 == self.asm.ground {
+            1.0
+        } else {
+            -1.0
+        };
+        let dt = self.config.physics_dt_s as Real;
+        let wheel_pose = world.colliders.get(parts.wheel_collider)?.position();
+        let wheel_first = pair.collider1 == parts.wheel_collider;
+        let (mut normal, mut friction, mut up) = (0.0, Vector::ZERO, Vector::ZERO);
+        let mut moment = Vector::ZERO;
+        for m in pair.solver_manifolds() {
+            for p in &m.points {
+                normal += p.data.impulse;
+                friction += p.data.warmstart_tangent_world;
+                let local = if wheel_first { p.local_p1 } else { p.local_p2 };
+                moment += (*wheel_pose * local) * p.data.impulse;
+            }
+            up = m.data.normal * sign;
+        }
+        if normal <= 0.0 {
+            return None;
+        }
+        let load_n = f64::from(normal / dt);
+        // friction: measured against the accelerating vehicle (the ground pushes it forward)
+        let force = (up * normal - friction * sign) / dt;
+        let state = WheelContactState {
+            load_n,
+            force,
+            up,
+            point: moment / normal,
+            radius_m: self.config.plant.geometry.wheel_radius_m as Real,
+        };
+        Some(state)
     }
 
     /// How far the joints are from what they should be: the largest distance between the two
@@ -507,22 +643,19 @@ impl Simulation {
                     *slot = k3(w.translation());
                 }
             }
-            if let Some(pair) = self
-                .asm
-                .world
-                .narrow_phase
-                .contact_pair(self.asm.ground, parts.wheel_collider)
-            {
-                let f = pair.total_impulse() / self.config.physics_dt_s as Real;
-                // the impulse acts on the second collider of the pair (measured: standing, the
-                // wheels' forces sum to +m g); the first gets the opposite
-                let sign = if pair.collider1 == self.asm.ground {
-                    1.0
-                } else {
-                    -1.0
-                };
+            if let (Some(c), Some(w)) = (
+                self.contacts.get(i).copied().flatten(),
+                self.asm.world.bodies.get(parts.wheel),
+            ) {
                 if let Some(slot) = s.contact_force_n.get_mut(i) {
-                    *slot = k3(f).scale(sign);
+                    *slot = k3(c.force);
+                }
+                if let Some(slot) = s.contact_point_m.get_mut(i) {
+                    *slot = k3(match self.config.plant.wheel.model {
+                        WheelModel::Ball => c.ball_point(w),
+                        WheelModel::Tyre => c.tyre_point(w, &self.tyre_shape()),
+                        WheelModel::Cylinder => c.point,
+                    });
                 }
             }
         }

@@ -231,7 +231,7 @@ fn tipping_over_is_a_failure_with_the_record_kept() {
 }
 
 /// Standing still, the ground pushes the wheels up with the vehicle's weight, shared by the
-/// four wheels; driving over terrain 3 the wheels leave the ground for moments (SPEC's note),
+/// four wheels; driving over terrain 3 the wheels leave the ground for moments (docs/vehicle.md),
 /// which the contact force shows as zero.
 #[test]
 fn contact_forces_carry_the_weight() {
@@ -252,9 +252,16 @@ fn contact_forces_carry_the_weight() {
                 (f.z - weight / 4.0).abs() < 0.1 * weight / 4.0,
                 "wheel {f:?}"
             );
-            // standing: no traction to speak of
-            assert!(f.x.abs() < 5.0 && f.y.abs() < 5.0, "wheel {f:?}");
+            // standing, each wheel's friction holds only the legs' preload against the others
+            // (the legs' virtual springs press the front and rear pairs apart by a few N)
+            assert!(f.x.abs() < 15.0 && f.y.abs() < 5.0, "wheel {f:?}");
         }
+        // ... and they cancel: no traction
+        let (fx, fy): (f64, f64) = s
+            .contact_force_n
+            .iter()
+            .fold((0.0, 0.0), |(x, y), f| (x + f.x, y + f.y));
+        assert!(fx.abs() < 1.0 && fy.abs() < 1.0, "net {fx} N, {fy} N");
     }
 }
 

@@ -64,6 +64,13 @@ pub struct Metrics {
     pub peak_knee_torque_nm: f64,
     /// Of any wheel, N m.
     pub peak_wheel_torque_nm: f64,
+    /// The 99.9th percentile of |applied torque| over the hips' samples, N m: the load without
+    /// one-sample contact spikes (compare with the peak).
+    pub p999_hip_torque_nm: f64,
+    /// Of the knees, N m.
+    pub p999_knee_torque_nm: f64,
+    /// Of the wheels, N m.
+    pub p999_wheel_torque_nm: f64,
     /// Time during which at least one motor gave more than its continuous torque, s.
     pub time_over_continuous_torque_s: f64,
     /// Mean forward speed of the centre of mass, m/s.
@@ -168,6 +175,16 @@ pub fn metrics(
     m.peak_hip_torque_nm = peak(0);
     m.peak_knee_torque_nm = peak(1);
     m.peak_wheel_torque_nm = peak(2);
+    let p999 = |j: usize| {
+        let mut v: Vec<f64> = inside
+            .iter()
+            .flat_map(|r| (0..4).map(move |l| r.torque_nm[3 * l + j].abs()))
+            .collect();
+        percentile(&mut v, 0.999)
+    };
+    m.p999_hip_torque_nm = p999(0);
+    m.p999_knee_torque_nm = p999(1);
+    m.p999_wheel_torque_nm = p999(2);
     let cont = |k: usize| {
         if k % 3 == 2 {
             cfg.plant.wheel_motor.continuous_torque_nm
@@ -185,4 +202,35 @@ pub fn metrics(
         m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
     }
     m
+}
+
+/// The `q` quantile of `values` (nearest rank: the smallest value with at least a fraction `q`
+/// of the values at or below it); 0 for none.
+pub fn percentile(values: &mut [f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let rank = (q * values.len() as f64).ceil().max(1.0) as usize;
+    values[rank.min(values.len()) - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::percentile;
+
+    #[test]
+    fn the_nearest_rank_percentile_by_hand() {
+        // 1000 values 1..=1000: the 99.9th percentile is the 999th, the peak the 1000th
+        let mut v: Vec<f64> = (1..=1000).rev().map(f64::from).collect();
+        assert_eq!(percentile(&mut v, 0.999), 999.0);
+        assert_eq!(percentile(&mut v, 1.0), 1000.0);
+        let mut one = [5.0];
+        assert_eq!(percentile(&mut one, 0.999), 5.0);
+        assert_eq!(percentile(&mut [], 0.5), 0.0);
+        // a single spike among 2000 samples does not move it
+        let mut spiky: Vec<f64> = vec![10.0; 1999];
+        spiky.push(150.0);
+        assert_eq!(percentile(&mut spiky, 0.999), 10.0);
+    }
 }
