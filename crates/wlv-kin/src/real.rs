@@ -110,7 +110,7 @@ pub trait Real:
 /// f64, which a Cortex-M4F does in software: about 1,200 instructions a call, and the controller
 /// makes some fifty a step (115k of the 133k instructions measured under QEMU). These take about
 /// 40. Error: within 2.5e-7 absolute of the true value for |x| <= 8192 rad (7.5e-8 measured against
-/// f64 `sin`/`cos` by `tests/kin_thesis.rs`); beyond that, libm. The same code runs on the
+/// f64 `sin`/`cos` by `crates/wlv-kin/tests/thesis.rs`); beyond that, libm. The same code runs on the
 /// host, so host and MCU still agree bit for bit.
 mod fast_trig {
     const FOPI: f32 = 1.273_239_5; // 4 / pi
