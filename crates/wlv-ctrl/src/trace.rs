@@ -54,6 +54,12 @@ pub const TRACE_VERSION: u32 = 1;
 /// Bytes of a trace file's header: magic, version, words per record, record count (u32 LE).
 pub const TRACE_HEADER_BYTES: usize = 16;
 
+/// Whether input word `i` holds an f32 (the others: `has_velocity` 12, `has_height` 14 and the
+/// height reference 39, as 0 or 1).
+pub const fn input_is_f32(i: usize) -> bool {
+    i < INPUT_WORDS && i != 12 && i != 14 && i != 39
+}
+
 /// One control step's input as words.
 pub fn encode_input(s: &Sensors<f32>, sp: &Setpoint<f32>) -> [u32; INPUT_WORDS] {
     let i = &s.imu;

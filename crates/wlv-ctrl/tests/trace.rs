@@ -79,3 +79,51 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
     assert_eq!(f32::from_bits(out[1]), cmd.legs[0].knee_nm);
     assert_eq!(out[12], u32::from(cmd.status.torque_limited));
 }
+
+/// A NaN or an infinity in any one input word (every f32 of the layout, one at a time, with the
+/// optional velocity and height fields switched on so that they count) is rejected: the status
+/// says so, every torque is finite and within its motor, the wheels coast and the joints hold
+/// the last valid torques.
+#[test]
+fn a_non_finite_value_in_any_input_word_is_rejected() {
+    use wlv_ctrl::trace::input_is_f32;
+    use wlv_kin::{Attitude, LegId, VehicleGeometry};
+    let g = VehicleGeometry::<f32>::default();
+    let mut s = wlv_ctrl::sensors_at_rest(
+        &LegId::ALL.map(|l| g.default_angles(l)),
+        Attitude::default(),
+        0.001,
+    );
+    s.imu.has_velocity = true;
+    s.imu.has_height = true;
+    s.imu.height_m = 0.435;
+    let sp = Setpoint::standing(0.335);
+    let good = encode_input(&s, &sp);
+    let mut checked = 0;
+    for i in (0..INPUT_WORDS).filter(|&i| input_is_f32(i)) {
+        for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+            let mut c = Controller::new(Params::<f32>::default()).unwrap();
+            let (s0, sp0) = decode_input(&good);
+            let valid = c.step(&s0, &sp0);
+            assert!(!valid.status.input_rejected, "the base record is valid");
+            let mut words = good;
+            words[i] = bad.to_bits();
+            let (s1, sp1) = decode_input(&words);
+            let cmd = c.step(&s1, &sp1);
+            assert!(cmd.status.input_rejected, "word {i} = {bad} accepted");
+            for (l, held) in cmd.legs.iter().zip(valid.legs.iter()) {
+                assert!(l.hip_nm.is_finite() && l.knee_nm.is_finite() && l.wheel_nm.is_finite());
+                assert!(l.hip_nm.abs() <= 150.0 && l.knee_nm.abs() <= 150.0);
+                assert_eq!(l.wheel_nm, 0.0, "word {i}: the wheels coast");
+                assert_eq!(
+                    (l.hip_nm, l.knee_nm),
+                    (held.hip_nm, held.knee_nm),
+                    "word {i}"
+                );
+            }
+            checked += 1;
+        }
+    }
+    // 41 words less the three flags, three values each
+    assert_eq!(checked, 38 * 3);
+}

@@ -311,9 +311,9 @@ fn resolve_config<'i>(
     // the controller's model of the vehicle is the plant unless the file says otherwise
     // (so a sweep over leg lengths changes both)
     for key in ["geometry", "joint_motor", "wheel_motor"] {
-        let written = span_of(&table, &format!("controller.{key}"))
-            .map(|s| errors.sources.locate(&s))
-            .is_some_and(|l| l != Location::Default);
+        let written = table::spans_under(&table, &format!("controller.{key}"))
+            .iter()
+            .any(|s| errors.sources.locate(s) != Location::Default);
         if !written {
             follow_plant(&mut config, key);
         }

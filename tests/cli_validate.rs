@@ -1,0 +1,417 @@
+//! Every range check of a scenario's validation, one out-of-range value at a time: `wlv run`
+//! exits 2, names the field by its path and writes nothing.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{text, wlv};
+
+/// `(scenario, the --set that breaks it, the field the error must name)`.
+const CASES: &[(&str, &str, &str)] = &[
+    // the run
+    ("step-test", "physics_dt_s=0.0", "physics_dt_s"),
+    ("step-test", "physics_dt_s=0.02", "physics_dt_s"),
+    ("step-test", "control_dt_s=0.0015", "control_dt_s"),
+    ("step-test", "duration_s=-1", "duration_s"),
+    ("step-test", "duration_s=0", "duration_s"),
+    ("step-test", "duration_s=4000", "duration_s"),
+    ("step-test", "log_rate_hz=0", "log_rate_hz"),
+    ("step-test", "log_rate_hz=5000", "log_rate_hz"),
+    ("step-test", "start_x_m=nan", "start_x_m"),
+    ("step-test", "solver_iterations=65", "solver_iterations"),
+    ("step-test", "end_past_terrain_m=-1", "end_past_terrain_m"),
+    ("step-test", "drop_height_m=-0.1", "drop_height_m"),
+    ("step-test", "drop_height_m=2", "drop_height_m"),
+    ("step-test", "max_tilt_deg=0", "max_tilt_deg"),
+    ("step-test", "max_tilt_deg=91", "max_tilt_deg"),
+    ("step-test", "stall_time_s=0", "stall_time_s"),
+    // the plant
+    ("step-test", "plant.body_mass_kg=0", "plant.body_mass_kg"),
+    (
+        "step-test",
+        "plant.body_mass_kg=20000",
+        "plant.body_mass_kg",
+    ),
+    ("step-test", "plant.thigh_mass_kg=-1", "plant.thigh_mass_kg"),
+    ("step-test", "plant.calf_mass_kg=0", "plant.calf_mass_kg"),
+    ("step-test", "plant.wheel_mass_kg=0", "plant.wheel_mass_kg"),
+    (
+        "step-test",
+        "plant.contact_natural_frequency_hz=0",
+        "plant.contact_natural_frequency_hz",
+    ),
+    (
+        "step-test",
+        "plant.contact_damping_ratio=200",
+        "plant.contact_damping_ratio",
+    ),
+    (
+        "step-test",
+        "plant.body_size_m=[0.8, 0.0, 0.1]",
+        "plant.body_size_m[1]",
+    ),
+    ("step-test", "plant.payload_kg=-5", "plant.payload_kg"),
+    (
+        "step-test",
+        "plant.payload_position_m=[0.9, 0.0, 0.0]",
+        "plant.payload_position_m[0]",
+    ),
+    ("step-test", "plant.friction=-0.1", "plant.friction"),
+    ("step-test", "plant.friction=4", "plant.friction"),
+    (
+        "step-test",
+        "plant.wheel.crown_radius_m=0",
+        "plant.wheel.crown_radius_m",
+    ),
+    (
+        "step-test",
+        "plant.wheel.crown_radius_m=0.05",
+        "plant.wheel.crown_radius_m",
+    ),
+    (
+        "step-test",
+        "plant.wheel.tread_stiffness_n_m=0",
+        "plant.wheel.tread_stiffness_n_m",
+    ),
+    (
+        "step-test",
+        "plant.wheel.rolling_resistance=-0.01",
+        "plant.wheel.rolling_resistance",
+    ),
+    (
+        "step-test",
+        "plant.wheel.rolling_resistance=0.6",
+        "plant.wheel.rolling_resistance",
+    ),
+    (
+        "step-test",
+        "plant.joint_motor.peak_torque_nm=0",
+        "plant.joint_motor.peak_torque_nm",
+    ),
+    (
+        "step-test",
+        "plant.joint_motor.continuous_torque_nm=200",
+        "plant.joint_motor.continuous_torque_nm",
+    ),
+    (
+        "step-test",
+        "plant.joint_motor.no_load_speed_rad_s=0",
+        "plant.joint_motor.no_load_speed_rad_s",
+    ),
+    (
+        "step-test",
+        "plant.wheel_motor.peak_torque_nm=-1",
+        "plant.wheel_motor.peak_torque_nm",
+    ),
+    (
+        "step-test",
+        "plant.geometry.thigh_length_m=0",
+        "plant.geometry.thigh_length_m",
+    ),
+    (
+        "step-test",
+        "plant.geometry.wheel_radius_m=0",
+        "plant.geometry.wheel_radius_m",
+    ),
+    // the set points
+    ("step-test", "setpoint.roll_deg=45", "setpoint.roll_deg[0]"),
+    (
+        "step-test",
+        "setpoint.pitch_deg=[[0.0, 0.0], [1.0, -40.0]]",
+        "setpoint.pitch_deg[1]",
+    ),
+    (
+        "step-test",
+        "setpoint.pitch_deg=[[1.0, 0.0], [0.5, 1.0]]",
+        "setpoint.pitch_deg[1]",
+    ),
+    (
+        "step-test",
+        "setpoint.height_m=0.01",
+        "setpoint.height_m[0]",
+    ),
+    ("step-test", "setpoint.height_m=2", "setpoint.height_m[0]"),
+    (
+        "step-test",
+        "setpoint.wheel_speed_deg_s=9000",
+        "setpoint.wheel_speed_deg_s[0]",
+    ),
+    // the sensors
+    ("step-test", "sensors.latency_s=2", "sensors.latency_s"),
+    (
+        "step-test",
+        "sensors.attitude_noise_deg=-1",
+        "sensors.attitude_noise_deg",
+    ),
+    (
+        "step-test",
+        "sensors.gyro_noise_deg_s=-1",
+        "sensors.gyro_noise_deg_s",
+    ),
+    (
+        "step-test",
+        "sensors.velocity_noise_m_s=-1",
+        "sensors.velocity_noise_m_s",
+    ),
+    (
+        "step-test",
+        "sensors.encoder_noise_deg=100",
+        "sensors.encoder_noise_deg",
+    ),
+    (
+        "step-test",
+        "sensors.encoder_resolution_deg=-1",
+        "sensors.encoder_resolution_deg",
+    ),
+    (
+        "step-test",
+        "sensors.joint_speed_noise_deg_s=-1",
+        "sensors.joint_speed_noise_deg_s",
+    ),
+    (
+        "step-test",
+        "sensors.wheel_speed_noise_deg_s=-1",
+        "sensors.wheel_speed_noise_deg_s",
+    ),
+    (
+        "step-test",
+        "sensors.attitude_bias_deg=[nan, 0.0, 0.0]",
+        "sensors.attitude_bias_deg",
+    ),
+    // the controller
+    ("step-test", "controller.vmc.kpx=-1", "controller.vmc.kpx"),
+    ("step-test", "controller.vmc.kdx=-1", "controller.vmc.kdx"),
+    ("step-test", "controller.vmc.kpz=0", "controller.vmc.kpz"),
+    ("step-test", "controller.vmc.kdz=-1", "controller.vmc.kdz"),
+    (
+        "step-test",
+        "controller.ik_comp_kp_nm_per_deg=-1",
+        "controller.ik_comp_kp_nm_per_deg",
+    ),
+    (
+        "step-test",
+        "controller.position.kp_nm_per_rad=0",
+        "controller.position.kp_nm_per_rad",
+    ),
+    (
+        "step-test",
+        "controller.position.kd_nm_s_per_rad=-1",
+        "controller.position.kd_nm_s_per_rad",
+    ),
+    (
+        "step-test",
+        "controller.position.ki_nm_per_rad_s=-1",
+        "controller.position.ki_nm_per_rad_s",
+    ),
+    (
+        "step-test",
+        "controller.skyhook.kpz=-1",
+        "controller.skyhook.kpz",
+    ),
+    (
+        "step-test",
+        "controller.skyhook.supported_mass_kg=-1",
+        "controller.skyhook.supported_mass_kg",
+    ),
+    (
+        "step-test",
+        "controller.estimator.crossover_hz=0",
+        "controller.estimator.crossover_hz",
+    ),
+    (
+        "step-test",
+        "controller.estimator.crossover_hz=60",
+        "controller.estimator.crossover_hz",
+    ),
+    (
+        "step-test",
+        "controller.estimator.damping=0",
+        "controller.estimator.damping",
+    ),
+    (
+        "step-test",
+        "controller.estimator.bias_crossover_hz=0.5",
+        "controller.estimator.bias_crossover_hz",
+    ),
+    (
+        "step-test",
+        "controller.attitude.pitch.kp=-1",
+        "controller.attitude.pitch.kp",
+    ),
+    (
+        "step-test",
+        "controller.attitude.roll.d_filter_hz=0",
+        "controller.attitude.roll.d_filter_hz",
+    ),
+    (
+        "step-test",
+        "controller.attitude.height.output_limit=0",
+        "controller.attitude.height.output_limit",
+    ),
+    (
+        "step-test",
+        "controller.wheel.kp_nm_s_per_rad=-1",
+        "controller.wheel.kp_nm_s_per_rad",
+    ),
+    (
+        "step-test",
+        "controller.wheel.ki_nm_per_rad=-1",
+        "controller.wheel.ki_nm_per_rad",
+    ),
+    (
+        "step-test",
+        "controller.wheel.max_accel_rad_s2=-1",
+        "controller.wheel.max_accel_rad_s2",
+    ),
+    (
+        "step-test",
+        "controller.joint_motor.peak_torque_nm=0",
+        "controller.joint_motor.peak_torque_nm",
+    ),
+    (
+        "step-test",
+        "controller.wheel_motor.continuous_torque_nm=50",
+        "controller.wheel_motor.continuous_torque_nm",
+    ),
+    (
+        "step-test",
+        "controller.posture_limits.max_tilt_rad=2",
+        "controller.posture_limits.max_tilt_rad",
+    ),
+    (
+        "step-test",
+        "controller.posture_limits.min_stand_height_m=0",
+        "controller.posture_limits.min_stand_height_m",
+    ),
+    (
+        "step-test",
+        "controller.posture_limits.max_stand_height_m=0.1",
+        "controller.posture_limits.max_stand_height_m",
+    ),
+    (
+        "step-test",
+        "controller.ik_margin_rad=0.6",
+        "controller.ik_margin_rad",
+    ),
+    // the terrains
+    (
+        "terrain-2",
+        "terrain.wavelength_m=0.01",
+        "terrain.wavelength_m",
+    ),
+    (
+        "terrain-2",
+        "terrain.amplitude_m=0.6",
+        "terrain.amplitude_m",
+    ),
+    (
+        "terrain-2",
+        "terrain.left_lead_periods=101",
+        "terrain.left_lead_periods",
+    ),
+    (
+        "terrain-1",
+        "terrain.height_range_m=[0.05, 0.01]",
+        "terrain.height_range_m",
+    ),
+    (
+        "terrain-1",
+        "terrain.radius_range_m=[0.01, 0.2]",
+        "terrain.radius_range_m",
+    ),
+    ("terrain-1", "terrain.length_m=0", "terrain.length_m"),
+    (
+        "terrain-1",
+        "terrain.half_width_m=3",
+        "terrain.half_width_m",
+    ),
+    ("terrain-1", "terrain.count=20000", "terrain.count"),
+    ("iso-road-c", "terrain.length_m=1", "terrain.length_m"),
+    (
+        "iso-road-c",
+        "terrain.track_correlation=1.5",
+        "terrain.track_correlation",
+    ),
+    ("iso-road-c", "terrain.components=4", "terrain.components"),
+    ("iso-road-c", "terrain.class=\"Z\"", "terrain.class"),
+    (
+        "step-test",
+        "terrain={kind=\"slope\", start_x_m=1.0, angle_deg=50.0, length_m=2.0}",
+        "terrain.angle_deg",
+    ),
+    (
+        "step-test",
+        "terrain={kind=\"slope\", start_x_m=1.0, angle_deg=5.0, length_m=0.0}",
+        "terrain.length_m",
+    ),
+    (
+        "step-test",
+        "terrain={kind=\"step\", x_m=1.0, height_m=0.6, edge_m=0.01}",
+        "terrain.height_m",
+    ),
+    (
+        "step-test",
+        "terrain={kind=\"step\", x_m=1.0, height_m=0.05, edge_m=0.0}",
+        "terrain.edge_m",
+    ),
+];
+
+#[test]
+fn every_range_check_is_exit_2_naming_the_field_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut failures = Vec::new();
+    for (i, (scenario, set, field)) in CASES.iter().enumerate() {
+        let out = dir.path().join(format!("case-{i}"));
+        let o = wlv(&[
+            "run",
+            scenario,
+            "--set",
+            set,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        let named = err.contains(&format!("field `{field}`"));
+        let written = out.exists() && std::fs::read_dir(&out).unwrap().next().is_some();
+        if o.status.code() != Some(2) || !named || written {
+            failures.push(format!(
+                "{scenario} --set {set}: exit {:?}, field `{field}` named: {named}, written: {written}\n{}",
+                o.status.code(),
+                text(&o)
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases:\n{}",
+        failures.len(),
+        CASES.len(),
+        failures.join("\n")
+    );
+}
+
+/// Regression: a `--set` of one field of the controller's motor or geometry tables was
+/// overwritten by the plant's values, because the table's own span stayed at the defaults (the
+/// loader copies the plant into the controller unless the file writes those tables). Found by
+/// the table above: `--set controller.joint_motor.peak_torque_nm=0` ran instead of failing.
+#[test]
+fn a_set_controller_motor_field_is_kept() {
+    use std::path::Path;
+    let sets = [
+        "controller.joint_motor.peak_torque_nm=100".to_string(),
+        "controller.geometry.thigh_length_m=0.3".to_string(),
+    ];
+    let s = wlv_cli::scenario::load(Path::new("step-test"), &sets, Some("vmc")).unwrap();
+    let c = &s.runs[0].config.controller;
+    assert_eq!(c.joint_motor.peak_torque_nm, 100.0);
+    assert!((c.geometry.thigh_length_m - 0.3).abs() < 1e-7);
+    // the fields not set still follow the plant
+    assert_eq!(c.wheel_motor.peak_torque_nm, 27.0);
+    let plain = wlv_cli::scenario::load(Path::new("step-test"), &[], Some("vmc")).unwrap();
+    assert_eq!(
+        plain.runs[0].config.controller.joint_motor.peak_torque_nm,
+        150.0
+    );
+}
