@@ -86,26 +86,32 @@ fn replay_is_exact_and_catches_a_changed_controller() {
         fw.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let mut flipped: Vec<String> = lines.lines().map(str::to_string).collect();
-    let words: Vec<&str> = flipped[300].split(' ').collect();
-    let w = u32::from_str_radix(words[3], 16).unwrap() ^ 1;
-    let mut new = words.iter().map(|s| s.to_string()).collect::<Vec<_>>();
-    new[3] = format!("{w:08x}");
-    flipped[300] = new.join(" ");
-    std::fs::write(&fw, flipped.join("\n") + "\n").unwrap();
-    let o = wlv(&[
-        "replay",
-        "--trace",
-        trace.to_str().unwrap(),
-        "--compare",
-        fw.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
-    assert!(
-        text(&o).contains("1 output(s) differ") && text(&o).contains("fl_knee_nm"),
-        "{}",
-        text(&o)
-    );
+    // a bit flipped in each output word in turn is reported under that word's name
+    for (k, name) in wlv_ctrl::trace::OUTPUT_NAMES.iter().enumerate() {
+        let mut flipped: Vec<String> = lines.lines().map(str::to_string).collect();
+        let words: Vec<&str> = flipped[300].split(' ').collect();
+        // `C <step> <word 0> ...`
+        let w = u32::from_str_radix(words[2 + k], 16).unwrap() ^ 1;
+        let mut new = words.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        new[2 + k] = format!("{w:08x}");
+        flipped[300] = new.join(" ");
+        std::fs::write(&fw, flipped.join("\n") + "\n").unwrap();
+        let o = wlv(&[
+            "replay",
+            "--trace",
+            trace.to_str().unwrap(),
+            "--compare",
+            fw.to_str().unwrap(),
+        ]);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(1), "word {k}: {t}");
+        assert!(t.contains("1 output(s) differ"), "word {k}: {t}");
+        assert!(
+            t.lines()
+                .any(|l| l.trim_start().starts_with(&format!("{name} "))),
+            "word {k} ({name}) not named: {t}"
+        );
+    }
 }
 
 #[test]

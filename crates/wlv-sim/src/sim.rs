@@ -558,30 +558,29 @@ impl Simulation {
     }
 
     /// How far the joints are from what they should be: the largest distance between the two
-    /// bodies' anchors, m, and the largest angle between their joint axes, rad. Zero for the
-    /// multibody (exact by construction); impulse joints drift.
+    /// bodies' anchors, m, and the largest angle between their joint axes, rad, over every
+    /// joint. The multibody is exact by construction (what is left is f32 rounding); impulse
+    /// joints drift.
     pub fn joint_constraint_error(&self) -> (f64, f64) {
         let world = &self.asm.world;
         let (mut gap, mut tilt) = (0.0f64, 0.0f64);
         for parts in &self.asm.legs {
             for h in [parts.hip, parts.knee, parts.axle] {
-                let JointHandle::Impulse(h, a, b) = h else {
+                let Some((data, a, b)) = joint_data(world, h) else {
                     continue;
                 };
-                let (Some(j), Some(p), Some(c)) = (
-                    world.impulse_joints.get(h),
-                    world.bodies.get(a),
-                    world.bodies.get(b),
-                ) else {
+                let (Some(p), Some(c)) = (world.bodies.get(a), world.bodies.get(b)) else {
                     continue;
                 };
-                let (f1, f2) = (j.data.local_frame1, j.data.local_frame2);
+                let (f1, f2) = (data.local_frame1, data.local_frame2);
                 let a1 = p.position().transform_point(f1.translation);
                 let a2 = c.position().transform_point(f2.translation);
                 gap = gap.max(f64::from((a1 - a2).length()));
                 let x1 = (*p.rotation() * f1.rotation) * Vector::X;
                 let x2 = (*c.rotation() * f2.rotation) * Vector::X;
-                tilt = tilt.max(f64::from(x1.dot(x2).clamp(-1.0, 1.0).acos()));
+                // normalized: the multibody's link rotations drift off unit length
+                let cos = x1.normalize().dot(x2.normalize());
+                tilt = tilt.max(f64::from(cos.clamp(-1.0, 1.0).acos()));
             }
         }
         (gap, tilt)
@@ -660,6 +659,28 @@ impl Simulation {
             }
         }
         s
+    }
+}
+
+/// A joint's description and its parent and child bodies, in either model.
+fn joint_data(
+    world: &PhysicsWorld,
+    handle: JointHandle,
+) -> Option<(GenericJoint, RigidBodyHandle, RigidBodyHandle)> {
+    match handle {
+        JointHandle::Multibody(h) => {
+            let (mb, link_id) = world.multibody_joints.get(h)?;
+            let link = mb.link(link_id)?;
+            let parent = mb.link(link.parent_id()?)?;
+            Some((
+                link.joint().data,
+                parent.rigid_body_handle(),
+                link.rigid_body_handle(),
+            ))
+        }
+        JointHandle::Impulse(h, parent, child) => {
+            Some((world.impulse_joints.get(h)?.data, parent, child))
+        }
     }
 }
 

@@ -136,24 +136,49 @@ fn terrain_2_without_control_pitches_6_to_9_deg() {
 /// Same configuration, same samples, bit for bit.
 #[test]
 fn runs_are_deterministic() {
-    let go = || {
+    let go = |imperfect: bool| {
         let mut cfg = config(Mode::Attitude);
         cfg.terrain = Terrain::terrain_3(0.6);
         cfg.setpoint.wheel_speed_deg_s = Signal::constant(100.0);
         cfg.duration_s = 2.0;
+        if imperfect {
+            // every imperfection of the sensor model at once, seeded
+            cfg.sensors = wlv_sim::SensorModel {
+                seed: 7,
+                latency_s: 0.002,
+                attitude_noise_deg: 0.05,
+                attitude_bias_deg: [0.1, -0.1, 0.0],
+                gyro_noise_deg_s: 0.5,
+                gyro_bias_deg_s: [0.2, 0.1, -0.1],
+                accel_noise_m_s2: 0.05,
+                accel_bias_m_s2: [0.1, 0.0, -0.1],
+                velocity_noise_m_s: 0.01,
+                encoder_noise_deg: 0.01,
+                encoder_resolution_deg: 360.0 / 16384.0,
+                joint_speed_noise_deg_s: 1.0,
+                wheel_speed_noise_deg_s: 1.0,
+            };
+        }
         let mut rec = VecRecorder::default();
         run(cfg, &mut rec).unwrap();
         rec.samples
     };
-    let (a, b) = (go(), go());
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(b.iter()) {
-        assert_eq!(x.position_m.x.to_bits(), y.position_m.x.to_bits());
-        assert_eq!(
-            x.orientation_xyzw.map(f64::to_bits),
-            y.orientation_xyzw.map(f64::to_bits)
-        );
-        assert_eq!(x.command, y.command);
+    for imperfect in [false, true] {
+        let (a, b) = (go(imperfect), go(imperfect));
+        assert_eq!(a.len(), b.len());
+        // whole samples: the plant's state, the sensor readings, the command, the internals
+        for (x, y) in a.iter().zip(b.iter()) {
+            assert_eq!(x, y, "imperfect sensors: {imperfect}");
+        }
+        if imperfect {
+            // and the imperfections are on: the readings differ from the ideal run's
+            let ideal = go(false);
+            let differs = a
+                .iter()
+                .zip(&ideal)
+                .any(|(x, y)| x.sensors.imu.attitude != y.sensors.imu.attitude);
+            assert!(differs, "the sensor model changed nothing");
+        }
     }
 }
 
@@ -302,10 +327,15 @@ fn impulse_joints_against_the_multibody_on_terrain_2() {
         out.push((pitch, roll, gap, tilt));
     }
     let (mb, ij) = (out[0], out[1]);
+    // the multibody's joints are exact up to f32 rounding of the bodies' poses; the impulse
+    // joints' drift is thousands of times larger
     assert!(
-        mb.2 == 0.0 && mb.3 == 0.0,
-        "the multibody's joints are exact"
+        mb.2 < 1e-5 && mb.3 < 0.01,
+        "the multibody's joints are exact: gap {} m, tilt {} deg",
+        mb.2,
+        mb.3
     );
+    assert!(ij.2 > 100.0 * mb.2.max(1e-7) && ij.3 > 1.0, "impulse drift {} m, {} deg", ij.2, ij.3);
     assert!(mb.1 < 0.05, "symmetric terrain, multibody roll {}", mb.1);
     // the two agree on the geometry-driven pitch within 10 %
     assert!(
