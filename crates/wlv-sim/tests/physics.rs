@@ -38,8 +38,10 @@ fn assembly_matches_forward_kinematics() {
 }
 
 /// Dropped on flat ground with VMC only, the body settles at the sag the springs predict,
-/// m g / (4 kPZ), within 10 %. The springs carry the body and the thighs and calves, not the
-/// wheels: 60 + 4 * 0.6 = 62.4 kg, 30.6 mm.
+/// `m g / (4 kPZ)`, with `m` between the body's 60 kg (if the legs' links rested wholly on the
+/// wheels) and the 62.4 kg of body, thighs and calves (if the springs carried them wholly):
+/// 29.4..30.6 mm, 1 % margin either side. Measured 29.85 mm: the springs carry the body and
+/// part of the links.
 #[test]
 fn drop_test_vmc_sags_by_the_spring_prediction() {
     let mut cfg = config(Mode::Vmc);
@@ -50,16 +52,18 @@ fn drop_test_vmc_sags_by_the_spring_prediction() {
     let last: Vec<_> = tail(&rec, 2.5).collect();
     let z = last.iter().map(|s| s.position_m.z).sum::<f64>() / last.len() as f64;
     let stand = z - 0.1;
-    let predicted = 62.4 * 9.80665 / (4.0 * 5000.0);
     let sag = 0.335 - stand;
-    println!("sag {sag} predicted {predicted}");
+    let (lo, hi) = (
+        60.0 * 9.80665 / (4.0 * 5000.0),
+        62.4 * 9.80665 / (4.0 * 5000.0),
+    );
+    println!("sag {sag} between {lo} and {hi}");
     assert!(
-        (sag - predicted).abs() < 0.1 * predicted,
-        "sag {sag} m vs {predicted} m"
+        sag > 0.99 * lo && sag < 1.01 * hi,
+        "sag {sag} m, not within {lo}..{hi} m"
     );
 }
 
-/// With the full controller the body settles at the desired height within 2 mm.
 #[test]
 fn drop_test_attitude_holds_the_height() {
     let mut cfg = config(Mode::Attitude);
@@ -335,7 +339,12 @@ fn impulse_joints_against_the_multibody_on_terrain_2() {
         mb.2,
         mb.3
     );
-    assert!(ij.2 > 100.0 * mb.2.max(1e-7) && ij.3 > 1.0, "impulse drift {} m, {} deg", ij.2, ij.3);
+    assert!(
+        ij.2 > 100.0 * mb.2.max(1e-7) && ij.3 > 1.0,
+        "impulse drift {} m, {} deg",
+        ij.2,
+        ij.3
+    );
     assert!(mb.1 < 0.05, "symmetric terrain, multibody roll {}", mb.1);
     // the two agree on the geometry-driven pitch within 10 %
     assert!(

@@ -1,0 +1,104 @@
+//! summary.json's metrics recomputed from the CSV of the same run, independently of the code
+//! that computed them: the same window, the same numbers.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{text, wlv};
+use std::collections::HashMap;
+
+fn close(name: &str, got: f64, want: f64) {
+    assert!(
+        (got - want).abs() <= 1e-9 * want.abs().max(1.0),
+        "{name}: summary.json {got} vs recomputed {want}"
+    );
+}
+
+#[test]
+fn summary_metrics_match_the_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let o = wlv(&[
+        "run",
+        "terrain-2",
+        "--variant",
+        "attitude",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let m = &summary["runs"][0]["metrics"];
+    let get = |k: &str| m[k].as_f64().unwrap_or_else(|| panic!("no metric {k}"));
+    let mut r = csv::Reader::from_path(out.join("attitude.csv")).unwrap();
+    let header: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    let col: HashMap<&str, usize> = header
+        .iter()
+        .enumerate()
+        .map(|(i, h)| (h.as_str(), i))
+        .collect();
+    let rows: Vec<Vec<f64>> = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let (from, to) = (get("window_from_s"), get("window_to_s"));
+    assert!(to > from + 5.0, "the window spans the waves: {from}..{to}");
+    let inside: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|row| row[col["t_s"]] >= from - 1e-9 && row[col["t_s"]] <= to + 1e-9)
+        .collect();
+    let v = |row: &Vec<f64>, k: &str| row[col[k]];
+    let range = |k: &str| {
+        inside
+            .iter()
+            .map(|r| v(r, k))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            })
+    };
+    let (p_lo, p_hi) = range("pitch_deg");
+    close(
+        "max_abs_pitch_deg",
+        get("max_abs_pitch_deg"),
+        p_lo.abs().max(p_hi.abs()),
+    );
+    close("pitch_ptp_deg", get("pitch_ptp_deg"), p_hi - p_lo);
+    let (r_lo, r_hi) = range("roll_deg");
+    close(
+        "max_abs_roll_deg",
+        get("max_abs_roll_deg"),
+        r_lo.abs().max(r_hi.abs()),
+    );
+    close("roll_ptp_deg", get("roll_ptp_deg"), r_hi - r_lo);
+    let (z_lo, z_hi) = range("z_m");
+    close("height_range_m", get("height_range_m"), z_hi - z_lo);
+    let z0 = v(inside[0], "z_m");
+    close("height_rise_m", get("height_rise_m"), (z_hi - z0).max(0.0));
+    for (joint, metric, p999) in [
+        ("hip", "peak_hip_torque_nm", "p999_hip_torque_nm"),
+        ("knee", "peak_knee_torque_nm", "p999_knee_torque_nm"),
+        ("wheel", "peak_wheel_torque_nm", "p999_wheel_torque_nm"),
+    ] {
+        let mut all: Vec<f64> = inside
+            .iter()
+            .flat_map(|r| {
+                ["fl", "fr", "rl", "rr"].map(|l| v(r, &format!("{l}_{joint}_torque_nm")).abs())
+            })
+            .collect();
+        all.sort_by(f64::total_cmp);
+        close(metric, get(metric), *all.last().unwrap());
+        // nearest rank: the smallest value with 99.9 % of the samples at or below it
+        let rank = (0.999 * all.len() as f64).ceil() as usize;
+        close(p999, get(p999), all[rank - 1]);
+        assert!(get(p999) <= get(metric));
+    }
+    let (first, last) = (inside[0], inside[inside.len() - 1]);
+    close(
+        "mean_speed_mps",
+        get("mean_speed_mps"),
+        (v(last, "x_m") - v(first, "x_m")) / (v(last, "t_s") - v(first, "t_s")),
+    );
+}
