@@ -60,6 +60,7 @@ fn read_mcap(path: &Path) -> (mcap::read::Summary, Vec<(String, u64, Value)>) {
         .expect("a summary section");
     let mut messages = Vec::new();
     let mut last_time: HashMap<String, u64> = HashMap::new();
+    let mut validators: HashMap<String, jsonschema::Validator> = HashMap::new();
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let topic = m.channel.topic.clone();
@@ -74,6 +75,14 @@ fn read_mcap(path: &Path) -> (mcap::read::Summary, Vec<(String, u64, Value)>) {
         let msg: Value = serde_json::from_slice(&m.data)
             .unwrap_or_else(|e| panic!("{topic}: message is not JSON: {e}"));
         check_required(&schema, &msg, &topic);
+        // a real validator: types, bounds (nsec below 1e9, angles), no unknown fields
+        let validator = validators.entry(topic.clone()).or_insert_with(|| {
+            jsonschema::validator_for(&schema)
+                .unwrap_or_else(|e| panic!("{topic}: bad schema: {e}"))
+        });
+        if let Err(e) = validator.validate(&msg) {
+            panic!("{topic}: message does not follow its schema: {e}\n{msg}");
+        }
         assert_eq!(m.log_time, m.publish_time, "{topic}");
         let prev = last_time.insert(topic.clone(), m.log_time).unwrap_or(0);
         assert!(m.log_time >= prev, "{topic}: log time went back");
@@ -174,13 +183,32 @@ fn run_writes_every_output_and_the_mcap_follows_its_schemas() {
     let tf = &messages.iter().find(|(t, _, _)| t == "/tf").unwrap().2;
     let transforms = tf["transforms"].as_array().unwrap();
     assert_eq!(transforms.len(), 17);
-    let children: Vec<&str> = transforms
-        .iter()
-        .map(|t| t["child_frame_id"].as_str().unwrap())
-        .collect();
-    for leg in ["fl", "fr", "rl", "rr"] {
-        for part in ["hip", "thigh", "calf", "wheel"] {
-            assert!(children.contains(&format!("{leg}_{part}").as_str()));
+    // world -> base_link -> hip -> thigh -> calf -> wheel for each leg, in every message
+    for (_, _, tf) in messages.iter().filter(|(t, _, _)| t == "/tf") {
+        let parent: HashMap<&str, &str> = tf["transforms"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| {
+                (
+                    t["child_frame_id"].as_str().unwrap(),
+                    t["parent_frame_id"].as_str().unwrap(),
+                )
+            })
+            .collect();
+        assert_eq!(parent.len(), 17, "each frame once");
+        assert_eq!(parent["base_link"], "world");
+        for leg in ["fl", "fr", "rl", "rr"] {
+            let chain = ["base_link", "hip", "thigh", "calf", "wheel"];
+            for w in chain.windows(2) {
+                let child = format!("{leg}_{}", w[1]);
+                let want = if w[0] == "base_link" {
+                    "base_link".to_string()
+                } else {
+                    format!("{leg}_{}", w[0])
+                };
+                assert_eq!(parent[child.as_str()], want, "parent of {child}");
+            }
         }
     }
     // the schema names are Foxglove's where they fit, ours otherwise

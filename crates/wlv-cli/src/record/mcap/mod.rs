@@ -24,7 +24,36 @@ const SCENE_UPDATE: &str = include_str!("../../../assets/schemas/SceneUpdate.jso
 const POSE_IN_FRAME: &str = include_str!("../../../assets/schemas/PoseInFrame.json");
 const LOG: &str = include_str!("../../../assets/schemas/Log.json");
 
-/// Every topic with its schema name; `wlv.*` schemas are derived from the first message.
+/// wlv's own schemas, written by hand (`assets/schemas/wlv/`): types, bounds, every field.
+const WLV_SCHEMAS: [(&str, &str); 6] = [
+    (
+        "wlv.Attitude",
+        include_str!("../../../assets/schemas/wlv/Attitude.json"),
+    ),
+    (
+        "wlv.Joints",
+        include_str!("../../../assets/schemas/wlv/Joints.json"),
+    ),
+    (
+        "wlv.Imu",
+        include_str!("../../../assets/schemas/wlv/Imu.json"),
+    ),
+    (
+        "wlv.Vmc",
+        include_str!("../../../assets/schemas/wlv/Vmc.json"),
+    ),
+    (
+        "wlv.Wheels",
+        include_str!("../../../assets/schemas/wlv/Wheels.json"),
+    ),
+    (
+        "wlv.ControllerIo",
+        include_str!("../../../assets/schemas/wlv/ControllerIo.json"),
+    ),
+];
+
+/// Every topic with its schema name; the `wlv.*` channels are added with their first message
+/// (so a log without controller I/O has no `/controller/io` channel).
 pub const TOPICS: [(&str, &str); 12] = [
     ("/tf", "foxglove.FrameTransforms"),
     ("/scene", "foxglove.SceneUpdate"),
@@ -93,38 +122,6 @@ fn push(e: &mut Map<String, Value>, key: &str, item: Value) {
     if let Some(Value::Array(a)) = e.get_mut(key) {
         a.push(item);
     }
-}
-
-/// A JSON Schema that requires every field of `example`, with its JSON types.
-pub fn schema_of(title: &str, example: &Value) -> Value {
-    fn walk(v: &Value) -> Value {
-        match v {
-            Value::Object(m) => {
-                let props: Map<String, Value> =
-                    m.iter().map(|(k, v)| (k.clone(), walk(v))).collect();
-                let required: Vec<&String> = m.keys().collect();
-                json!({"type": "object", "properties": props, "required": required})
-            }
-            Value::Array(a) => match a.first() {
-                Some(first) => json!({"type": "array", "items": walk(first)}),
-                None => json!({"type": "array"}),
-            },
-            Value::Bool(_) => json!({"type": "boolean"}),
-            Value::Number(n) if n.is_i64() || n.is_u64() => json!({"type": "integer"}),
-            Value::Number(_) => json!({"type": "number"}),
-            Value::String(_) => json!({"type": "string"}),
-            Value::Null => json!({"type": "null"}),
-        }
-    }
-    let mut s = walk(example);
-    if let Value::Object(m) = &mut s {
-        m.insert("title".into(), json!(title));
-        m.insert(
-            "$schema".into(),
-            json!("https://json-schema.org/draft/2020-12/schema"),
-        );
-    }
-    s
 }
 
 /// The log being written, to a temporary file until [`McapLog::finish`].
@@ -229,13 +226,19 @@ impl McapLog {
         let channel_id = match self.channels.get(topic) {
             Some(&c) => c,
             None => {
-                // a wlv.* channel: its schema from its first message
+                // a wlv.* channel, added with its first message
                 let name = TOPICS
                     .iter()
                     .find(|(t, _)| *t == topic)
                     .map_or("wlv.Unknown", |(_, s)| *s);
-                let schema = serde_json::to_vec(&schema_of(name, &serde_json::to_value(msg)?))?;
-                let sid = self.writer.add_schema(name, "jsonschema", &schema)?;
+                let schema = WLV_SCHEMAS
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, s)| *s)
+                    .ok_or_else(|| anyhow::anyhow!("no schema for {topic}"))?;
+                let sid = self
+                    .writer
+                    .add_schema(name, "jsonschema", schema.as_bytes())?;
                 let cid = self
                     .writer
                     .add_channel(sid, topic, "json", &BTreeMap::new())?;
