@@ -347,3 +347,79 @@ fn geometry_limits_are_exclusive_where_they_say_so() {
     );
     let _ = Vec3::new(0.0, 0.0, 0.0);
 }
+
+#[test]
+fn legs_and_joints_have_their_names_sides_and_domains() {
+    let names: Vec<&str> = LegId::ALL.iter().map(|l| l.frame_name()).collect();
+    assert_eq!(names, ["fl", "fr", "rl", "rr"]);
+    let left: Vec<bool> = LegId::ALL.iter().map(|l| l.is_left()).collect();
+    assert_eq!(left, [true, false, true, false]);
+    assert_eq!(wlv_kin::Joint::Hip.name(), "hip");
+    assert_eq!(wlv_kin::Joint::Knee.name(), "knee");
+    use std::f64::consts::{FRAC_PI_2, PI};
+    // open domains: inside, each edge, and each coordinate alone outside
+    let knee = Branch::Knee; // rear legs: hip (0, pi/2), knee (0, pi)
+    assert!(knee.contains(JointAngles::new(0.5f64, 1.0)));
+    for (h, k) in [
+        (0.0, 1.0),
+        (FRAC_PI_2, 1.0),
+        (0.5, 0.0),
+        (0.5, PI),
+        (-0.1, 1.0),
+        (0.5, 3.2),
+    ] {
+        assert!(!knee.contains(JointAngles::new(h, k)), "rear ({h}, {k})");
+    }
+    let elbow = Branch::Elbow; // front legs: hip (pi/2, pi), knee (-pi, 0)
+    assert!(elbow.contains(JointAngles::new(2.6f64, -2.0)));
+    for (h, k) in [
+        (FRAC_PI_2, -2.0),
+        (PI, -2.0),
+        (2.6, 0.0),
+        (2.6, -PI),
+        (2.6, 0.1),
+    ] {
+        assert!(!elbow.contains(JointAngles::new(h, k)), "front ({h}, {k})");
+    }
+    assert!(JointAngles::new(1.0f64, 2.0).is_finite());
+    assert!(!JointAngles::new(f64::NAN, 2.0).is_finite());
+    assert!(!JointAngles::new(1.0, f64::INFINITY).is_finite());
+}
+
+/// A front leg asked for a point behind and above its hip needs a hip angle past pi: the
+/// error reports that angle unwrapped near the front domain (pi/2, pi), not as a negative
+/// angle, and names the hip.
+#[test]
+fn an_out_of_domain_hip_is_reported_near_its_domain() {
+    match LINKS.ik_geometric(Branch::Elbow, Vec2::new(-0.3, -0.1)) {
+        Err(KinError::OutsideJointDomain {
+            joint: wlv_kin::Joint::Hip,
+            angle_rad,
+            min_rad,
+            max_rad,
+            ..
+        }) => {
+            assert!(
+                angle_rad > std::f64::consts::PI && angle_rad < 1.5 * std::f64::consts::PI,
+                "{angle_rad}"
+            );
+            assert!(
+                (min_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-12
+                    && (max_rad - std::f64::consts::PI).abs() < 1e-12
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    // a rear leg asked for a point ahead and above its hip: a hip angle just below 0
+    match LINKS.ik_geometric(Branch::Knee, Vec2::new(0.4, -0.15)) {
+        Err(KinError::OutsideJointDomain {
+            joint: wlv_kin::Joint::Hip,
+            angle_rad,
+            ..
+        }) => assert!(
+            angle_rad < 0.0 && angle_rad > -std::f64::consts::FRAC_PI_2,
+            "{angle_rad}"
+        ),
+        other => panic!("{other:?}"),
+    }
+}
