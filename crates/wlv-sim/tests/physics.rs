@@ -295,8 +295,8 @@ fn contact_forces_carry_the_weight() {
 }
 
 /// The two joint models on terrain 2 without attitude control: the multibody's joints are exact;
-/// impulse joints (4 iterations) drift (measured: anchors 3.8 mm apart, axes 15 deg apart, a
-/// 1.5 deg roll a symmetric terrain cannot cause, the knee at its 150 N m peak), which is why
+/// impulse joints (4 iterations) drift (measured with tyres: anchors 7.2 mm apart, axes 18 deg apart, a
+/// 2.8 deg roll a symmetric terrain cannot cause, the knee at its 150 N m peak), which is why
 /// the multibody is the default. Both agree on the geometry-driven pitch.
 #[test]
 fn impulse_joints_against_the_multibody_on_terrain_2() {
