@@ -1,6 +1,6 @@
 //! The small vectors and matrices against their component formulas, written out here.
 
-#![allow(clippy::unwrap_used, clippy::expect_used)]
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use proptest::prelude::*;
 use wlv_kin::{Mat2, Mat3, Vec2, Vec3};
