@@ -104,3 +104,31 @@ fn identity_zero_and_finiteness() {
     assert!(!Vec2::new(f64::INFINITY, 2.0).is_finite());
     assert!(!Vec2::new(1.0, f64::NAN).is_finite());
 }
+
+fn real_helpers<T: wlv_kin::Real + std::fmt::Debug>() {
+    let f = T::from_f64;
+    assert_eq!(f(1.0).max_of(f(2.0)), f(2.0));
+    assert_eq!(f(3.0).max_of(f(2.0)), f(3.0));
+    assert_eq!(f(1.0).min_of(f(2.0)), f(1.0));
+    assert_eq!(f(3.0).min_of(f(2.0)), f(2.0));
+    // `self` when the other is NaN
+    assert_eq!(f(1.0).max_of(f(f64::NAN)), f(1.0));
+    assert_eq!(f(1.0).min_of(f(f64::NAN)), f(1.0));
+    // at the bounds and between them the value itself; outside, the bound
+    assert_eq!(f(0.5).clamp_to(f(0.0), f(1.0)), f(0.5));
+    assert_eq!(f(-0.5).clamp_to(f(0.0), f(1.0)), f(0.0));
+    assert_eq!(f(1.5).clamp_to(f(0.0), f(1.0)), f(1.0));
+    assert_eq!(f(0.0).clamp_to(f(0.0), f(1.0)), f(0.0));
+    assert_eq!(f(1.0).clamp_to(f(0.0), f(1.0)), f(1.0));
+    let nan = f(f64::NAN).clamp_to(f(0.0), f(1.0));
+    assert!(!nan.is_finite() && nan.partial_cmp(&nan).is_none());
+    assert!((f(180.0).deg_to_rad() - T::PI).abs() < f(1e-6));
+    assert!((T::PI.rad_to_deg() - f(180.0)).abs() < f(1e-4));
+    assert!((f(0.5).rad_to_deg() - f(28.64788975654116)).abs() < f(1e-4));
+}
+
+#[test]
+fn real_helpers_in_f32_and_f64() {
+    real_helpers::<f32>();
+    real_helpers::<f64>();
+}
