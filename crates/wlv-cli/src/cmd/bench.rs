@@ -12,9 +12,9 @@ pub struct BenchArgs {
     /// Scenario to time (default: the bundled terrain-2).
     #[arg(long, default_value = "terrain-2")]
     scenario: PathBuf,
-    /// Variant to time.
-    #[arg(long, default_value = "attitude")]
-    variant: String,
+    /// Variant to time (default: `attitude` if the scenario has it, else its first).
+    #[arg(long)]
+    variant: Option<String>,
     /// Repetitions of each case (the best is reported).
     #[arg(long, default_value_t = 3)]
     repeat: u32,
@@ -25,7 +25,7 @@ pub struct BenchArgs {
 
 /// Runs `wlv bench`.
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
-    let report = bench(&args.scenario, &args.variant, args.repeat)?;
+    let report = bench(&args.scenario, args.variant.as_deref(), args.repeat)?;
     let cases = &report.cases;
     if args.json {
         println!(

@@ -13,6 +13,10 @@ pub struct CheckArgs {
     /// Override a field, e.g. `--set controller.vmc.kpz=6000` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// Also print each variant's resolved configuration (defaults, file, variant and sets
+    /// merged, the controller's model following the plant), as TOML.
+    #[arg(long)]
+    print_resolved: bool,
 }
 
 /// Runs `wlv check`.
@@ -29,5 +33,11 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    if args.print_resolved {
+        for r in &s.runs {
+            let text = toml::to_string(&r.config).map_err(Failure::check)?;
+            println!("\n# variant `{}`\n{text}", r.variant);
+        }
+    }
     Ok(())
 }

@@ -20,9 +20,9 @@ pub struct RunArgs {
     /// Override a field, e.g. `--set controller.vmc.kpz=6000` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub sets: Vec<String>,
-    /// Run only this variant.
+    /// Run only this variant (repeatable: `--variant a --variant b`).
     #[arg(long)]
-    pub variant: Option<String>,
+    pub variant: Vec<String>,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
@@ -34,7 +34,7 @@ pub struct RunArgs {
 
 /// Runs `wlv run`.
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
-    let scenario = scenario::load(&args.scenario, &args.sets, args.variant.as_deref())
+    let scenario = scenario::load_variants(&args.scenario, &args.sets, &args.variant)
         .map_err(Failure::input)?;
     let dir = args
         .out

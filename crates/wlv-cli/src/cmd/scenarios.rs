@@ -11,12 +11,25 @@ pub struct ScenariosArgs {
     /// Print the defaults every scenario writes over, as TOML (every field and its value).
     #[arg(long)]
     defaults: bool,
+    /// Print a bundled scenario's file, e.g. `--show terrain-2` (to copy and edit).
+    #[arg(long, value_name = "NAME")]
+    show: Option<String>,
 }
 
 /// Runs `wlv scenarios`.
 pub fn run(args: &ScenariosArgs) -> Result<(), Failure> {
     if args.defaults {
         print!("{}", scenario::defaults_toml());
+        return Ok(());
+    }
+    if let Some(name) = &args.show {
+        let text = bundled::find(name.trim_end_matches(".toml")).ok_or_else(|| {
+            Failure::input(anyhow::anyhow!(
+                "no bundled scenario `{name}`; the bundled scenarios are: {}",
+                bundled::names().join(", ")
+            ))
+        })?;
+        print!("{text}");
         return Ok(());
     }
     for (name, text) in bundled::BUNDLED {

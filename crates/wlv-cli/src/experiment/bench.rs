@@ -42,9 +42,21 @@ fn temp_dir() -> anyhow::Result<PathBuf> {
     Ok(d)
 }
 
-/// Times `variant` of `scenario` (a file or a bundled name), each case `repeat` times.
-pub fn bench(scenario: &Path, variant: &str, repeat: u32) -> Result<BenchReport, Error> {
-    let s = scenario::load(scenario, &[], Some(variant)).map_err(Error::input)?;
+/// Times `variant` of `scenario` (a file or a bundled name), each case `repeat` times; without
+/// a variant, its `attitude` variant if it has one, else its first.
+pub fn bench(scenario: &Path, variant: Option<&str>, repeat: u32) -> Result<BenchReport, Error> {
+    let variant = match variant {
+        Some(v) => v.to_string(),
+        None => {
+            let all = scenario::load(scenario, &[], None).map_err(Error::input)?;
+            let names: Vec<&str> = all.runs.iter().map(|r| r.variant.as_str()).collect();
+            match names.iter().find(|n| **n == "attitude").or(names.first()) {
+                Some(n) => n.to_string(),
+                None => return Err(Error::input(anyhow!("no run"))),
+            }
+        }
+    };
+    let s = scenario::load(scenario, &[], Some(&variant)).map_err(Error::input)?;
     let run = s
         .runs
         .first()

@@ -84,6 +84,26 @@ pub fn load(path: &Path, sets: &[String], only: Option<&str>) -> Result<Scenario
     from_text(path, text, sets, only)
 }
 
+/// [`load`] keeping the named variants, in the order given (all of them when `names` is empty).
+pub fn load_variants(
+    path: &Path,
+    sets: &[String],
+    names: &[String],
+) -> Result<Scenario, ScenarioError> {
+    let Some((first, rest)) = names.split_first() else {
+        return load(path, sets, None);
+    };
+    let mut s = load(path, sets, Some(first))?;
+    for name in rest {
+        if s.runs.iter().any(|r| &r.variant == name) {
+            continue;
+        }
+        let more = load(path, sets, Some(name))?;
+        s.runs.extend(more.runs);
+    }
+    Ok(s)
+}
+
 /// Builds errors that point into the virtual source.
 struct Errors<'a> {
     path: &'a Path,
