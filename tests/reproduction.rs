@@ -109,7 +109,7 @@ fn thesis_targets_hold_and_the_committed_report_is_current() {
             name, name_b,
             "{id}: checks reordered: regenerate docs/reproduction"
         );
-        assert!((a - b).abs() <= 1e-6 + 1e-3 * b.abs(), "{id}: {name}: fresh {a} vs committed {b}: regenerate docs/reproduction with `cargo run --release -p wlv-cli -- reproduce`");
+        assert!((a - b).abs() <= 1e-6 + 1e-3 * b.abs(), "{id}: {name}: fresh {a} vs committed {b}. A result moved: if a change to the physics or the controller meant it to, regenerate docs/reproduction (`cargo run --release -p wlv-cli -- reproduce`) and say why in the commit; if nothing should have moved it, this is a regression to find, not a file to regenerate");
         assert_eq!(pa, pb, "{id}: {name}");
     }
     assert!(std::path::Path::new("../../docs/reproduction/REPORT.md").exists());
