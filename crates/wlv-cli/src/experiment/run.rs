@@ -288,20 +288,32 @@ pub fn run_scenario(
     })
 }
 
-/// The summary table printed after a run.
+/// The summary table printed after a run: attitude, torques and the run's health (lift-offs,
+/// time with a motor at its peak and over its continuous rating).
 pub fn table(results: &[RunResult]) -> String {
     let mut s = format!(
-        "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}\n",
-        "variant", "outcome", "|pitch|", "|roll|", "rise", "hip", "knee", "wheel", "RTF"
+        "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6} {:>7} {:>7} {:>6}\n",
+        "variant",
+        "outcome",
+        "|pitch|",
+        "|roll|",
+        "rise",
+        "hip",
+        "knee",
+        "wheel",
+        "lift",
+        "peak",
+        "cont",
+        "RTF"
     );
     s += &format!(
-        "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6}\n",
-        "", "", "max deg", "max deg", "mm", "N m", "N m", "N m", ""
+        "{:<22} {:>9} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>6} {:>7} {:>7} {:>6}\n",
+        "", "", "max deg", "max deg", "mm", "N m", "N m", "N m", "offs", "s", "s", ""
     );
     for r in results {
         let m = &r.metrics;
         s += &format!(
-            "{:<22} {:>9} {:>9.3} {:>9.3} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>6.1}\n",
+            "{:<22} {:>9} {:>9.3} {:>9.3} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>6} {:>7.2} {:>7.2} {:>6.1}\n",
             r.variant,
             r.outcome,
             m.max_abs_pitch_deg,
@@ -310,8 +322,14 @@ pub fn table(results: &[RunResult]) -> String {
             m.peak_hip_torque_nm,
             m.peak_knee_torque_nm,
             m.peak_wheel_torque_nm,
+            m.liftoffs,
+            m.time_at_peak_torque_s,
+            m.time_over_continuous_torque_s,
             m.real_time_factor
         );
+        if !m.terrain_crossed && r.failure.is_none() {
+            s += "    warning: the run ended before every wheel left the terrain: lengthen duration_s\n";
+        }
         if let Some(f) = &r.failure {
             s += &format!(
                 "    failed at {:.2} s: {f}\n",

@@ -92,6 +92,9 @@ fn verdict(r: &RunResult, part: &Part) -> Option<String> {
         return Some(f.clone());
     }
     let mut why = Vec::new();
+    if !m.terrain_crossed {
+        why.push("ended before every wheel left the terrain".to_string());
+    }
     if m.max_abs_pitch_deg > part.pitch_limit {
         why.push(format!("pitch {:.2} deg", m.max_abs_pitch_deg));
     }
@@ -587,6 +590,7 @@ mod tests {
                     mean_speed_mps: speed / 1000.0,
                     min_stand_height_m: 0.3,
                     max_stand_height_m: 0.35,
+                    terrain_crossed: true,
                     ..Default::default()
                 },
                 files: Vec::new(),

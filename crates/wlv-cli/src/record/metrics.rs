@@ -73,6 +73,11 @@ pub struct Metrics {
     pub p999_wheel_torque_nm: f64,
     /// Time during which at least one motor gave more than its continuous torque, s.
     pub time_over_continuous_torque_s: f64,
+    /// Time during which at least one motor was at its peak torque (cut by its limit), s.
+    pub time_at_peak_torque_s: f64,
+    /// Whether every wheel left the terrain's feature before the run ended (true on flat
+    /// ground); a run that ended earlier did not measure the whole terrain.
+    pub terrain_crossed: bool,
     /// Mean forward speed of the centre of mass, m/s.
     pub mean_speed_mps: f64,
     /// Wheel lift-offs in the whole run.
@@ -137,6 +142,7 @@ pub fn metrics(
     let mut m = Metrics {
         window_from_s: from,
         window_to_s: to,
+        terrain_crossed: terrain_crossed(rows, ground),
         liftoffs: events.liftoffs.iter().sum(),
         max_airborne_s: events.airborne_s.iter().copied().fold(0.0, f64::max),
         longest_liftoff_s: events.episode_s.iter().map(|e| e.1).fold(0.0, f64::max),
@@ -198,10 +204,31 @@ pub fn metrics(
         .filter(|r| (0..JOINTS).any(|k| r.torque_nm[k].abs() > cont(k)))
         .count() as f64
         * dt;
+    let peak_of = |k: usize| {
+        if k % 3 == 2 {
+            cfg.plant.wheel_motor.peak_torque_nm
+        } else {
+            cfg.plant.joint_motor.peak_torque_nm
+        }
+    };
+    m.time_at_peak_torque_s = inside
+        .iter()
+        .filter(|r| (0..JOINTS).any(|k| r.torque_nm[k].abs() >= peak_of(k) * (1.0 - 1e-6)))
+        .count() as f64
+        * dt;
     if last.t_s > first.t_s {
         m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
     }
     m
+}
+
+/// Whether every wheel's contact got past the terrain's feature (its centre, under which it
+/// touches, beyond the feature's end) at some sample; true when the ground has no feature.
+pub fn terrain_crossed(rows: &[TraceRow], ground: &Ground) -> bool {
+    match ground.feature_x_range() {
+        Some((_, hi)) => rows.iter().any(|row| row.wheel_x_m.iter().all(|&x| x > hi)),
+        None => true,
+    }
 }
 
 /// The `q` quantile of `values` (nearest rank: the smallest value with at least a fraction `q`
