@@ -415,3 +415,37 @@ fn a_set_controller_motor_field_is_kept() {
         150.0
     );
 }
+
+/// An error names a variant only when the field is one that variant sets, and a choice's value
+/// is shown as written (`"Z"`, not its character code).
+#[test]
+fn errors_name_the_variant_only_when_it_is_at_fault() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("v.toml");
+    std::fs::write(
+        &file,
+        "name = \"v\"\n[[variant]]\nname = \"a\"\ncontroller.vmc.kpz = -1.0\n[[variant]]\nname = \"b\"\n",
+    )
+    .unwrap();
+    let o = wlv(&["check", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("variant `a`: field `controller.vmc.kpz`"),
+        "{}",
+        text(&o)
+    );
+    let o = wlv(&[
+        "check",
+        file.to_str().unwrap(),
+        "--set",
+        "controller.vmc.kpz=5000",
+        "--set",
+        "duration_s=-1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!text(&o).contains("variant `"), "{}", text(&o));
+    assert!(text(&o).contains("field `duration_s`"), "{}", text(&o));
+    let o = wlv(&["check", "iso-road-c", "--set", "terrain.class=\"Z\""]);
+    assert!(text(&o).contains("\"Z\" is out of range"), "{}", text(&o));
+    assert!(!text(&o).contains("variant `"), "{}", text(&o));
+}

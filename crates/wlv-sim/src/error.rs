@@ -18,8 +18,8 @@ pub enum SimError {
     Config {
         /// The field's path in [`crate::SimConfig`], e.g. `controller.vmc.kpz`.
         field: String,
-        /// Its value.
-        value: f64,
+        /// Its value, as written (a number, or the text of a choice).
+        value: String,
         /// The allowed range or choices, in words.
         allowed: String,
     },
@@ -27,10 +27,14 @@ pub enum SimError {
 
 impl SimError {
     /// A field out of its range.
-    pub fn invalid(field: impl Into<String>, value: f64, allowed: impl Into<String>) -> Self {
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
         SimError::Config {
             field: field.into(),
-            value,
+            value: value.to_string(),
             allowed: allowed.into(),
         }
     }

@@ -302,8 +302,10 @@ fn resolve_config<'i>(
     errors: &Errors<'_>,
     source_len: usize,
 ) -> Result<SimConfig, ScenarioError> {
+    // an error names the variant only when the field is one the variant sets
+    let in_variant = |field: Option<&str>| field.and_then(|f| span_of(&over, f)).and(vn);
     let mut table = base.clone();
-    merge(&mut table, over);
+    merge(&mut table, over.clone());
     for (k, v) in sets {
         let path: Vec<&str> = k.split('.').collect();
         if path.first().is_some_and(|p| META_KEYS.contains(p)) {
@@ -311,14 +313,14 @@ fn resolve_config<'i>(
                 continue;
             }
             return Err(errors.at(
-                vn,
+                None,
                 Some(v.span()),
                 Some((*k).into()),
                 "cannot be set from the command line".into(),
             ));
         }
         set_path(&mut table, &path, v.clone())
-            .map_err(|m| errors.at(vn, Some(v.span()), Some((*k).into()), m))?;
+            .map_err(|m| errors.at(None, Some(v.span()), Some((*k).into()), m))?;
     }
     let mut config: SimConfig = SimConfig::deserialize(toml::de::Deserializer::from(Spanned::new(
         0..source_len,
@@ -326,7 +328,12 @@ fn resolve_config<'i>(
     )))
     .map_err(|e| {
         let (field, span) = locate_de_error(&table, &e, "");
-        errors.at(vn, span, field, e.message().to_string())
+        errors.at(
+            in_variant(field.as_deref()),
+            span,
+            field.clone(),
+            e.message().to_string(),
+        )
     })?;
     // the controller's model of the vehicle is the plant unless the file says otherwise
     // (so a sweep over leg lengths changes both)
@@ -351,7 +358,7 @@ fn resolve_config<'i>(
             other => (None, other.to_string()),
         };
         let span = field.as_deref().and_then(|f| span_of(&table, f));
-        return Err(errors.at(vn, span, field, message));
+        return Err(errors.at(in_variant(field.as_deref()), span, field, message));
     }
     Ok(config)
 }

@@ -309,8 +309,9 @@ impl Terrain {
                 components,
                 ..
             } => {
-                iso_class_index(class)
-                    .ok_or_else(|| bad("terrain.class", f64::from(u32::from(class)), "A to H"))?;
+                iso_class_index(class).ok_or_else(|| {
+                    SimError::invalid("terrain.class", format!("\"{class}\""), "A to H")
+                })?;
                 require("terrain.start_x_m", start_x_m, true, "finite")?;
                 require(
                     "terrain.length_m",
