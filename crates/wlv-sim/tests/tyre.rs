@@ -56,7 +56,7 @@ fn a_tyre_cambered_5_deg_carries_its_load_at_its_lower_edge() {
             cfg.plant.geometry.wheel_width_m / 2.0,
             cfg.plant.wheel.crown_radius_m,
         );
-        let mut total = 0.0;
+        let (mut total, mut predicted) = (0.0, 0.0);
         for i in 0..4 {
             let c = s.wheel_centre_m[i];
             let p = s.contact_point_m[i];
@@ -67,6 +67,10 @@ fn a_tyre_cambered_5_deg_carries_its_load_at_its_lower_edge() {
             let lateral = (p - c).dot(a);
             let arm = (p - c).cross(f).dot(Vec3::new(1.0, 0.0, 0.0));
             total += arm;
+            // the lower shoulder's lowest point lies (R - crown) sin g - (w/2 - crown) cos g
+            // across from the centre (negative: toward -y)
+            let r = cfg.plant.geometry.wheel_radius_m;
+            predicted += f.z * ((r - crown) * camber.sin() - (half - crown) * camber.cos());
             match model {
                 WheelModel::Tyre => {
                     let want = -(half - crown + crown * camber.sin());
@@ -86,14 +90,17 @@ fn a_tyre_cambered_5_deg_carries_its_load_at_its_lower_edge() {
                 }
             }
         }
-        moments.push(total);
+        moments.push((total, predicted));
     }
-    // the tyres' loads act about 12 mm outside the centres' verticals, on the lower side:
-    // about 4 x 180 N x 0.012 m of moment about -x, righting the body (its roll is positive,
-    // about +x); none for balls
-    let (tyre, ball) = (moments[0], moments[1]);
-    println!("moment about x of the loads about the wheel centres: tyre {tyre:.2} N m, ball {ball:.3} N m");
-    assert!(tyre < -5.0 && tyre > -12.0, "tyre {tyre}");
+    // the tyres' loads act about 17 mm across from the centres, on the lower side: a moment
+    // about -x, righting the body (its roll is positive, about +x); none for balls
+    let ((tyre, want), (ball, _)) = (moments[0], moments[1]);
+    println!("moment about x of the loads about the wheel centres: tyre {tyre:.2} N m (geometry {want:.2}), ball {ball:.3} N m");
+    assert!(tyre < -5.0, "tyre {tyre}");
+    assert!(
+        (tyre - want).abs() < 0.05 * want.abs(),
+        "tyre {tyre} vs {want}"
+    );
     assert!(ball.abs() < 0.5, "ball {ball}");
 }
 
