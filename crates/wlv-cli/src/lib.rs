@@ -12,6 +12,7 @@
 //!   reproduction of the thesis, the benchmark.
 //! - [`replay`]: recorded controller I/O fed through the current controller; firmware traces.
 //! - [`pose`]: the posture calculator.
+//! - [`urdf`]: the vehicle as URDF.
 //!
 //! Dependencies run one way: the binary's `cmd` modules -> [`experiment`] -> [`record`],
 //! [`scenario`] -> `wlv-sim`.
@@ -98,5 +99,6 @@ pub mod pose;
 pub mod record;
 pub mod replay;
 pub mod scenario;
+pub mod urdf;
 
 pub use error::{Error, ErrorKind};

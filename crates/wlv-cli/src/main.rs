@@ -35,6 +35,8 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// List the bundled scenarios (run one by name: `wlv run terrain-2`).
     Scenarios(cmd::scenarios::ScenariosArgs),
+    /// The vehicle of a scenario as URDF (for ROS, Gazebo, MuJoCo, Foxglove's URDF layer).
+    Urdf(cmd::urdf::UrdfArgs),
 }
 
 /// An error that carries its exit status.
@@ -110,6 +112,7 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => cmd::reproduce::run(&args),
         Command::Replay(args) => cmd::replay::run(&args),
         Command::Study(args) => cmd::study::run(&args),
+        Command::Urdf(args) => cmd::urdf::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

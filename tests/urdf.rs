@@ -1,0 +1,131 @@
+//! `wlv urdf`: the URDF read back (urdf-rs) matches the plant, link by link and joint by joint,
+//! and the ROS tools' parser (`check_urdf`, Debian's liburdfdom-tools) accepts it.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{text, wlv};
+use std::path::Path;
+use wlv_kin::LegId;
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!((a - b).abs() < 1e-9, "{what}: {a} vs {b}");
+}
+
+#[test]
+fn the_urdf_is_the_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("wlv.urdf");
+    let sets = ["plant.geometry.thigh_length_m=0.31", "plant.payload_kg=5"];
+    let mut args = vec!["urdf", "terrain-3", "--out", file.to_str().unwrap()];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let o = wlv(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    let robot = urdf_rs::read_file(&file).unwrap();
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let s = wlv_cli::scenario::load(Path::new("terrain-3"), &sets, None).unwrap();
+    let plant = &s.runs[0].config.plant;
+    let g = &plant.geometry;
+    // every mass, and the total
+    let link = |n: &str| {
+        robot
+            .links
+            .iter()
+            .find(|l| l.name == n)
+            .unwrap_or_else(|| panic!("no link {n}"))
+    };
+    close(
+        link("base_link").inertial.mass.value,
+        plant.body_mass_kg,
+        "body",
+    );
+    close(link("payload").inertial.mass.value, 5.0, "payload");
+    let total: f64 = robot.links.iter().map(|l| l.inertial.mass.value).sum();
+    close(total, plant.total_mass_kg(), "total mass");
+    let joint = |n: &str| {
+        robot
+            .joints
+            .iter()
+            .find(|j| j.name == n)
+            .unwrap_or_else(|| panic!("no joint {n}"))
+    };
+    for leg in LegId::ALL {
+        let n = leg.frame_name();
+        close(
+            link(&format!("{n}_thigh")).inertial.mass.value,
+            plant.thigh_mass_kg,
+            "thigh",
+        );
+        close(
+            link(&format!("{n}_calf")).inertial.mass.value,
+            plant.calf_mass_kg,
+            "calf",
+        );
+        let w = link(&format!("{n}_wheel"));
+        close(w.inertial.mass.value, plant.wheel_mass_kg, "wheel");
+        let r = g.wheel_radius_m;
+        close(
+            w.inertial.inertia.iyy,
+            plant.wheel_mass_kg * r * r / 2.0,
+            "wheel spin inertia",
+        );
+        // the thigh's centre of mass half way along it
+        close(
+            link(&format!("{n}_thigh")).inertial.origin.xyz.0[0],
+            g.thigh_length_m / 2.0,
+            "thigh com",
+        );
+        // joint origins, axes, limits
+        let h = g.hip_in_body(leg);
+        let mount = joint(&format!("{n}_hip_mount"));
+        assert_eq!(mount.parent.link, "base_link");
+        assert_eq!(mount.origin.xyz.0, [h.x, h.y, h.z]);
+        let out = if leg.is_left() {
+            g.wheel_outboard_m
+        } else {
+            -g.wheel_outboard_m
+        };
+        for (j, parent, child, xyz) in [
+            ("hip", "hip", "thigh", [0.0, 0.0, 0.0]),
+            ("knee", "thigh", "calf", [g.thigh_length_m, 0.0, 0.0]),
+            ("wheel", "calf", "wheel", [g.calf_length_m, out, 0.0]),
+        ] {
+            let jt = joint(&format!("{n}_{j}"));
+            assert_eq!(jt.parent.link, format!("{n}_{parent}"));
+            assert_eq!(jt.child.link, format!("{n}_{child}"));
+            assert_eq!(jt.origin.xyz.0, xyz, "{n}_{j} origin");
+            assert_eq!(jt.axis.xyz.0, [0.0, 1.0, 0.0], "{n}_{j} axis");
+            let motor = if j == "wheel" {
+                &plant.wheel_motor
+            } else {
+                &plant.joint_motor
+            };
+            close(jt.limit.effort, motor.peak_torque_nm, "effort");
+            close(jt.limit.velocity, motor.no_load_speed_rad_s, "velocity");
+        }
+        // the joint domains of the branch
+        let (h0, h1) = leg.branch().hip_domain::<f64>();
+        let hip = joint(&format!("{n}_hip"));
+        close(hip.limit.lower, h0, "hip lower");
+        close(hip.limit.upper, h1, "hip upper");
+        let default = g.default_angles(leg);
+        assert!(hip.limit.lower < default.hip_rad && default.hip_rad < hip.limit.upper);
+    }
+    // the ROS parser accepts it (CI installs it; elsewhere it is used when present)
+    match std::process::Command::new("check_urdf").arg(&file).output() {
+        Ok(o) => assert!(
+            o.status.success()
+                && String::from_utf8_lossy(&o.stdout).contains("Successfully Parsed"),
+            "check_urdf: {}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        ),
+        Err(e) => assert!(
+            std::env::var_os("CI").is_none(),
+            "check_urdf not found in CI: {e}"
+        ),
+    }
+}
