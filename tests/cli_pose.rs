@@ -2,6 +2,8 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use std::process::{Command, Output};
 
 fn wlv(args: &[&str]) -> Output {
@@ -73,4 +75,42 @@ fn bad_arguments_exit_2() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(!out.stderr.is_empty());
     }
+}
+
+/// `--scenario` takes that robot's geometry (here longer legs: other angles for the same
+/// posture, and FK of them reaches the same wheel points) and its controller's tilt limit.
+#[test]
+fn pose_uses_a_scenarios_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("robot.toml");
+    std::fs::write(
+        &file,
+        "[plant.geometry]\nthigh_length_m = 0.35\ncalf_length_m = 0.33\n",
+    )
+    .unwrap();
+    let o = common::wlv(&["pose", "--scenario", file.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", common::text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let fl = &v["legs"][0];
+    let (h, k) = (
+        fl["hip_deg"].as_f64().unwrap().to_radians(),
+        fl["knee_deg"].as_f64().unwrap().to_radians(),
+    );
+    let x = 0.35 * h.cos() + 0.33 * (h + k).cos();
+    let y = 0.35 * h.sin() + 0.33 * (h + k).sin();
+    assert!(
+        (x - fl["x_m"].as_f64().unwrap()).abs() < 1e-9
+            && (y - fl["y_m"].as_f64().unwrap()).abs() < 1e-9
+    );
+    assert!(
+        (fl["hip_deg"].as_f64().unwrap() - 150.0).abs() > 1.0,
+        "the thesis's angles: {fl}"
+    );
+    let o = common::wlv(&["pose", "--scenario", "terrain-2", "--pitch-deg", "30"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        common::text(&o).contains("tilt limit"),
+        "{}",
+        common::text(&o)
+    );
 }

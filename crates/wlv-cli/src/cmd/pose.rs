@@ -22,6 +22,10 @@ pub struct PoseArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Use this scenario's robot (its plant's geometry; a file or a bundled name) and reject
+    /// postures past its controller's tilt limit. Default: the thesis's vehicle.
+    #[arg(long)]
+    scenario: Option<std::path::PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -42,13 +46,28 @@ pub fn run(args: &PoseArgs) -> Result<(), Failure> {
             )));
         }
     }
-    let legs = legs(
-        &VehicleGeometry::<f64>::default(),
-        args.roll_deg,
-        args.pitch_deg,
-        args.height_m,
-    )
-    .map_err(|e| {
+    let geometry = match &args.scenario {
+        None => VehicleGeometry::<f64>::default(),
+        Some(path) => {
+            let s = wlv_cli::scenario::load(path, &[], None).map_err(Failure::input)?;
+            let Some(run) = s.runs.first() else {
+                return Err(Failure::input(anyhow!("no run in {}", path.display())));
+            };
+            let limit = f64::from(run.config.controller.posture_limits.max_tilt_rad).to_degrees();
+            for (name, v) in [
+                ("--roll-deg", args.roll_deg),
+                ("--pitch-deg", args.pitch_deg),
+            ] {
+                if v.abs() > limit {
+                    return Err(Failure::input(anyhow!(
+                        "{name} {v}: past the controller's tilt limit of {limit:.1} deg (controller.posture_limits.max_tilt_rad)"
+                    )));
+                }
+            }
+            run.config.plant.geometry
+        }
+    };
+    let legs = legs(&geometry, args.roll_deg, args.pitch_deg, args.height_m).map_err(|e| {
         Failure::input(anyhow!(
             "posture roll {} deg, pitch {} deg, height {} m is unreachable: {e}",
             args.roll_deg,
