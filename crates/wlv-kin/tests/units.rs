@@ -423,3 +423,24 @@ fn an_out_of_domain_hip_is_reported_near_its_domain() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The clamped IK's margin is held to at most 45 deg (a larger one would leave no workspace).
+#[test]
+fn the_ik_margin_is_at_most_a_quarter_turn() {
+    let target = Vec2::new(0.3f64, 0.6);
+    let big = LINKS.ik_clamped(Branch::Knee, target, 1.2).unwrap();
+    let quarter = LINKS
+        .ik_clamped(Branch::Knee, target, std::f64::consts::FRAC_PI_4)
+        .unwrap();
+    assert_eq!(big.angles, quarter.angles);
+    assert!((big.angles.knee_rad - std::f64::consts::FRAC_PI_4).abs() < 1e-12);
+}
+
+/// f32's hypot is infinite when either side is, even beside a NaN (IEEE 754's hypot).
+#[test]
+fn hypot_of_an_infinity_is_infinite() {
+    use wlv_kin::Real;
+    assert_eq!(<f32 as Real>::hypot(f32::INFINITY, f32::NAN), f32::INFINITY);
+    assert_eq!(<f32 as Real>::hypot(f32::NAN, f32::NEG_INFINITY), f32::INFINITY);
+    assert_eq!(<f32 as Real>::hypot(3.0, 4.0), 5.0);
+}
