@@ -441,6 +441,9 @@ fn the_ik_margin_is_at_most_a_quarter_turn() {
 fn hypot_of_an_infinity_is_infinite() {
     use wlv_kin::Real;
     assert_eq!(<f32 as Real>::hypot(f32::INFINITY, f32::NAN), f32::INFINITY);
-    assert_eq!(<f32 as Real>::hypot(f32::NAN, f32::NEG_INFINITY), f32::INFINITY);
+    assert_eq!(
+        <f32 as Real>::hypot(f32::NAN, f32::NEG_INFINITY),
+        f32::INFINITY
+    );
     assert_eq!(<f32 as Real>::hypot(3.0, 4.0), 5.0);
 }
