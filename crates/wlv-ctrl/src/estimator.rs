@@ -178,6 +178,27 @@ mod tests {
         }
     }
 
+    /// The first step starts at the legs' height, at rest, with no bias; the second moves.
+    #[test]
+    fn it_starts_at_the_legs_height() {
+        let e = inertial();
+        let mut st = VerticalState::default();
+        let first = e.update(&mut st, GRAVITY_M_S2 + 1.0, 0.4, 0.001);
+        assert!(first.started);
+        assert_eq!(
+            (first.height_m, first.velocity_m_s, first.accel_bias_m_s2),
+            (0.4, 0.0, 0.0)
+        );
+        // then 1 m/s^2 up for one step: the speed gains 1 mm/s, the height none yet
+        let second = e.update(&mut st, GRAVITY_M_S2 + 1.0, 0.4, 0.001);
+        assert!(
+            (second.velocity_m_s - 0.001).abs() < 1e-12,
+            "{}",
+            second.velocity_m_s
+        );
+        assert_eq!(second.height_m, 0.4);
+    }
+
     /// Runs the filter on `inputs(t) = (specific force, leg height)` at 1 kHz for `seconds`;
     /// returns the last state and the largest |height - truth(t)| after `settle_s`.
     fn run(

@@ -489,3 +489,72 @@ fn skyhook_legs_hold_the_body_to_its_world_reference() {
         assert!((f + weight + sk.kdz * 0.1).abs() < 1e-6, "{f}");
     }
 }
+
+/// What a mutation trial found untested in the step: the wheel error's sign with the wheels
+/// turning, the IK-clamp status bits, the skyhook leg's own damper, and `reset`.
+#[test]
+fn the_wheel_loop_brakes_a_wheel_turning_faster_than_asked() {
+    let mut s = at_rest();
+    for l in &mut s.legs {
+        l.wheel_rad_s = 2.0;
+    }
+    // asked 0, turning at 2 rad/s: kp (0 - 2) + ki (0 - 2) dt = -16 - 0.08
+    let cmd = step(Mode::Attitude, &s, &Setpoint::standing(0.335));
+    for l in cmd.legs {
+        assert!((l.wheel_nm + 16.08).abs() < 1e-9, "{}", l.wheel_nm);
+    }
+}
+
+#[test]
+fn legs_out_of_reach_set_their_clamp_bits() {
+    // nose down 25 deg at the tallest stand height: the rear hips rise 0.32 sin 25 = 0.135 m
+    // and their legs cannot reach the ground's points; the front ones can
+    let mut sp = Setpoint::standing(0.55);
+    sp.pitch_rad = 25.0 * DEG;
+    let cmd = step(Mode::Vmc, &at_rest(), &sp);
+    let rear = (1 << LegId::RearLeft.index()) | (1 << LegId::RearRight.index());
+    assert_eq!(cmd.status.ik_clamped, rear, "{:04b}", cmd.status.ik_clamped);
+    let level = step(Mode::Vmc, &at_rest(), &Setpoint::standing(0.335));
+    assert_eq!(level.status.ik_clamped, 0);
+}
+
+#[test]
+fn the_skyhook_leg_damps_its_own_extension() {
+    let mut s = at_rest();
+    for l in &mut s.legs {
+        l.knee_rad_s = 0.5;
+    }
+    let fz = |leg_kdz: f64| {
+        let mut p = Params {
+            mode: Mode::Skyhook,
+            ..Params::default()
+        };
+        p.skyhook.leg_kdz = leg_kdz;
+        let mut c = Controller::new(p).unwrap();
+        c.step(&s, &Setpoint::standing(0.335));
+        c.diagnostics().legs[0].virtual_force_n.y
+    };
+    let g = VehicleGeometry::<f64>::default();
+    let q = g.default_angles(LegId::FrontLeft);
+    let v = g
+        .links()
+        .wheel_velocity_in_hip(q, JointAngles::new(0.0, 0.5));
+    // fz (up) grows by leg_kdz times the wheel's downward speed in the hip frame
+    let d = fz(100.0) - fz(0.0);
+    assert!((d - 100.0 * v.y).abs() < 1e-9, "{d} vs {}", 100.0 * v.y);
+    assert!(v.y.abs() > 0.01);
+}
+
+#[test]
+fn reset_clears_the_integrators() {
+    let mut c = Controller::new(Params::<f64>::default()).unwrap();
+    let mut sp = Setpoint::standing(0.335);
+    sp.wheel_speed_rad_s = 3.0;
+    sp.pitch_rad = 5.0 * DEG;
+    for _ in 0..50 {
+        c.step(&at_rest(), &sp);
+    }
+    assert_ne!(c.state().wheel_integral_nm, [0.0; 4]);
+    c.reset();
+    assert_eq!(*c.state(), wlv_ctrl::ControllerState::default());
+}
