@@ -66,3 +66,44 @@ fn run_takes_several_variants() {
     assert_eq!(names, ["skyhook-robust", "attitude"]);
     assert!(out.join("overlay.png").exists());
 }
+
+/// A run whose controller reads what the simulation fills from ground truth (the IMU's
+/// velocity, for a world height or the skyhook legs) says so in summary.json.
+#[test]
+fn runs_that_read_ground_truth_are_flagged() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gt");
+    let o = wlv(&[
+        "run",
+        "terrain-3",
+        "--set",
+        "duration_s=0.2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let flags: Vec<(String, bool)> = s["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            (
+                r["variant"].as_str().unwrap().to_string(),
+                r["uses_ground_truth"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    let want = [
+        ("ground-relative", false), // holds the height above the wheels
+        ("attitude", true),         // a world height from the IMU's true velocity
+        ("attitude-tuned", true),
+        ("skyhook", false), // the on-board estimator
+        ("skyhook-robust", false),
+    ];
+    for ((v, f), (wv, wf)) in flags.iter().zip(want) {
+        assert_eq!((v.as_str(), *f), (wv, wf));
+    }
+}

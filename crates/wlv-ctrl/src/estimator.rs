@@ -29,10 +29,13 @@ use wlv_kin::{Mat3, Real};
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum VerticalSource {
     /// The IMU's `height_m` / `velocity_m_s` fields, from an external estimator (motion
-    /// capture, visual-inertial odometry; exact in the simulation). Without them: the
-    /// velocity integrated, or the legs' height. The thesis's assumption; the default.
+    /// capture, visual-inertial odometry). The simulation fills them from its ground truth, so
+    /// a run with this source is flagged as using ground truth. Without them: the velocity
+    /// integrated, or the legs' height. The thesis's assumption; the default. (`"imu"` in
+    /// older scenario files.)
     #[default]
-    Imu,
+    #[cfg_attr(feature = "serde", serde(alias = "imu"))]
+    Truth,
     /// The complementary filter of this module: accelerometer and legs only.
     Inertial,
 }
@@ -49,7 +52,7 @@ pub enum VerticalSource {
     ))
 )]
 pub struct VerticalEstimator<T> {
-    /// Where the vertical state comes from. Default [`VerticalSource::Imu`].
+    /// Where the vertical state comes from. Default [`VerticalSource::Truth`].
     pub source: VerticalSource,
     /// Crossover frequency between legs and accelerometer, Hz. Default 0.3: well below the
     /// sinewave terrains' 2.5 Hz at 1 m/s (a fifth of the waves leaks in), fast enough to
@@ -64,7 +67,7 @@ pub struct VerticalEstimator<T> {
 impl<T: Real> Default for VerticalEstimator<T> {
     fn default() -> Self {
         Self {
-            source: VerticalSource::Imu,
+            source: VerticalSource::Truth,
             crossover_hz: T::from_f64(0.3),
             damping: T::from_f64(0.7),
             bias_crossover_hz: T::from_f64(0.05),
@@ -141,7 +144,7 @@ impl<T: Real> VerticalEstimator<T> {
         dt_s: T,
     ) -> VerticalState<T> {
         match self.source {
-            VerticalSource::Imu => {
+            VerticalSource::Truth => {
                 state.velocity_m_s = if imu.has_velocity {
                     imu.velocity_m_s.z
                 } else {

@@ -205,6 +205,23 @@ fn check(field: &str, value: f64, ok: bool, allowed: &str) -> Result<(), SimErro
 }
 
 impl SimConfig {
+    /// Whether the controller reads anything the simulation fills from its ground truth: the
+    /// IMU's velocity or height (`controller.estimator.source = "truth"`) used by the skyhook
+    /// legs or by a height loop holding a world height. A robot needs an external estimator
+    /// for that (motion capture, visual-inertial odometry).
+    pub fn uses_ground_truth(&self) -> bool {
+        let c = &self.controller;
+        let vertical_used = match c.mode {
+            wlv_ctrl::Mode::Skyhook => true,
+            wlv_ctrl::Mode::Attitude => {
+                c.attitude.height_enabled
+                    && self.setpoint.height_reference == wlv_ctrl::HeightReference::World
+            }
+            _ => false,
+        };
+        vertical_used && c.estimator.source == wlv_ctrl::VerticalSource::Truth
+    }
+
     /// Checks every field (the error names it by its path, e.g. `terrain.length_m`) and builds
     /// the ground.
     pub fn validate(&self) -> Result<Ground, SimError> {

@@ -25,6 +25,9 @@ pub struct RunResult {
     pub failure: Option<String>,
     /// When it failed, s.
     pub failure_time_s: Option<f64>,
+    /// Whether the controller read anything filled from the simulation's ground truth (see
+    /// `SimConfig::uses_ground_truth`).
+    pub uses_ground_truth: bool,
     /// The metrics.
     pub metrics: Metrics,
     /// Files written, relative to the output directory.
@@ -221,6 +224,7 @@ pub fn run_variant_with(
             outcome,
             failure,
             failure_time_s,
+            uses_ground_truth: cfg.uses_ground_truth(),
             metrics,
             files,
         },

@@ -585,6 +585,7 @@ mod tests {
                 outcome: "completed",
                 failure: None,
                 failure_time_s: None,
+                uses_ground_truth: false,
                 metrics: crate::record::Metrics {
                     max_abs_pitch_deg: pitch,
                     mean_speed_mps: speed / 1000.0,
