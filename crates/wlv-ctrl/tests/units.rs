@@ -1,0 +1,275 @@
+//! wlv-ctrl's small parts against hand computations: what a mutation trial found untested in
+//! the crate's own tests (`cargo mutants -p wlv-ctrl`).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use wlv_ctrl::trace::{input_is_f32, output_is_f32, OUTPUT_NAMES};
+use wlv_ctrl::{
+    motor_index, Mode, ParamError, Params, PidConfig, PidState, VerticalEstimator, VerticalSource,
+    VerticalState, GRAVITY_M_S2,
+};
+use wlv_kin::LegId;
+
+#[test]
+fn word_kinds_of_the_trace_layout() {
+    // torques and times are f32; the status words between them are integers
+    for (i, name) in OUTPUT_NAMES.iter().enumerate() {
+        let float = name.ends_with("_nm") || name.ends_with("_over_s");
+        assert_eq!(output_is_f32(i), float, "{i} {name}");
+    }
+    assert!(!input_is_f32(12) && !input_is_f32(14) && !input_is_f32(39));
+    assert!(input_is_f32(0) && input_is_f32(13) && input_is_f32(40));
+    assert!(!input_is_f32(41));
+}
+
+#[test]
+fn motors_are_numbered_leg_by_leg() {
+    let mut seen = Vec::new();
+    for leg in LegId::ALL {
+        for j in 0..3 {
+            seen.push(motor_index(leg, j));
+        }
+    }
+    assert_eq!(seen, (0..12).collect::<Vec<_>>());
+    assert_eq!(motor_index(LegId::RearLeft, 1), 7);
+}
+
+#[test]
+fn modes_have_their_scenario_names() {
+    let names: Vec<&str> = [
+        Mode::Position,
+        Mode::GroundRelative,
+        Mode::Vmc,
+        Mode::VmcIk,
+        Mode::Attitude,
+        Mode::Skyhook,
+    ]
+    .iter()
+    .map(|m| m.name())
+    .collect();
+    assert_eq!(
+        names,
+        [
+            "position",
+            "ground-relative",
+            "vmc",
+            "vmc-ik",
+            "attitude",
+            "skyhook"
+        ]
+    );
+}
+
+/// Each range check of the parameters, at its boundary (the boundary itself is outside for
+/// strict limits) and one step beyond, names its field.
+#[test]
+fn every_parameter_check_names_its_field_at_the_boundary() {
+    type Set = fn(&mut Params<f64>);
+    let cases: &[(&str, Set)] = &[
+        ("vmc.kpz", |p| p.vmc.kpz = 0.0),
+        ("vmc.kpx", |p| p.vmc.kpx = -1.0),
+        ("position.kp_nm_per_rad", |p| p.position.kp_nm_per_rad = 0.0),
+        ("position.kd_nm_s_per_rad", |p| {
+            p.position.kd_nm_s_per_rad = -1.0
+        }),
+        ("position.ki_nm_per_rad_s", |p| {
+            p.position.ki_nm_per_rad_s = -1.0
+        }),
+        ("skyhook.kpz", |p| p.skyhook.kpz = -1.0),
+        ("skyhook.kdz", |p| p.skyhook.kdz = -1.0),
+        ("skyhook.leg_kdz", |p| p.skyhook.leg_kdz = -1.0),
+        ("skyhook.supported_mass_kg", |p| {
+            p.skyhook.supported_mass_kg = -1.0
+        }),
+        ("skyhook.ki", |p| p.skyhook.ki = -1.0),
+        ("estimator.crossover_hz", |p| p.estimator.crossover_hz = 0.0),
+        ("estimator.crossover_hz", |p| {
+            p.estimator.crossover_hz = 50.1
+        }),
+        ("estimator.damping", |p| p.estimator.damping = 0.0),
+        ("estimator.damping", |p| p.estimator.damping = 10.1),
+        ("estimator.bias_crossover_hz", |p| {
+            p.estimator.bias_crossover_hz = -0.01
+        }),
+        ("estimator.bias_crossover_hz", |p| {
+            p.estimator.bias_crossover_hz = 0.3
+        }),
+        ("attitude.pitch.d_filter_hz", |p| {
+            p.attitude.pitch.d_filter_hz = 0.0
+        }),
+        ("attitude.roll.output_limit", |p| {
+            p.attitude.roll.output_limit = 0.0
+        }),
+        ("wheel.kp_nm_s_per_rad", |p| p.wheel.kp_nm_s_per_rad = -1.0),
+        ("wheel.ki_nm_per_rad", |p| p.wheel.ki_nm_per_rad = -1.0),
+        ("wheel.max_accel_rad_s2", |p| {
+            p.wheel.max_accel_rad_s2 = -1.0
+        }),
+        ("joint_motor.peak_torque_nm", |p| {
+            p.joint_motor.peak_torque_nm = 0.0
+        }),
+        ("joint_motor.continuous_torque_nm", |p| {
+            p.joint_motor.continuous_torque_nm = 0.0
+        }),
+        ("joint_motor.continuous_torque_nm", |p| {
+            p.joint_motor.continuous_torque_nm = 151.0
+        }),
+        ("joint_motor.no_load_speed_rad_s", |p| {
+            p.joint_motor.no_load_speed_rad_s = 0.0
+        }),
+        ("posture_limits.max_tilt_rad", |p| {
+            p.posture_limits.max_tilt_rad = 0.0
+        }),
+        ("posture_limits.max_tilt_rad", |p| {
+            p.posture_limits.max_tilt_rad = std::f64::consts::FRAC_PI_2
+        }),
+        ("posture_limits.min_stand_height_m", |p| {
+            p.posture_limits.min_stand_height_m = 0.0
+        }),
+        ("posture_limits.max_stand_height_m", |p| {
+            p.posture_limits.max_stand_height_m = 0.12
+        }),
+        ("ik_margin_rad", |p| p.ik_margin_rad = 0.5),
+        ("ik_margin_rad", |p| p.ik_margin_rad = -0.01),
+    ];
+    for (field, set) in cases {
+        let mut p = Params::<f64>::default();
+        set(&mut p);
+        match p.validate() {
+            Err(ParamError::Invalid { field: f, .. }) => assert_eq!(f, *field),
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+    // the limits themselves where they are inclusive
+    let mut p = Params::<f64>::default();
+    p.joint_motor.continuous_torque_nm = p.joint_motor.peak_torque_nm;
+    p.ik_margin_rad = 0.0;
+    p.estimator.bias_crossover_hz = 0.0;
+    p.estimator.crossover_hz = 50.0;
+    p.estimator.damping = 10.0;
+    assert!(p.validate().is_ok());
+}
+
+/// One step of the vertical filter from rest with the legs 10 mm above its estimate: the
+/// height, the bias and the speed move by their gains k1, k3, k2 (Eq of the third-order
+/// filter, `(s^2 + 2 zeta wc s + wc^2)(s + wb)`) times the error and the step.
+#[test]
+fn the_vertical_filter_moves_by_its_gains() {
+    let e = VerticalEstimator::<f64> {
+        source: VerticalSource::Inertial,
+        ..VerticalEstimator::default()
+    };
+    let mut st = VerticalState::default();
+    e.update(&mut st, GRAVITY_M_S2, 0.4, 0.001);
+    let s = e.update(&mut st, GRAVITY_M_S2, 0.41, 0.001);
+    let tau = 2.0 * std::f64::consts::PI;
+    let (wc, wb, z2) = (
+        tau * e.crossover_hz,
+        tau * e.bias_crossover_hz,
+        2.0 * e.damping,
+    );
+    let (k1, k2, k3) = (z2 * wc + wb, wc * wc + z2 * wc * wb, wc * wc * wb);
+    let err = 0.01;
+    assert!(
+        (s.height_m - (0.4 + k1 * err * 0.001)).abs() < 1e-15,
+        "{}",
+        s.height_m
+    );
+    assert!((s.accel_bias_m_s2 + k3 * err * 0.001).abs() < 1e-15);
+    // the speed uses this step's bias
+    let v = (k3 * err * 0.001 + k2 * err) * 0.001;
+    assert!(
+        (s.velocity_m_s - v).abs() < 1e-15,
+        "{} vs {v}",
+        s.velocity_m_s
+    );
+}
+
+/// The PID's integral stops while the output saturates the way the error pushes, and runs
+/// again as soon as it pushes back.
+#[test]
+fn the_pid_integral_stops_only_when_saturated_the_way_it_pushes() {
+    let pid = PidConfig::<f64> {
+        kp: 10.0,
+        ki: 100.0,
+        kd: 0.0,
+        d_filter_hz: 4.0,
+        output_limit: 5.0,
+    };
+    let mut st = PidState::default();
+    // error +1: p = 10 saturates upward, the integral must not grow
+    let t = pid.update(&mut st, 1.0, 0.0, 0.01);
+    assert_eq!(t.i, 0.0);
+    assert_eq!(t.output, 5.0);
+    // error -0.1: p = -1, unsaturated: the integral runs, -100 * 0.1 * 0.01 = -0.1
+    let t = pid.update(&mut st, 0.0, 0.1, 0.01);
+    assert!((t.i + 0.1).abs() < 1e-12, "{}", t.i);
+    // error -1: p = -10 saturates downward: the integral stops at -0.1
+    let t = pid.update(&mut st, 0.0, 1.0, 0.01);
+    assert!((t.i + 0.1).abs() < 1e-12, "{}", t.i);
+    assert_eq!(t.output, -5.0);
+    // exactly at the limit from below with the error pushing up: not saturated, it runs
+    let mut st = PidState::default();
+    let pid = PidConfig { kp: 5.0, ..pid };
+    let t = pid.update(&mut st, 1.0, 0.0, 0.01);
+    assert_eq!(
+        t.i, 0.0,
+        "p = 5 is at the limit: saturated the way it pushes"
+    );
+    let t = pid.update(&mut st, 0.5, 0.0, 0.01);
+    assert!((t.i - 0.5).abs() < 1e-12, "{}", t.i);
+}
+
+fn at_rest() -> wlv_ctrl::Sensors<f64> {
+    let g = wlv_kin::VehicleGeometry::<f64>::default();
+    wlv_ctrl::sensors_at_rest(
+        &LegId::ALL.map(|l| g.default_angles(l)),
+        wlv_kin::Attitude::default(),
+        0.001,
+    )
+}
+
+/// The roll loop adds its output (degrees) to the set roll, as the pitch loop to the pitch.
+#[test]
+fn the_roll_loop_tilts_the_virtual_posture() {
+    let mut c = wlv_ctrl::Controller::new(Params::<f64>::default()).unwrap();
+    let mut s = at_rest();
+    s.imu.attitude.roll_rad = 1f64.to_radians();
+    c.step(&s, &wlv_ctrl::Setpoint::standing(0.335));
+    let v = c.diagnostics().virtual_posture;
+    // kp 8 and ki 10 of Table 6-1 on a -1 deg error, the D term starting at zero
+    assert!(
+        (v.roll_rad.to_degrees() + 8.01).abs() < 1e-9,
+        "{}",
+        v.roll_rad.to_degrees()
+    );
+}
+
+/// The skyhook damps each hip's vertical speed, the body's rates included: a roll rate w_x
+/// moves the left hips up at w_x y_hip, and the legs' forces change by kdz times that.
+#[test]
+fn the_skyhook_damps_the_hips_speed_from_the_body_rates() {
+    let p = Params {
+        mode: Mode::Skyhook,
+        ..Params::<f64>::default()
+    };
+    let fz = |wx: f64, wy: f64| {
+        let mut c = wlv_ctrl::Controller::new(p).unwrap();
+        let mut s = at_rest();
+        s.imu.angular_velocity_rad_s = wlv_kin::Vec3::new(wx, wy, 0.0);
+        c.step(&s, &wlv_ctrl::Setpoint::standing(0.335));
+        c.diagnostics().legs.map(|l| l.virtual_force_n.y)
+    };
+    let (still, turning) = (fz(0.0, 0.0), fz(0.1, 0.2));
+    let g = p.geometry;
+    for (i, leg) in LegId::ALL.iter().enumerate() {
+        let h = g.hip_frame_origin_in_body(*leg);
+        // the wheel force is minus the hip's lift: -(-kdz v_hip)
+        let want = p.skyhook.kdz * (0.1 * h.y - 0.2 * h.x);
+        assert!(
+            (turning[i] - still[i] - want).abs() < 1e-9,
+            "{leg}: {} vs {want}",
+            turning[i] - still[i]
+        );
+    }
+}
