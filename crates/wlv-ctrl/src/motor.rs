@@ -161,5 +161,20 @@ mod tests {
         assert_eq!((over[hip], over[knee], over[wheel]), (0.001, 0.001, 0.001));
         let other: f64 = over.iter().sum::<f64>() - 0.003;
         assert!(other.abs() < 1e-15);
+        // at three quarters of the no-load speed the knee has 37.5 N m left: 60 is cut by the
+        // torque-speed line, not by the peak
+        let mut status = Status::default();
+        let out = limit_leg(
+            &j,
+            &w,
+            LegId::FrontLeft,
+            [(0.0, 0.0), (60.0, 0.75 * j.no_load_speed_rad_s), (0.0, 0.0)],
+            &mut status,
+            &mut over,
+            0.001,
+        );
+        assert!((out.knee_nm - 37.5).abs() < 1e-9, "{}", out.knee_nm);
+        let bit = 1 << motor_index(LegId::FrontLeft, 1);
+        assert_eq!((status.torque_limited, status.speed_limited), (bit, bit));
     }
 }
