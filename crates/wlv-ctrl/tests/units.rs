@@ -273,3 +273,40 @@ fn the_skyhook_damps_the_hips_speed_from_the_body_rates() {
         );
     }
 }
+
+/// A trace header wrong in any one of its fields (magic, version, word count, record count) is
+/// refused.
+#[test]
+fn a_trace_header_wrong_in_one_field_is_refused() {
+    use wlv_ctrl::trace::{trace_header, trace_records, INPUT_WORDS};
+    let mut good = trace_header(1).to_vec();
+    good.extend(std::iter::repeat_n(0u8, INPUT_WORDS * 4));
+    assert_eq!(trace_records(&good).map(Iterator::count), Some(1));
+    for (at, what) in [(0, "magic"), (4, "version"), (8, "words"), (12, "count")] {
+        let mut bad = good.clone();
+        bad[at] ^= 0x01;
+        assert!(trace_records(&bad).is_none(), "{what} changed and accepted");
+    }
+}
+
+/// The anti-windup looks at p + i + d: a D term that pulls the sum back inside the limit lets
+/// the integral run although p alone is at the limit.
+#[test]
+fn the_d_term_counts_in_the_anti_windup() {
+    let pid = PidConfig::<f64> {
+        kp: 5.0,
+        ki: 100.0,
+        kd: 1.0,
+        d_filter_hz: 1000.0,
+        output_limit: 5.0,
+    };
+    let mut st = PidState::default();
+    // start still at 0 with the set point 1: p = 5 (at the limit), d = 0: saturated, no integral
+    let t = pid.update(&mut st, 1.0, 0.0, 0.01);
+    assert_eq!(t.i, 0.0);
+    // the measurement rising at 10 /s: d = -kd * (filtered rate) < 0 pulls p + d below the
+    // limit, so the integral runs
+    let t = pid.update(&mut st, 1.1, 0.1, 0.01);
+    assert!(t.d < -1.0, "{}", t.d);
+    assert!(t.i > 0.0, "{}", t.i);
+}
