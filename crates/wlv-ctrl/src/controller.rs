@@ -2,7 +2,7 @@
 
 use crate::io::{Command, LegSensors, LegTorques, Sensors, Setpoint, Status};
 use crate::motor::limit_leg;
-use crate::{posture, skyhook, vmc};
+use crate::{posture, skyhook, steering, vmc};
 use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
 use wlv_kin::{JointAngles, LegId, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry};
 
@@ -39,6 +39,10 @@ pub struct Diagnostics<T> {
     pub roll_pid: PidTerms<T>,
     /// Height loop terms, m.
     pub height_pid: PidTerms<T>,
+    /// The body's yaw rate about the world's z from the gyro, rad/s.
+    pub yaw_rate_rad_s: T,
+    /// The steering's ground-speed difference, m/s: right wheels `+`, left `-`.
+    pub wheel_differential_m_s: T,
     /// Per leg.
     pub legs: [LegDiagnostics<T>; 4],
 }
@@ -56,6 +60,8 @@ pub struct ControllerState<T> {
     pub wheel_integral_nm: [T; 4],
     /// The wheel speed set point after the rate limit, rad/s (when one is set).
     pub wheel_speed_target_rad_s: T,
+    /// The steering's yaw-rate integral, m/s of wheel speed difference.
+    pub yaw_integral_m_s: T,
     /// Skyhook integrators of each hip's tilt error, N (up on the hip).
     pub skyhook_integral_n: [T; 4],
     /// Joint-servo integrators of [`Mode::Position`] (hip, knee per leg), N m.
@@ -114,6 +120,8 @@ fn setpoint_finite<T: Real>(s: &Setpoint<T>) -> bool {
         && s.pitch_rad.is_finite()
         && s.height_m.is_finite()
         && s.wheel_speed_rad_s.is_finite()
+        && s.speed_m_s.is_finite()
+        && s.yaw_rate_rad_s.is_finite()
 }
 
 impl<T: Real> Controller<T> {
@@ -194,27 +202,24 @@ impl<T: Real> Controller<T> {
             .geometry
             .leg_vectors(posture)
             .unwrap_or_default();
-        // the skyhook's vertical forces, the wheels' speed target
+        // the skyhook's vertical forces, the wheels' speed targets
         let sky_force = self.skyhook_forces(s, sp, &m);
-        let wheel_target = self.params.wheel.target(
-            &mut self.state.wheel_speed_target_rad_s,
-            sp.wheel_speed_rad_s,
-            m.dt,
-        );
+        let wheel_targets = self.wheel_targets(s, sp, &mut diag);
         // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
         let mut legs = [LegTorques::default(); 4];
         for (i, leg) in LegId::ALL.iter().enumerate() {
-            if let (Some(v), Some(ls), Some(out), Some(d), Some(f)) = (
+            if let (Some(v), Some(ls), Some(out), Some(d), Some(f), Some(w)) = (
                 vectors.get(i),
                 s.legs.get(i),
                 legs.get_mut(i),
                 diag.legs.get_mut(i),
                 sky_force.get(i),
+                wheel_targets.get(i),
             ) {
                 let cmd = LegCommand {
                     vector: v.in_hip_m,
                     sky_force_n: *f,
-                    wheel_target_rad_s: wheel_target,
+                    wheel_target_rad_s: *w,
                 };
                 *out = self.leg(i, *leg, &cmd, &m, ls, &mut status, d);
             }
@@ -336,6 +341,46 @@ impl<T: Real> Controller<T> {
         )
     }
 
+    /// Each wheel's speed target: the set wheel speed plus the set ground speed, rate-limited,
+    /// and with yaw control the steering's difference, right side faster to turn left.
+    #[inline]
+    fn wheel_targets(
+        &mut self,
+        s: &Sensors<T>,
+        sp: &Setpoint<T>,
+        diag: &mut Diagnostics<T>,
+    ) -> [T; 4] {
+        let p = &self.params;
+        let st = &mut self.state;
+        let g = &p.geometry;
+        let radius = g.wheel_radius_m;
+        let base = p.wheel.target(
+            &mut st.wheel_speed_target_rad_s,
+            sp.wheel_speed_rad_s + sp.speed_m_s / radius,
+            s.dt_s,
+        );
+        let yaw_rate = steering::world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
+        let saturated = st.last_valid.status.torque_limited & WHEEL_MOTORS != 0;
+        let d = p.steering.differential(
+            &mut st.yaw_integral_m_s,
+            sp,
+            yaw_rate,
+            g.hip_y_m + g.wheel_outboard_m,
+            saturated,
+            s.dt_s,
+        );
+        diag.yaw_rate_rad_s = yaw_rate;
+        diag.wheel_differential_m_s = d;
+        let mut out = [base; 4];
+        if sp.yaw_control {
+            for (w, leg) in out.iter_mut().zip(LegId::ALL) {
+                let side = if leg.is_left() { -d } else { d };
+                *w += side / radius;
+            }
+        }
+        out
+    }
+
     /// One leg's torques: the IK of its leg vector (clamped into the workspace), the mode's
     /// hip and knee law, the wheel speed loop, the motor limits.
     #[inline]
@@ -429,6 +474,9 @@ impl<T: Real> Controller<T> {
         )
     }
 }
+
+/// The status bits of the four wheel motors.
+const WHEEL_MOTORS: u16 = 0b100_100_100_100;
 
 /// What [`Controller::compute`]'s stages share: the measured state of this step.
 struct Measurement<T> {

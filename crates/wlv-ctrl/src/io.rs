@@ -81,8 +81,19 @@ pub struct Setpoint<T> {
     pub height_m: T,
     /// Which height `height_m` is.
     pub height_reference: HeightReference,
-    /// Wheel speed relative to the calf, rad/s, the same for all four wheels.
+    /// Wheel speed relative to the calf, rad/s, the same for all four wheels (the thesis's
+    /// set point; added to `speed_m_s`).
     pub wheel_speed_rad_s: T,
+    /// Forward speed over the ground, m/s: becomes a wheel speed of `speed_m_s / wheel radius`
+    /// on top of `wheel_speed_rad_s`.
+    pub speed_m_s: T,
+    /// Yaw rate, rad/s, positive turning left (about the world's z, up), held by skid steering
+    /// when `yaw_control` is set.
+    pub yaw_rate_rad_s: T,
+    /// Steer: the left and right wheels differ so that the body turns at `yaw_rate_rad_s`
+    /// (which may be zero: then the yaw loop holds the heading's rate at zero). Off, all four
+    /// wheels aim at one speed, as in the thesis.
+    pub yaw_control: bool,
 }
 
 impl<T: Real> Setpoint<T> {
@@ -94,6 +105,9 @@ impl<T: Real> Setpoint<T> {
             height_m: stand_height_m,
             height_reference: HeightReference::Ground,
             wheel_speed_rad_s: T::ZERO,
+            speed_m_s: T::ZERO,
+            yaw_rate_rad_s: T::ZERO,
+            yaw_control: false,
         }
     }
 }

@@ -8,7 +8,7 @@
 //! 3. virtual model control: a spring-damper per leg in the hip frame, `tau = J^T F`
 //!    (Eq 4-6, 4-7, 4-10);
 //! 4. inverse-kinematics compensation: `tau += Kp (t_desired - t)` (6.3);
-//! 5. wheel speed loop;
+//! 5. wheel speed loop, with skid steering when the set point asks for a yaw rate;
 //! 6. every torque limited by its motor (peak, torque-speed line).
 //!
 //! The controller sees only [`Sensors`] and answers only with a [`Command`]; its
@@ -20,6 +20,7 @@
 mod controller;
 mod error;
 mod estimator;
+pub mod guidance;
 mod io;
 mod motor;
 mod params;
@@ -27,6 +28,7 @@ mod pid;
 mod posture;
 mod servo;
 mod skyhook;
+mod steering;
 pub mod trace;
 mod vmc;
 mod wheel;
@@ -39,7 +41,9 @@ pub use io::{
 };
 pub use motor::MotorLimits;
 pub use params::{
-    AttitudeLoops, Mode, Params, PositionGains, PostureLimits, SkyhookGains, VmcGains, WheelGains,
+    AttitudeLoops, Mode, Params, PositionGains, PostureLimits, SkyhookGains, SteeringGains, VmcGains,
+    WheelGains,
 };
 pub use pid::{PidConfig, PidState, PidTerms};
+pub use steering::world_yaw_rate;
 pub use wlv_kin;

@@ -131,6 +131,38 @@ pub struct SkyhookGains<T> {
     pub ki: T,
 }
 
+/// Skid steering (not in the thesis): the left and right wheels' ground-speed difference that
+/// turns the body at the set yaw rate. The difference is `feedforward * half track * yaw rate`
+/// plus a PI on the gyro's yaw-rate error, in m/s at the contact.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct SteeringGains<T> {
+    /// Proportional gain, m/s of difference per rad/s of yaw-rate error. Default 0.5.
+    pub kp_m_s_per_rad_s: T,
+    /// Integral gain, m/s per rad. Default 4.
+    pub ki_m_s_per_rad: T,
+    /// The feed-forward difference per yaw rate, in half tracks: 1 is the rolling
+    /// difference of wheels that do not slip; turning on the spot the wheels must slip, and the
+    /// steady state needs `(a^2 + b^2) / b^2` (hips at `x = +-a`, wheels at `y = +-b`: 3.6 on
+    /// this vehicle; see docs/steering.md). Default 1.
+    pub feedforward: T,
+    /// Largest |difference|, m/s (the integral is held within it too). Default 1.5.
+    pub max_differential_m_s: T,
+}
+
+impl<T: Real> Default for SteeringGains<T> {
+    fn default() -> Self {
+        let f = T::from_f64;
+        Self {
+            kp_m_s_per_rad_s: f(0.5),
+            ki_m_s_per_rad: f(4.0),
+            feedforward: f(1.0),
+            max_differential_m_s: f(1.5),
+        }
+    }
+}
+
 /// Limits on the posture the controller asks the legs for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -172,6 +204,8 @@ pub struct Params<T> {
     pub attitude: AttitudeLoops<T>,
     /// Wheel speed loop.
     pub wheel: WheelGains<T>,
+    /// Skid steering (used when the set point asks for `yaw_control`).
+    pub steering: SteeringGains<T>,
     /// Hip and knee motors.
     pub joint_motor: MotorLimits<T>,
     /// Wheel motors.
@@ -234,6 +268,7 @@ impl<T: Real> Default for Params<T> {
                 ki_nm_per_rad: f(40.0),
                 max_accel_rad_s2: f(0.0),
             },
+            steering: SteeringGains::default(),
             joint_motor: MotorLimits::thesis_joint(),
             wheel_motor: MotorLimits::thesis_wheel(),
             posture_limits: PostureLimits {
@@ -322,6 +357,7 @@ impl<T: Real> Params<T> {
         self.estimator.validate()?;
         self.attitude.validate()?;
         self.wheel.validate()?;
+        self.steering.validate()?;
         check_motor(
             [
                 "joint_motor.peak_torque_nm",
@@ -488,6 +524,31 @@ impl<T: Real> WheelGains<T> {
             self.max_accel_rad_s2,
             self.max_accel_rad_s2 >= z,
             ">= 0 (0: no limit)",
+        )
+    }
+}
+
+impl<T: Real> SteeringGains<T> {
+    /// Checks the steering gains (field names under `steering.`).
+    pub fn validate(&self) -> Result<(), ParamError<T>> {
+        let z = T::ZERO;
+        for (field, v) in [
+            ("steering.kp_m_s_per_rad_s", self.kp_m_s_per_rad_s),
+            ("steering.ki_m_s_per_rad", self.ki_m_s_per_rad),
+        ] {
+            check(field, v, v >= z, ">= 0")?;
+        }
+        check(
+            "steering.feedforward",
+            self.feedforward,
+            self.feedforward >= z && self.feedforward <= T::from_f64(10.0),
+            "0..10 half tracks per rad/s",
+        )?;
+        check(
+            "steering.max_differential_m_s",
+            self.max_differential_m_s,
+            self.max_differential_m_s > z && self.max_differential_m_s <= T::from_f64(20.0),
+            "0 < limit <= 20 m/s",
         )
     }
 }

@@ -4,8 +4,8 @@
 
 use crate::{Command, HeightReference, Sensors, Setpoint};
 
-/// Words of one input record: the sensors (36) and the set point (5).
-pub const INPUT_WORDS: usize = 41;
+/// Words of one input record: the sensors (36) and the set point (8).
+pub const INPUT_WORDS: usize = 44;
 /// Words of one output record: 12 torques, the status flags (6) and the 12 time totals.
 pub const OUTPUT_WORDS: usize = 30;
 /// Names of the output words, for reports.
@@ -50,14 +50,14 @@ pub const fn output_is_f32(i: usize) -> bool {
 /// The 4-byte magic at the start of a trace file.
 pub const TRACE_MAGIC: [u8; 4] = *b"WLVT";
 /// Trace file layout version.
-pub const TRACE_VERSION: u32 = 1;
+pub const TRACE_VERSION: u32 = 2;
 /// Bytes of a trace file's header: magic, version, words per record, record count (u32 LE).
 pub const TRACE_HEADER_BYTES: usize = 16;
 
-/// Whether input word `i` holds an f32 (the others: `has_velocity` 12, `has_height` 14 and the
-/// height reference 39, as 0 or 1).
+/// Whether input word `i` holds an f32 (the others: `has_velocity` 12, `has_height` 14, the
+/// height reference 39 and `yaw_control` 43, as 0 or 1).
 pub const fn input_is_f32(i: usize) -> bool {
-    i < INPUT_WORDS && i != 12 && i != 14 && i != 39
+    i < INPUT_WORDS && i != 12 && i != 14 && i != 39 && i != 43
 }
 
 /// One control step's input as words.
@@ -109,6 +109,9 @@ pub fn encode_input(s: &Sensors<f32>, sp: &Setpoint<f32>) -> [u32; INPUT_WORDS] 
         HeightReference::World => 1,
     });
     put(sp.wheel_speed_rad_s.to_bits());
+    put(sp.speed_m_s.to_bits());
+    put(sp.yaw_rate_rad_s.to_bits());
+    put(u32::from(sp.yaw_control));
     w
 }
 
@@ -152,6 +155,9 @@ pub fn decode_input(w: &[u32; INPUT_WORDS]) -> (Sensors<f32>, Setpoint<f32>) {
             HeightReference::Ground
         },
         wheel_speed_rad_s: f(),
+        speed_m_s: f(),
+        yaw_rate_rad_s: f(),
+        yaw_control: f().to_bits() != 0,
     };
     (s, sp)
 }

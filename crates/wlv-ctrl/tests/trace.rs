@@ -33,12 +33,12 @@ fn sensors(v: &[f32], flags: (bool, bool)) -> Sensors<f32> {
 
 proptest! {
     #[test]
-    fn inputs_round_trip_bit_for_bit(v in prop::collection::vec(any::<f32>(), 20), flags in any::<(bool, bool)>(), world in any::<bool>(), sp in prop::collection::vec(any::<f32>(), 4)) {
+    fn inputs_round_trip_bit_for_bit(v in prop::collection::vec(any::<f32>(), 20), flags in any::<(bool, bool)>(), world in any::<bool>(), steer in any::<bool>(), sp in prop::collection::vec(any::<f32>(), 6)) {
         let s = sensors(&v, flags);
         let setpoint = Setpoint {
             roll_rad: sp[0], pitch_rad: sp[1], height_m: sp[2],
             height_reference: if world { HeightReference::World } else { HeightReference::Ground },
-            wheel_speed_rad_s: sp[3],
+            wheel_speed_rad_s: sp[3], speed_m_s: sp[4], yaw_rate_rad_s: sp[5], yaw_control: steer,
         };
         let w = encode_input(&s, &setpoint);
         let (s2, sp2) = decode_input(&w);
@@ -46,6 +46,7 @@ proptest! {
         prop_assert_eq!(encode_input(&s2, &sp2), w);
         prop_assert_eq!(s2.imu.has_velocity, flags.0);
         prop_assert_eq!(sp2.height_reference, setpoint.height_reference);
+        prop_assert_eq!(sp2.yaw_control, steer);
     }
 }
 
@@ -124,6 +125,6 @@ fn a_non_finite_value_in_any_input_word_is_rejected() {
             checked += 1;
         }
     }
-    // 41 words less the three flags, three values each
-    assert_eq!(checked, 38 * 3);
+    // 44 words less the four flags, three values each
+    assert_eq!(checked, 40 * 3);
 }

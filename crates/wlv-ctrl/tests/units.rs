@@ -17,9 +17,9 @@ fn word_kinds_of_the_trace_layout() {
         let float = name.ends_with("_nm") || name.ends_with("_over_s");
         assert_eq!(output_is_f32(i), float, "{i} {name}");
     }
-    assert!(!input_is_f32(12) && !input_is_f32(14) && !input_is_f32(39));
-    assert!(input_is_f32(0) && input_is_f32(13) && input_is_f32(40));
-    assert!(!input_is_f32(41));
+    assert!(!input_is_f32(12) && !input_is_f32(14) && !input_is_f32(39) && !input_is_f32(43));
+    assert!(input_is_f32(0) && input_is_f32(13) && input_is_f32(40) && input_is_f32(42));
+    assert!(!input_is_f32(44));
 }
 
 #[test]

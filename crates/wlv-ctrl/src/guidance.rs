@@ -1,0 +1,738 @@
+//! Guidance: follow a polyline path with pure pursuit at a speed that slows for curvature, and
+//! the pose it needs from dead reckoning (wheel speeds and the gyro), as the robot would have.
+//!
+//! Fixed capacity ([`MAX_WAYPOINTS`]), no allocation, no panics, f32 and f64.
+
+use crate::steering::world_yaw_rate;
+use crate::Sensors;
+use wlv_kin::{JointAngles, LegId, Real, Vec2, VehicleGeometry};
+
+/// The most waypoints a [`Path`] holds.
+pub const MAX_WAYPOINTS: usize = 64;
+
+/// Within this of the course's end, it is done, m.
+const END_TOLERANCE_M: f64 = 0.02;
+
+/// A position and heading in the ground plane: x, y in m, yaw in rad (from +x, left positive).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Pose2<T> {
+    /// x, m.
+    pub x_m: T,
+    /// y, m.
+    pub y_m: T,
+    /// Heading, rad.
+    pub yaw_rad: T,
+}
+
+/// Why a path or guidance parameters were refused.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GuidanceError {
+    /// Fewer than two waypoints, or more than [`MAX_WAYPOINTS`].
+    WaypointCount(usize),
+    /// Waypoint `i` is not finite.
+    NotFinite(usize),
+    /// Waypoint `i` is within 1 mm of the one before it.
+    Repeated(usize),
+    /// A parameter is out of its range (the field's name, the allowed range).
+    Invalid(&'static str, &'static str),
+}
+
+impl core::fmt::Display for GuidanceError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            GuidanceError::WaypointCount(n) => {
+                write!(f, "{n} waypoints: a path has 2 to {MAX_WAYPOINTS}")
+            }
+            GuidanceError::NotFinite(i) => write!(f, "waypoint {i} is not finite"),
+            GuidanceError::Repeated(i) => {
+                write!(f, "waypoint {i} is within 1 mm of the one before it")
+            }
+            GuidanceError::Invalid(field, allowed) => write!(f, "{field}: allowed {allowed}"),
+        }
+    }
+}
+
+/// A polyline, open or closed (the last point joins the first), with each vertex's curvature.
+#[derive(Clone, Copy, Debug)]
+pub struct Path<T> {
+    points: [Vec2<T>; MAX_WAYPOINTS],
+    /// The curvature of the circle through each vertex and its neighbours, 1/m (0 at an open
+    /// path's ends).
+    curvature: [T; MAX_WAYPOINTS],
+    len: usize,
+    closed: bool,
+}
+
+impl<T: Real> Path<T> {
+    /// A path through `waypoints` (m). A closed path must not repeat its first point at the end.
+    pub fn new(waypoints: &[[T; 2]], closed: bool) -> Result<Self, GuidanceError> {
+        let n = waypoints.len();
+        if !(2..=MAX_WAYPOINTS).contains(&n) || (closed && n < 3) {
+            return Err(GuidanceError::WaypointCount(n));
+        }
+        let mut path = Self {
+            points: [Vec2::default(); MAX_WAYPOINTS],
+            curvature: [T::ZERO; MAX_WAYPOINTS],
+            len: n,
+            closed,
+        };
+        let tol = T::from_f64(1e-3);
+        for (i, (slot, w)) in path.points.iter_mut().zip(waypoints).enumerate() {
+            let p = Vec2::new(w[0], w[1]);
+            if !p.is_finite() {
+                return Err(GuidanceError::NotFinite(i));
+            }
+            *slot = p;
+        }
+        for i in 0..n {
+            let before = if i == 0 { n - 1 } else { i - 1 };
+            if (i > 0 || closed) && (path.point(i) - path.point(before)).norm() < tol {
+                return Err(GuidanceError::Repeated(i));
+            }
+        }
+        for i in 0..n {
+            let k = if !closed && (i == 0 || i == n - 1) {
+                T::ZERO
+            } else {
+                let (a, b, c) = (path.point(i + n - 1), path.point(i), path.point(i + 1));
+                menger_curvature(a, b, c)
+            };
+            if let Some(slot) = path.curvature.get_mut(i) {
+                *slot = k;
+            }
+        }
+        Ok(path)
+    }
+
+    /// Number of waypoints.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Always false: a path has at least two waypoints.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Whether the last point joins the first.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// Number of segments (one more than an open path's when closed).
+    pub fn segments(&self) -> usize {
+        if self.closed {
+            self.len
+        } else {
+            self.len.saturating_sub(1)
+        }
+    }
+
+    /// Waypoint `i` (modulo the count).
+    pub fn point(&self, i: usize) -> Vec2<T> {
+        let n = self.len.max(1);
+        self.points.get(i % n).copied().unwrap_or_default()
+    }
+
+    /// The curvature at waypoint `i` (modulo the count), 1/m.
+    pub fn curvature_at(&self, i: usize) -> T {
+        let n = self.len.max(1);
+        self.curvature.get(i % n).copied().unwrap_or(T::ZERO)
+    }
+
+    /// Segment `i`'s start and end.
+    pub fn segment(&self, i: usize) -> (Vec2<T>, Vec2<T>) {
+        (self.point(i), self.point(i + 1))
+    }
+
+    /// Total length of one pass, m.
+    pub fn length_m(&self) -> T {
+        let mut l = T::ZERO;
+        for i in 0..self.segments() {
+            let (a, b) = self.segment(i);
+            l += (b - a).norm();
+        }
+        l
+    }
+
+    /// The point of segment `i` nearest `p`: its parameter along the segment (0..1), the point,
+    /// and the signed distance from the segment (positive: `p` is left of it).
+    pub fn project(&self, i: usize, p: Vec2<T>) -> (T, Vec2<T>, T) {
+        let (a, b) = self.segment(i);
+        let d = b - a;
+        let l2 = d.dot(d);
+        let t = if l2 > T::ZERO {
+            ((p - a).dot(d) / l2).clamp_to(T::ZERO, T::ONE)
+        } else {
+            T::ZERO
+        };
+        let q = a + d.scale(t);
+        let l = l2.sqrt();
+        let side = if l > T::ZERO {
+            (d.x * (p.y - a.y) - d.y * (p.x - a.x)) / l
+        } else {
+            T::ZERO
+        };
+        (t, q, side)
+    }
+
+    /// The smallest distance from `p` to the path, m, signed positive left of it.
+    pub fn cross_track_m(&self, p: Vec2<T>) -> T {
+        let mut best = T::ZERO;
+        let mut best_abs = T::from_f64(f64::MAX);
+        for i in 0..self.segments() {
+            let (_, q, side) = self.project(i, p);
+            let d = (p - q).norm();
+            if d < best_abs {
+                best_abs = d;
+                best = if side < T::ZERO { -d } else { d };
+            }
+        }
+        best
+    }
+}
+
+/// The curvature of the circle through three points, 1/m: `4 area / (|ab| |bc| |ca|)`
+/// (0 on a line).
+fn menger_curvature<T: Real>(a: Vec2<T>, b: Vec2<T>, c: Vec2<T>) -> T {
+    let (ab, bc, ca) = (b - a, c - b, a - c);
+    let cross = ab.x * bc.y - ab.y * bc.x;
+    let denom = ab.norm() * bc.norm() * ca.norm();
+    if denom > T::ZERO {
+        T::TWO * cross.abs() / denom
+    } else {
+        T::ZERO
+    }
+}
+
+/// How guidance drives a path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct GuidanceParams<T> {
+    /// Cruising speed, m/s. Default 1.
+    pub speed_m_s: T,
+    /// Largest lateral acceleration `v^2 kappa`: the speed drops to hold it in curves, m/s^2.
+    /// Default 1.
+    pub max_lateral_accel_m_s2: T,
+    /// Largest change of the speed set point, m/s^2 (starting, braking for a curve or the end).
+    /// Default 0.5.
+    pub max_accel_m_s2: T,
+    /// Shortest pure-pursuit lookahead, m. Default 0.4.
+    pub lookahead_min_m: T,
+    /// Lookahead per speed, s (the lookahead is the larger of the two). Default 0.5.
+    pub lookahead_s: T,
+    /// Largest |yaw rate| asked, rad/s. Default 1.5.
+    pub max_yaw_rate_rad_s: T,
+    /// Passes of a closed path before stopping (an open path is driven once). Default 1.
+    pub laps: u32,
+}
+
+impl<T: Real> Default for GuidanceParams<T> {
+    fn default() -> Self {
+        let f = T::from_f64;
+        Self {
+            speed_m_s: f(1.0),
+            max_lateral_accel_m_s2: f(1.0),
+            max_accel_m_s2: f(0.5),
+            lookahead_min_m: f(0.4),
+            lookahead_s: f(0.5),
+            max_yaw_rate_rad_s: f(1.5),
+            laps: 1,
+        }
+    }
+}
+
+impl<T: Real> GuidanceParams<T> {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), GuidanceError> {
+        let ok = |v: T, lo: f64, hi: f64| v.is_finite() && v > T::from_f64(lo) && v <= T::from_f64(hi);
+        let rules = [
+            (self.speed_m_s, 0.0, 20.0, "speed_m_s", "0 < speed <= 20 m/s"),
+            (
+                self.max_lateral_accel_m_s2,
+                0.0,
+                20.0,
+                "max_lateral_accel_m_s2",
+                "0 < limit <= 20 m/s^2",
+            ),
+            (self.max_accel_m_s2, 0.0, 20.0, "max_accel_m_s2", "0 < limit <= 20 m/s^2"),
+            (self.lookahead_min_m, 0.0, 10.0, "lookahead_min_m", "0 < lookahead <= 10 m"),
+            (self.lookahead_s, -1e-12, 10.0, "lookahead_s", "0..10 s"),
+            (
+                self.max_yaw_rate_rad_s,
+                0.0,
+                10.0,
+                "max_yaw_rate_rad_s",
+                "0 < limit <= 10 rad/s",
+            ),
+        ];
+        for (v, lo, hi, field, allowed) in rules {
+            if !ok(v, lo, hi) {
+                return Err(GuidanceError::Invalid(field, allowed));
+            }
+        }
+        if !(1..=1000).contains(&self.laps) {
+            return Err(GuidanceError::Invalid("laps", "1..1000"));
+        }
+        Ok(())
+    }
+}
+
+/// What guidance asks for in one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GuidanceOutput<T> {
+    /// Forward speed, m/s.
+    pub speed_m_s: T,
+    /// Yaw rate, rad/s.
+    pub yaw_rate_rad_s: T,
+    /// The lookahead point pursued, m.
+    pub target_m: Vec2<T>,
+    /// Distance from the path at the tracked segment, m, positive left of it (from the pose
+    /// guidance was given, so odometry's error is not in it).
+    pub cross_track_m: T,
+    /// The segment being tracked.
+    pub segment: usize,
+    /// Passes completed.
+    pub lap: u32,
+    /// The course is finished: speed and yaw rate zero from now on.
+    pub done: bool,
+}
+
+/// Pure-pursuit path following (chosen over Stanley by measurement: see docs/steering.md).
+#[derive(Clone, Copy, Debug)]
+pub struct Guidance<T> {
+    path: Path<T>,
+    params: GuidanceParams<T>,
+    segment: usize,
+    lap: u32,
+    speed_m_s: T,
+    done: bool,
+}
+
+impl<T: Real> Guidance<T> {
+    /// Guidance along `path`, starting on its first segment at rest.
+    pub fn new(path: Path<T>, params: GuidanceParams<T>) -> Result<Self, GuidanceError> {
+        params.validate()?;
+        Ok(Self {
+            path,
+            params,
+            segment: 0,
+            lap: 0,
+            speed_m_s: T::ZERO,
+            done: false,
+        })
+    }
+
+    /// The path.
+    pub fn path(&self) -> &Path<T> {
+        &self.path
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &GuidanceParams<T> {
+        &self.params
+    }
+
+    /// The pose at the path's start: its first point, facing along its first segment.
+    pub fn start_pose(&self) -> Pose2<T> {
+        let (a, b) = self.path.segment(0);
+        let d = b - a;
+        Pose2 {
+            x_m: a.x,
+            y_m: a.y,
+            yaw_rad: d.y.atan2(d.x),
+        }
+    }
+
+    /// Moves the tracked segment forward to the nearest one within a short window ahead (so a
+    /// path that crosses itself is followed in order), counting laps.
+    fn track(&mut self, p: Vec2<T>) -> (T, Vec2<T>, T) {
+        let n = self.path.segments();
+        let mut best = self.path.project(self.segment, p);
+        let mut best_d = (p - best.1).norm();
+        let mut best_k = 0;
+        // how far along the path segment `i` starts, from the projection on the current one
+        let (a, b) = self.path.segment(self.segment);
+        let mut ahead = (T::ONE - best.0) * (b - a).norm();
+        let window = self.lookahead() + T::ONE;
+        for k in 1..n.min(8) {
+            let i = self.segment + k;
+            if (!self.path.closed && i >= n) || ahead > window {
+                break;
+            }
+            let c = self.path.project(i % n, p);
+            let d = (p - c.1).norm();
+            if d < best_d {
+                best = c;
+                best_d = d;
+                best_k = k;
+            }
+            let (a, b) = self.path.segment(i);
+            ahead += (b - a).norm();
+        }
+        // moving on past the last segment of a pass starts the next lap
+        let next = self.segment + best_k;
+        if self.path.closed && next >= n {
+            self.lap = self.lap.saturating_add(1);
+        }
+        self.segment = next % n.max(1);
+        best
+    }
+
+    fn lookahead(&self) -> T {
+        (self.speed_m_s * self.params.lookahead_s).max_of(self.params.lookahead_min_m)
+    }
+
+    /// The point `dist` along the path from the point at parameter `t` of the tracked segment
+    /// (an open path's last point at most).
+    fn walk(&self, t: T, dist: T) -> Vec2<T> {
+        let n = self.path.segments();
+        let mut left = dist;
+        let mut i = self.segment;
+        let mut t = t;
+        for _ in 0..n.saturating_mul(2).max(1) {
+            let (a, b) = self.path.segment(i);
+            let l = (b - a).norm();
+            let rest = (T::ONE - t) * l;
+            if rest >= left || (!self.path.closed && i + 1 >= n) {
+                let u = if l > T::ZERO {
+                    (t + left / l).min_of(T::ONE)
+                } else {
+                    T::ONE
+                };
+                return a + (b - a).scale(u);
+            }
+            left -= rest;
+            t = T::ZERO;
+            i = (i + 1) % n.max(1);
+        }
+        self.path.point(i)
+    }
+
+    /// The fastest speed from which the vehicle can brake, at `max_accel_m_s2`, to what the
+    /// vertices within reach allow (`v^2 kappa <= max_lateral_accel`), and to a stop at the end.
+    fn preview_speed(&self, t: T) -> T {
+        let p = &self.params;
+        let n = self.path.segments();
+        let a = p.max_accel_m_s2;
+        let mut limit = p.speed_m_s;
+        let (s0, e0) = self.path.segment(self.segment);
+        let mut dist = (T::ONE - t) * (e0 - s0).norm();
+        let reach = p.speed_m_s * p.speed_m_s / (T::TWO * a) + self.lookahead();
+        let last_pass = !self.path.closed || self.lap + 1 >= p.laps;
+        for k in 0..n.min(MAX_WAYPOINTS) {
+            let i = self.segment + k + 1;
+            // the end of the course: an open path's last point, a closed path's start
+            let at_end = if self.path.closed {
+                last_pass && i >= n
+            } else {
+                i >= n
+            };
+            let vertex_speed = if at_end {
+                T::ZERO
+            } else {
+                let kappa = self.path.curvature_at(i);
+                if kappa > T::ZERO {
+                    (p.max_lateral_accel_m_s2 / kappa).sqrt()
+                } else {
+                    p.speed_m_s
+                }
+            };
+            // the pursuit turns once its target passes a vertex; it stops at the end itself
+            let d = if at_end {
+                dist
+            } else {
+                (dist - self.lookahead()).max_of(T::ZERO)
+            };
+            limit = limit.min_of((vertex_speed * vertex_speed + T::TWO * a * d).sqrt());
+            if at_end || dist > reach {
+                break;
+            }
+            let (s, e) = self.path.segment(i);
+            dist += (e - s).norm();
+        }
+        limit
+    }
+
+    /// One step from the pose estimate; `dt_s` is the time since the last step.
+    pub fn step(&mut self, pose: &Pose2<T>, dt_s: T) -> GuidanceOutput<T> {
+        let p = self.params;
+        let here = Vec2::new(pose.x_m, pose.y_m);
+        if !(here.is_finite() && pose.yaw_rad.is_finite() && dt_s.is_finite() && dt_s > T::ZERO)
+        {
+            self.speed_m_s = T::ZERO;
+            return self.output(T::ZERO, here, T::ZERO);
+        }
+        let (t, _, side) = self.track(here);
+        let n = self.path.segments();
+        let last_pass = !self.path.closed || self.lap + 1 >= p.laps;
+        let (a, b) = self.path.segment(self.segment);
+        let remaining = (T::ONE - t) * (b - a).norm();
+        if (self.path.closed && self.lap >= p.laps)
+            || (last_pass && self.segment + 1 >= n && remaining < T::from_f64(END_TOLERANCE_M))
+        {
+            self.done = true;
+            if self.path.closed {
+                self.lap = p.laps;
+            }
+        }
+        let target = self.walk(t, self.lookahead());
+        if self.done {
+            self.speed_m_s = T::ZERO;
+            return self.output(T::ZERO, target, side);
+        }
+        // pure pursuit: the arc from the pose through the target, curvature 2 sin(alpha) / L
+        let d = target - here;
+        let (s, c) = pose.yaw_rad.sin_cos();
+        let (fwd, left) = (c * d.x + s * d.y, -s * d.x + c * d.y);
+        let l2 = fwd * fwd + left * left;
+        let kappa = if l2 > T::ZERO {
+            T::TWO * left / l2
+        } else {
+            T::ZERO
+        };
+        let wanted = p
+            .speed_m_s
+            .min_of(self.preview_speed(t))
+            .min_of(if kappa.abs() > T::ZERO {
+                (p.max_lateral_accel_m_s2 / kappa.abs()).sqrt()
+            } else {
+                p.speed_m_s
+            });
+        let step = p.max_accel_m_s2 * dt_s;
+        self.speed_m_s += (wanted - self.speed_m_s).clamp_to(-step, step);
+        // behind the vehicle: turn toward it on the spot
+        let yaw_rate = if fwd < T::ZERO {
+            let sign = if left < T::ZERO { -T::ONE } else { T::ONE };
+            self.speed_m_s = T::ZERO;
+            sign * p.max_yaw_rate_rad_s * T::HALF
+        } else {
+            (self.speed_m_s * kappa).clamp_to(-p.max_yaw_rate_rad_s, p.max_yaw_rate_rad_s)
+        };
+        self.output(yaw_rate, target, side)
+    }
+
+    fn output(&self, yaw_rate: T, target: Vec2<T>, side: T) -> GuidanceOutput<T> {
+        GuidanceOutput {
+            speed_m_s: self.speed_m_s,
+            yaw_rate_rad_s: yaw_rate,
+            target_m: target,
+            cross_track_m: side,
+            segment: self.segment,
+            lap: self.lap,
+            done: self.done,
+        }
+    }
+}
+
+/// Dead reckoning: the forward speed from the wheels (each wheel's spin over the ground, less
+/// its centre's motion relative to the body), the heading from the gyro. It drifts: wheels slip
+/// (always, when skid steering), the gyro has a bias.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Odometry<T> {
+    /// The pose estimate.
+    pub pose: Pose2<T>,
+    /// Distance driven, m.
+    pub distance_m: T,
+    /// The last forward speed estimate, m/s.
+    pub speed_m_s: T,
+}
+
+impl<T: Real> Odometry<T> {
+    /// Dead reckoning from a known pose.
+    pub fn new(start: Pose2<T>) -> Self {
+        Self {
+            pose: start,
+            distance_m: T::ZERO,
+            speed_m_s: T::ZERO,
+        }
+    }
+
+    /// The body's forward speed from the legs' encoders and the gyro, m/s: per wheel
+    /// `r (wheel + hip + knee + pitch rate) - (its centre's speed relative to the body)`, the
+    /// mean over the four (the left and right differences of a turn cancel).
+    pub fn forward_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
+        let links = g.links();
+        let w_y = s.imu.angular_velocity_rad_s.y;
+        let mut sum = T::ZERO;
+        for (leg, l) in LegId::ALL.iter().zip(s.legs.iter()) {
+            // a rotation about the body's +y turns the hip frame's x toward its y (down): the
+            // wheel's spin over the ground is the sum of the rates down the chain
+            let spin = l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + w_y;
+            let q = JointAngles::new(l.hip_rad, l.knee_rad);
+            let rel = links.wheel_velocity_in_hip(q, JointAngles::new(l.hip_rad_s, l.knee_rad_s));
+            // the wheel centre's height below the body origin turns the pitch rate into speed
+            let centre = g.wheel_in_body(*leg, q);
+            sum += g.wheel_radius_m * spin - rel.x + w_y * centre.z;
+        }
+        sum / T::from_f64(4.0)
+    }
+
+    /// One step: advance the pose by the forward speed along the heading (midpoint rule).
+    pub fn update(&mut self, g: &VehicleGeometry<T>, s: &Sensors<T>) -> Pose2<T> {
+        let v = Self::forward_speed(g, s);
+        let yaw_rate = world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
+        let dt = s.dt_s;
+        if !(v.is_finite() && yaw_rate.is_finite() && dt.is_finite() && dt > T::ZERO) {
+            return self.pose;
+        }
+        let horizontal = v * s.imu.attitude.pitch_rad.cos();
+        let mid = self.pose.yaw_rad + yaw_rate * dt * T::HALF;
+        let (sn, cs) = mid.sin_cos();
+        self.pose.x_m += horizontal * cs * dt;
+        self.pose.y_m += horizontal * sn * dt;
+        self.pose.yaw_rad += yaw_rate * dt;
+        self.distance_m += horizontal.abs() * dt;
+        self.speed_m_s = v;
+        self.pose
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(closed: bool) -> Path<f64> {
+        Path::new(&[[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]], closed).unwrap()
+    }
+
+    #[test]
+    fn a_path_refuses_too_few_or_too_many_points_and_repeats() {
+        assert_eq!(
+            Path::<f64>::new(&[[0.0, 0.0]], false).err(),
+            Some(GuidanceError::WaypointCount(1))
+        );
+        let many = [[0.0, 0.0]; MAX_WAYPOINTS + 1];
+        assert_eq!(
+            Path::<f64>::new(&many, false).err(),
+            Some(GuidanceError::WaypointCount(65))
+        );
+        assert_eq!(
+            Path::new(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]], false).err(),
+            Some(GuidanceError::Repeated(2))
+        );
+        assert_eq!(
+            Path::new(&[[0.0, 0.0], [f64::NAN, 0.0]], false).err(),
+            Some(GuidanceError::NotFinite(1))
+        );
+        // a closed path's last point joining its first is a repeat too
+        assert_eq!(
+            Path::new(&[[0.0, 0.0], [1.0, 0.0], [0.0, 0.0]], true).err(),
+            Some(GuidanceError::Repeated(0))
+        );
+    }
+
+    #[test]
+    fn lengths_curvatures_and_cross_track() {
+        assert_eq!(square(false).length_m(), 12.0);
+        assert_eq!(square(true).length_m(), 16.0);
+        // a right-angle corner with 4 m legs: the circle through the three has radius 2 sqrt 2
+        let k = square(true).curvature_at(1);
+        assert!((k - 1.0 / (2.0 * 2f64.sqrt())).abs() < 1e-12, "{k}");
+        assert_eq!(square(false).curvature_at(0), 0.0);
+        // points on a circle of radius 3 give 1/3
+        let circle: [[f64; 2]; 12] = core::array::from_fn(|i| {
+            let a = i as f64 * core::f64::consts::TAU / 12.0;
+            [3.0 * a.cos(), 3.0 * a.sin()]
+        });
+        let c = Path::new(&circle, true).unwrap();
+        assert!((c.curvature_at(5) - 1.0 / 3.0).abs() < 1e-12);
+        let p = square(true);
+        assert!((p.cross_track_m(Vec2::new(2.0, 0.5)) - 0.5).abs() < 1e-12);
+        assert!((p.cross_track_m(Vec2::new(2.0, -0.25)) + 0.25).abs() < 1e-12);
+    }
+
+    /// Drives a unicycle exactly as guidance asks.
+    fn drive(g: &mut Guidance<f64>, mut pose: Pose2<f64>, steps: usize) -> (Pose2<f64>, f64) {
+        let dt = 0.01;
+        let mut worst: f64 = 0.0;
+        for _ in 0..steps {
+            let out = g.step(&pose, dt);
+            pose.yaw_rad += out.yaw_rate_rad_s * dt;
+            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
+            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            worst = worst.max(g.path().cross_track_m(Vec2::new(pose.x_m, pose.y_m)).abs());
+            if out.done {
+                break;
+            }
+        }
+        (pose, worst)
+    }
+
+    #[test]
+    fn a_unicycle_follows_a_circle_closely_and_stops_after_its_laps() {
+        let circle: [[f64; 2]; 32] = core::array::from_fn(|i| {
+            let a = i as f64 * core::f64::consts::TAU / 32.0 - core::f64::consts::FRAC_PI_2;
+            [3.0 * a.cos(), 3.0 + 3.0 * a.sin()]
+        });
+        let path = Path::new(&circle, true).unwrap();
+        let params = GuidanceParams {
+            laps: 2,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(path, params).unwrap();
+        let start = g.start_pose();
+        let (end, worst) = drive(&mut g, start, 100_000);
+        assert!(g.step(&end, 0.01).done);
+        assert_eq!(g.step(&end, 0.01).lap, 2);
+        // two laps of 18.8 m and back at the start
+        assert!((end.x_m - start.x_m).hypot(end.y_m - start.y_m) < 0.3, "{end:?}");
+        // pure pursuit cuts inside a circle by about L^2 / (2 R): 0.5^2 / 6 = 0.04 m
+        assert!(worst < 0.06, "{worst}");
+    }
+
+    #[test]
+    fn the_speed_drops_in_a_curve_to_hold_the_lateral_acceleration() {
+        let circle: [[f64; 2]; 32] = core::array::from_fn(|i| {
+            let a = i as f64 * core::f64::consts::TAU / 32.0;
+            [2.0 * a.cos(), 2.0 * a.sin()]
+        });
+        let params = GuidanceParams {
+            speed_m_s: 3.0,
+            max_lateral_accel_m_s2: 0.5,
+            max_accel_m_s2: 5.0,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(Path::new(&circle, true).unwrap(), params).unwrap();
+        let mut pose = Pose2 {
+            x_m: 2.0,
+            y_m: 0.0,
+            yaw_rad: core::f64::consts::FRAC_PI_2,
+        };
+        let mut v = 0.0;
+        for _ in 0..300 {
+            let out = g.step(&pose, 0.01);
+            v = out.speed_m_s;
+            pose.yaw_rad += out.yaw_rate_rad_s * 0.01;
+            pose.x_m += v * pose.yaw_rad.cos() * 0.01;
+            pose.y_m += v * pose.yaw_rad.sin() * 0.01;
+        }
+        // v^2 / R <= 0.5 on R = 2: 1.0 m/s (the chord circle is a little tighter)
+        assert!(v <= 1.0 + 1e-9 && v > 0.9, "{v}");
+    }
+
+    #[test]
+    fn an_open_path_ends_at_rest_at_its_last_point() {
+        let path = Path::new(&[[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]], false).unwrap();
+        let mut g = Guidance::new(path, GuidanceParams::default()).unwrap();
+        let start = g.start_pose();
+        let (end, worst) = drive(&mut g, start, 100_000);
+        assert!((end.x_m - 5.0).hypot(end.y_m - 5.0) < 0.15, "{end:?}");
+        // the corner is cut, by less than the lookahead
+        assert!(worst < 0.4, "{worst}");
+    }
+
+    #[test]
+    fn a_bad_pose_stops_the_vehicle() {
+        let mut g = Guidance::new(square(true), GuidanceParams::default()).unwrap();
+        let mut pose = g.start_pose();
+        for _ in 0..100 {
+            g.step(&pose, 0.01);
+        }
+        pose.x_m = f64::NAN;
+        let out = g.step(&pose, 0.01);
+        assert_eq!((out.speed_m_s, out.yaw_rate_rad_s), (0.0, 0.0));
+    }
+}

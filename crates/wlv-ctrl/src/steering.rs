@@ -1,0 +1,117 @@
+//! Skid steering: the left and right wheels' speed difference that turns the body at the set
+//! yaw rate, a feed-forward plus a PI on the gyro's yaw rate (skid steering always slips, so
+//! the rolling difference alone turns the body too slowly).
+
+use crate::{Setpoint, SteeringGains};
+use wlv_kin::{Attitude, Real, Vec3};
+
+/// The body's yaw rate about the world's z from the gyro (body-frame rates) and the attitude:
+/// `(sin roll w_y + cos roll w_z) / cos pitch` (the ZYX Euler rates).
+#[inline]
+pub fn world_yaw_rate<T: Real>(attitude: &Attitude<T>, body_rate_rad_s: &Vec3<T>) -> T {
+    let (s, c) = attitude.roll_rad.sin_cos();
+    let cp = attitude.pitch_rad.cos();
+    // |pitch| is far below 90 deg while driving; the floor keeps the division finite
+    let cp = if cp.abs() < T::from_f64(0.1) {
+        T::from_f64(0.1)
+    } else {
+        cp
+    };
+    (s * body_rate_rad_s.y + c * body_rate_rad_s.z) / cp
+}
+
+impl<T: Real> SteeringGains<T> {
+    /// The ground-speed difference each side's wheels get, m/s: the right side `+d`, the left
+    /// `-d` (turning left is positive yaw). `half_track_m` is the wheels' distance from the
+    /// centre plane. The integral is frozen while `saturated` (a wheel motor at its
+    /// torque-speed line: more difference would not turn faster) and held within
+    /// `max_differential_m_s`; without `yaw_control` the difference and the integral are zero.
+    #[inline]
+    pub fn differential(
+        &self,
+        integral_m_s: &mut T,
+        sp: &Setpoint<T>,
+        yaw_rate_rad_s: T,
+        half_track_m: T,
+        saturated: bool,
+        dt: T,
+    ) -> T {
+        if !sp.yaw_control {
+            *integral_m_s = T::ZERO;
+            return T::ZERO;
+        }
+        let limit = self.max_differential_m_s;
+        let error = sp.yaw_rate_rad_s - yaw_rate_rad_s;
+        if !saturated {
+            *integral_m_s = (*integral_m_s + self.ki_m_s_per_rad * error * dt).clamp_to(-limit, limit);
+        }
+        let feedforward = self.feedforward * half_track_m * sp.yaw_rate_rad_s;
+        (feedforward + self.kp_m_s_per_rad_s * error + *integral_m_s).clamp_to(-limit, limit)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gains() -> SteeringGains<f64> {
+        SteeringGains {
+            kp_m_s_per_rad_s: 0.5,
+            ki_m_s_per_rad: 2.0,
+            feedforward: 1.5,
+            max_differential_m_s: 1.0,
+        }
+    }
+
+    fn turning(rate: f64) -> Setpoint<f64> {
+        Setpoint {
+            yaw_rate_rad_s: rate,
+            yaw_control: true,
+            ..Setpoint::standing(0.335)
+        }
+    }
+
+    #[test]
+    fn the_yaw_rate_is_the_euler_rate_about_world_z() {
+        let level = Attitude::new(0.0, 0.0, 1.0);
+        assert_eq!(world_yaw_rate(&level, &Vec3::new(0.3, 0.2, 0.5)), 0.5);
+        // rolled 90 deg, the body's y axis is the world's z
+        let rolled = Attitude::new(core::f64::consts::FRAC_PI_2, 0.0, 0.0);
+        assert!((world_yaw_rate(&rolled, &Vec3::new(0.0, 0.7, 0.0)) - 0.7).abs() < 1e-12);
+        // pitched 60 deg: a body z rate of 0.5 is a yaw rate of 1
+        let pitched = Attitude::new(0.0, 60f64.to_radians(), 0.0);
+        assert!((world_yaw_rate(&pitched, &Vec3::new(0.0, 0.0, 0.5)) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn feed_forward_plus_pi_and_the_integral_frozen_when_saturated() {
+        let g = gains();
+        let mut i = 0.0;
+        // asked 1 rad/s, turning at 0.6: 1.5 * 0.2 * 1 + 0.5 * 0.4 + 2 * 0.4 * 0.01
+        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, false, 0.01);
+        assert!((i - 0.008).abs() < 1e-12);
+        assert!((d - (0.3 + 0.2 + 0.008)).abs() < 1e-12);
+        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, true, 0.01);
+        assert!((i - 0.008).abs() < 1e-12);
+        assert!((d - 0.508).abs() < 1e-12);
+        // held within the limit
+        let mut i = 0.0;
+        assert_eq!(g.differential(&mut i, &turning(10.0), 0.0, 0.2, false, 1.0), 1.0);
+        assert_eq!(i, 1.0);
+        // turning right is the other sign
+        let mut i = 0.0;
+        assert!(g.differential(&mut i, &turning(-1.0), 0.0, 0.2, false, 0.01) < 0.0);
+    }
+
+    #[test]
+    fn without_yaw_control_there_is_no_difference_and_no_memory() {
+        let g = gains();
+        let mut i = 0.3;
+        let sp = Setpoint {
+            yaw_control: false,
+            ..turning(1.0)
+        };
+        assert_eq!(g.differential(&mut i, &sp, 0.0, 0.2, false, 0.01), 0.0);
+        assert_eq!(i, 0.0);
+    }
+}
