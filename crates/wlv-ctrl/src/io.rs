@@ -67,8 +67,8 @@ pub enum HeightReference {
     World,
 }
 
-/// What the operator asks for.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// What the operator asks for (the default is all zero: use [`Setpoint::standing`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Setpoint<T> {
     /// Desired roll, rad (relative to the horizontal in `attitude` mode, to the ground in the

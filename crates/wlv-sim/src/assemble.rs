@@ -11,6 +11,7 @@
 use crate::convert::v3;
 use crate::{Ground, Plant, SimConfig, SimError, WheelModel};
 use rapier3d::prelude::*;
+use wlv_ctrl::guidance::Pose2;
 use wlv_kin::LegId;
 
 /// How the joints are simulated.
@@ -63,30 +64,35 @@ pub struct Assembly {
     pub legs: [LegParts; 4],
     /// The ground's collider.
     pub ground: ColliderHandle,
+    /// The ground's other colliders: the parts of a composite terrain with their own friction.
+    pub patches: Vec<ColliderHandle>,
 }
 
-/// Terrain mesh extent around the run, m.
-const GROUND_HALF_WIDTH_M: f64 = 1.0;
+/// The ground's extent, m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    /// x from, to.
+    pub x_m: (f64, f64),
+    /// y from, to.
+    pub y_m: (f64, f64),
+}
 
-/// Builds the vehicle in its default posture with its body's centre of mass at
-/// (`config.start_x_m`, 0) and its wheels `config.drop_height_m` above the ground, the ground
-/// meshed up to `x_end_m`.
+/// Builds the vehicle in its default posture with its body's centre of mass at the start pose
+/// (`SimConfig::start_pose`) and its wheels `config.drop_height_m` above the ground, the ground
+/// meshed over `region`.
 pub fn assemble(
     config: &SimConfig,
     terrain: &Ground,
-    x_end_m: f64,
+    region: Region,
     solver_iterations: usize,
 ) -> Result<Assembly, SimError> {
     let plant = &config.plant;
     let mut world = new_world(plant, config.physics_dt_s, solver_iterations);
-    let ground = insert_ground(
-        &mut world,
-        plant,
-        terrain,
-        (config.start_x_m - 2.0, x_end_m + 2.0),
-    )?;
-    let com_z = start_height(plant, terrain, config.start_x_m) + config.drop_height_m;
-    let start = Vector::new(config.start_x_m as Real, 0.0, com_z as Real);
+    let (ground, patches) =
+        insert_ground(&mut world, plant, terrain, region, config.drives_in_the_plane())?;
+    let pose = config.start_pose();
+    let com_z = start_height(plant, terrain, &pose) + config.drop_height_m;
+    let start = Vector::new(pose.x_m as Real, pose.y_m as Real, com_z as Real);
     let body = insert_body(&mut world, plant, start);
     let mut legs = Vec::with_capacity(4);
     for leg in LegId::ALL {
@@ -105,12 +111,36 @@ pub fn assemble(
     if config.joints == JointModel::Multibody {
         set_default_angles(&mut world, &plant.geometry, &legs)?;
     }
+    if pose.yaw_rad != 0.0 {
+        turn_about(&mut world, start, pose.yaw_rad as Real, &legs);
+    }
     Ok(Assembly {
         world,
         body,
         legs,
         ground,
+        patches,
     })
+}
+
+/// Turns every body by `yaw` about the vertical through `centre` (the vehicle is built facing
+/// +x), then lets the multibody read its root's new pose.
+fn turn_about(world: &mut PhysicsWorld, centre: Vector, yaw: Real, legs: &[LegParts; 4]) {
+    let turn = Rotation::from_rotation_z(yaw);
+    for (_, rb) in world.bodies.iter_mut() {
+        if rb.is_fixed() {
+            continue;
+        }
+        let p = centre + turn * (rb.translation() - centre);
+        let q = turn * *rb.rotation();
+        rb.set_position(Pose::from_parts(p, q), true);
+    }
+    if let JointHandle::Multibody(h) = legs[0].hip {
+        if let Some((mb, _)) = world.multibody_joints.get_mut(h) {
+            mb.forward_kinematics(&world.bodies, true);
+            mb.update_rigid_bodies(&mut world.bodies, true);
+        }
+    }
 }
 
 /// An empty world: gravity, the step, the solver iterations and the contact softness.
@@ -128,39 +158,58 @@ fn new_world(plant: &Plant, dt_s: f64, solver_iterations: usize) -> PhysicsWorld
     world
 }
 
-/// The ground as a trimesh over `x_range` (see [`Ground::mesh`]).
+/// The ground as trimeshes over `region` (see [`Ground::meshes`]): the first with the plant's
+/// friction, the others (a composite terrain's patches with their own) multiplying to theirs.
 fn insert_ground(
     world: &mut PhysicsWorld,
     plant: &Plant,
     terrain: &Ground,
-    (x0, x1): (f64, f64),
-) -> Result<ColliderHandle, SimError> {
-    let mesh = terrain.mesh(x0, x1, GROUND_HALF_WIDTH_M);
-    let vertices: Vec<Vector> = mesh
-        .vertices
-        .iter()
-        .map(|p| Vector::new(p[0] as Real, p[1] as Real, p[2] as Real))
-        .collect();
-    let collider = ColliderBuilder::trimesh_with_flags(
-        vertices,
-        mesh.triangles,
-        TriMeshFlags::FIX_INTERNAL_EDGES,
-    )
-    .map_err(|e| SimError::Terrain(format!("{e:?}")))?
-    .friction(plant.friction as Real)
-    .build();
-    Ok(world.colliders.insert(collider))
+    region: Region,
+    plane: bool,
+) -> Result<(ColliderHandle, Vec<ColliderHandle>), SimError> {
+    let mut handles = Vec::new();
+    for (mesh, friction) in terrain.meshes(region.x_m, region.y_m, plane) {
+        if mesh.triangles.is_empty() {
+            continue;
+        }
+        let vertices: Vec<Vector> = mesh
+            .vertices
+            .iter()
+            .map(|p| Vector::new(p[0] as Real, p[1] as Real, p[2] as Real))
+            .collect();
+        let builder = ColliderBuilder::trimesh_with_flags(
+            vertices,
+            mesh.triangles,
+            TriMeshFlags::FIX_INTERNAL_EDGES,
+        )
+        .map_err(|e| SimError::Terrain(format!("{e:?}")))?;
+        // a patch's friction against the wheels' (the plant's) is exactly its own
+        let builder = match friction {
+            None => builder.friction(plant.friction as Real),
+            Some(f) => builder
+                .friction((f / plant.friction) as Real)
+                .friction_combine_rule(CoefficientCombineRule::Multiply),
+        };
+        handles.push(world.colliders.insert(builder.build()));
+    }
+    let first = handles
+        .first()
+        .copied()
+        .ok_or(SimError::Assembly("the ground has no triangles"))?;
+    Ok((first, handles.split_off(1)))
 }
 
 /// The centre of mass's height at which, in the default posture, the lowest wheel just
 /// touches the ground, m.
-fn start_height(plant: &Plant, terrain: &Ground, start_x_m: f64) -> f64 {
+fn start_height(plant: &Plant, terrain: &Ground, pose: &Pose2<f64>) -> f64 {
     let g = &plant.geometry;
+    let (s, c) = pose.yaw_rad.sin_cos();
     LegId::ALL
         .iter()
         .map(|&leg| {
             let w = g.wheel_in_body(leg, g.default_angles(leg));
-            terrain.height_at(start_x_m + w.x, w.y) - w.z + g.wheel_radius_m
+            let (x, y) = (pose.x_m + c * w.x - s * w.y, pose.y_m + s * w.x + c * w.y);
+            terrain.height_at(x, y) - w.z + g.wheel_radius_m
         })
         .fold(f64::MIN, f64::max)
 }

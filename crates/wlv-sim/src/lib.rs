@@ -10,6 +10,7 @@
 mod assemble;
 mod controller;
 mod convert;
+mod course;
 mod error;
 mod model;
 pub mod rng;
@@ -22,6 +23,7 @@ mod tyre;
 
 pub use assemble::JointModel;
 pub use controller::VehicleController;
+pub use course::{Course, Localization};
 pub use error::SimError;
 pub use model::Plant;
 pub use rng::SplitMix64;
@@ -29,5 +31,5 @@ pub use runner::{run, run_with, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
 pub use sim::{ControlStep, JointSample, Sample, SimConfig, Simulation};
-pub use terrain::{Ground, Mesh, Terrain, MESH_DXY_2D_M, MESH_DX_M};
+pub use terrain::{Ground, Mesh, Patch, Terrain, MESH_DXY_2D_M, MESH_DX_M};
 pub use tyre::{WheelContact, WheelModel};

@@ -75,7 +75,7 @@ pub struct RunSummary {
 }
 
 /// Why the state is a failure, if it is.
-fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64)) -> Option<String> {
+fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64, f64)) -> Option<String> {
     let cfg = sim.config();
     let (roll, pitch) = (
         s.attitude.roll_rad.to_degrees(),
@@ -97,9 +97,11 @@ fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64)) -> Option<Strin
         }
     }
     // progress: the body must move while the wheels are told to turn
-    let asked = cfg.setpoint.wheel_speed_deg_s.at(s.t_s).abs() > 1.0;
-    if !asked || (s.position_m.x - stall.1).abs() > 0.005 {
-        *stall = (s.t_s, s.position_m.x);
+    let asked = cfg.setpoint.wheel_speed_deg_s.at(s.t_s).abs() > 1.0
+        || s.setpoint.speed_m_s.abs() > 0.02;
+    let moved = (s.position_m.x - stall.1).hypot(s.position_m.y - stall.2);
+    if !asked || moved > 0.005 {
+        *stall = (s.t_s, s.position_m.x, s.position_m.y);
     } else if s.t_s - stall.0 > cfg.stall_time_s {
         return Some(format!(
             "no progress: the body moved less than 5 mm in {} s",
@@ -131,7 +133,8 @@ fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSumma
         .max(1.0) as u64;
     let total = (cfg.duration_s / cfg.physics_dt_s).round() as u64;
     let start = Instant::now();
-    let mut stall = (0.0, cfg.start_x_m);
+    let origin = cfg.start_pose();
+    let mut stall = (0.0, origin.x_m, origin.y_m);
     let mut outcome = Outcome::Completed;
     let mut steps = 0;
     let control_log = recorder.wants_control_steps();

@@ -74,6 +74,11 @@ pub struct SetpointSchedule {
     pub height_reference: HeightReference,
     /// Wheel speed, degrees per second.
     pub wheel_speed_deg_s: Signal,
+    /// Forward speed over the ground, m/s (added to the wheel speed).
+    pub speed_m_s: Signal,
+    /// Yaw rate, degrees per second, positive turning left. Setting it (even to 0) turns on
+    /// skid steering: the yaw loop then holds this rate; unset, the four wheels aim at one speed.
+    pub yaw_rate_deg_s: Signal,
 }
 
 impl Default for SetpointSchedule {
@@ -84,6 +89,8 @@ impl Default for SetpointSchedule {
             height_m: Signal::constant(0.335),
             height_reference: HeightReference::Ground,
             wheel_speed_deg_s: Signal::default(),
+            speed_m_s: Signal::default(),
+            yaw_rate_deg_s: Signal::default(),
         }
     }
 }
@@ -97,6 +104,9 @@ impl SetpointSchedule {
             height_m: self.height_m.at(t_s) as f32,
             height_reference: self.height_reference,
             wheel_speed_rad_s: self.wheel_speed_deg_s.at(t_s).to_radians() as f32,
+            speed_m_s: self.speed_m_s.at(t_s) as f32,
+            yaw_rate_rad_s: self.yaw_rate_deg_s.at(t_s).to_radians() as f32,
+            yaw_control: !self.yaw_rate_deg_s.0.is_empty(),
         }
     }
 }
@@ -149,6 +159,19 @@ impl SetpointSchedule {
             -w,
             w,
             &format!("|speed| <= the wheel motor's no-load speed, {w:.0} deg/s"),
+        )?;
+        let v = plant.wheel_motor.no_load_speed_rad_s * g.wheel_radius_m;
+        self.speed_m_s.validate(
+            "setpoint.speed_m_s",
+            -v,
+            v,
+            &format!("|speed| <= the wheels' no-load ground speed, {v:.2} m/s"),
+        )?;
+        self.yaw_rate_deg_s.validate(
+            "setpoint.yaw_rate_deg_s",
+            -360.0,
+            360.0,
+            "-360..360 deg/s",
         )
     }
 }

@@ -1,12 +1,14 @@
 //! The simulation: the plant in rapier, the controller at its own rate, the motors between.
 
-use crate::assemble::{assemble, Assembly, JointHandle, JointModel};
+use crate::assemble::{assemble, Assembly, JointHandle, JointModel, Region};
 use crate::convert::k3;
 use crate::sensors::SensorPipeline;
 use crate::tyre::{camber_couple, rolling_resistance_nm, TyreShape};
 use crate::{
-    Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain, VehicleController, WheelModel,
+    Course, Ground, Localization, Plant, SensorModel, SetpointSchedule, SimError, Terrain,
+    VehicleController, WheelModel,
 };
+use wlv_ctrl::guidance::{Guidance, GuidanceOutput, Odometry, Pose2};
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
 use wlv_ctrl::{Command, Controller, Params, Sensors};
@@ -29,6 +31,13 @@ pub struct SimConfig {
     pub sensors: SensorModel,
     /// Where the body's centre of mass starts, m.
     pub start_x_m: f64,
+    /// Where it starts across, m. Default 0.
+    pub start_y_m: f64,
+    /// Its heading at the start, degrees from +x, left positive. Default 0.
+    pub start_yaw_deg: f64,
+    /// A course to drive (guidance then sets the speed and yaw rate; the vehicle starts at
+    /// its first waypoint, facing the second, whatever `start_*` say).
+    pub course: Option<Course>,
     /// Height of the lowest wheel above the ground at the start, m.
     pub drop_height_m: f64,
     /// Run length, s.
@@ -66,6 +75,9 @@ impl Default for SimConfig {
             setpoint: SetpointSchedule::default(),
             sensors: SensorModel::default(),
             start_x_m: 0.0,
+            start_y_m: 0.0,
+            start_yaw_deg: 0.0,
+            course: None,
             drop_height_m: 0.0005,
             duration_s: 5.0,
             physics_dt_s: 0.001,
@@ -129,6 +141,12 @@ pub struct Sample {
     pub wheel_centre_m: [Vec3<f64>; 4],
     /// The sensor readings the controller was given.
     pub sensors: Sensors<f32>,
+    /// The set point it was given.
+    pub setpoint: wlv_ctrl::Setpoint<f32>,
+    /// With a course: guidance's last output (target point, cross-track from its pose).
+    pub guidance: Option<GuidanceOutput<f32>>,
+    /// With a course: the pose guidance was given (odometry's estimate, or the truth).
+    pub pose_estimate: Option<Pose2<f32>>,
     /// The command it answered.
     pub command: Command<f32>,
     /// Its internals.
@@ -183,6 +201,10 @@ pub struct Simulation {
     command: Command<f32>,
     sensors: Sensors<f32>,
     setpoint: wlv_ctrl::Setpoint<f32>,
+    /// The course's guidance and the dead reckoning it reads.
+    guidance: Option<Guidance<f32>>,
+    odometry: Odometry<f32>,
+    guidance_out: Option<GuidanceOutput<f32>>,
     /// Simulated time of the controller's step during the last physics step, if it ran.
     control_ran_at: Option<f64>,
     applied: [f64; 12],
@@ -254,6 +276,16 @@ impl SimConfig {
             "0 < rate <= 1 / physics_dt_s",
         )?;
         check("start_x_m", self.start_x_m, true, "finite")?;
+        check("start_y_m", self.start_y_m, true, "finite")?;
+        check(
+            "start_yaw_deg",
+            self.start_yaw_deg,
+            self.start_yaw_deg.abs() <= 360.0,
+            "-360..360 deg",
+        )?;
+        if let Some(course) = &self.course {
+            course.guidance()?;
+        }
         check(
             "solver_iterations",
             f64::from(self.solver_iterations),
@@ -288,6 +320,30 @@ impl SimConfig {
     }
 }
 
+impl SimConfig {
+    /// Where the body starts in the plane: the course's start, or `start_*`.
+    pub fn start_pose(&self) -> Pose2<f64> {
+        match &self.course {
+            Some(c) => c.start_pose(),
+            None => Pose2 {
+                x_m: self.start_x_m,
+                y_m: self.start_y_m,
+                yaw_rad: self.start_yaw_deg.to_radians(),
+            },
+        }
+    }
+
+    /// Whether the vehicle leaves the x axis: a course, a start off it or turned, or a yaw
+    /// rate asked (the ground is then meshed as a plane, not a strip).
+    pub fn drives_in_the_plane(&self) -> bool {
+        self.course.is_some()
+            || self.start_y_m != 0.0
+            || self.start_yaw_deg != 0.0
+            || !self.setpoint.yaw_rate_deg_s.0.is_empty()
+            || matches!(self.terrain, Terrain::Composite { .. })
+    }
+}
+
 impl Simulation {
     /// Builds the world and the thesis's controller from `config.controller`.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
@@ -312,29 +368,33 @@ impl Simulation {
         controller: Box<dyn VehicleController>,
     ) -> Result<Self, SimError> {
         let ratio = config.control_dt_s / config.physics_dt_s;
-        let speed = config
-            .setpoint
-            .wheel_speed_deg_s
-            .0
-            .iter()
-            .map(|p| p[1].abs())
-            .fold(0.0, f64::max);
-        let reach = config.start_x_m
-            + speed.to_radians() * config.plant.geometry.wheel_radius_m * config.duration_s
-            + 1.0;
+        let region = ground_region(&config, &ground);
         let iterations = match (config.solver_iterations, config.joints) {
             (0, JointModel::Multibody) => 1,
             (0, JointModel::Impulse) => 4,
             (n, _) => n as usize,
         };
-        let asm = assemble(&config, &ground, reach, iterations)?;
+        let asm = assemble(&config, &ground, region, iterations)?;
         let previous_velocity = Vector::ZERO;
         let control_every = ratio.round() as u64;
         let pipeline = SensorPipeline::new(config.sensors.clone(), config.control_dt_s);
+        let guidance = match &config.course {
+            Some(c) => Some(c.guidance()?),
+            None => None,
+        };
+        let start = config.start_pose();
+        let odometry = Odometry::new(Pose2 {
+            x_m: start.x_m as f32,
+            y_m: start.y_m as f32,
+            yaw_rad: start.yaw_rad as f32,
+        });
         let mut sim = Self {
             config,
             ground,
             pipeline,
+            guidance,
+            odometry,
+            guidance_out: None,
             asm,
             controller,
             command: Command::default(),
@@ -429,7 +489,8 @@ impl Simulation {
         if self.steps % self.control_every == 0 {
             let ideal = self.read_sensors();
             self.sensors = self.pipeline.process(ideal);
-            let sp = self.config.setpoint.at(self.time_s);
+            let mut sp = self.config.setpoint.at(self.time_s);
+            self.steer(&mut sp);
             self.control_ran_at = None;
             if self.config.control_enabled {
                 self.command = self.controller.step(&self.sensors, &sp);
@@ -450,6 +511,49 @@ impl Simulation {
         self.body().is_some_and(|b| {
             b.translation().is_finite() && b.rotation().is_finite() && b.linvel().is_finite()
         })
+    }
+
+    /// With a course: dead reckoning from this step's sensors, then guidance from the pose
+    /// the course asks for, into the set point's speed and yaw rate.
+    fn steer(&mut self, sp: &mut wlv_ctrl::Setpoint<f32>) {
+        if self.guidance.is_none() {
+            return;
+        }
+        let estimate = self
+            .odometry
+            .update(&self.config.controller.geometry, &self.sensors);
+        let pose = self.guidance_pose().unwrap_or(estimate);
+        let dt = self.config.control_dt_s as f32;
+        let Some(out) = self.guidance.as_mut().map(|g| g.step(&pose, dt)) else {
+            return;
+        };
+        sp.speed_m_s += out.speed_m_s;
+        sp.yaw_rate_rad_s = out.yaw_rate_rad_s;
+        // done, the wheels stop fighting over a heading
+        sp.yaw_control = !out.done;
+        self.guidance_out = Some(out);
+    }
+
+    /// The pose guidance was given last (odometry's, or the truth).
+    fn guidance_pose(&self) -> Option<Pose2<f32>> {
+        let course = self.config.course.as_ref()?;
+        Some(match course.localization {
+            Localization::Odometry => self.odometry.pose,
+            Localization::Truth => {
+                let b = self.body()?;
+                let (yaw, _, _) = b.rotation().normalize().to_euler(EulerRot::ZYX);
+                Pose2 {
+                    x_m: b.translation().x,
+                    y_m: b.translation().y,
+                    yaw_rad: yaw,
+                }
+            }
+        })
+    }
+
+    /// Odometry's pose estimate (it runs with a course, whatever the localization).
+    pub fn odometry(&self) -> &Odometry<f32> {
+        &self.odometry
     }
 
     fn apply_torques(&mut self) {
@@ -530,40 +634,44 @@ impl Simulation {
         }
     }
 
-    /// Wheel `i`'s contact with the ground at the last step, if it touches.
+    /// Wheel `i`'s contact with the ground at the last step, if it touches (summed over the
+    /// ground's colliders: a wheel on a patch's edge touches two).
     fn wheel_contact(&self, i: usize) -> Option<WheelContactState> {
         let parts = self.asm.legs.get(i)?;
         let world = &self.asm.world;
-        let pair = world
-            .narrow_phase
-            .contact_pair(self.asm.ground, parts.wheel_collider)?;
-        // the impulses act on the pair's second collider along the normal out of the first
-        // (measured: standing, the wheels' forces sum to +m g); the first gets the opposite
-        let sign: Real = if pair.collider1 == self.asm.ground {
-            1.0
-        } else {
-            -1.0
-        };
         let dt = self.config.physics_dt_s as Real;
         let wheel_pose = world.colliders.get(parts.wheel_collider)?.position();
-        let wheel_first = pair.collider1 == parts.wheel_collider;
         let (mut normal, mut friction, mut up) = (0.0, Vector::ZERO, Vector::ZERO);
         let mut moment = Vector::ZERO;
-        for m in pair.solver_manifolds() {
-            for p in &m.points {
-                normal += p.data.impulse;
-                friction += p.data.warmstart_tangent_world;
-                let local = if wheel_first { p.local_p1 } else { p.local_p2 };
-                moment += (*wheel_pose * local) * p.data.impulse;
+        for ground in std::iter::once(&self.asm.ground).chain(self.asm.patches.iter()) {
+            let Some(pair) = world
+                .narrow_phase
+                .contact_pair(*ground, parts.wheel_collider)
+            else {
+                continue;
+            };
+            // the impulses act on the pair's second collider along the normal out of the
+            // first (measured: standing, the wheels' forces sum to +m g); the first gets the
+            // opposite
+            let sign: Real = if pair.collider1 == *ground { 1.0 } else { -1.0 };
+            let wheel_first = pair.collider1 == parts.wheel_collider;
+            for m in pair.solver_manifolds() {
+                for p in &m.points {
+                    normal += p.data.impulse;
+                    friction += p.data.warmstart_tangent_world * sign;
+                    let local = if wheel_first { p.local_p1 } else { p.local_p2 };
+                    moment += (*wheel_pose * local) * p.data.impulse;
+                }
+                // the last manifold's normal (they differ little on a smooth mesh)
+                up = m.data.normal * sign;
             }
-            up = m.data.normal * sign;
         }
         if normal <= 0.0 {
             return None;
         }
         let load_n = f64::from(normal / dt);
         // friction: measured against the accelerating vehicle (the ground pushes it forward)
-        let force = (up * normal - friction * sign) / dt;
+        let force = (up * normal - friction) / dt;
         let state = WheelContactState {
             load_n,
             force,
@@ -622,6 +730,9 @@ impl Simulation {
         let mut s = Sample {
             t_s: self.time_s,
             sensors: self.sensors,
+            setpoint: self.setpoint,
+            guidance: self.guidance_out,
+            pose_estimate: self.guidance_pose(),
             command: self.command,
             diagnostics: self.controller.diagnostics().copied().unwrap_or_default(),
             ..Sample::default()
@@ -676,6 +787,40 @@ impl Simulation {
             }
         }
         s
+    }
+}
+
+/// The ground's extent around what the run can reach, m: a strip along x for runs that
+/// drive straight, the plane around the course (or what the speed can reach) otherwise.
+fn ground_region(config: &SimConfig, ground: &Ground) -> Region {
+    let r = config.plant.geometry.wheel_radius_m;
+    let speed = config.setpoint.wheel_speed_deg_s.max_abs().to_radians() * r
+        + config.setpoint.speed_m_s.max_abs();
+    let reach = speed * config.duration_s + 1.0;
+    if !config.drives_in_the_plane() {
+        return Region {
+            x_m: (config.start_x_m - 2.0, config.start_x_m + reach + 2.0),
+            y_m: (-1.0, 1.0),
+        };
+    }
+    let start = config.start_pose();
+    let (mut x, mut y) = match &config.course {
+        Some(c) => c.bounds(),
+        None => (
+            (start.x_m - reach, start.x_m + reach),
+            (start.y_m - reach, start.y_m + reach),
+        ),
+    };
+    x = (x.0.min(start.x_m), x.1.max(start.x_m));
+    y = (y.0.min(start.y_m), y.1.max(start.y_m));
+    if let Some((px, py)) = ground.patch_bounds() {
+        x = (x.0.min(px.0), x.1.max(px.1));
+        y = (y.0.min(py.0), y.1.max(py.1));
+    }
+    let margin = 3.0;
+    Region {
+        x_m: (x.0 - margin, x.1 + margin),
+        y_m: (y.0 - margin, y.1 + margin),
     }
 }
 

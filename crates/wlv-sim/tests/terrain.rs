@@ -286,3 +286,147 @@ fn bad_terrains_name_the_field() {
         assert!(e.to_string().contains(field), "{t:?}: {e}");
     }
 }
+
+fn patch(terrain: Terrain, origin_m: [f64; 2], yaw_deg: f64) -> wlv_sim::Patch {
+    wlv_sim::Patch {
+        terrain,
+        origin_m,
+        yaw_deg,
+        along_m: None,
+        width_m: 1.2,
+        // a patch cut off at its edges ends in a one-cell ramp, which no bound covers
+        fade_m: 0.3,
+        friction: None,
+    }
+}
+
+/// Every kind placed in the plane, on and off the axes, each fading in, one icy.
+fn course_ground() -> Terrain {
+    let mut fading = patch(
+        Terrain::Slope {
+            start_x_m: -0.6,
+            angle_deg: 10.0,
+            length_m: 1.2,
+        },
+        [9.0, 2.0],
+        90.0,
+    );
+    fading.along_m = Some([-0.9, 0.9]);
+    fading.width_m = 2.0;
+    fading.fade_m = 0.3;
+    let mut ice = patch(Terrain::Flat {}, [3.0, -2.0], 0.0);
+    ice.fade_m = 0.0;
+    ice.along_m = Some([0.0, 2.0]);
+    ice.friction = Some(0.2);
+    Terrain::Composite {
+        patch: vec![
+            patch(Terrain::terrain_2(0.0), [0.0, 0.0], 0.0),
+            patch(Terrain::terrain_3(0.2), [3.0, 0.0], 180.0),
+            patch(obstacles(3), [5.0, 0.0], 0.0),
+            patch(iso('D', 4, 3.0), [6.0, 3.0], 90.0),
+            patch(Terrain::terrain_2(0.0), [1.0, 3.0], 30.0),
+            fading,
+            ice,
+        ],
+    }
+}
+
+#[test]
+fn a_composite_meshes_within_its_stated_bound_with_one_mesh_per_friction() {
+    let g = course_ground().build().unwrap();
+    let meshes = g.meshes((-1.0, 12.0), (-3.0, 6.0), false);
+    assert_eq!(meshes.len(), 2, "the plant's friction and the ice's");
+    assert_eq!((meshes[0].1, meshes[1].1), (None, Some(0.2)));
+    let bound = g.mesh_error_bound_m();
+    let mut worst: f64 = 0.0;
+    for (mesh, _) in &meshes {
+        for v in &mesh.vertices {
+            assert!((v[2] - g.height_at(v[0], v[1])).abs() < 1e-12);
+        }
+        // the 2 um rows on a track jump are the jump itself: not interpolation
+        let kept = Mesh {
+            vertices: mesh.vertices.clone(),
+            triangles: mesh
+                .triangles
+                .iter()
+                .copied()
+                .filter(|t| {
+                    let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
+                    let span = |d: usize| {
+                        a[d].max(b[d]).max(c[d]) - a[d].min(b[d]).min(c[d])
+                    };
+                    span(0) > 1e-5 && span(1) > 1e-5
+                })
+                .collect(),
+        };
+        for tri in &kept.triangles {
+            let [a, b, c] = tri.map(|i| kept.vertices[i as usize]);
+            let n_z = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            assert!(n_z > 0.0, "a triangle faces down");
+        }
+        worst = worst.max(worst_interpolation_error(&g, &kept));
+    }
+    println!("composite: worst {worst:e} m, bound {bound:e} m");
+    assert!(worst <= bound, "error {worst} m > bound {bound} m");
+    // the bound sums the patches' own bounds: loose where they do not overlap
+    assert!(worst > 0.0 && bound < 1e-2, "{worst} {bound}");
+}
+
+#[test]
+fn patches_add_their_heights_in_their_own_frames_and_carry_their_friction() {
+    let g = course_ground().build().unwrap();
+    // terrain 2 along +x from (0, 0): its second crest at x = 0.6 (inside the fades)
+    assert!((g.height_at(0.6, 0.1) - 0.08).abs() < 1e-12);
+    // terrain 3 turned 180 deg from (3, 0): its x runs toward -x, so its left track is y < 0
+    let t3 = Terrain::terrain_3(0.2).build().unwrap();
+    assert!((g.height_at(2.5, -0.2) - t3.height_at(0.5, 0.2)).abs() < 1e-12);
+    // the fade: at a footprint's edge a patch adds nothing
+    assert!(g.height_at(0.6, 0.6).abs() < 1e-12);
+    // outside every footprint: flat
+    assert_eq!(g.height_at(-0.5, -2.9), 0.0);
+    // two patches over one place add
+    let two = Terrain::Composite {
+        patch: vec![
+            patch(Terrain::terrain_2(0.0), [0.0, 0.0], 0.0),
+            patch(Terrain::terrain_2(0.0), [0.0, 0.0], 0.0),
+        ],
+    }
+    .build()
+    .unwrap();
+    assert!((two.height_at(0.6, 0.0) - 0.16).abs() < 1e-12);
+    assert_eq!(g.friction_at(4.0, -2.0), Some(0.2));
+    assert_eq!(g.friction_at(4.0, -3.0), None);
+    // the slope turned 90 deg: its x is the world's y, so it rises along +y
+    assert!(g.height_at(9.0, 2.5) > g.height_at(9.0, 1.5) + 0.1);
+}
+
+#[test]
+fn a_bad_patch_is_named_by_its_index_and_field() {
+    let mut t = course_ground();
+    if let Terrain::Composite { patch } = &mut t {
+        patch[1].terrain = Terrain::Sinewave {
+            wavelength_m: 0.01,
+            amplitude_m: 0.04,
+            periods: 3,
+            start_x_m: 0.0,
+            left_lead_periods: 0.0,
+        };
+        patch[2].fade_m = -1.0;
+    }
+    let e = t.build().unwrap_err().to_string();
+    assert!(e.contains("terrain.patch[1].wavelength_m"), "{e}");
+    let mut flat = Terrain::Composite {
+        patch: vec![patch(Terrain::Flat {}, [0.0, 0.0], 0.0)],
+    };
+    if let Terrain::Composite { patch } = &mut flat {
+        patch[0].fade_m = 0.0;
+    }
+    let e = flat.build().unwrap_err().to_string();
+    assert!(e.contains("terrain.patch[0].along_m"), "{e}");
+    if let Terrain::Composite { patch } = &mut flat {
+        patch[0].along_m = Some([0.0, 1.0]);
+        patch[0].friction = Some(5.0);
+    }
+    let e = flat.build().unwrap_err().to_string();
+    assert!(e.contains("terrain.patch[0].friction") && e.contains("0.01..2"), "{e}");
+}

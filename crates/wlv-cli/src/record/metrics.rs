@@ -92,6 +92,28 @@ pub struct Metrics {
     pub wall_time_s: f64,
     /// Simulated over wall-clock time.
     pub real_time_factor: f64,
+    /// With a course: the RMS of the true centre of mass's distance from the course, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_rms_error_m: Option<f64>,
+    /// With a course: the largest such distance, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_max_error_m: Option<f64>,
+    /// While steering: the RMS of the true yaw rate's error against its set point, deg/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub yaw_rate_rms_error_deg_s: Option<f64>,
+    /// With a course: the pose estimate's heading minus the true heading at the end, deg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub heading_drift_deg: Option<f64>,
+    /// With a course: the pose estimate's distance from the true position at the end, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub position_drift_m: Option<f64>,
+    /// With a course: when guidance finished it, s (absent: it did not).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub course_time_s: Option<f64>,
+    /// While steering: the largest lateral acceleration (horizontal speed times yaw rate),
+    /// m/s^2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_lateral_accel_m_s2: Option<f64>,
 }
 
 /// The window: explicit bounds, else the terrain feature crossing, else after settling.
@@ -103,7 +125,13 @@ pub fn window(
 ) -> (f64, f64) {
     let end = rows.last().map_or(0.0, |r| r.t_s);
     let r = cfg.plant.geometry.wheel_radius_m;
-    let (mut from, mut to) = match ground.feature_x_range() {
+    let feature = if cfg.course.is_some() {
+        // a course goes everywhere: from settling to the end
+        None
+    } else {
+        ground.feature_x_range()
+    };
+    let (mut from, mut to) = match feature {
         Some((lo, hi)) => {
             let first = rows
                 .iter()
@@ -142,7 +170,12 @@ pub fn metrics(
     let mut m = Metrics {
         window_from_s: from,
         window_to_s: to,
-        terrain_crossed: terrain_crossed(rows, ground),
+        // a course's terrain is crossed when the course is finished
+        terrain_crossed: if cfg.course.is_some() {
+            rows.iter().any(|r| r.course_done)
+        } else {
+            terrain_crossed(rows, ground)
+        },
         liftoffs: events.liftoffs.iter().sum(),
         max_airborne_s: events.airborne_s.iter().copied().fold(0.0, f64::max),
         longest_liftoff_s: events.episode_s.iter().map(|e| e.1).fold(0.0, f64::max),
@@ -219,7 +252,45 @@ pub fn metrics(
     if last.t_s > first.t_s {
         m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
     }
+    steering_metrics(&mut m, rows, &inside, cfg);
     m
+}
+
+/// The course and yaw-rate metrics (absent where the run did not steer).
+fn steering_metrics(m: &mut Metrics, rows: &[TraceRow], inside: &[&TraceRow], cfg: &SimConfig) {
+    let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len().max(1) as f64).sqrt();
+    let steering: Vec<&&TraceRow> = inside.iter().filter(|r| r.yaw_control).collect();
+    if !steering.is_empty() {
+        let errors: Vec<f64> = steering
+            .iter()
+            .map(|r| r.yaw_rate_deg_s - r.yaw_rate_set_deg_s)
+            .collect();
+        m.yaw_rate_rms_error_deg_s = Some(rms(&errors));
+        m.max_lateral_accel_m_s2 = Some(
+            steering
+                .iter()
+                .map(|r| (r.horizontal_speed_m_s * r.yaw_rate_deg_s.to_radians()).abs())
+                .fold(0.0, f64::max),
+        );
+    }
+    let Some(path) = cfg.course.as_ref().and_then(|c| c.path().ok()) else {
+        return;
+    };
+    let errors: Vec<f64> = inside
+        .iter()
+        .map(|r| {
+            path.cross_track_m(wlv_ctrl::wlv_kin::Vec2::new(r.x_m, r.y_m))
+                .abs()
+        })
+        .collect();
+    m.path_rms_error_m = Some(rms(&errors));
+    m.path_max_error_m = Some(errors.iter().copied().fold(0.0, f64::max));
+    m.course_time_s = rows.iter().find(|r| r.course_done).map(|r| r.t_s);
+    if let Some((last, est)) = rows.last().and_then(|r| r.pose_estimate.map(|e| (r, e))) {
+        let d = (est[2] - last.yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
+        m.heading_drift_deg = Some(d);
+        m.position_drift_m = Some((est[0] - last.x_m).hypot(est[1] - last.y_m));
+    }
 }
 
 /// Whether every wheel's contact got past the terrain's feature (its centre, under which it

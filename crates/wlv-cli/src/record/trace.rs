@@ -64,6 +64,22 @@ pub struct TraceRow {
     pub desired_height_m: f64,
     /// Joint angles, deg.
     pub angle_deg: [f64; JOINTS],
+    /// Centre of mass y, m.
+    pub y_m: f64,
+    /// True heading, deg.
+    pub yaw_deg: f64,
+    /// True yaw rate about the world's z, deg/s.
+    pub yaw_rate_deg_s: f64,
+    /// The controller's yaw-rate set point, deg/s, and whether it steered.
+    pub yaw_rate_set_deg_s: f64,
+    /// See `yaw_rate_set_deg_s`.
+    pub yaw_control: bool,
+    /// Horizontal speed of the centre of mass, m/s.
+    pub horizontal_speed_m_s: f64,
+    /// With a course: the pose guidance was given (x, y m, yaw deg).
+    pub pose_estimate: Option<[f64; 3]>,
+    /// With a course: guidance has finished it.
+    pub course_done: bool,
 }
 
 impl TraceRow {
@@ -91,6 +107,21 @@ impl TraceRow {
         }
         r.desired_height_m = f64::from(sp.height_m);
         r.stand_height_m = r.z_m - r.wheel_z_m.iter().sum::<f64>() / 4.0;
+        r.y_m = s.position_m.y;
+        r.yaw_deg = s.attitude.yaw_rad.to_degrees();
+        r.yaw_rate_deg_s =
+            wlv_ctrl::world_yaw_rate(&s.attitude, &s.angular_velocity_rad_s).to_degrees();
+        r.yaw_rate_set_deg_s = f64::from(s.setpoint.yaw_rate_rad_s).to_degrees();
+        r.yaw_control = s.setpoint.yaw_control;
+        r.horizontal_speed_m_s = s.velocity_m_s.x.hypot(s.velocity_m_s.y);
+        r.pose_estimate = s.pose_estimate.map(|p| {
+            [
+                f64::from(p.x_m),
+                f64::from(p.y_m),
+                f64::from(p.yaw_rad).to_degrees(),
+            ]
+        });
+        r.course_done = s.guidance.is_some_and(|g| g.done);
         r
     }
 }

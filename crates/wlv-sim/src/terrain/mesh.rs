@@ -1,6 +1,7 @@
 //! The rapier trimesh of a ground, sampled so that its distance to the exact heights stays
 //! under a stated bound.
 
+use super::composite::COARSE_M;
 use super::{Detail, Ground, Mesh, Terrain, ISO_FADE_M, MESH_DXY_2D_M, MESH_DX_M};
 use std::f64::consts::{PI, TAU};
 
@@ -48,12 +49,75 @@ impl Ground {
                     })
                     .fold(0.0, f64::max)
             }
+            (_, Detail::Patches(patches)) => {
+                // heights add: so do the errors, each at the spacing the mesh gives its patch
+                patches
+                    .iter()
+                    .map(|p| {
+                        let ([m_xx, m_yy, m_xy], kink) = p.curvature_bounds();
+                        let (dx, dy) = p.spacing();
+                        (m_xx * dx * dx + 2.0 * m_xy * dx * dy + m_yy * dy * dy) / 8.0
+                            + kink * dx.max(dy) / 4.0
+                    })
+                    .sum()
+            }
             _ => 0.0,
         }
     }
 
+    /// Bounds on a (non-composite) terrain's height, slope and curvature along x (and for
+    /// obstacles in any direction), and the largest slope change at a kink.
+    pub(super) fn derivative_bounds(&self) -> (f64, f64, f64, f64) {
+        match (&self.terrain, &self.detail) {
+            (
+                &Terrain::Sinewave {
+                    wavelength_m,
+                    amplitude_m,
+                    ..
+                },
+                _,
+            ) => {
+                let (a, k) = (amplitude_m.abs(), TAU / wavelength_m);
+                (2.0 * a, a * k, a * k * k, 0.0)
+            }
+            (_, Detail::Bumps(bumps)) => bumps.iter().fold((0.0, 0.0, 0.0, 0.0), |m, b| {
+                let q = PI / b.radius;
+                (
+                    m.0.max(b.height),
+                    m.1.max(b.height * q / 2.0),
+                    m.2.max(b.height * q * q / 2.0),
+                    0.0,
+                )
+            }),
+            (&Terrain::Slope {
+                angle_deg,
+                length_m,
+                ..
+            }, _) => {
+                let t = angle_deg.to_radians().tan().abs();
+                (t * length_m, t, 0.0, t)
+            }
+            (&Terrain::Step { height_m, edge_m, .. }, _) => {
+                let t = (height_m / edge_m).abs();
+                (height_m.abs(), t, 0.0, t)
+            }
+            (_, Detail::Road(tracks)) => {
+                let w1 = PI / (2.0 * ISO_FADE_M);
+                let (a, ak) = tracks
+                    .iter()
+                    .map(|t| {
+                        t.iter()
+                            .fold((0.0, 0.0), |m, c| (m.0 + c.amplitude, m.1 + c.amplitude * c.k))
+                    })
+                    .fold((0.0f64, 0.0f64), |m, t| (m.0.max(t.0), m.1.max(t.1)));
+                (a, w1 * a + ak, self.mesh_error_bound_m() * 8.0 / (MESH_DX_M * MESH_DX_M), 0.0)
+            }
+            _ => (0.0, 0.0, 0.0, 0.0),
+        }
+    }
+
     /// Where the profile has kinks along x (placed on mesh vertices).
-    fn kinks_x(&self) -> Vec<f64> {
+    pub(super) fn kinks_x(&self) -> Vec<f64> {
         match self.terrain {
             Terrain::Slope {
                 start_x_m,
@@ -100,6 +164,108 @@ impl Ground {
         self.mesh_sampled(x_min, x_max, half_width_m, dx, dy)
     }
 
+    /// The meshes of the ground over `x_m` by `y_m`, each with its friction (`None`: the
+    /// plant's): a composite gets one per friction; another kind one, as strips along x
+    /// ([`Ground::mesh`]) for a run along x, or for a run that `plane` (turns, drives
+    /// anywhere) as the composite's connected grid, so no wheel crosses a strip's free edge.
+    pub fn meshes(
+        &self,
+        x_m: (f64, f64),
+        y_m: (f64, f64),
+        plane: bool,
+    ) -> Vec<(Mesh, Option<f64>)> {
+        match &self.detail {
+            Detail::Patches(_) => self.composite_meshes(x_m, y_m),
+            _ if plane => {
+                let half = y_m.0.abs().max(y_m.1.abs());
+                let whole = Terrain::Composite {
+                    patch: vec![super::Patch {
+                        terrain: self.terrain.clone(),
+                        origin_m: [0.0, 0.0],
+                        yaw_deg: 0.0,
+                        along_m: Some([x_m.0, x_m.1]),
+                        width_m: 2.0 * half,
+                        fade_m: 0.0,
+                        friction: None,
+                    }],
+                };
+                match whole.build() {
+                    Ok(g) => g.composite_meshes(x_m, (-half, half)),
+                    Err(_) => Vec::new(),
+                }
+            }
+            _ => vec![(
+                self.mesh(x_m.0, x_m.1, y_m.0.abs().max(y_m.1.abs())),
+                None,
+            )],
+        }
+    }
+
+    /// A composite's mesh: a tensor grid whose x lines are dense where a patch needs them
+    /// (across the whole width), its y lines likewise, with every patch's edges, kinks and
+    /// track jumps on lines; each cell goes to the mesh of the friction at its centre.
+    fn composite_meshes(&self, x_m: (f64, f64), y_m: (f64, f64)) -> Vec<(Mesh, Option<f64>)> {
+        let Detail::Patches(patches) = &self.detail else {
+            return Vec::new();
+        };
+        let mut need_x = Vec::new();
+        let mut need_y = Vec::new();
+        let mut forced_x = vec![x_m.0, x_m.1];
+        let mut forced_y = vec![y_m.0, y_m.1];
+        for p in patches {
+            let (dx, dy) = p.spacing();
+            need_x.push((p.bounds.0, dx));
+            need_y.push((p.bounds.1, dy));
+            let (lx, ly) = p.lines();
+            forced_x.extend(lx);
+            forced_x.extend([p.bounds.0 .0, p.bounds.0 .1]);
+            forced_y.extend(ly);
+            forced_y.extend([p.bounds.1 .0, p.bounds.1 .1]);
+        }
+        let xs = grid_lines(x_m, forced_x, &need_x);
+        let ys = grid_lines(y_m, forced_y, &need_y);
+        let cols = ys.len() as u32;
+        let vertices: Vec<[f64; 3]> = xs
+            .iter()
+            .flat_map(|&x| ys.iter().map(move |&y| (x, y)))
+            .map(|(x, y)| [x, y, self.height_at(x, y)])
+            .collect();
+        // cells by friction, each mesh keeping only its vertices
+        let mut meshes: Vec<(Mesh, Option<f64>, Vec<u32>)> = Vec::new();
+        for i in 0..(xs.len() as u32).saturating_sub(1) {
+            for j in 0..cols.saturating_sub(1) {
+                let (x0, x1) = (xs[i as usize], xs[i as usize + 1]);
+                let (y0, y1) = (ys[j as usize], ys[j as usize + 1]);
+                let f = self.friction_at((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+                let k = match meshes.iter().position(|m| m.1 == f) {
+                    Some(k) => k,
+                    None => {
+                        meshes.push((Mesh::default(), f, vec![u32::MAX; vertices.len()]));
+                        meshes.len() - 1
+                    }
+                };
+                let (mesh, _, index) = &mut meshes[k];
+                let a = i * cols + j;
+                let (b, c) = (a + 1, a + cols);
+                let d = c + 1;
+                let mut local = |g: u32| -> u32 {
+                    let slot = &mut index[g as usize];
+                    if *slot == u32::MAX {
+                        *slot = mesh.vertices.len() as u32;
+                        mesh.vertices.push(vertices[g as usize]);
+                    }
+                    *slot
+                };
+                let (a, b, c, d) = (local(a), local(b), local(c), local(d));
+                mesh.triangles.push([a, c, d]);
+                mesh.triangles.push([a, d, b]);
+            }
+        }
+        // the plant's friction first
+        meshes.sort_by_key(|m| m.1.is_some());
+        meshes.into_iter().map(|(m, f, _)| (m, f)).collect()
+    }
+
     /// [`Ground::mesh`] at other spacings (e.g. a coarser mesh for display); the error bound
     /// holds only at the default spacings.
     pub fn mesh_sampled(
@@ -144,4 +310,31 @@ impl Ground {
         }
         mesh
     }
+}
+
+/// Grid lines over `range`: every forced line inside it, and between consecutive ones an even
+/// spacing no coarser than the finest `need` covering the interval (else [`COARSE_M`]).
+fn grid_lines(range: (f64, f64), forced: Vec<f64>, need: &[((f64, f64), f64)]) -> Vec<f64> {
+    let mut breaks: Vec<f64> = forced
+        .into_iter()
+        .filter(|v| v.is_finite() && *v >= range.0 && *v <= range.1)
+        .collect();
+    breaks.sort_by(f64::total_cmp);
+    breaks.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let mut lines = Vec::new();
+    for w in breaks.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let mid = (a + b) / 2.0;
+        let step = need
+            .iter()
+            .filter(|((lo, hi), _)| mid >= *lo && mid <= *hi)
+            .map(|(_, s)| *s)
+            .fold(COARSE_M, f64::min);
+        let n = ((b - a) / step).ceil().max(1.0) as u32;
+        lines.extend((0..n).map(|i| a + (b - a) * f64::from(i) / f64::from(n)));
+    }
+    if let Some(last) = breaks.last() {
+        lines.push(*last);
+    }
+    lines
 }

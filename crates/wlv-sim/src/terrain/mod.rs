@@ -1,11 +1,13 @@
 //! Terrains: a serde description ([`Terrain`]), the built ground ([`Ground`]) with its exact
 //! `height_at`, and the rapier trimesh made from it with a stated error bound.
 
+mod composite;
 mod iso8608;
 mod mesh;
 mod obstacles;
 
 use crate::SimError;
+use composite::Placed;
 use iso8608::Wave;
 use obstacles::Bump;
 use std::f64::consts::{PI, TAU};
@@ -97,6 +99,50 @@ pub enum Terrain {
         /// Number of cosines per track.
         components: u32,
     },
+    /// Terrains placed in the plane: each patch is any other kind, in its own frame (its x
+    /// along `yaw_deg` from `origin_m`), over its own footprint, with its own friction if it
+    /// says so. Heights add where patches overlap; the last patch's friction wins.
+    Composite {
+        /// The patches (`[[terrain.patch]]`), at most 64.
+        patch: Vec<Patch>,
+    },
+}
+
+/// One patch of a [`Terrain::Composite`]. Its footprint in its own frame is `along_m` in x and
+/// `|y| <= width_m / 2`; outside it the patch adds nothing. Heights fade in over `fade_m` inside
+/// each edge (a raised cosine), so a patch whose edges are not at height zero joins the ground
+/// smoothly.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Patch {
+    /// The terrain, in the patch's frame (any kind but composite).
+    #[cfg_attr(feature = "serde", serde(flatten))]
+    pub terrain: Terrain,
+    /// Where the patch's frame origin is in the world, m.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub origin_m: [f64; 2],
+    /// Its heading: the world angle of the patch's x axis, degrees, left positive.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub yaw_deg: f64,
+    /// The footprint along the patch's x, m; default the terrain's own feature range (flat:
+    /// required).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub along_m: Option<[f64; 2]>,
+    /// The footprint's width across, m. Default 1.
+    #[cfg_attr(feature = "serde", serde(default = "default_patch_width"))]
+    pub width_m: f64,
+    /// How far inside each edge the heights fade in, m. Default 0 (cut at the edges).
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub fade_m: f64,
+    /// The wheels' friction coefficient on the patch (ice 0.1-0.2, wet asphalt 0.5); default
+    /// the plant's.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub friction: Option<f64>,
+}
+
+#[cfg(feature = "serde")]
+fn default_patch_width() -> f64 {
+    1.0
 }
 
 /// A triangle mesh: vertices and counter-clockwise (seen from above) index triples.
@@ -129,6 +175,8 @@ enum Detail {
     Bumps(Vec<Bump>),
     /// Right and left tracks.
     Road([Vec<Wave>; 2]),
+    /// A composite's patches, each built and placed.
+    Patches(Vec<Placed>),
 }
 
 /// A terrain made ready: its random parts drawn, its heights exact.
@@ -332,6 +380,17 @@ impl Terrain {
                     "8..4096",
                 )?;
             }
+            Terrain::Composite { ref patch } => {
+                require(
+                    "terrain.patch",
+                    patch.len() as f64,
+                    (1..=64).contains(&patch.len()),
+                    "1 to 64 patches",
+                )?;
+                for (i, p) in patch.iter().enumerate() {
+                    composite::validate(i, p)?;
+                }
+            }
         }
         Ok(())
     }
@@ -367,6 +426,13 @@ impl Terrain {
                 Some(k) => Detail::Road(iso8608::draw(k, seed, components, track_correlation)),
                 None => Detail::None,
             },
+            Terrain::Composite { ref patch } => Detail::Patches(
+                patch
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| Placed::new(i, p))
+                    .collect::<Result<_, _>>()?,
+            ),
             _ => Detail::None,
         };
         Ok(Ground {
@@ -466,7 +532,33 @@ impl Ground {
                     .map(|c| c.amplitude * (c.k * s + c.phase).cos())
                     .sum::<f64>()
             }
+            (_, Detail::Patches(patches)) => patches.iter().map(|p| p.height_at(x, y)).sum(),
             _ => 0.0,
+        }
+    }
+
+    /// The friction at (x, y) where a composite's patch sets its own; `None`: the plant's.
+    pub fn friction_at(&self, x: f64, y: f64) -> Option<f64> {
+        match &self.detail {
+            Detail::Patches(patches) => patches
+                .iter()
+                .rev()
+                .find(|p| p.friction.is_some() && p.contains(x, y))
+                .and_then(|p| p.friction),
+            _ => None,
+        }
+    }
+
+    /// A composite's extent in the world: (x from, to), (y from, to); `None` for other kinds.
+    pub fn patch_bounds(&self) -> Option<((f64, f64), (f64, f64))> {
+        match &self.detail {
+            Detail::Patches(patches) => patches.iter().map(|p| p.bounds).reduce(|a, b| {
+                (
+                    (a.0 .0.min(b.0 .0), a.0 .1.max(b.0 .1)),
+                    (a.1 .0.min(b.1 .0), a.1 .1.max(b.1 .1)),
+                )
+            }),
+            _ => None,
         }
     }
 
@@ -518,6 +610,7 @@ impl Ground {
                 },
                 _,
             ) => Some((start_x_m, start_x_m + length_m)),
+            (_, Detail::Patches(_)) => self.patch_bounds().map(|(x, _)| x),
             _ => None,
         }
     }

@@ -1,0 +1,170 @@
+//! A course to drive: the `[course]` table. Guidance (`wlv_ctrl::guidance`) follows it from a
+//! pose estimate, as it would on the robot, and sets the controller's speed and yaw rate.
+
+use crate::SimError;
+use wlv_ctrl::guidance::{Guidance, GuidanceParams, Path, Pose2, MAX_WAYPOINTS};
+
+/// Where guidance's pose comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum Localization {
+    /// Dead reckoning from the wheel encoders and the gyro (`wlv_ctrl::guidance::Odometry`),
+    /// as the robot has it.
+    #[default]
+    Odometry,
+    /// The simulation's true pose (the robot would need motion capture or a GNSS/RTK fix).
+    Truth,
+}
+
+/// A polyline course and how to drive it.
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct Course {
+    /// The waypoints, m (2 to 64). The vehicle starts at the first, facing the second.
+    pub waypoints_m: Vec<[f64; 2]>,
+    /// Whether the last waypoint joins the first.
+    pub closed: bool,
+    /// Passes of a closed course. Default 1.
+    pub laps: u32,
+    /// Cruising speed, m/s. Default 1.
+    pub speed_m_s: f64,
+    /// Largest lateral acceleration in curves, m/s^2. Default 1.
+    pub max_lateral_accel_m_s2: f64,
+    /// Largest change of the speed set point, m/s^2. Default 0.5.
+    pub max_accel_m_s2: f64,
+    /// Shortest pure-pursuit lookahead, m. Default 0.4.
+    pub lookahead_min_m: f64,
+    /// Lookahead per speed, s. Default 0.5.
+    pub lookahead_s: f64,
+    /// Largest |yaw rate| guidance asks, deg/s. Default 86 (1.5 rad/s).
+    pub max_yaw_rate_deg_s: f64,
+    /// Where the pose comes from. Default odometry.
+    pub localization: Localization,
+}
+
+impl Default for Course {
+    fn default() -> Self {
+        let g = GuidanceParams::<f64>::default();
+        Self {
+            waypoints_m: Vec::new(),
+            closed: false,
+            laps: g.laps,
+            speed_m_s: g.speed_m_s,
+            max_lateral_accel_m_s2: g.max_lateral_accel_m_s2,
+            max_accel_m_s2: g.max_accel_m_s2,
+            lookahead_min_m: g.lookahead_min_m,
+            lookahead_s: g.lookahead_s,
+            max_yaw_rate_deg_s: g.max_yaw_rate_rad_s.to_degrees(),
+            localization: Localization::Odometry,
+        }
+    }
+}
+
+impl Course {
+    /// The guidance parameters (f32, as the controller runs).
+    pub fn params(&self) -> GuidanceParams<f32> {
+        GuidanceParams {
+            speed_m_s: self.speed_m_s as f32,
+            max_lateral_accel_m_s2: self.max_lateral_accel_m_s2 as f32,
+            max_accel_m_s2: self.max_accel_m_s2 as f32,
+            lookahead_min_m: self.lookahead_min_m as f32,
+            lookahead_s: self.lookahead_s as f32,
+            max_yaw_rate_rad_s: self.max_yaw_rate_deg_s.to_radians() as f32,
+            laps: self.laps,
+        }
+    }
+
+    /// The path in f64, for metrics against the true pose.
+    pub fn path(&self) -> Result<Path<f64>, SimError> {
+        Path::new(&self.waypoints_m, self.closed).map_err(|e| self.error(e))
+    }
+
+    fn error(&self, e: wlv_ctrl::guidance::GuidanceError) -> SimError {
+        use wlv_ctrl::guidance::GuidanceError as G;
+        match e {
+            G::WaypointCount(n) => SimError::invalid(
+                "course.waypoints_m",
+                format!("{n} waypoints"),
+                format!(
+                    "2 to {MAX_WAYPOINTS} waypoints{}",
+                    if self.closed { " (3 or more when closed)" } else { "" }
+                ),
+            ),
+            G::NotFinite(i) => SimError::invalid(
+                format!("course.waypoints_m[{i}]"),
+                format!("{:?}", self.waypoints_m.get(i)),
+                "finite coordinates, m",
+            ),
+            G::Repeated(i) => SimError::invalid(
+                format!("course.waypoints_m[{i}]"),
+                format!("{:?}", self.waypoints_m.get(i)),
+                "at least 1 mm from the waypoint before it (and a closed course's last from its first)",
+            ),
+            G::Invalid(field, allowed) => {
+                let value = match field {
+                    "speed_m_s" => self.speed_m_s,
+                    "max_lateral_accel_m_s2" => self.max_lateral_accel_m_s2,
+                    "max_accel_m_s2" => self.max_accel_m_s2,
+                    "lookahead_min_m" => self.lookahead_min_m,
+                    "lookahead_s" => self.lookahead_s,
+                    "max_yaw_rate_rad_s" => {
+                        return SimError::invalid(
+                            "course.max_yaw_rate_deg_s",
+                            self.max_yaw_rate_deg_s,
+                            "0 < limit <= 573 deg/s",
+                        )
+                    }
+                    _ => f64::from(self.laps),
+                };
+                SimError::invalid(format!("course.{field}"), value, allowed)
+            }
+        }
+    }
+
+    /// Checks the course and builds its guidance (f32).
+    pub fn guidance(&self) -> Result<Guidance<f32>, SimError> {
+        for (i, w) in self.waypoints_m.iter().enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite() && w[0].abs() <= 1e4 && w[1].abs() <= 1e4)
+            {
+                return Err(SimError::invalid(
+                    format!("course.waypoints_m[{i}]"),
+                    format!("{w:?}"),
+                    "finite, |x|, |y| <= 10000 m",
+                ));
+            }
+        }
+        self.path()?;
+        let pts: Vec<[f32; 2]> = self
+            .waypoints_m
+            .iter()
+            .map(|w| [w[0] as f32, w[1] as f32])
+            .collect();
+        let path = Path::new(&pts, self.closed).map_err(|e| self.error(e))?;
+        Guidance::new(path, self.params()).map_err(|e| self.error(e))
+    }
+
+    /// Where the vehicle starts: the first waypoint, facing the second.
+    pub fn start_pose(&self) -> Pose2<f64> {
+        let (a, b) = match (self.waypoints_m.first(), self.waypoints_m.get(1)) {
+            (Some(a), Some(b)) => (*a, *b),
+            _ => ([0.0, 0.0], [1.0, 0.0]),
+        };
+        Pose2 {
+            x_m: a[0],
+            y_m: a[1],
+            yaw_rad: (b[1] - a[1]).atan2(b[0] - a[0]),
+        }
+    }
+
+    /// The waypoints' bounding box: (x min, x max), (y min, y max).
+    pub fn bounds(&self) -> ((f64, f64), (f64, f64)) {
+        let mut b = ((f64::MAX, f64::MIN), (f64::MAX, f64::MIN));
+        for w in &self.waypoints_m {
+            b.0 = (b.0 .0.min(w[0]), b.0 .1.max(w[0]));
+            b.1 = (b.1 .0.min(w[1]), b.1 .1.max(w[1]));
+        }
+        b
+    }
+}
