@@ -247,9 +247,16 @@ impl<T: Real> Default for GuidanceParams<T> {
 impl<T: Real> GuidanceParams<T> {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), GuidanceError> {
-        let ok = |v: T, lo: f64, hi: f64| v.is_finite() && v > T::from_f64(lo) && v <= T::from_f64(hi);
+        let ok =
+            |v: T, lo: f64, hi: f64| v.is_finite() && v > T::from_f64(lo) && v <= T::from_f64(hi);
         let rules = [
-            (self.speed_m_s, 0.0, 20.0, "speed_m_s", "0 < speed <= 20 m/s"),
+            (
+                self.speed_m_s,
+                0.0,
+                20.0,
+                "speed_m_s",
+                "0 < speed <= 20 m/s",
+            ),
             (
                 self.max_lateral_accel_m_s2,
                 0.0,
@@ -257,8 +264,20 @@ impl<T: Real> GuidanceParams<T> {
                 "max_lateral_accel_m_s2",
                 "0 < limit <= 20 m/s^2",
             ),
-            (self.max_accel_m_s2, 0.0, 20.0, "max_accel_m_s2", "0 < limit <= 20 m/s^2"),
-            (self.lookahead_min_m, 0.0, 10.0, "lookahead_min_m", "0 < lookahead <= 10 m"),
+            (
+                self.max_accel_m_s2,
+                0.0,
+                20.0,
+                "max_accel_m_s2",
+                "0 < limit <= 20 m/s^2",
+            ),
+            (
+                self.lookahead_min_m,
+                0.0,
+                10.0,
+                "lookahead_min_m",
+                "0 < lookahead <= 10 m",
+            ),
             (self.lookahead_s, -1e-12, 10.0, "lookahead_s", "0..10 s"),
             (
                 self.max_yaw_rate_rad_s,
@@ -460,8 +479,7 @@ impl<T: Real> Guidance<T> {
     pub fn step(&mut self, pose: &Pose2<T>, dt_s: T) -> GuidanceOutput<T> {
         let p = self.params;
         let here = Vec2::new(pose.x_m, pose.y_m);
-        if !(here.is_finite() && pose.yaw_rad.is_finite() && dt_s.is_finite() && dt_s > T::ZERO)
-        {
+        if !(here.is_finite() && pose.yaw_rad.is_finite() && dt_s.is_finite() && dt_s > T::ZERO) {
             self.speed_m_s = T::ZERO;
             return self.output(T::ZERO, here, T::ZERO);
         }
@@ -678,7 +696,10 @@ mod tests {
         assert!(g.step(&end, 0.01).done);
         assert_eq!(g.step(&end, 0.01).lap, 2);
         // two laps of 18.8 m and back at the start
-        assert!((end.x_m - start.x_m).hypot(end.y_m - start.y_m) < 0.3, "{end:?}");
+        assert!(
+            (end.x_m - start.x_m).hypot(end.y_m - start.y_m) < 0.3,
+            "{end:?}"
+        );
         // pure pursuit cuts inside a circle by about L^2 / (2 R): 0.5^2 / 6 = 0.04 m
         assert!(worst < 0.06, "{worst}");
     }

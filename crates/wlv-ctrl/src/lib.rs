@@ -41,8 +41,8 @@ pub use io::{
 };
 pub use motor::MotorLimits;
 pub use params::{
-    AttitudeLoops, Mode, Params, PositionGains, PostureLimits, SkyhookGains, SteeringGains, VmcGains,
-    WheelGains,
+    AttitudeLoops, Mode, Params, PositionGains, PostureLimits, SkyhookGains, SteeringGains,
+    VmcGains, WheelGains,
 };
 pub use pid::{PidConfig, PidState, PidTerms};
 pub use steering::world_yaw_rate;

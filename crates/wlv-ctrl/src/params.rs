@@ -140,12 +140,12 @@ pub struct SkyhookGains<T> {
 pub struct SteeringGains<T> {
     /// Proportional gain, m/s of difference per rad/s of yaw-rate error. Default 0.5.
     pub kp_m_s_per_rad_s: T,
-    /// Integral gain, m/s per rad. Default 4.
+    /// Integral gain, m/s per rad. Default 20.
     pub ki_m_s_per_rad: T,
     /// The feed-forward difference per yaw rate, in half tracks: 1 is the rolling
     /// difference of wheels that do not slip; turning on the spot the wheels must slip, and the
     /// steady state needs `(a^2 + b^2) / b^2` (hips at `x = +-a`, wheels at `y = +-b`: 3.6 on
-    /// this vehicle; see docs/steering.md). Default 1.
+    /// this vehicle; see docs/steering.md). Default 3.6.
     pub feedforward: T,
     /// Largest |difference|, m/s (the integral is held within it too). Default 1.5.
     pub max_differential_m_s: T,
@@ -156,8 +156,8 @@ impl<T: Real> Default for SteeringGains<T> {
         let f = T::from_f64;
         Self {
             kp_m_s_per_rad_s: f(0.5),
-            ki_m_s_per_rad: f(4.0),
-            feedforward: f(1.0),
+            ki_m_s_per_rad: f(20.0),
+            feedforward: f(3.6),
             max_differential_m_s: f(1.5),
         }
     }

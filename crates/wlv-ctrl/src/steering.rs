@@ -43,7 +43,8 @@ impl<T: Real> SteeringGains<T> {
         let limit = self.max_differential_m_s;
         let error = sp.yaw_rate_rad_s - yaw_rate_rad_s;
         if !saturated {
-            *integral_m_s = (*integral_m_s + self.ki_m_s_per_rad * error * dt).clamp_to(-limit, limit);
+            *integral_m_s =
+                (*integral_m_s + self.ki_m_s_per_rad * error * dt).clamp_to(-limit, limit);
         }
         let feedforward = self.feedforward * half_track_m * sp.yaw_rate_rad_s;
         (feedforward + self.kp_m_s_per_rad_s * error + *integral_m_s).clamp_to(-limit, limit)
@@ -96,7 +97,10 @@ mod tests {
         assert!((d - 0.508).abs() < 1e-12);
         // held within the limit
         let mut i = 0.0;
-        assert_eq!(g.differential(&mut i, &turning(10.0), 0.0, 0.2, false, 1.0), 1.0);
+        assert_eq!(
+            g.differential(&mut i, &turning(10.0), 0.0, 0.2, false, 1.0),
+            1.0
+        );
         assert_eq!(i, 1.0);
         // turning right is the other sign
         let mut i = 0.0;

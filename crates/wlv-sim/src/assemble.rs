@@ -88,8 +88,13 @@ pub fn assemble(
 ) -> Result<Assembly, SimError> {
     let plant = &config.plant;
     let mut world = new_world(plant, config.physics_dt_s, solver_iterations);
-    let (ground, patches) =
-        insert_ground(&mut world, plant, terrain, region, config.drives_in_the_plane())?;
+    let (ground, patches) = insert_ground(
+        &mut world,
+        plant,
+        terrain,
+        region,
+        config.drives_in_the_plane(),
+    )?;
     let pose = config.start_pose();
     let com_z = start_height(plant, terrain, &pose) + config.drop_height_m;
     let start = Vector::new(pose.x_m as Real, pose.y_m as Real, com_z as Real);

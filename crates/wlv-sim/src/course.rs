@@ -126,8 +126,7 @@ impl Course {
     /// Checks the course and builds its guidance (f32).
     pub fn guidance(&self) -> Result<Guidance<f32>, SimError> {
         for (i, w) in self.waypoints_m.iter().enumerate() {
-            if !(w[0].is_finite() && w[1].is_finite() && w[0].abs() <= 1e4 && w[1].abs() <= 1e4)
-            {
+            if !(w[0].is_finite() && w[1].is_finite() && w[0].abs() <= 1e4 && w[1].abs() <= 1e4) {
                 return Err(SimError::invalid(
                     format!("course.waypoints_m[{i}]"),
                     format!("{w:?}"),

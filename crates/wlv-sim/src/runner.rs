@@ -97,8 +97,8 @@ fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64, f64)) -> Option<
         }
     }
     // progress: the body must move while the wheels are told to turn
-    let asked = cfg.setpoint.wheel_speed_deg_s.at(s.t_s).abs() > 1.0
-        || s.setpoint.speed_m_s.abs() > 0.02;
+    let asked =
+        cfg.setpoint.wheel_speed_deg_s.at(s.t_s).abs() > 1.0 || s.setpoint.speed_m_s.abs() > 0.02;
     let moved = (s.position_m.x - stall.1).hypot(s.position_m.y - stall.2);
     if !asked || moved > 0.005 {
         *stall = (s.t_s, s.position_m.x, s.position_m.y);

@@ -167,11 +167,7 @@ impl SetpointSchedule {
             v,
             &format!("|speed| <= the wheels' no-load ground speed, {v:.2} m/s"),
         )?;
-        self.yaw_rate_deg_s.validate(
-            "setpoint.yaw_rate_deg_s",
-            -360.0,
-            360.0,
-            "-360..360 deg/s",
-        )
+        self.yaw_rate_deg_s
+            .validate("setpoint.yaw_rate_deg_s", -360.0, 360.0, "-360..360 deg/s")
     }
 }

@@ -8,9 +8,9 @@ use crate::{
     Course, Ground, Localization, Plant, SensorModel, SetpointSchedule, SimError, Terrain,
     VehicleController, WheelModel,
 };
-use wlv_ctrl::guidance::{Guidance, GuidanceOutput, Odometry, Pose2};
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
+use wlv_ctrl::guidance::{Guidance, GuidanceOutput, Odometry, Pose2};
 use wlv_ctrl::{Command, Controller, Params, Sensors};
 use wlv_kin::{Attitude, LegId, Vec3};
 

@@ -352,9 +352,7 @@ fn a_composite_meshes_within_its_stated_bound_with_one_mesh_per_friction() {
                 .copied()
                 .filter(|t| {
                     let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
-                    let span = |d: usize| {
-                        a[d].max(b[d]).max(c[d]) - a[d].min(b[d]).min(c[d])
-                    };
+                    let span = |d: usize| a[d].max(b[d]).max(c[d]) - a[d].min(b[d]).min(c[d]);
                     span(0) > 1e-5 && span(1) > 1e-5
                 })
                 .collect(),
@@ -428,5 +426,8 @@ fn a_bad_patch_is_named_by_its_index_and_field() {
         patch[0].friction = Some(5.0);
     }
     let e = flat.build().unwrap_err().to_string();
-    assert!(e.contains("terrain.patch[0].friction") && e.contains("0.01..2"), "{e}");
+    assert!(
+        e.contains("terrain.patch[0].friction") && e.contains("0.01..2"),
+        "{e}"
+    );
 }

@@ -7,6 +7,14 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../scenarios/accel-test.toml"),
     ),
     (
+        "course-figure-eight",
+        include_str!("../../../../scenarios/course-figure-eight.toml"),
+    ),
+    (
+        "course-rough",
+        include_str!("../../../../scenarios/course-rough.toml"),
+    ),
+    (
         "drop-test",
         include_str!("../../../../scenarios/drop-test.toml"),
     ),
@@ -37,6 +45,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
     (
         "terrain-3",
         include_str!("../../../../scenarios/terrain-3.toml"),
+    ),
+    (
+        "turn-in-place",
+        include_str!("../../../../scenarios/turn-in-place.toml"),
     ),
 ];
 

@@ -282,7 +282,10 @@ impl Placed {
     pub(super) fn curvature_bounds(&self) -> ([f64; 3], f64) {
         let (k0, k1, k2, kink) = self.ground.derivative_bounds();
         let (w1, w2) = if self.fade > 0.0 {
-            (PI / (2.0 * self.fade), PI * PI / (2.0 * self.fade * self.fade))
+            (
+                PI / (2.0 * self.fade),
+                PI * PI / (2.0 * self.fade * self.fade),
+            )
         } else {
             (0.0, 0.0)
         };

@@ -89,15 +89,23 @@ impl Ground {
                     0.0,
                 )
             }),
-            (&Terrain::Slope {
-                angle_deg,
-                length_m,
-                ..
-            }, _) => {
+            (
+                &Terrain::Slope {
+                    angle_deg,
+                    length_m,
+                    ..
+                },
+                _,
+            ) => {
                 let t = angle_deg.to_radians().tan().abs();
                 (t * length_m, t, 0.0, t)
             }
-            (&Terrain::Step { height_m, edge_m, .. }, _) => {
+            (
+                &Terrain::Step {
+                    height_m, edge_m, ..
+                },
+                _,
+            ) => {
                 let t = (height_m / edge_m).abs();
                 (height_m.abs(), t, 0.0, t)
             }
@@ -106,11 +114,17 @@ impl Ground {
                 let (a, ak) = tracks
                     .iter()
                     .map(|t| {
-                        t.iter()
-                            .fold((0.0, 0.0), |m, c| (m.0 + c.amplitude, m.1 + c.amplitude * c.k))
+                        t.iter().fold((0.0, 0.0), |m, c| {
+                            (m.0 + c.amplitude, m.1 + c.amplitude * c.k)
+                        })
                     })
                     .fold((0.0f64, 0.0f64), |m, t| (m.0.max(t.0), m.1.max(t.1)));
-                (a, w1 * a + ak, self.mesh_error_bound_m() * 8.0 / (MESH_DX_M * MESH_DX_M), 0.0)
+                (
+                    a,
+                    w1 * a + ak,
+                    self.mesh_error_bound_m() * 8.0 / (MESH_DX_M * MESH_DX_M),
+                    0.0,
+                )
             }
             _ => (0.0, 0.0, 0.0, 0.0),
         }
@@ -194,10 +208,7 @@ impl Ground {
                     Err(_) => Vec::new(),
                 }
             }
-            _ => vec![(
-                self.mesh(x_m.0, x_m.1, y_m.0.abs().max(y_m.1.abs())),
-                None,
-            )],
+            _ => vec![(self.mesh(x_m.0, x_m.1, y_m.0.abs().max(y_m.1.abs())), None)],
         }
     }
 

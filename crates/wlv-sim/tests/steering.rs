@@ -1,0 +1,159 @@
+//! Skid steering and courses on fresh runs: the turn's sense and rate, a course followed and
+//! finished, the start pose turned.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use wlv_ctrl::{Mode, Params};
+use wlv_sim::{run, Course, Localization, Outcome, Signal, SimConfig, Simulation, VecRecorder};
+
+/// `skyhook-robust` of the bundled scenarios (stiff legs, on-board vertical estimator).
+fn skyhook_robust() -> SimConfig {
+    let mut c = SimConfig {
+        controller: Params {
+            mode: Mode::Skyhook,
+            ..Params::default()
+        },
+        ..SimConfig::default()
+    };
+    c.controller.skyhook.kpz = 30000.0;
+    c.controller.skyhook.kdz = 2000.0;
+    c.controller.estimator.source = wlv_ctrl::VerticalSource::Inertial;
+    c.setpoint.height_reference = wlv_ctrl::HeightReference::World;
+    c.setpoint.height_m = Signal::constant(0.435);
+    c
+}
+
+/// The true yaw rate's mean over `from..to`, deg/s (from the heading's change).
+fn mean_yaw_rate(r: &VecRecorder, from: f64, to: f64) -> f64 {
+    let at = |t: f64| {
+        r.samples
+            .iter()
+            .find(|s| s.t_s >= t - 1e-9)
+            .map(|s| s.attitude.yaw_rad.to_degrees())
+            .unwrap()
+    };
+    let mut d = at(to) - at(from);
+    d = (d + 180.0).rem_euclid(360.0) - 180.0;
+    d / (to - from)
+}
+
+/// Turning on the spot at 45 deg/s, the turn's first second after the overshoot holds the rate
+/// within 10 %, left and right, and the wheel torques are what the skid-steer resistance asks
+/// (docs/steering.md: `mu N cos(atan(b / a)) r`, 13.6 N m here) within 20 %.
+#[test]
+fn turning_on_the_spot_turns_at_the_asked_rate_either_way() {
+    for sign in [1.0, -1.0] {
+        let mut c = skyhook_robust();
+        c.duration_s = 2.2;
+        c.setpoint.yaw_rate_deg_s = Signal(vec![[0.5, 0.0], [1.0, 45.0 * sign]]);
+        let mut r = VecRecorder::default();
+        let summary = run(c, &mut r).unwrap();
+        assert_eq!(summary.outcome, Outcome::Completed);
+        let rate = mean_yaw_rate(&r, 1.6, 2.1);
+        assert!(
+            (rate - 45.0 * sign).abs() < 4.5,
+            "asked {} deg/s, turned at {rate:.1}",
+            45.0 * sign
+        );
+        let g = wlv_kin::VehicleGeometry::<f64>::default();
+        let w = g.wheel_in_body(
+            wlv_kin::LegId::FrontLeft,
+            g.default_angles(wlv_kin::LegId::FrontLeft),
+        );
+        let (a, b) = (w.x.abs(), w.y.abs());
+        let load = wlv_sim::Plant::default().total_mass_kg() * 9.80665 / 4.0;
+        let expect = 0.9 * load * (b / a).atan().cos() * g.wheel_radius_m;
+        let steady: Vec<&wlv_sim::Sample> = r
+            .samples
+            .iter()
+            .filter(|s| s.t_s >= 1.6 && s.t_s <= 2.0)
+            .collect();
+        let mean_torque = steady
+            .iter()
+            .flat_map(|s| [2, 5, 8, 11].map(|k| s.joints[k].applied_nm.abs()))
+            .sum::<f64>()
+            / (4 * steady.len()) as f64;
+        assert!(
+            (mean_torque - expect).abs() < 0.2 * expect,
+            "wheel torque {mean_torque:.2} N m, derived {expect:.2}"
+        );
+        // on the spot: the centre of mass stays within a few centimetres
+        let last = r.samples.last().unwrap();
+        assert!(last.position_m.x.hypot(last.position_m.y) < 0.05);
+    }
+}
+
+/// Without a yaw-rate set point nothing steers: the four wheels get one target, as in the
+/// thesis, and a straight run stays straight.
+#[test]
+fn without_a_yaw_rate_nothing_steers() {
+    let mut c = SimConfig {
+        duration_s: 3.0,
+        ..SimConfig::default()
+    };
+    c.setpoint.wheel_speed_deg_s = Signal(vec![[0.3, 0.0], [0.8, 100.0]]);
+    let mut r = VecRecorder::default();
+    run(c, &mut r).unwrap();
+    let last = r.samples.last().unwrap();
+    assert!(!last.setpoint.yaw_control);
+    assert!(last.attitude.yaw_rad.abs() < 1e-3 && last.position_m.y.abs() < 1e-3);
+}
+
+/// A short open course with a 90 deg corner, on the true pose: guidance drives it and stops at
+/// its end. The corner is overshot (measured 0.69 m: the yaw rate lags what pure pursuit asks,
+/// see docs/steering.md); the bound is a gross one, 2.5 lookaheads.
+#[test]
+fn a_course_is_followed_to_its_end() {
+    let mut c = skyhook_robust();
+    c.duration_s = 16.0;
+    c.course = Some(Course {
+        waypoints_m: vec![[0.0, 0.0], [3.0, 0.0], [3.0, 3.0]],
+        speed_m_s: 0.6,
+        localization: Localization::Truth,
+        ..Course::default()
+    });
+    let path = c.course.as_ref().unwrap().path().unwrap();
+    let mut r = VecRecorder::default();
+    let summary = run(c, &mut r).unwrap();
+    assert_eq!(summary.outcome, Outcome::Completed);
+    let done = r
+        .samples
+        .iter()
+        .find(|s| s.guidance.is_some_and(|g| g.done))
+        .expect("the course was not finished");
+    assert!(done.t_s < 15.0, "finished at {}", done.t_s);
+    let end = r.samples.last().unwrap().position_m;
+    assert!((end.x - 3.0).hypot(end.y - 3.0) < 0.3, "ended at {end:?}");
+    let worst = r
+        .samples
+        .iter()
+        .map(|s| {
+            path.cross_track_m(wlv_kin::Vec2::new(s.position_m.x, s.position_m.y))
+                .abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(worst < 1.0, "{worst} m off the course");
+}
+
+/// The start pose turns the whole vehicle: its legs are where wlv-kin puts them, turned.
+#[test]
+fn a_turned_start_places_every_wheel_turned() {
+    let c = SimConfig {
+        start_x_m: 1.0,
+        start_y_m: -2.0,
+        start_yaw_deg: 90.0,
+        ..SimConfig::default()
+    };
+    let sim = Simulation::new(c).unwrap();
+    let s = sim.sample();
+    assert!((s.attitude.yaw_rad.to_degrees() - 90.0).abs() < 1e-3);
+    let g = wlv_kin::VehicleGeometry::<f64>::default();
+    for leg in wlv_kin::LegId::ALL {
+        let w = g.wheel_in_body(leg, g.default_angles(leg));
+        // turned 90 deg: body x is world y, body y is world -x
+        let expect = s.position_m + wlv_kin::Vec3::new(-w.y, w.x, w.z);
+        let got = s.wheel_centre_m[leg.index()];
+        assert!((got - expect).norm() < 1e-4, "{leg}: {got:?} vs {expect:?}");
+    }
+    assert!((s.position_m.x - 1.0).abs() < 1e-6 && (s.position_m.y + 2.0).abs() < 1e-6);
+}
