@@ -359,6 +359,11 @@ impl<T: Real> Controller<T> {
             sp.wheel_speed_rad_s + sp.speed_m_s / radius,
             s.dt_s,
         );
+        if !sp.yaw_control {
+            // the thesis's drive: one target, and nothing of the steering's to pay for
+            st.yaw_integral_m_s = T::ZERO;
+            return [base; 4];
+        }
         let yaw_rate = steering::world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
         let saturated = st.last_valid.status.torque_limited & WHEEL_MOTORS != 0;
         let d = p.steering.differential(
@@ -372,11 +377,9 @@ impl<T: Real> Controller<T> {
         diag.yaw_rate_rad_s = yaw_rate;
         diag.wheel_differential_m_s = d;
         let mut out = [base; 4];
-        if sp.yaw_control {
-            for (w, leg) in out.iter_mut().zip(LegId::ALL) {
-                let side = if leg.is_left() { -d } else { d };
-                *w += side / radius;
-            }
+        for (w, leg) in out.iter_mut().zip(LegId::ALL) {
+            let side = if leg.is_left() { -d } else { d };
+            *w += side / radius;
         }
         out
     }
