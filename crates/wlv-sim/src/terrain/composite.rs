@@ -125,8 +125,8 @@ fn axis_of(turn: (f64, f64)) -> Option<usize> {
 }
 
 impl Placed {
+    /// Patch `i` placed (`Terrain::build` has validated it already).
     pub(super) fn new(i: usize, p: &Patch) -> Result<Self, SimError> {
-        validate(i, p)?;
         let ground = p.terrain.build().map_err(|e| in_patch(i, e))?;
         let along = along(i, p)?;
         let yaw = p.yaw_deg.to_radians();
