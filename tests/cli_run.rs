@@ -276,19 +276,24 @@ fn run_writes_every_output_and_the_mcap_follows_its_schemas() {
 fn the_foxglove_layout_names_real_topics() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("l");
+    // a course run: it has every topic, the course's too
     let o = wlv(&[
         "run",
-        &scenario("terrain-2"),
+        &scenario("course-figure-eight"),
         "--out",
         out.to_str().unwrap(),
         "--variant",
-        "attitude",
+        "skyhook-robust",
         "--set",
-        "duration_s=0.5",
+        "duration_s=3",
+        "--set",
+        "log_rate_hz=50",
         "--quiet",
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let (_, messages) = read_mcap(&out.join("attitude.mcap"));
+    assert!(out.join("skyhook-robust-top.png").metadata().unwrap().len() > 0);
+    let (_, messages) = read_mcap(&out.join("skyhook-robust.mcap"));
+    check_course_topics(&messages);
     let layout: Value =
         serde_json::from_str(&std::fs::read_to_string("../../foxglove/wlv.json").unwrap()).unwrap();
     let configs = layout["configById"].as_object().unwrap();
@@ -321,6 +326,77 @@ fn the_foxglove_layout_names_real_topics() {
         }
     }
     assert_eq!(layout["configById"]["3D!main"]["followTf"], "base_link");
+}
+
+/// Distance from a point to the closed polyline, by brute force over its segments.
+fn distance_to_closed(w: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    (0..w.len())
+        .map(|i| {
+            let (a, b) = (w[i], w[(i + 1) % w.len()]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let f =
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            (p[0] - a[0] - f * dx).hypot(p[1] - a[1] - f * dy)
+        })
+        .fold(f64::MAX, f64::min)
+}
+
+/// The course's line passes through every waypoint; `/guidance`'s true cross-track error is
+/// the distance of its true position from the course; the trail ends where the body is.
+fn check_course_topics(messages: &[(String, u64, Value)]) {
+    let on = |topic: &'static str| messages.iter().filter(move |(t, _, _)| t == topic);
+    let course = &on("/course").next().expect("/course").2;
+    let entity = &course["entities"][0];
+    let line: Vec<[f64; 2]> = entity["lines"][0]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()])
+        .collect();
+    let waypoints: Vec<[f64; 2]> = entity["spheres"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| {
+            let p = &s["pose"]["position"];
+            [p["x"].as_f64().unwrap(), p["y"].as_f64().unwrap()]
+        })
+        .collect();
+    assert!(waypoints.len() > 40, "{} waypoints", waypoints.len());
+    for w in &waypoints {
+        let near = line
+            .iter()
+            .map(|p| (p[0] - w[0]).hypot(p[1] - w[1]))
+            .fold(f64::MAX, f64::min);
+        assert!(near < 1e-9, "waypoint {w:?} not on the line ({near} m)");
+    }
+    // closed: the line comes back to its start
+    assert_eq!(line.first(), line.last());
+    let mut n = 0;
+    let mut moved = 0.0_f64;
+    for (_, _, g) in on("/guidance") {
+        let p = [g["x_m"].as_f64().unwrap(), g["y_m"].as_f64().unwrap()];
+        let want = distance_to_closed(&waypoints, p);
+        let got = g["cross_track_m"].as_f64().unwrap().abs();
+        assert!(
+            (got - want).abs() < 1e-6,
+            "cross-track {got} m, distance {want} m"
+        );
+        moved = moved.max(p[0].hypot(p[1]));
+        n += 1;
+    }
+    assert!(n > 100, "{n} guidance messages");
+    assert!(moved > 0.3, "the vehicle drove only {moved} m");
+    let (_, t_trail, trail) = on("/trail").next_back().expect("/trail");
+    let last = trail["entities"][0]["lines"][0]["points"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap();
+    let (_, _, g) = on("/guidance").rfind(|(_, t, _)| t <= t_trail).unwrap();
+    let d = (last["x"].as_f64().unwrap() - g["x_m"].as_f64().unwrap())
+        .hypot(last["y"].as_f64().unwrap() - g["y_m"].as_f64().unwrap());
+    assert!(d < 0.1, "the trail ends {d} m from the body");
 }
 
 fn expect_input_error(file: &Path, contains: &[&str], out: &Path) {

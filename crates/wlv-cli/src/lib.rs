@@ -51,7 +51,7 @@
 //! hand:
 //!
 //! ```
-//! use wlv_cli::record::{McapLog, RunInfo};
+//! use wlv_cli::record::{McapLog, RunInfo, TerrainView};
 //! use wlv_sim::{SimConfig, Simulation};
 //!
 //! let dir = std::env::temp_dir().join(format!("wlv-doc-{}", std::process::id()));
@@ -66,7 +66,13 @@
 //!     config_toml: "",
 //!     seeds: "none",
 //! };
-//! let mut log = McapLog::create(&path, &info, &config.plant, &ground, (-1.0, 1.0))?;
+//! let mut log = McapLog::create(
+//!     &path,
+//!     &info,
+//!     &config.plant,
+//!     &ground,
+//!     TerrainView::Along((-1.0, 1.0)),
+//! )?;
 //! let setpoint = config.setpoint.clone();
 //! let mut sim = Simulation::new(config)?;
 //! for step in 0..200 {

@@ -21,7 +21,7 @@ mod sim;
 mod terrain;
 mod tyre;
 
-pub use assemble::JointModel;
+pub use assemble::{JointModel, Region};
 pub use controller::VehicleController;
 pub use course::{Course, Localization};
 pub use error::SimError;

@@ -368,7 +368,7 @@ impl Simulation {
         controller: Box<dyn VehicleController>,
     ) -> Result<Self, SimError> {
         let ratio = config.control_dt_s / config.physics_dt_s;
-        let region = ground_region(&config, &ground);
+        let region = config.ground_region(&ground);
         let iterations = match (config.solver_iterations, config.joints) {
             (0, JointModel::Multibody) => 1,
             (0, JointModel::Impulse) => 4,
@@ -790,8 +790,14 @@ impl Simulation {
     }
 }
 
-/// The ground's extent around what the run can reach, m: a strip along x for runs that
-/// drive straight, the plane around the course (or what the speed can reach) otherwise.
+impl SimConfig {
+    /// The ground's extent around what the run can reach, m: a strip along x for runs that
+    /// drive straight, the plane around the course (or what the speed can reach) otherwise.
+    pub fn ground_region(&self, ground: &Ground) -> Region {
+        ground_region(self, ground)
+    }
+}
+
 fn ground_region(config: &SimConfig, ground: &Ground) -> Region {
     let r = config.plant.geometry.wheel_radius_m;
     let speed = config.setpoint.wheel_speed_deg_s.max_abs().to_radians() * r

@@ -3,7 +3,7 @@
 
 use crate::output;
 use crate::record::{
-    metrics, plots, CsvLog, Event, McapLog, Metrics, RunInfo, RunRecorder, TraceRow,
+    metrics, plots, CsvLog, Event, McapLog, Metrics, RunInfo, RunRecorder, TerrainView, TraceRow,
 };
 use crate::scenario::{Run, Scenario};
 use anyhow::Result;
@@ -120,13 +120,21 @@ fn open_logs(
         config_toml: &config_toml,
         seeds: &seeds(cfg),
     };
-    let mcap = McapLog::create(
+    let view = if cfg.drives_in_the_plane() {
+        TerrainView::Plane(cfg.ground_region(ground))
+    } else {
+        TerrainView::Along((cfg.start_x_m - 1.0, x_end))
+    };
+    let mut mcap = McapLog::create(
         &dir.join(format!("{}.mcap", run.variant)),
         &info,
         &cfg.plant,
         ground,
-        (cfg.start_x_m - 1.0, x_end),
+        view,
     )?;
+    if let Some(course) = &cfg.course {
+        mcap.write_course(course, ground)?;
+    }
     let csv = CsvLog::create(&dir.join(format!("{}.csv", run.variant)))?;
     Ok((mcap, csv))
 }
@@ -217,6 +225,22 @@ pub fn run_variant_with(
             &rec.trace,
         )?;
         files.push(png);
+        if cfg.drives_in_the_plane() {
+            let png = format!("{}-top.png", run.variant);
+            let mut course = cfg.course.as_ref().map(|c| c.waypoints_m.clone());
+            if let (Some(w), Some(c)) = (&mut course, &cfg.course) {
+                if c.closed {
+                    w.extend(c.waypoints_m.first().copied());
+                }
+            }
+            plots::top_down_plot(
+                &dir.join(&png),
+                &format!("{} / {} from above", scenario.name, run.variant),
+                course.as_deref(),
+                &rec.trace,
+            )?;
+            files.push(png);
+        }
     }
     Ok(RunOutput {
         result: RunResult {

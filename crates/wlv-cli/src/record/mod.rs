@@ -15,7 +15,7 @@ pub mod trace;
 
 pub use self::csv::CsvLog;
 pub use events::{Event, EventTracker};
-pub use mcap::{McapLog, RunInfo};
+pub use mcap::{McapLog, RunInfo, TerrainView};
 pub use metrics::{Metrics, MetricsWindow};
 pub use run::RunRecorder;
 pub use trace::TraceRow;

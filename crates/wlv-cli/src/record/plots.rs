@@ -283,3 +283,91 @@ pub fn scatter(
     }
     crate::output::commit(path)
 }
+
+/// The run from above: the course (when there is one), the body's true trail and the pose
+/// guidance was given (odometry's estimate), x and y at the same scale, written atomically.
+pub fn top_down_plot(
+    path: &Path,
+    title: &str,
+    course: Option<&[[f64; 2]]>,
+    rows: &[TraceRow],
+) -> Result<()> {
+    register_font();
+    let err = |e: &dyn std::fmt::Display| anyhow!("plot {}: {e}", path.display());
+    let course: Vec<(f64, f64)> = course
+        .unwrap_or_default()
+        .iter()
+        .map(|w| (w[0], w[1]))
+        .collect();
+    let trail: Vec<(f64, f64)> = rows.iter().map(|r| (r.x_m, r.y_m)).collect();
+    let estimate: Vec<(f64, f64)> = rows
+        .iter()
+        .filter_map(|r| r.pose_estimate.map(|e| (e[0], e[1])))
+        .collect();
+    let (x0, x1, y0, y1) = bounds(course.iter().chain(&trail).chain(&estimate));
+    // equal scale: pad the shorter side so a metre is as long across as along
+    let span = (x1 - x0).max(y1 - y0).max(1.0) * 1.1;
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let tmp = crate::output::temp_path(path);
+    {
+        let root = BitMapBackend::new(&tmp, (900, 900)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 20))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(
+                cx - span / 2.0..cx + span / 2.0,
+                cy - span / 2.0..cy + span / 2.0,
+            )
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(|e| err(&e))?;
+        let series = [
+            ("course", course.as_slice(), RGBColor(31, 119, 180)),
+            ("true trail", trail.as_slice(), RGBColor(214, 39, 40)),
+            (
+                "pose estimate",
+                estimate.as_slice(),
+                RGBColor(148, 103, 189),
+            ),
+        ];
+        for (label, points, c) in series {
+            if points.is_empty() {
+                continue;
+            }
+            chart
+                .draw_series(LineSeries::new(points.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| err(&e))?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
+                });
+        }
+        if !course.is_empty() {
+            chart
+                .draw_series(
+                    course
+                        .iter()
+                        .map(|&p| Circle::new(p, 4, RGBColor(31, 119, 180).filled())),
+                )
+                .map_err(|e| err(&e))?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    crate::output::commit(path)
+}

@@ -277,6 +277,34 @@ impl Ground {
         meshes.into_iter().map(|(m, f, _)| (m, f)).collect()
     }
 
+    /// A regular grid over `x_m` by `y_m` every `spacing_m` or finer (for display: no error
+    /// bound, no kinks on lines), two triangles a cell.
+    pub fn mesh_grid(&self, x_m: (f64, f64), y_m: (f64, f64), spacing_m: f64) -> Mesh {
+        let lines = |(a, b): (f64, f64)| -> Vec<f64> {
+            let n = ((b - a) / spacing_m.max(1e-3)).ceil().clamp(1.0, 4096.0) as u32;
+            (0..=n)
+                .map(|i| a + (b - a) * f64::from(i) / f64::from(n))
+                .collect()
+        };
+        let (xs, ys) = (lines(x_m), lines(y_m));
+        let mut mesh = Mesh::default();
+        for &x in &xs {
+            for &y in &ys {
+                mesh.vertices.push([x, y, self.height_at(x, y)]);
+            }
+        }
+        let cols = ys.len() as u32;
+        for i in 0..(xs.len() as u32).saturating_sub(1) {
+            for j in 0..cols - 1 {
+                let a = i * cols + j;
+                let b = a + cols;
+                mesh.triangles.push([a, b, a + 1]);
+                mesh.triangles.push([a + 1, b, b + 1]);
+            }
+        }
+        mesh
+    }
+
     /// [`Ground::mesh`] at other spacings (e.g. a coarser mesh for display); the error bound
     /// holds only at the default spacings.
     pub fn mesh_sampled(

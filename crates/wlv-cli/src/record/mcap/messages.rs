@@ -151,6 +151,31 @@ pub(super) struct AttitudeMsg {
     pub(super) speed_m_s: f64,
 }
 
+/// `/guidance`: the course follower's view and the truth beside it.
+#[derive(Serialize)]
+pub(super) struct GuidanceMsg {
+    pub(super) timestamp: Time,
+    /// The body's true distance from the course, positive left of it.
+    pub(super) cross_track_m: f64,
+    /// The same from the pose guidance was given (odometry's unless the course asks truth).
+    pub(super) estimated_cross_track_m: f64,
+    pub(super) speed_set_m_s: f64,
+    pub(super) speed_m_s: f64,
+    pub(super) yaw_rate_set_deg_s: f64,
+    pub(super) yaw_rate_deg_s: f64,
+    pub(super) target_x_m: f64,
+    pub(super) target_y_m: f64,
+    pub(super) x_m: f64,
+    pub(super) y_m: f64,
+    pub(super) yaw_deg: f64,
+    pub(super) estimated_x_m: f64,
+    pub(super) estimated_y_m: f64,
+    pub(super) estimated_yaw_deg: f64,
+    pub(super) position_error_m: f64,
+    pub(super) lap: u32,
+    pub(super) done: bool,
+}
+
 #[derive(Serialize)]
 pub(super) struct JointMsg {
     pub(super) angle_deg: f64,
@@ -223,6 +248,16 @@ pub(super) struct ShapeMsg {
 }
 
 #[derive(Serialize)]
+pub(super) struct ArrowMsg {
+    pub(super) pose: Pose,
+    pub(super) shaft_length: f64,
+    pub(super) shaft_diameter: f64,
+    pub(super) head_length: f64,
+    pub(super) head_diameter: f64,
+    pub(super) color: Rgba,
+}
+
+#[derive(Serialize)]
 pub(super) struct KeyValue {
     pub(super) key: String,
     pub(super) value: String,
@@ -236,7 +271,7 @@ pub(super) struct EntityMsg<'a> {
     pub(super) lifetime: Time,
     pub(super) frame_locked: bool,
     pub(super) metadata: &'a [KeyValue],
-    pub(super) arrows: &'a [ShapeMsg],
+    pub(super) arrows: &'a [ArrowMsg],
     pub(super) cubes: &'a [ShapeMsg],
     pub(super) spheres: &'a [ShapeMsg],
     pub(super) cylinders: &'a [ShapeMsg],

@@ -17,7 +17,7 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use wlv_kin::{LegId, VehicleGeometry};
-use wlv_sim::{Ground, Plant, Sample};
+use wlv_sim::{Course, Ground, Plant, Region, Sample};
 
 const FRAME_TRANSFORMS: &str = include_str!("../../../assets/schemas/FrameTransforms.json");
 const SCENE_UPDATE: &str = include_str!("../../../assets/schemas/SceneUpdate.json");
@@ -25,7 +25,7 @@ const POSE_IN_FRAME: &str = include_str!("../../../assets/schemas/PoseInFrame.js
 const LOG: &str = include_str!("../../../assets/schemas/Log.json");
 
 /// wlv's own schemas, written by hand (`assets/schemas/wlv/`): types, bounds, every field.
-const WLV_SCHEMAS: [(&str, &str); 6] = [
+const WLV_SCHEMAS: [(&str, &str); 7] = [
     (
         "wlv.Attitude",
         include_str!("../../../assets/schemas/wlv/Attitude.json"),
@@ -47,6 +47,10 @@ const WLV_SCHEMAS: [(&str, &str); 6] = [
         include_str!("../../../assets/schemas/wlv/Wheels.json"),
     ),
     (
+        "wlv.Guidance",
+        include_str!("../../../assets/schemas/wlv/Guidance.json"),
+    ),
+    (
         "wlv.ControllerIo",
         include_str!("../../../assets/schemas/wlv/ControllerIo.json"),
     ),
@@ -54,17 +58,20 @@ const WLV_SCHEMAS: [(&str, &str); 6] = [
 
 /// Every topic with its schema name; the `wlv.*` channels are added with their first message
 /// (so a log without controller I/O has no `/controller/io` channel).
-pub const TOPICS: [(&str, &str); 12] = [
+pub const TOPICS: [(&str, &str); 15] = [
     ("/tf", "foxglove.FrameTransforms"),
     ("/scene", "foxglove.SceneUpdate"),
     ("/terrain", "foxglove.SceneUpdate"),
     ("/intent", "foxglove.SceneUpdate"),
+    ("/course", "foxglove.SceneUpdate"),
+    ("/trail", "foxglove.SceneUpdate"),
     ("/body/pose", "foxglove.PoseInFrame"),
     ("/attitude", "wlv.Attitude"),
     ("/joints", "wlv.Joints"),
     ("/imu", "wlv.Imu"),
     ("/vmc", "wlv.Vmc"),
     ("/wheels", "wlv.Wheels"),
+    ("/guidance", "wlv.Guidance"),
     ("/events", "foxglove.Log"),
     ("/controller/io", "wlv.ControllerIo"),
 ];
@@ -124,6 +131,28 @@ fn push(e: &mut Map<String, Value>, key: &str, item: Value) {
     }
 }
 
+/// How much of the ground `/terrain` shows.
+#[derive(Clone, Copy, Debug)]
+pub enum TerrainView {
+    /// A strip along x (from, to, m), as wide as the vehicle needs: runs that drive straight.
+    Along((f64, f64)),
+    /// The plane over a region: runs that turn.
+    Plane(Region),
+}
+
+/// The driven trail: a point every [`TRAIL_DT_S`], the whole trail on `/trail` every
+/// [`TRAIL_PUBLISH_S`] (a seek shows only the latest message, so each carries all of it).
+const TRAIL_DT_S: f64 = 0.05;
+const TRAIL_PUBLISH_S: f64 = 0.5;
+
+/// With a course: the path for the true cross-track error, the trail so far.
+struct CourseLog {
+    path: wlv_ctrl::guidance::Path<f64>,
+    trail: Vec<Value>,
+    next_point_s: f64,
+    next_publish_s: f64,
+}
+
 /// The log being written, to a temporary file until [`McapLog::finish`].
 pub struct McapLog {
     writer: mcap::Writer<BufWriter<File>>,
@@ -133,6 +162,7 @@ pub struct McapLog {
     sequence: BTreeMap<u16, u32>,
     geometry: VehicleGeometry<f64>,
     buf: Vec<u8>,
+    course: Option<CourseLog>,
 }
 
 /// What the header records of a run need.
@@ -156,7 +186,7 @@ impl McapLog {
         info: &RunInfo<'_>,
         plant: &Plant,
         ground: &Ground,
-        x_range: (f64, f64),
+        view: TerrainView,
     ) -> Result<Self> {
         let tmp = crate::output::temp_path(path);
         let file =
@@ -200,6 +230,7 @@ impl McapLog {
             sequence: BTreeMap::new(),
             geometry: plant.geometry,
             buf: Vec::with_capacity(8192),
+            course: None,
         };
         for (topic, schema) in TOPICS {
             let data = match schema {
@@ -218,7 +249,7 @@ impl McapLog {
             }
         }
         log.write_scene(plant)?;
-        log.write_terrain(ground, x_range)?;
+        log.write_terrain(ground, view)?;
         Ok(log)
     }
 
@@ -313,9 +344,16 @@ impl McapLog {
         self.write("/scene", 0, &json!({"deletions": [], "entities": entities}))
     }
 
-    /// The terrain as a triangle list in `world`, once (coarser than the physics mesh).
-    fn write_terrain(&mut self, ground: &Ground, (x0, x1): (f64, f64)) -> Result<()> {
-        let mesh = ground.mesh_sampled(x0, x1, 0.6, 0.02, 0.05);
+    /// The terrain as a triangle list in `world`, once (coarser than the physics mesh; in the
+    /// plane at most about 40,000 vertices).
+    fn write_terrain(&mut self, ground: &Ground, view: TerrainView) -> Result<()> {
+        let mesh = match view {
+            TerrainView::Along((x0, x1)) => ground.mesh_sampled(x0, x1, 0.6, 0.02, 0.05),
+            TerrainView::Plane(r) => {
+                let area = (r.x_m.1 - r.x_m.0) * (r.y_m.1 - r.y_m.0);
+                ground.mesh_grid(r.x_m, r.y_m, (area / 40_000.0).sqrt().max(0.05))
+            }
+        };
         let points: Vec<Value> = mesh.vertices.iter().map(|v| v3(v[0], v[1], v[2])).collect();
         let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
         let mut e = entity(0, "world", "terrain", false);
@@ -332,6 +370,59 @@ impl McapLog {
         )
     }
 
+    /// The course on `/course` (a line 2 cm above the ground, closed when the course is,
+    /// the waypoints as spheres), once; from now on the samples also carry `/guidance` and
+    /// the trail.
+    pub fn write_course(&mut self, course: &Course, ground: &Ground) -> Result<()> {
+        let path = course.path()?;
+        let above = |x: f64, y: f64| v3(x, y, ground.height_at(x, y) + 0.02);
+        // the line follows the ground: points every 0.1 m along each segment
+        let mut points = Vec::new();
+        let mut corners: Vec<[f64; 2]> = course.waypoints_m.clone();
+        if course.closed {
+            corners.extend(course.waypoints_m.first().copied());
+        }
+        for w in corners.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / 0.1).ceil().max(1.0) as usize;
+            for i in 0..n {
+                let f = i as f64 / n as f64;
+                points.push(above(a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])));
+            }
+        }
+        if let Some(last) = corners.last() {
+            points.push(above(last[0], last[1]));
+        }
+        let mut e = entity(0, "world", "course", false);
+        push(
+            &mut e,
+            "lines",
+            json!({"type": 0, "pose": pose(v3(0.0, 0.0, 0.0), identity()), "thickness": 0.03,
+                   "scale_invariant": false, "points": points,
+                   "color": color(0.1, 0.4, 1.0, 1.0), "colors": [], "indices": []}),
+        );
+        for w in &course.waypoints_m {
+            push(
+                &mut e,
+                "spheres",
+                json!({"pose": pose(above(w[0], w[1]), identity()), "size": v3(0.08, 0.08, 0.08),
+                       "color": color(0.1, 0.4, 1.0, 1.0)}),
+            );
+        }
+        self.write(
+            "/course",
+            0,
+            &json!({"deletions": [], "entities": [Value::Object(e)]}),
+        )?;
+        self.course = Some(CourseLog {
+            path,
+            trail: Vec::new(),
+            next_point_s: 0.0,
+            next_publish_s: 0.0,
+        });
+        Ok(())
+    }
+
     /// Every per-tick topic for one sample.
     pub fn write_sample(&mut self, s: &Sample, setpoint: &wlv_ctrl::Setpoint<f32>) -> Result<()> {
         let t = ns(s.t_s);
@@ -340,7 +431,78 @@ impl McapLog {
         self.write_joints(s, t)?;
         self.write_imu(s, t)?;
         self.write_legs(s, t)?;
-        self.write_intent(s)
+        self.write_intent(s)?;
+        if self.course.is_some() {
+            self.write_guidance(s, t)?;
+            self.write_trail(s, t)?;
+        }
+        Ok(())
+    }
+
+    /// `/guidance`: cross-track error (true and as guidance saw it), set points, target and
+    /// both poses.
+    fn write_guidance(&mut self, s: &Sample, t: u64) -> Result<()> {
+        let Some(c) = &self.course else {
+            return Ok(());
+        };
+        let p = s.position_m;
+        let cross_track_m = c.path.cross_track_m(wlv_kin::Vec2::new(p.x, p.y));
+        let g = s.guidance.unwrap_or_default();
+        let est = s.pose_estimate.unwrap_or_default();
+        let (ex, ey) = (f64::from(est.x_m), f64::from(est.y_m));
+        let msg = GuidanceMsg {
+            timestamp: Time::of(t),
+            cross_track_m,
+            estimated_cross_track_m: f64::from(g.cross_track_m),
+            speed_set_m_s: f64::from(s.setpoint.speed_m_s),
+            speed_m_s: s.velocity_m_s.x.hypot(s.velocity_m_s.y),
+            yaw_rate_set_deg_s: f64::from(s.setpoint.yaw_rate_rad_s).to_degrees(),
+            yaw_rate_deg_s: wlv_ctrl::world_yaw_rate(&s.attitude, &s.angular_velocity_rad_s)
+                .to_degrees(),
+            target_x_m: f64::from(g.target_m.x),
+            target_y_m: f64::from(g.target_m.y),
+            x_m: p.x,
+            y_m: p.y,
+            yaw_deg: s.attitude.yaw_rad.to_degrees(),
+            estimated_x_m: ex,
+            estimated_y_m: ey,
+            estimated_yaw_deg: f64::from(est.yaw_rad).to_degrees(),
+            position_error_m: (ex - p.x).hypot(ey - p.y),
+            lap: g.lap,
+            done: g.done,
+        };
+        self.write("/guidance", t, &msg)
+    }
+
+    /// `/trail`: the body's path over the ground so far.
+    fn write_trail(&mut self, s: &Sample, t: u64) -> Result<()> {
+        let Some(c) = &mut self.course else {
+            return Ok(());
+        };
+        if s.t_s + 1e-9 >= c.next_point_s {
+            c.next_point_s = s.t_s + TRAIL_DT_S;
+            let wheels_z = s.wheel_centre_m.iter().map(|w| w.z).sum::<f64>() / 4.0;
+            let ground_z = wheels_z - self.geometry.wheel_radius_m;
+            c.trail
+                .push(v3(s.position_m.x, s.position_m.y, ground_z + 0.03));
+        }
+        if s.t_s + 1e-9 < c.next_publish_s || c.trail.len() < 2 {
+            return Ok(());
+        }
+        c.next_publish_s = s.t_s + TRAIL_PUBLISH_S;
+        let mut e = entity(t, "world", "trail", false);
+        push(
+            &mut e,
+            "lines",
+            json!({"type": 0, "pose": pose(v3(0.0, 0.0, 0.0), identity()), "thickness": 0.02,
+                   "scale_invariant": false, "points": c.trail,
+                   "color": color(0.9, 0.1, 0.1, 1.0), "colors": [], "indices": []}),
+        );
+        self.write(
+            "/trail",
+            t,
+            &json!({"deletions": [], "entities": [Value::Object(e)]}),
+        )
     }
 
     /// The body's orientation as a quaternion message.
@@ -622,7 +784,62 @@ impl McapLog {
             },
             color: Rgba { a: 0.35, ..orange },
         }];
+        // with a course: the point pursued (green) and where odometry puts the body (purple)
+        let (mut target, mut estimate) = (Vec::new(), Vec::new());
+        if let (Some(g), Some(e)) = (s.guidance, s.pose_estimate) {
+            let z = p.z - self.geometry.wheel_radius_m;
+            target.push(ShapeMsg {
+                pose: Pose {
+                    position: V3 {
+                        x: f64::from(g.target_m.x),
+                        y: f64::from(g.target_m.y),
+                        z,
+                    },
+                    orientation: Quat::IDENTITY,
+                },
+                size: V3 {
+                    x: 0.08,
+                    y: 0.08,
+                    z: 0.08,
+                },
+                color: Rgba {
+                    r: 0.1,
+                    g: 0.8,
+                    b: 0.2,
+                    a: 1.0,
+                },
+            });
+            estimate.push(ArrowMsg {
+                pose: Pose {
+                    position: V3 {
+                        x: f64::from(e.x_m),
+                        y: f64::from(e.y_m),
+                        z: p.z + 0.2,
+                    },
+                    orientation: Quat::rpy(0.0, 0.0, f64::from(e.yaw_rad)),
+                },
+                shaft_length: 0.35,
+                shaft_diameter: 0.02,
+                head_length: 0.1,
+                head_diameter: 0.05,
+                color: Rgba {
+                    r: 0.6,
+                    g: 0.2,
+                    b: 0.8,
+                    a: 1.0,
+                },
+            });
+        }
         let entities = [
+            EntityMsg {
+                timestamp: ts,
+                frame_id: "world",
+                id: "guidance",
+                frame_locked: false,
+                spheres: &target,
+                arrows: &estimate,
+                ..EntityMsg::EMPTY
+            },
             EntityMsg {
                 timestamp: ts,
                 frame_id: "base_link",
