@@ -2,6 +2,7 @@
 //! pose estimate, as it would on the robot, and sets the controller's speed and yaw rate.
 
 use crate::SimError;
+use std::borrow::Cow;
 use wlv_ctrl::guidance::{Guidance, GuidanceParams, Path, Pose2, MAX_WAYPOINTS};
 
 /// Where guidance's pose comes from.
@@ -26,6 +27,9 @@ pub struct Course {
     pub waypoints_m: Vec<[f64; 2]>,
     /// Whether the last waypoint joins the first.
     pub closed: bool,
+    /// Instead of waypoints: a closed circle of this radius, m (0: none), from the origin
+    /// heading +x and turning left, as [`CIRCLE_POINTS`] waypoints.
+    pub circle_radius_m: f64,
     /// Passes of a closed course. Default 1.
     pub laps: u32,
     /// Cruising speed, m/s. Default 1.
@@ -50,6 +54,7 @@ impl Default for Course {
         Self {
             waypoints_m: Vec::new(),
             closed: false,
+            circle_radius_m: 0.0,
             laps: g.laps,
             speed_m_s: g.speed_m_s,
             max_lateral_accel_m_s2: g.max_lateral_accel_m_s2,
@@ -62,7 +67,42 @@ impl Default for Course {
     }
 }
 
+/// Waypoints of a `circle_radius_m` course: a chord sags 0.2 % of the radius below the arc.
+pub const CIRCLE_POINTS: usize = 48;
+
 impl Course {
+    /// The waypoints driven: `waypoints_m`, or the circle's.
+    pub fn waypoints(&self) -> Cow<'_, [[f64; 2]]> {
+        if self.circle_radius_m > 0.0 {
+            let r = self.circle_radius_m;
+            let step = std::f64::consts::TAU / CIRCLE_POINTS as f64;
+            Cow::Owned(
+                (0..CIRCLE_POINTS)
+                    .map(|i| {
+                        let a = i as f64 * step;
+                        [r * a.sin(), r * (1.0 - a.cos())]
+                    })
+                    .collect(),
+            )
+        } else {
+            Cow::Borrowed(&self.waypoints_m)
+        }
+    }
+
+    /// Whether the course is closed (a circle always is).
+    pub fn is_closed(&self) -> bool {
+        self.closed || self.circle_radius_m > 0.0
+    }
+
+    /// The course as a line to draw: the waypoints, back to the first when closed.
+    pub fn outline(&self) -> Vec<[f64; 2]> {
+        let mut w = self.waypoints().into_owned();
+        if self.is_closed() {
+            w.extend(w.first().copied());
+        }
+        w
+    }
+
     /// The guidance parameters (f32, as the controller runs).
     pub fn params(&self) -> GuidanceParams<f32> {
         GuidanceParams {
@@ -78,7 +118,7 @@ impl Course {
 
     /// The path in f64, for metrics against the true pose.
     pub fn path(&self) -> Result<Path<f64>, SimError> {
-        Path::new(&self.waypoints_m, self.closed).map_err(|e| self.error(e))
+        Path::new(&self.waypoints(), self.is_closed()).map_err(|e| self.error(e))
     }
 
     fn error(&self, e: wlv_ctrl::guidance::GuidanceError) -> SimError {
@@ -89,7 +129,7 @@ impl Course {
                 format!("{n} waypoints"),
                 format!(
                     "2 to {MAX_WAYPOINTS} waypoints{}",
-                    if self.closed { " (3 or more when closed)" } else { "" }
+                    if self.is_closed() { " (3 or more when closed)" } else { "" }
                 ),
             ),
             G::NotFinite(i) => SimError::invalid(
@@ -125,6 +165,21 @@ impl Course {
 
     /// Checks the course and builds its guidance (f32).
     pub fn guidance(&self) -> Result<Guidance<f32>, SimError> {
+        let r = self.circle_radius_m;
+        if !(r == 0.0 || (0.2..=1000.0).contains(&r)) {
+            return Err(SimError::invalid(
+                "course.circle_radius_m",
+                r,
+                "0 (no circle) or 0.2..1000 m",
+            ));
+        }
+        if r > 0.0 && !self.waypoints_m.is_empty() {
+            return Err(SimError::invalid(
+                "course.circle_radius_m",
+                r,
+                "0 when waypoints_m is given (one or the other: set waypoints_m = [] for a circle)",
+            ));
+        }
         for (i, w) in self.waypoints_m.iter().enumerate() {
             if !(w[0].is_finite() && w[1].is_finite() && w[0].abs() <= 1e4 && w[1].abs() <= 1e4) {
                 return Err(SimError::invalid(
@@ -136,17 +191,18 @@ impl Course {
         }
         self.path()?;
         let pts: Vec<[f32; 2]> = self
-            .waypoints_m
+            .waypoints()
             .iter()
             .map(|w| [w[0] as f32, w[1] as f32])
             .collect();
-        let path = Path::new(&pts, self.closed).map_err(|e| self.error(e))?;
+        let path = Path::new(&pts, self.is_closed()).map_err(|e| self.error(e))?;
         Guidance::new(path, self.params()).map_err(|e| self.error(e))
     }
 
     /// Where the vehicle starts: the first waypoint, facing the second.
     pub fn start_pose(&self) -> Pose2<f64> {
-        let (a, b) = match (self.waypoints_m.first(), self.waypoints_m.get(1)) {
+        let w = self.waypoints();
+        let (a, b) = match (w.first(), w.get(1)) {
             (Some(a), Some(b)) => (*a, *b),
             _ => ([0.0, 0.0], [1.0, 0.0]),
         };
@@ -160,7 +216,7 @@ impl Course {
     /// The waypoints' bounding box: (x min, x max), (y min, y max).
     pub fn bounds(&self) -> ((f64, f64), (f64, f64)) {
         let mut b = ((f64::MAX, f64::MIN), (f64::MAX, f64::MIN));
-        for w in &self.waypoints_m {
+        for w in self.waypoints().iter() {
             b.0 = (b.0 .0.min(w[0]), b.0 .1.max(w[0]));
             b.1 = (b.1 .0.min(w[1]), b.1 .1.max(w[1]));
         }

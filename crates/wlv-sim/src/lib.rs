@@ -23,7 +23,7 @@ mod tyre;
 
 pub use assemble::{JointModel, Region};
 pub use controller::VehicleController;
-pub use course::{Course, Localization};
+pub use course::{Course, Localization, CIRCLE_POINTS};
 pub use error::SimError;
 pub use model::Plant;
 pub use rng::SplitMix64;

@@ -142,6 +142,9 @@ fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSumma
         (true, Some((_, hi))) => Some(hi + cfg.end_past_terrain_m),
         _ => None,
     };
+    // a course run ends this long after guidance has finished the course
+    const AFTER_COURSE_S: f64 = 1.0;
+    let mut course_done_s: Option<f64> = None;
     recorder.record(&sim.sample());
     while steps < total {
         let finite = sim.step();
@@ -178,7 +181,11 @@ fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSumma
                 };
                 break;
             }
-            if end_x.is_some_and(|x| sample.wheel_centre_m.iter().all(|w| w.x > x)) {
+            if course_done_s.is_none() && sample.guidance.is_some_and(|g| g.done) {
+                course_done_s = Some(sample.t_s);
+            }
+            let course_over = course_done_s.is_some_and(|t| sample.t_s >= t + AFTER_COURSE_S);
+            if course_over || end_x.is_some_and(|x| sample.wheel_centre_m.iter().all(|w| w.x > x)) {
                 if steps % log_every != 0 {
                     recorder.record(&sample);
                 }

@@ -40,7 +40,7 @@ pub struct SimConfig {
     pub course: Option<Course>,
     /// Height of the lowest wheel above the ground at the start, m.
     pub drop_height_m: f64,
-    /// Run length, s.
+    /// Run length, s (a course run ends 1 s after the course is finished, if that is sooner).
     pub duration_s: f64,
     /// Physics step, s. Default 0.001.
     pub physics_dt_s: f64,

@@ -122,6 +122,13 @@ fn a_course_is_followed_to_its_end() {
         .find(|s| s.guidance.is_some_and(|g| g.done))
         .expect("the course was not finished");
     assert!(done.t_s < 15.0, "finished at {}", done.t_s);
+    // the run ends a second after the course, not at its duration
+    assert!(
+        (summary.sim_time_s - (done.t_s + 1.0)).abs() < 0.02,
+        "ended at {} s, the course at {} s",
+        summary.sim_time_s,
+        done.t_s
+    );
     let end = r.samples.last().unwrap().position_m;
     assert!((end.x - 3.0).hypot(end.y - 3.0) < 0.3, "ended at {end:?}");
     let worst = r
@@ -156,4 +163,47 @@ fn a_turned_start_places_every_wheel_turned() {
         assert!((got - expect).norm() < 1e-4, "{leg}: {got:?} vs {expect:?}");
     }
     assert!((s.position_m.x - 1.0).abs() < 1e-6 && (s.position_m.y + 2.0).abs() < 1e-6);
+}
+
+/// `circle_radius_m`: a closed circle from the origin heading +x, turning left; it excludes
+/// waypoints and has a range, each error naming the field.
+#[test]
+fn a_circle_course_is_a_circle_through_the_origin() {
+    let c = Course {
+        circle_radius_m: 2.5,
+        ..Course::default()
+    };
+    let w = c.waypoints();
+    assert_eq!(w.len(), wlv_sim::CIRCLE_POINTS);
+    for p in w.iter() {
+        let r = p[0].hypot(p[1] - 2.5);
+        assert!((r - 2.5).abs() < 1e-12, "{p:?} is {r} m from the centre");
+    }
+    assert!(c.is_closed());
+    let start = c.start_pose();
+    assert_eq!((start.x_m, start.y_m), (0.0, 0.0));
+    assert!(
+        start.yaw_rad > 0.0 && start.yaw_rad < 0.1,
+        "{}",
+        start.yaw_rad
+    );
+    // the second waypoint is to the left: the circle turns left
+    assert!(w[1][1] > 0.0);
+    assert!(c.guidance().is_ok());
+    let outline = c.outline();
+    assert_eq!(outline.first(), outline.last());
+    for bad in [
+        Course {
+            circle_radius_m: 0.1,
+            ..Course::default()
+        },
+        Course {
+            circle_radius_m: 2.0,
+            waypoints_m: vec![[0.0, 0.0], [1.0, 0.0]],
+            ..Course::default()
+        },
+    ] {
+        let e = bad.guidance().unwrap_err().to_string();
+        assert!(e.contains("course.circle_radius_m"), "{e}");
+    }
 }

@@ -227,12 +227,7 @@ pub fn run_variant_with(
         files.push(png);
         if cfg.drives_in_the_plane() {
             let png = format!("{}-top.png", run.variant);
-            let mut course = cfg.course.as_ref().map(|c| c.waypoints_m.clone());
-            if let (Some(w), Some(c)) = (&mut course, &cfg.course) {
-                if c.closed {
-                    w.extend(c.waypoints_m.first().copied());
-                }
-            }
+            let course = cfg.course.as_ref().map(|c| c.outline());
             plots::top_down_plot(
                 &dir.join(&png),
                 &format!("{} / {} from above", scenario.name, run.variant),

@@ -43,6 +43,8 @@ struct Part {
     /// Largest |pitch| and |roll| that pass, deg.
     pitch_limit: f64,
     roll_limit: f64,
+    /// Largest path RMS error that passes, m (courses only).
+    path_limit_m: f64,
 }
 
 macro_rules! part {
@@ -56,6 +58,13 @@ macro_rules! part {
             )),
             pitch_limit: $pitch,
             roll_limit: $roll,
+            path_limit_m: f64::INFINITY,
+        }
+    };
+    ($name:literal, $pitch:expr, $roll:expr, $path:expr) => {
+        Part {
+            path_limit_m: $path,
+            ..part!($name, $pitch, $roll)
         }
     };
 }
@@ -82,6 +91,8 @@ fn parts() -> Vec<Part> {
         part!("skyhook-estimator", 0.5, 0.5),
         part!("skyhook-slope", 0.5, 90.0),
         part!("skyhook-payload", 0.5, 0.5),
+        part!("turning-flat", 1.0, 1.0, 0.1),
+        part!("turning-terrain-2", 1.0, 1.0, 0.1),
     ]
 }
 
@@ -93,7 +104,14 @@ fn verdict(r: &RunResult, part: &Part) -> Option<String> {
     }
     let mut why = Vec::new();
     if !m.terrain_crossed {
-        why.push("ended before every wheel left the terrain".to_string());
+        why.push(if m.path_rms_error_m.is_some() {
+            "the lap not finished".to_string()
+        } else {
+            "ended before every wheel left the terrain".to_string()
+        });
+    }
+    if let Some(e) = m.path_rms_error_m.filter(|&e| e > part.path_limit_m) {
+        why.push(format!("path RMS error {e:.2} m"));
     }
     if m.max_abs_pitch_deg > part.pitch_limit {
         why.push(format!("pitch {:.2} deg", m.max_abs_pitch_deg));
@@ -130,6 +148,9 @@ fn limits(r: &RunResult) -> String {
         if peak >= 0.999 * limit {
             v.push(format!("{name} at peak"));
         }
+    }
+    if m.time_at_peak_torque_s > 0.0 {
+        v.push(format!("{:.2} s at peak", m.time_at_peak_torque_s));
     }
     if m.liftoffs > 0 {
         v.push(format!(
@@ -251,6 +272,94 @@ fn speed_text(best: Option<SpeedPoint>) -> String {
 }
 
 /// Whether a sweep is a map: the speed and one other field, several speeds per value of it.
+/// The swept fields of a turning part.
+const RADIUS: &str = "course.circle_radius_m";
+const COURSE_SPEED: &str = "course.speed_m_s";
+
+/// A point's value of `field`.
+fn value_of(p: &Point, field: &str) -> Option<f64> {
+    p.values
+        .iter()
+        .find(|(k, _)| k == field)
+        .and_then(|(_, x)| as_number(x))
+}
+
+/// The turning map: per variant, radius (rows) by speed (columns), each cell `ok` with its max
+/// |roll| or what failed, and the smallest radius passed at each speed (every larger radius
+/// passing too).
+fn turning_map(o: &SweepOutcome, part: &Part, summary: &mut String) -> String {
+    let mut out = String::new();
+    let values = |field: &str| {
+        let mut v: Vec<f64> = o
+            .rows
+            .iter()
+            .filter_map(|(p, _, _)| value_of(p, field))
+            .collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (radii, speeds) = (values(RADIUS), values(COURSE_SPEED));
+    let mut variants: Vec<&String> = Vec::new();
+    for (_, v, _) in &o.rows {
+        if !variants.contains(&v) {
+            variants.push(v);
+        }
+    }
+    for v in variants {
+        let cell = |r: f64, s: f64| {
+            o.rows.iter().find(|(p, vv, _)| {
+                vv == v
+                    && value_of(p, RADIUS).is_some_and(|x| x.to_bits() == r.to_bits())
+                    && value_of(p, COURSE_SPEED).is_some_and(|x| x.to_bits() == s.to_bits())
+            })
+        };
+        let _ = writeln!(out, "\nMap, `{v}`: radius (rows) by speed (columns); `ok` with max |roll|, or what failed.\n");
+        let _ = write!(out, "| radius m |");
+        for s in &speeds {
+            let _ = write!(out, " {s} m/s |");
+        }
+        let _ = writeln!(out, "\n|{}", "---|".repeat(speeds.len() + 1));
+        for &r in &radii {
+            let _ = write!(out, "| {r} |");
+            for &s in &speeds {
+                let text = match cell(r, s) {
+                    Some((_, _, run)) => match verdict(run, part) {
+                        None => format!("ok {:.2} deg", run.metrics.max_abs_roll_deg),
+                        Some(why) => format!("**{why}**"),
+                    },
+                    None => String::new(),
+                };
+                let _ = write!(out, " {text} |");
+            }
+            let _ = writeln!(out);
+        }
+        let mut smallest = Vec::new();
+        for &s in &speeds {
+            // the smallest radius with it and every larger radius passing
+            let mut best = None;
+            for &r in radii.iter().rev() {
+                match cell(r, s) {
+                    Some((_, _, run)) if verdict(run, part).is_none() => best = Some(r),
+                    _ => break,
+                }
+            }
+            smallest.push(match best {
+                Some(r) => format!("{s} m/s: {r} m"),
+                None => format!("{s} m/s: none"),
+            });
+        }
+        let text = smallest.join(", ");
+        let _ = writeln!(out, "\nSmallest radius passed, `{v}`: {text}.");
+        let _ = writeln!(
+            summary,
+            "- `{}`, `{v}`: smallest radius passed at each speed: {text}.",
+            part.name
+        );
+    }
+    out
+}
+
 fn is_map(o: &SweepOutcome, part: &Part) -> bool {
     o.fields.len() == 2
         && o.fields.iter().any(|f| f == SPEED)
@@ -505,9 +614,12 @@ pub fn run(args: &StudyOptions) -> Result<StudyOutput, Error> {
         }
         runs += o.rows.len();
         let _ = writeln!(sections, "\n## {}\n\n{}\n", part.name, o.description);
-        let _ = writeln!(sections, "Sweep file: `scenarios/sweeps/study/{}.toml`; {} runs in {:.1} s; data: [{}/runs.csv]({}/runs.csv). Pass: completed, max |pitch| <= {} deg{}.\n", part.name, o.rows.len(), o.wall_s, part.name, part.name, part.pitch_limit, if part.roll_limit < 90.0 { format!(", max |roll| <= {} deg", part.roll_limit) } else { String::new() });
+        let _ = writeln!(sections, "Sweep file: `scenarios/sweeps/study/{}.toml`; {} runs in {:.1} s; data: [{}/runs.csv]({}/runs.csv). Pass: completed, max |pitch| <= {} deg{}{}.\n", part.name, o.rows.len(), o.wall_s, part.name, part.name, part.pitch_limit, if part.roll_limit < 90.0 { format!(", max |roll| <= {} deg", part.roll_limit) } else { String::new() }, if part.path_limit_m.is_finite() { format!(", the lap finished with path RMS error <= {} m", part.path_limit_m) } else { String::new() });
         let map = is_map(&o, &part);
-        if map {
+        if o.fields.iter().any(|f| f == RADIUS) && o.fields.iter().any(|f| f == COURSE_SPEED) {
+            sections.push_str(&turning_map(&o, &part, &mut summary));
+            let _ = writeln!(sections, "\nEvery run:\n");
+        } else if map {
             sections.push_str(&speed_map(&o, &part, &dir, &mut summary));
             let _ = writeln!(sections, "\nEvery run:\n");
         }
@@ -610,6 +722,79 @@ mod tests {
         }
     }
 
+    /// The turning map: a cell fails on the path error or the roll; the smallest radius at a
+    /// speed needs every larger radius to pass too.
+    #[test]
+    fn the_turning_map_names_what_failed_and_the_smallest_radius() {
+        let mut rows = Vec::new();
+        // (radius, speed, path RMS error, roll)
+        let cases = [
+            (1.0, 0.5, 0.5, 0.2),
+            (2.0, 0.5, 0.05, 0.2),
+            (3.0, 0.5, 0.05, 0.3),
+            (1.0, 1.0, 0.05, 0.3),
+            (2.0, 1.0, 0.05, 1.5),
+            (3.0, 1.0, 0.05, 0.4),
+        ];
+        for (i, (r, s, e, roll)) in cases.into_iter().enumerate() {
+            let point = Point {
+                index: i,
+                values: vec![
+                    (RADIUS.into(), toml::Value::Float(r)),
+                    (COURSE_SPEED.into(), toml::Value::Float(s)),
+                ],
+            };
+            let result = RunResult {
+                variant: "v".into(),
+                outcome: "completed",
+                failure: None,
+                failure_time_s: None,
+                uses_ground_truth: false,
+                metrics: crate::record::Metrics {
+                    max_abs_roll_deg: roll,
+                    path_rms_error_m: Some(e),
+                    min_stand_height_m: 0.3,
+                    max_stand_height_m: 0.35,
+                    terrain_crossed: true,
+                    ..Default::default()
+                },
+                files: Vec::new(),
+            };
+            rows.push((point, "v".to_string(), result));
+        }
+        let o = SweepOutcome {
+            stem: "turning".into(),
+            description: String::new(),
+            fields: vec![RADIUS.into(), COURSE_SPEED.into()],
+            rows,
+            wall_s: 1.0,
+            threads: 1,
+            csv_path: PathBuf::new(),
+            plots: Vec::new(),
+        };
+        let part = Part {
+            name: "turning",
+            text: "",
+            pitch_limit: 1.0,
+            roll_limit: 1.0,
+            path_limit_m: 0.1,
+        };
+        let mut summary = String::new();
+        let text = turning_map(&o, &part, &mut summary);
+        let row = |r: &str| {
+            text.lines()
+                .find(|l| l.starts_with(&format!("| {r} |")))
+                .unwrap_or_default()
+                .to_string()
+        };
+        assert!(row("1").contains("**path RMS error 0.50 m**"), "{text}");
+        assert!(row("1").contains("ok 0.30 deg"), "{text}");
+        assert!(row("2").contains("**roll 1.50 deg**"), "{text}");
+        // at 1 m/s radius 1 passes but 2 does not: the smallest radius is 3
+        assert!(text.contains("0.5 m/s: 2 m, 1 m/s: 3 m"), "{text}");
+        assert!(summary.contains("`turning`, `v`"), "{summary}");
+    }
+
     /// The map's tables: one row per hip position, bold where it fails, and the fastest pass
     /// per row; the summary names each variant's best row.
     #[test]
@@ -620,6 +805,7 @@ mod tests {
             text: "",
             pitch_limit: 0.5,
             roll_limit: 90.0,
+            path_limit_m: f64::INFINITY,
         };
         assert!(is_map(&o, &part));
         let dir = tempfile::tempdir().unwrap();

@@ -378,10 +378,7 @@ impl McapLog {
         let above = |x: f64, y: f64| v3(x, y, ground.height_at(x, y) + 0.02);
         // the line follows the ground: points every 0.1 m along each segment
         let mut points = Vec::new();
-        let mut corners: Vec<[f64; 2]> = course.waypoints_m.clone();
-        if course.closed {
-            corners.extend(course.waypoints_m.first().copied());
-        }
+        let corners = course.outline();
         for w in corners.windows(2) {
             let (a, b) = (w[0], w[1]);
             let n = ((b[0] - a[0]).hypot(b[1] - a[1]) / 0.1).ceil().max(1.0) as usize;
@@ -401,7 +398,7 @@ impl McapLog {
                    "scale_invariant": false, "points": points,
                    "color": color(0.1, 0.4, 1.0, 1.0), "colors": [], "indices": []}),
         );
-        for w in &course.waypoints_m {
+        for w in course.waypoints().iter() {
             push(
                 &mut e,
                 "spheres",
