@@ -4,7 +4,7 @@ use crate::io::{Command, LegSensors, LegTorques, Sensors, Setpoint, Status};
 use crate::motor::limit_leg;
 use crate::{posture, skyhook, steering, vmc};
 use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
-use wlv_kin::{JointAngles, LegId, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry};
+use wlv_kin::{JointAngles, LegId, LegVector, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry};
 
 /// What the controller computed for one leg in its last step (for logging and plots).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -62,6 +62,8 @@ pub struct ControllerState<T> {
     pub wheel_speed_target_rad_s: T,
     /// The steering's yaw-rate integral, m/s of wheel speed difference.
     pub yaw_integral_m_s: T,
+    /// The wheels' inset in a turn, m (`SteeringGains::turn_inset_m`).
+    pub turn_inset_m: T,
     /// Skyhook integrators of each hip's tilt error, N (up on the hip).
     pub skyhook_integral_n: [T; 4],
     /// Joint-servo integrators of [`Mode::Position`] (hip, knee per leg), N m.
@@ -197,11 +199,12 @@ impl<T: Real> Controller<T> {
         // the posture for the leg-vector calculator, and its leg vectors (Eq 2-8; the inputs
         // are finite here, so this cannot fail)
         let posture = self.posture(sp, &m, &mut status, &mut diag);
-        let vectors = self
+        let mut vectors = self
             .params
             .geometry
             .leg_vectors(posture)
             .unwrap_or_default();
+        self.inset_wheels(sp, s.dt_s, &mut vectors);
         // the skyhook's vertical forces, the wheels' speed targets
         let sky_force = self.skyhook_forces(s, sp, &m);
         let wheel_targets = self.wheel_targets(s, sp, &mut diag);
@@ -227,6 +230,20 @@ impl<T: Real> Controller<T> {
         status.time_over_continuous_s = self.state.time_over_continuous_s;
         self.state.diagnostics = diag;
         Command { legs, status }
+    }
+
+    /// In a turn, the wheels pulled in towards the body's middle (a shorter wheelbase); nothing
+    /// (and no cost) while the inset is off and zero.
+    #[inline]
+    fn inset_wheels(&mut self, sp: &Setpoint<T>, dt: T, vectors: &mut [LegVector<T>; 4]) {
+        let gains = &self.params.steering;
+        if !sp.yaw_control && self.state.turn_inset_m == T::ZERO {
+            return;
+        }
+        let inset = gains.inset(&mut self.state.turn_inset_m, sp, dt);
+        for (v, leg) in vectors.iter_mut().zip(LegId::ALL) {
+            v.in_hip_m.x += if leg.is_front() { -inset } else { inset };
+        }
     }
 
     /// The joints as measured, the stand height they give with the IMU's attitude, and the
@@ -366,11 +383,19 @@ impl<T: Real> Controller<T> {
         }
         let yaw_rate = steering::world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
         let saturated = st.last_valid.status.torque_limited & WHEEL_MOTORS != 0;
+        // the wheels' half wheelbase now (pulled in by the inset) over the hips'
+        let half_base = (g.hip_front_x_m - g.hip_rear_x_m) / T::from_f64(2.0);
+        let share = if half_base > T::ZERO {
+            ((half_base - st.turn_inset_m) / half_base).clamp_to(T::ZERO, T::ONE)
+        } else {
+            T::ONE
+        };
         let d = p.steering.differential(
             &mut st.yaw_integral_m_s,
             sp,
             yaw_rate,
             g.hip_y_m + g.wheel_outboard_m,
+            share,
             saturated,
             s.dt_s,
         );

@@ -149,6 +149,15 @@ pub struct SteeringGains<T> {
     pub feedforward: T,
     /// Largest |difference|, m/s (the integral is held within it too). Default 1.5.
     pub max_differential_m_s: T,
+    /// How far the legs pull the wheels in towards the body's middle (front wheels back, rear
+    /// wheels forward) in a turn, m: a shorter wheelbase lowers the skid-steer resistance
+    /// (`tan(phi) = b / a`) and the body's twist. 0: off. Default 0.15 (see docs/steering.md).
+    pub turn_inset_m: T,
+    /// The |yaw rate| asked at which the whole inset applies (less in proportion below), rad/s.
+    /// Default 0.5.
+    pub inset_full_rate_rad_s: T,
+    /// How fast the inset may change, m/s. Default 0.3.
+    pub inset_rate_m_s: T,
 }
 
 impl<T: Real> Default for SteeringGains<T> {
@@ -159,6 +168,9 @@ impl<T: Real> Default for SteeringGains<T> {
             ki_m_s_per_rad: f(20.0),
             feedforward: f(3.6),
             max_differential_m_s: f(1.5),
+            turn_inset_m: f(0.15),
+            inset_full_rate_rad_s: f(0.5),
+            inset_rate_m_s: f(0.3),
         }
     }
 }
@@ -549,6 +561,24 @@ impl<T: Real> SteeringGains<T> {
             self.max_differential_m_s,
             self.max_differential_m_s > z && self.max_differential_m_s <= T::from_f64(20.0),
             "0 < limit <= 20 m/s",
+        )?;
+        check(
+            "steering.turn_inset_m",
+            self.turn_inset_m,
+            self.turn_inset_m >= z && self.turn_inset_m <= T::from_f64(0.3),
+            "0..0.3 m",
+        )?;
+        check(
+            "steering.inset_full_rate_rad_s",
+            self.inset_full_rate_rad_s,
+            self.inset_full_rate_rad_s > z && self.inset_full_rate_rad_s <= T::from_f64(10.0),
+            "0 < rate <= 10 rad/s",
+        )?;
+        check(
+            "steering.inset_rate_m_s",
+            self.inset_rate_m_s,
+            self.inset_rate_m_s > z && self.inset_rate_m_s <= T::from_f64(5.0),
+            "0 < rate <= 5 m/s",
         )
     }
 }

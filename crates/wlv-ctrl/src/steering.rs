@@ -27,12 +27,18 @@ impl<T: Real> SteeringGains<T> {
     /// torque-speed line: more difference would not turn faster) and held within
     /// `max_differential_m_s`; without `yaw_control` the difference and the integral are zero.
     #[inline]
+    ///
+    /// `wheelbase_share` is the wheels' half wheelbase now over the hips' (below 1 while the
+    /// legs pull the wheels in): the slip part of the feed-forward, `a^2 / b^2`, scales with
+    /// its square.
+    #[allow(clippy::too_many_arguments)]
     pub fn differential(
         &self,
         integral_m_s: &mut T,
         sp: &Setpoint<T>,
         yaw_rate_rad_s: T,
         half_track_m: T,
+        wheelbase_share: T,
         saturated: bool,
         dt: T,
     ) -> T {
@@ -46,8 +52,25 @@ impl<T: Real> SteeringGains<T> {
             *integral_m_s =
                 (*integral_m_s + self.ki_m_s_per_rad * error * dt).clamp_to(-limit, limit);
         }
-        let feedforward = self.feedforward * half_track_m * sp.yaw_rate_rad_s;
+        let slip = (self.feedforward - T::ONE) * wheelbase_share * wheelbase_share;
+        let feedforward = (T::ONE + slip) * half_track_m * sp.yaw_rate_rad_s;
         (feedforward + self.kp_m_s_per_rad_s * error + *integral_m_s).clamp_to(-limit, limit)
+    }
+
+    /// The wheels' inset towards the body's middle, m, moved from `*inset_m` towards
+    /// `turn_inset_m * min(1, |yaw rate asked| / inset_full_rate_rad_s)` at `inset_rate_m_s`
+    /// (towards zero without yaw control).
+    #[inline]
+    pub fn inset(&self, inset_m: &mut T, sp: &Setpoint<T>, dt: T) -> T {
+        let share = if sp.yaw_control && self.inset_full_rate_rad_s > T::ZERO {
+            (sp.yaw_rate_rad_s.abs() / self.inset_full_rate_rad_s).clamp_to(T::ZERO, T::ONE)
+        } else {
+            T::ZERO
+        };
+        let step = self.inset_rate_m_s * dt;
+        let want = self.turn_inset_m * share;
+        *inset_m = want.clamp_to(*inset_m - step, *inset_m + step);
+        *inset_m
     }
 }
 
@@ -61,6 +84,9 @@ mod tests {
             ki_m_s_per_rad: 2.0,
             feedforward: 1.5,
             max_differential_m_s: 1.0,
+            turn_inset_m: 0.1,
+            inset_full_rate_rad_s: 0.5,
+            inset_rate_m_s: 0.2,
         }
     }
 
@@ -89,22 +115,49 @@ mod tests {
         let g = gains();
         let mut i = 0.0;
         // asked 1 rad/s, turning at 0.6: 1.5 * 0.2 * 1 + 0.5 * 0.4 + 2 * 0.4 * 0.01
-        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, false, 0.01);
+        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, 1.0, false, 0.01);
         assert!((i - 0.008).abs() < 1e-12);
         assert!((d - (0.3 + 0.2 + 0.008)).abs() < 1e-12);
-        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, true, 0.01);
+        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, 1.0, true, 0.01);
         assert!((i - 0.008).abs() < 1e-12);
         assert!((d - 0.508).abs() < 1e-12);
+        // the wheels pulled in to half the wheelbase: a quarter of the slip part
+        let mut j = 0.0;
+        let d = g.differential(&mut j, &turning(1.0), 1.0, 0.2, 0.5, false, 0.01);
+        assert!((d - (1.0 + 0.5 * 0.25) * 0.2).abs() < 1e-12, "{d}");
         // held within the limit
         let mut i = 0.0;
         assert_eq!(
-            g.differential(&mut i, &turning(10.0), 0.0, 0.2, false, 1.0),
+            g.differential(&mut i, &turning(10.0), 0.0, 0.2, 1.0, false, 1.0),
             1.0
         );
         assert_eq!(i, 1.0);
         // turning right is the other sign
         let mut i = 0.0;
-        assert!(g.differential(&mut i, &turning(-1.0), 0.0, 0.2, false, 0.01) < 0.0);
+        assert!(g.differential(&mut i, &turning(-1.0), 0.0, 0.2, 1.0, false, 0.01) < 0.0);
+    }
+
+    #[test]
+    fn the_inset_follows_the_asked_rate_at_its_rate_limit() {
+        let g = gains();
+        let mut inset = 0.0;
+        // half the full rate: half the inset, reached at 0.2 m/s
+        assert!((g.inset(&mut inset, &turning(0.25), 0.1) - 0.02).abs() < 1e-12);
+        for _ in 0..10 {
+            g.inset(&mut inset, &turning(-0.25), 0.1);
+        }
+        assert!((inset - 0.05).abs() < 1e-12);
+        // above the full rate: all of it
+        for _ in 0..10 {
+            g.inset(&mut inset, &turning(2.0), 0.1);
+        }
+        assert!((inset - 0.1).abs() < 1e-12);
+        // without yaw control it goes back, at the same rate
+        let straight = Setpoint {
+            yaw_control: false,
+            ..turning(1.0)
+        };
+        assert!((g.inset(&mut inset, &straight, 0.1) - 0.08).abs() < 1e-12);
     }
 
     #[test]
@@ -115,7 +168,7 @@ mod tests {
             yaw_control: false,
             ..turning(1.0)
         };
-        assert_eq!(g.differential(&mut i, &sp, 0.0, 0.2, false, 0.01), 0.0);
+        assert_eq!(g.differential(&mut i, &sp, 0.0, 0.2, 1.0, false, 0.01), 0.0);
         assert_eq!(i, 0.0);
     }
 }
