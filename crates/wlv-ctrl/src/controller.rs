@@ -233,7 +233,7 @@ impl<T: Real> Controller<T> {
     }
 
     /// In a turn, the wheels pulled in towards the body's middle (a shorter wheelbase); nothing
-    /// (and no cost) while the inset is off and zero.
+    /// (and no cost) without yaw control once the inset is back at zero.
     #[inline]
     fn inset_wheels(&mut self, sp: &Setpoint<T>, dt: T, vectors: &mut [LegVector<T>; 4]) {
         let gains = &self.params.steering;
