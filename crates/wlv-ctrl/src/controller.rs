@@ -4,7 +4,9 @@ use crate::io::{Command, LegSensors, LegTorques, Sensors, Setpoint, Status};
 use crate::motor::limit_leg;
 use crate::{posture, skyhook, steering, vmc};
 use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
-use wlv_kin::{JointAngles, LegId, LegVector, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry};
+use wlv_kin::{
+    IkLimits, JointAngles, LegId, LegVector, Mat2, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry,
+};
 
 /// What the controller computed for one leg in its last step (for logging and plots).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -96,6 +98,29 @@ pub struct ControllerState<T> {
 pub struct Controller<T> {
     params: Params<T>,
     state: ControllerState<T>,
+    derived: Derived<T>,
+}
+
+/// What follows from the parameters alone, computed once in [`Controller::new`] rather than
+/// every step.
+#[derive(Clone, Copy, Debug)]
+struct Derived<T> {
+    /// The nominal wheel points on the construction plane (Eq 2-4).
+    wheel_points: [Vec3<T>; 4],
+    /// The clamping IK's margin and knee-cosine range.
+    ik_limits: IkLimits<T>,
+    /// The IK compensation gain, N m/rad.
+    ik_comp_kp_nm_per_rad: T,
+}
+
+impl<T: Real> Derived<T> {
+    fn of(p: &Params<T>) -> Self {
+        Self {
+            wheel_points: p.geometry.nominal_wheel_points(),
+            ik_limits: IkLimits::new(p.ik_margin_rad),
+            ik_comp_kp_nm_per_rad: p.ik_comp_kp_nm_per_rad(),
+        }
+    }
 }
 
 fn sensors_finite<T: Real>(s: &Sensors<T>) -> bool {
@@ -131,6 +156,7 @@ impl<T: Real> Controller<T> {
     pub fn new(params: Params<T>) -> Result<Self, ParamError<T>> {
         params.validate()?;
         Ok(Self {
+            derived: Derived::of(&params),
             params,
             state: ControllerState::default(),
         })
@@ -202,7 +228,7 @@ impl<T: Real> Controller<T> {
         let mut vectors = self
             .params
             .geometry
-            .leg_vectors(posture)
+            .leg_vectors_to(posture, &self.derived.wheel_points)
             .unwrap_or_default();
         self.inset_wheels(sp, s.dt_s, &mut vectors);
         // the skyhook's vertical forces, the wheels' speed targets
@@ -259,11 +285,18 @@ impl<T: Real> Controller<T> {
         let mut q = [JointAngles::default(); 4];
         let mut q_dot = [JointAngles::default(); 4];
         measured_joints(s, &mut q, &mut q_dot);
+        // each leg's wheel centre and Jacobian, from one set of sines and cosines for the step
+        let links = g.links();
+        let mut wheel_m = [Vec2::default(); 4];
+        let mut jacobian = [Mat2::default(); 4];
+        for ((w, j), qi) in wheel_m.iter_mut().zip(jacobian.iter_mut()).zip(q.iter()) {
+            (*w, *j) = links.wheel_and_jacobian(*qi);
+        }
         let attitude = s.imu.attitude;
         let level_from_body =
             wlv_kin::Attitude::new(attitude.roll_rad, attitude.pitch_rad, T::ZERO)
                 .world_from_body();
-        let stand_height = stand_height(g, &level_from_body, &q);
+        let stand_height = stand_height(g, &level_from_body, &wheel_m);
         diag.measured_stand_height_m = stand_height;
         let vertical = self.params.estimator.estimate(
             &mut self.state.vertical,
@@ -277,6 +310,8 @@ impl<T: Real> Controller<T> {
         Measurement {
             q,
             q_dot,
+            wheel_m,
+            jacobian,
             roll_rad: attitude.roll_rad,
             pitch_rad: attitude.pitch_rad,
             level_from_body,
@@ -428,11 +463,17 @@ impl<T: Real> Controller<T> {
         let g = &p.geometry;
         let links = g.links();
         let dt = m.dt;
-        let (qi, qdi) = match (m.q.get(i), m.q_dot.get(i)) {
-            (Some(q), Some(qd)) => (*q, *qd),
+        let (qi, qdi, measured, jacobian) = match (
+            m.q.get(i),
+            m.q_dot.get(i),
+            m.wheel_m.get(i),
+            m.jacobian.get(i),
+        ) {
+            (Some(q), Some(qd), Some(w), Some(j)) => (*q, *qd, *w, *j),
             _ => return LegTorques::default(),
         };
-        let (q_des, target) = match links.ik_clamped(leg.branch(), cmd.vector, p.ik_margin_rad) {
+        let ik = links.ik_clamped_within(leg.branch(), cmd.vector, &self.derived.ik_limits);
+        let (q_des, target) = match ik {
             Ok(c) => {
                 if c.clamped {
                     status.ik_clamped |= 1 << i;
@@ -444,8 +485,7 @@ impl<T: Real> Controller<T> {
                 links.wheel_in_hip(g.default_angles(leg)),
             ),
         };
-        let measured = links.wheel_in_hip(qi);
-        let velocity = links.wheel_velocity_in_hip(qi, qdi);
+        let velocity = jacobian.mul_vec(Vec2::new(qdi.hip_rad, qdi.knee_rad));
         d.desired_m = target;
         d.measured_m = measured;
         d.desired_angles = q_des;
@@ -462,16 +502,16 @@ impl<T: Real> Controller<T> {
                 let fx = vmc::forward_force(&p.vmc, target, measured, velocity);
                 let fz = cmd.sky_force_n + p.skyhook.leg_kdz * velocity.y;
                 d.virtual_force_n = Vec2::new(fx, fz);
-                vmc::joint_torques(&links, qi, d.virtual_force_n)
+                vmc::joint_torques(&jacobian, d.virtual_force_n)
             }
             Mode::Vmc | Mode::VmcIk | Mode::GroundRelative | Mode::Attitude => {
                 d.virtual_force_n = vmc::virtual_force(&p.vmc, target, measured, velocity);
-                let tau = vmc::joint_torques(&links, qi, d.virtual_force_n);
+                let tau = vmc::joint_torques(&jacobian, d.virtual_force_n);
                 // 6.3: inverse-kinematics compensation
                 let kp = if p.mode == Mode::Vmc {
                     T::ZERO
                 } else {
-                    p.ik_comp_kp_nm_per_rad()
+                    self.derived.ik_comp_kp_nm_per_rad
                 };
                 vmc::ik_compensation(tau, kp, q_des, qi)
             }
@@ -510,6 +550,10 @@ const WHEEL_MOTORS: u16 = 0b100_100_100_100;
 struct Measurement<T> {
     q: [JointAngles<T>; 4],
     q_dot: [JointAngles<T>; 4],
+    /// Each wheel centre in its hip frame (FK of the encoders), m.
+    wheel_m: [Vec2<T>; 4],
+    /// Each leg's Jacobian at the encoders' angles (Eq 4-9).
+    jacobian: [Mat2<T>; 4],
     /// The IMU's roll and pitch, rad.
     roll_rad: T,
     pitch_rad: T,
@@ -552,11 +596,11 @@ fn measured_joints<T: Real>(
 fn stand_height<T: Real>(
     g: &VehicleGeometry<T>,
     level_from_body: &Mat3<T>,
-    q: &[JointAngles<T>; 4],
+    wheel_in_hip: &[Vec2<T>; 4],
 ) -> T {
     let mut mean_z = T::ZERO;
-    for (leg, qi) in LegId::ALL.iter().zip(q.iter()) {
-        mean_z += (*level_from_body * g.wheel_in_body(*leg, *qi)).z;
+    for (leg, w) in LegId::ALL.iter().zip(wheel_in_hip.iter()) {
+        mean_z += (*level_from_body * g.hip_to_body(*leg, *w)).z;
     }
     -mean_z / T::from_f64(4.0)
 }

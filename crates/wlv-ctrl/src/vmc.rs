@@ -3,7 +3,7 @@
 //! and the inverse-kinematics compensation of 6.3.
 
 use crate::VmcGains;
-use wlv_kin::{JointAngles, LegLinks, Real, Vec2};
+use wlv_kin::{JointAngles, Mat2, Real, Vec2};
 
 /// The virtual force on the wheel, Eq 4-6 and 4-7, as the thesis writes it: x forward, z *up*
 /// (z = -y of the hip frame). The desired velocities are zero: differentiating the virtual
@@ -35,15 +35,13 @@ pub(crate) fn forward_force<T: Real>(
 }
 
 /// Joint torques of a virtual force given with z up (Eq 4-10: `J^T` of the force in the hip
-/// frame's (x, down)).
+/// frame's (x, down)), with the leg's Jacobian at its measured angles.
 #[inline]
-pub(crate) fn joint_torques<T: Real>(
-    links: &LegLinks<T>,
-    q: JointAngles<T>,
-    force_z_up: Vec2<T>,
-) -> (T, T) {
-    let tau = links.joint_torques(q, Vec2::new(force_z_up.x, -force_z_up.y));
-    (tau.hip_nm, tau.knee_nm)
+pub(crate) fn joint_torques<T: Real>(jacobian: &Mat2<T>, force_z_up: Vec2<T>) -> (T, T) {
+    let tau = jacobian
+        .transpose()
+        .mul_vec(Vec2::new(force_z_up.x, -force_z_up.y));
+    (tau.x, tau.y)
 }
 
 /// 6.3's inverse-kinematics compensation added to a leg's torques: `tau += kp (q_des - q)`.
@@ -84,7 +82,7 @@ mod tests {
         let f = Vec2::new(20.0, 100.0);
         let by_hand = links.joint_torques(q, Vec2::new(20.0, -100.0));
         assert_eq!(
-            joint_torques(&links, q, f),
+            joint_torques(&links.jacobian(q), f),
             (by_hand.hip_nm, by_hand.knee_nm)
         );
     }

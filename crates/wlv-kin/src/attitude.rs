@@ -48,7 +48,12 @@ impl<T: Real> Attitude<T> {
     pub fn world_from_body(self) -> Mat3<T> {
         let (sr, cr) = self.roll_rad.sin_cos();
         let (sp, cp) = self.pitch_rad.sin_cos();
-        let (sy, cy) = self.yaw_rad.sin_cos();
+        // level frames (yaw 0) are most of the calls: sin_cos(0) is exactly (0, 1)
+        let (sy, cy) = if self.yaw_rad == T::ZERO {
+            (T::ZERO, T::ONE)
+        } else {
+            self.yaw_rad.sin_cos()
+        };
         Mat3::from_rows(
             [cy * cp, -sy * cr + cy * sp * sr, sy * sr + cy * sp * cr],
             [sy * cp, cy * cr + sy * sp * sr, -cy * sr + sy * sp * cr],

@@ -1,6 +1,6 @@
 //! Forward kinematics of one leg in its hip frame (Eq 3-11 to 3-13).
 
-use crate::{JointAngles, Real, Vec2};
+use crate::{JointAngles, Mat2, Real, Vec2};
 
 /// The two link lengths of a leg: thigh `l1` (hip to knee) and calf `l2` (knee to wheel centre).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,6 +42,21 @@ impl<T: Real> LegLinks<T> {
             self.thigh_m * c1 + self.calf_m * c12,
             self.thigh_m * s1 + self.calf_m * s12,
         )
+    }
+
+    /// [`LegLinks::wheel_in_hip`] and [`LegLinks::jacobian`] of one pose from one pair of
+    /// sines and cosines (bit for bit the same as the two calls; half the trigonometry).
+    #[inline]
+    pub fn wheel_and_jacobian(self, q: JointAngles<T>) -> (Vec2<T>, Mat2<T>) {
+        let (s1, c1) = q.hip_rad.sin_cos();
+        let (s12, c12) = (q.hip_rad + q.knee_rad).sin_cos();
+        let (l1, l2) = (self.thigh_m, self.calf_m);
+        let wheel = Vec2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12);
+        let jacobian = Mat2::from_rows(
+            [-l1 * s1 - l2 * s12, -l2 * s12],
+            [l1 * c1 + l2 * c12, l2 * c12],
+        );
+        (wheel, jacobian)
     }
 
     /// Knee joint centre in the hip frame (x forward, y down), Eq 3-11.

@@ -139,37 +139,63 @@ impl<T: Real> LegLinks<T> {
     /// nearest point the leg can reach with a margin (the knee kept at least `margin_rad` from
     /// straight and from folded, the hip at least `margin_rad` inside its domain), and the
     /// result says whether it had to. Non-finite targets are still an error.
+    ///
+    /// A controller that calls it every step with the same margin can build the
+    /// [`IkLimits`] once and call [`LegLinks::ik_clamped_within`]: the same answer, bit for
+    /// bit, without the margin's two cosines.
     pub fn ik_clamped(
         self,
         branch: Branch,
         target: Vec2<T>,
         margin_rad: T,
     ) -> Result<ClampedIk<T>, KinError<T>> {
-        if !target.is_finite() || !margin_rad.is_finite() {
+        if !margin_rad.is_finite() {
+            return Err(KinError::NonFinite {
+                leg: None,
+                input: "wheel target",
+            });
+        }
+        self.ik_clamped_within(branch, target, &IkLimits::new(margin_rad))
+    }
+
+    /// [`LegLinks::ik_clamped`] with its margin's limits computed beforehand.
+    pub fn ik_clamped_within(
+        self,
+        branch: Branch,
+        target: Vec2<T>,
+        limits: &IkLimits<T>,
+    ) -> Result<ClampedIk<T>, KinError<T>> {
+        if !target.is_finite() {
             return Err(KinError::NonFinite {
                 leg: None,
                 input: "wheel target",
             });
         }
         let (l1, l2) = (self.thigh_m, self.calf_m);
-        let m = margin_rad.clamp_to(T::ZERO, T::FRAC_PI_2 * T::HALF);
+        let m = limits.margin_rad;
         let r = target.norm();
         let c2_raw = (r * r - l1 * l1 - l2 * l2) / (T::TWO * l1 * l2);
-        let c2 = c2_raw.clamp_to((T::PI - m).cos(), m.cos());
-        let knee = branch.knee_sign::<T>() * (T::ONE - c2 * c2).max_of(T::ZERO).sqrt().atan2(c2);
-        let (sk, ck) = knee.sin_cos();
-        let psi = (l2 * sk).atan2(l1 + l2 * ck);
-        // A target at the hip itself has no direction: keep the hip at mid-domain.
+        // Eq 3-2, 3-3, 3-4: the knee's cosine, sine (the branch's sign) and angle
+        let ck = c2_raw.clamp_to(limits.min_knee_cos, limits.max_knee_cos);
+        let sk = branch.knee_sign::<T>() * (T::ONE - ck * ck).max_of(T::ZERO).sqrt();
+        let knee = sk.atan2(ck);
+        // The hip angle `beta - psi` (Eq 3-6, 3-9, 3-10) as one angle: the target's direction
+        // rotated back by psi, the direction of (l1 + l2 ck, l2 sk) (the algebraic method's
+        // Eq 3-21/3-22). A target at the hip itself has no direction: the hip at mid-domain.
+        let (a, b) = (l1 + l2 * ck, l2 * sk);
         let (h0, h1) = branch.hip_domain::<T>();
-        let beta = if r > T::ZERO {
-            target.y.atan2(target.x)
+        let hip_raw = if r > T::ZERO {
+            wrap_hip((target.y * a - target.x * b).atan2(target.x * a + target.y * b))
         } else {
-            (h0 + h1) * T::HALF + psi
+            wrap_hip((h0 + h1) * T::HALF)
         };
-        let hip_raw = wrap_hip(beta - psi);
         let hip = hip_raw.clamp_to(h0 + m, h1 - m);
         let angles = JointAngles::new(hip, knee);
-        let reached = self.wheel_in_hip(angles);
+        // the wheel centre those angles reach (Eq 3-13), the knee's sine and cosine reused
+        let (s1, c1) = hip.sin_cos();
+        let (s12, c12) = (s1 * ck + c1 * sk, c1 * ck - s1 * sk);
+        let reached = Vec2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12);
+        let c2 = ck;
         let clamped = c2 != c2_raw || hip != hip_raw;
         Ok(ClampedIk {
             angles,
@@ -177,6 +203,29 @@ impl<T: Real> LegLinks<T> {
             clamped,
             miss_m: (reached - target).norm(),
         })
+    }
+}
+
+/// The margin of [`LegLinks::ik_clamped`] and the knee-cosine range it leaves, computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkLimits<T> {
+    /// The margin from straight, folded and the hip domain's edges, rad, within [0, pi/4].
+    pub margin_rad: T,
+    /// cos(pi - margin): the most folded knee allowed.
+    pub min_knee_cos: T,
+    /// cos(margin): the straightest knee allowed.
+    pub max_knee_cos: T,
+}
+
+impl<T: Real> IkLimits<T> {
+    /// The limits of a margin, rad (taken within [0, pi/4]; NaN stays NaN and clamps nothing).
+    pub fn new(margin_rad: T) -> Self {
+        let m = margin_rad.clamp_to(T::ZERO, T::FRAC_PI_2 * T::HALF);
+        Self {
+            margin_rad: m,
+            min_knee_cos: (T::PI - m).cos(),
+            max_knee_cos: m.cos(),
+        }
     }
 }
 

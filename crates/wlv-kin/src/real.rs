@@ -162,6 +162,40 @@ mod fast_trig {
         sincosf_fast(x).1
     }
 
+    /// The square root, correctly rounded. On a 32-bit Arm with a hardware FPU (the `eabihf`
+    /// targets: Cortex-M4F, M7, M33) it is the FPU's `vsqrt.f32` (14 cycles); libm's `sqrtf`
+    /// does it in integer arithmetic there (about 100 instructions, 8 calls a step). IEEE 754
+    /// rounds both to the same bits, so host and MCU still agree bit for bit. This is the only
+    /// `unsafe` in wlv-kin and wlv-ctrl.
+    #[inline]
+    pub fn sqrtf_fast(x: f32) -> f32 {
+        #[cfg(all(target_arch = "arm", target_abi = "eabihf"))]
+        {
+            let bits: u32;
+            // SAFETY: register-only FPU instructions; s0 is saved and restored on the stack
+            // around them (Rust's `sreg` operands need the double-precision `vfp2` feature,
+            // which the single-precision FPU of a Cortex-M4F lacks), nothing else is touched.
+            #[allow(unsafe_code)]
+            unsafe {
+                core::arch::asm!(
+                    "vpush {{s0}}",
+                    "vmov s0, {x}",
+                    "vsqrt.f32 s0, s0",
+                    "vmov {y}, s0",
+                    "vpop {{s0}}",
+                    x = in(reg) x.to_bits(),
+                    y = lateout(reg) bits,
+                    options(pure, readonly, preserves_flags),
+                );
+            }
+            f32::from_bits(bits)
+        }
+        #[cfg(not(all(target_arch = "arm", target_abi = "eabihf")))]
+        {
+            ::libm::sqrtf(x)
+        }
+    }
+
     /// `sqrt(x^2 + y^2)` in f32: libm's `hypotf` works in f64 (soft-float on the M4F, some
     /// 300 instructions). The lengths here are metres and newtons, far from overflow; the
     /// result is within 1 ulp of the exact one.
@@ -170,13 +204,13 @@ mod fast_trig {
         if x.is_infinite() || y.is_infinite() {
             return f32::INFINITY;
         }
-        libm::sqrtf(x * x + y * y)
+        sqrtf_fast(x * x + y * y)
     }
 }
 
 /// libm's functions plus the fast f32 sine and cosine, so the macro below names them alike.
 mod libm {
-    pub use super::fast_trig::{cosf_fast, hypotf_fast, sincosf_fast, sinf_fast};
+    pub use super::fast_trig::{cosf_fast, hypotf_fast, sincosf_fast, sinf_fast, sqrtf_fast};
     pub use ::libm::*;
 }
 
@@ -245,7 +279,7 @@ impl_real!(
     cosf_fast,
     sincosf_fast,
     atan2f,
-    sqrtf,
+    sqrtf_fast,
     acosf,
     fabsf,
     hypotf_fast

@@ -106,7 +106,7 @@ fn main() -> ! {
     for (slot, rec) in results.iter_mut().zip(records) {
         let (sensors, setpoint) = decode_input(core::hint::black_box(&rec));
         let before = cortex_m::peripheral::SYST::get_current();
-        let command = controller.step(&sensors, &setpoint);
+        let command = control_step(&mut controller, &sensors, &setpoint);
         let after = cortex_m::peripheral::SYST::get_current();
         let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
         *slot = encode_output(&command);
@@ -153,6 +153,17 @@ fn main() -> ! {
     loop {
         cortex_m::asm::wfi();
     }
+}
+
+/// One controller step, kept out of line so that a profile (QEMU's `-d exec`) can tell the
+/// step's instructions from the replay loop's.
+#[inline(never)]
+fn control_step(
+    controller: &mut Controller<f32>,
+    sensors: &wlv_ctrl::Sensors<f32>,
+    setpoint: &wlv_ctrl::Setpoint<f32>,
+) -> wlv_ctrl::Command<f32> {
+    controller.step(sensors, setpoint)
 }
 
 /// The top of the stack (cortex-m-rt's `_stack_start`).
