@@ -136,3 +136,97 @@ fn damaged_or_foreign_logs_are_exit_2() {
     let o = wlv(&["replay", dir.path().join("missing.mcap").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
 }
+
+/// A trace exported from a run carries the run's controller: the host's commands on the whole
+/// run's trace (the controller starts fresh where a trace starts) are the outputs the run recorded (here `skyhook-robust` with its inertial estimator, whose gains and
+/// mode differ from the defaults), and `--set` at export changes them.
+#[test]
+fn an_exported_trace_carries_the_runs_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = wlv(&[
+        "run",
+        "../../scenarios/terrain-2.toml",
+        "--variant",
+        "skyhook-robust",
+        "--set",
+        "duration_s=0.6",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--log-controller-io",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let log = out.join("skyhook-robust.mcap");
+    let (records, _) = wlv_cli::replay::read_log(&log).unwrap();
+    let recorded: Vec<String> = records
+        .iter()
+        .map(|(_, _, w)| {
+            w.iter()
+                .map(|w| format!("{w:08x}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect();
+    let commands = |sets: &[&str]| {
+        let trace = dir.path().join("trace.bin");
+        let mut args = vec![
+            "replay",
+            log.to_str().unwrap(),
+            "--export-trace",
+            trace.to_str().unwrap(),
+        ];
+        args.extend_from_slice(sets);
+        let o = wlv(&args);
+        assert!(o.status.success(), "{}", text(&o));
+        let o = wlv(&[
+            "replay",
+            "--trace",
+            trace.to_str().unwrap(),
+            "--print-commands",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| l.splitn(3, ' ').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    let same = commands(&[]);
+    assert_eq!(same.len(), recorded.len());
+    assert!(same == recorded, "the trace's controller is not the run's");
+    let changed = commands(&["--set", "controller.skyhook.kdz=1400"]);
+    assert_eq!(changed.len(), recorded.len());
+    assert!(changed != recorded, "--set at export changed nothing");
+}
+
+/// Every controller parameter survives the trace's words: each number of the parameters (as
+/// serde sees them, so a field the trace forgot shows) set to a value of its own, each flag
+/// flipped, the enums off their defaults.
+#[test]
+fn every_controller_parameter_round_trips_through_a_trace() {
+    use serde_json::Value;
+    use wlv_ctrl::trace::{decode_params, encode_params};
+    fn perturb(v: &mut Value, n: &mut f64) {
+        match v {
+            Value::Number(_) => {
+                *n += 1.0;
+                *v = serde_json::json!(*n * 0.5 + 0.25);
+            }
+            Value::Bool(b) => *b = !*b,
+            Value::Object(m) => m.values_mut().for_each(|x| perturb(x, n)),
+            Value::Array(a) => a.iter_mut().for_each(|x| perturb(x, n)),
+            _ => {}
+        }
+    }
+    let mut v = serde_json::to_value(wlv_ctrl::Params::<f32>::default()).unwrap();
+    let mut n = 0.0;
+    perturb(&mut v, &mut n);
+    v["mode"] = "skyhook".into();
+    v["estimator"]["source"] = "inertial".into();
+    v["max_hold_steps"] = 77.into();
+    let p: wlv_ctrl::Params<f32> = serde_json::from_value(v.clone()).unwrap();
+    assert!(n > 60.0, "only {n} numbers");
+    let back = decode_params(&encode_params(&p)).expect("valid words");
+    assert_eq!(serde_json::to_value(back).unwrap(), v);
+}

@@ -1,4 +1,5 @@
-//! Puts memory.x where the linker finds it, and rebuilds when it or the trace changes.
+//! Puts memory.x where the linker finds it, and picks the trace the image replays: `WLV_TRACE`
+//! (a path) if set, else `trace.bin` beside this file. Rebuilds when either changes.
 use std::{env, fs, path::PathBuf};
 
 fn main() {
@@ -6,5 +7,10 @@ fn main() {
     fs::copy("memory.x", out.join("memory.x")).expect("memory.x");
     println!("cargo:rustc-link-search={}", out.display());
     println!("cargo:rerun-if-changed=memory.x");
-    println!("cargo:rerun-if-changed=trace.bin");
+    let here = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets it"));
+    let trace = env::var_os("WLV_TRACE").map_or_else(|| here.join("trace.bin"), PathBuf::from);
+    let trace = fs::canonicalize(&trace).expect("the trace file (WLV_TRACE or trace.bin)");
+    println!("cargo:rerun-if-env-changed=WLV_TRACE");
+    println!("cargo:rerun-if-changed={}", trace.display());
+    println!("cargo:rustc-env=WLV_TRACE_PATH={}", trace.display());
 }

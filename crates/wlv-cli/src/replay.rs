@@ -6,8 +6,8 @@ use crate::{output, scenario, Error};
 use anyhow::{anyhow, bail, Context, Result};
 use std::path::Path;
 use wlv_ctrl::trace::{
-    decode_input, encode_output, output_is_f32, trace_header, trace_records, INPUT_WORDS,
-    OUTPUT_NAMES, OUTPUT_WORDS,
+    decode_input, encode_output, output_is_f32, trace_header, trace_params, trace_records,
+    INPUT_WORDS, OUTPUT_NAMES, OUTPUT_WORDS,
 };
 use wlv_ctrl::{Controller, Params};
 
@@ -189,23 +189,38 @@ pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
     Ok((records, config))
 }
 
-/// The input records of a firmware trace file.
-pub fn read_trace(trace: &Path) -> Result<Vec<[u32; INPUT_WORDS]>> {
+/// A firmware trace file: the controller's parameters and the input records.
+pub fn read_trace(trace: &Path) -> Result<(Params<f32>, Vec<[u32; INPUT_WORDS]>)> {
     let bytes = std::fs::read(trace).with_context(|| format!("cannot read {}", trace.display()))?;
     let records: Option<Vec<[u32; INPUT_WORDS]>> = trace_records(&bytes).map(Iterator::collect);
-    records.ok_or_else(|| {
+    let not_a_trace = || {
         anyhow!(
-            "{}: not a wlv trace (magic, version or length wrong)",
+            "{}: not a wlv trace of file version {} (magic, version or length wrong)",
+            trace.display(),
+            wlv_ctrl::trace::TRACE_FILE_VERSION
+        )
+    };
+    let records = records.ok_or_else(not_a_trace)?;
+    let params = trace_params(&bytes).ok_or_else(|| {
+        anyhow!(
+            "{}: the parameters' words hold an unknown mode, source or flag",
             trace.display()
         )
-    })
+    })?;
+    Ok((params, records))
+}
+
+/// The controller of a trace's parameters.
+fn trace_controller(trace: &Path, params: Params<f32>) -> Result<Controller<f32>> {
+    Controller::new(params).map_err(|e| anyhow!("{}: parameters: {e}", trace.display()))
 }
 
 /// The host's commands for a trace, in the firmware's `C <step> <words>` format.
 pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
-    let mut c = Controller::new(Params::<f32>::default()).map_err(|e| anyhow!("{e}"))?;
+    let (params, records) = read_trace(trace)?;
+    let mut c = trace_controller(trace, params)?;
     let mut lines = Vec::new();
-    for (i, rec) in read_trace(trace)?.iter().enumerate() {
+    for (i, rec) in records.iter().enumerate() {
         let (s, sp) = decode_input(rec);
         let words: Vec<String> = encode_output(&c.step(&s, &sp))
             .iter()
@@ -216,10 +231,10 @@ pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
     Ok(lines)
 }
 
-/// The host's default controller on a trace against a firmware's output (`C <step> <words>`
-/// lines).
+/// The host's controller (of the trace's parameters) on a trace against a firmware's output
+/// (`C <step> <words>` lines).
 pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
-    let records = read_trace(trace)?;
+    let (params, records) = read_trace(trace)?;
     let text =
         std::fs::read_to_string(fw).with_context(|| format!("cannot read {}", fw.display()))?;
     let mut fw_out = Vec::new();
@@ -247,7 +262,7 @@ pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
             records.len()
         );
     }
-    let mut c = Controller::new(Params::<f32>::default()).map_err(|e| anyhow!("{e}"))?;
+    let mut c = trace_controller(trace, params)?;
     let mut cmp = Comparison::default();
     for (rec, want) in records.iter().zip(&fw_out) {
         let (s, sp) = decode_input(rec);
@@ -256,10 +271,11 @@ pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
     Ok(cmp)
 }
 
-/// Writes the inputs recorded between `from_s` and `to_s` as a firmware trace; returns the
-/// steps and bytes written.
+/// Writes the inputs recorded between `from_s` and `to_s` as a firmware trace, with the run's
+/// controller parameters; returns the steps and bytes written.
 pub fn export_trace(
     records: &[IoRecord],
+    params: &Params<f32>,
     from_s: f64,
     to_s: f64,
     out: &Path,
@@ -277,12 +293,22 @@ pub fn export_trace(
             "no control steps between {from_s} s and {to_s} s"
         )));
     }
-    let mut bytes = trace_header(picked.len() as u32).to_vec();
+    let mut bytes = trace_header(picked.len() as u32, params).to_vec();
     for rec in &picked {
         bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
     }
     output::write_atomic(out, &bytes).map_err(Error::run)?;
     Ok((picked.len(), bytes.len()))
+}
+
+/// The controller parameters of a log's configuration `config`, with `sets` applied (`label`
+/// names it in errors).
+pub fn log_params(config: String, sets: &[String], label: &Path) -> Result<Params<f32>, Error> {
+    let s = scenario::from_text(label, config, sets, None).map_err(Error::input)?;
+    s.runs
+        .first()
+        .map(|r| r.config.controller)
+        .ok_or_else(|| Error::input(anyhow!("no run in the log's configuration")))
 }
 
 /// Feeds the recorded inputs through the run's controller (its configuration `config`, as the
@@ -294,12 +320,7 @@ pub fn replay(
     sets: &[String],
     label: &Path,
 ) -> Result<Comparison, Error> {
-    let s = scenario::from_text(label, config, sets, None).map_err(Error::input)?;
-    let params = s
-        .runs
-        .first()
-        .map(|r| r.config.controller)
-        .ok_or_else(|| Error::input(anyhow!("no run in the log's configuration")))?;
+    let params = log_params(config, sets, label)?;
     let mut c = Controller::new(params).map_err(|e| Error::input(anyhow!("{e}")))?;
     let mut cmp = Comparison::default();
     for (_, input, want) in records {

@@ -1,8 +1,9 @@
 //! The controller's inputs and outputs as 32-bit words, exactly (f32 as its bits): one layout
 //! shared by the simulation's controller-I/O log, `wlv replay`, and the firmware that replays a
-//! recorded trace on the MCU, so that all three compare bit for bit.
+//! recorded trace on the MCU, so that all three compare bit for bit. A trace file also carries
+//! the controller's parameters, so that the MCU runs the same controller as the recorded run.
 
-use crate::{Command, HeightReference, Sensors, Setpoint};
+use crate::{Command, HeightReference, Mode, Params, PidConfig, Sensors, Setpoint, VerticalSource};
 
 /// Words of one input record: the sensors (36) and the set point (8).
 pub const INPUT_WORDS: usize = 44;
@@ -49,10 +50,15 @@ pub const fn output_is_f32(i: usize) -> bool {
 
 /// The 4-byte magic at the start of a trace file.
 pub const TRACE_MAGIC: [u8; 4] = *b"WLVT";
-/// Trace file layout version.
+/// Layout version of the input and output records (the MCAP's `/controller/io` too).
 pub const TRACE_VERSION: u32 = 2;
-/// Bytes of a trace file's header: magic, version, words per record, record count (u32 LE).
-pub const TRACE_HEADER_BYTES: usize = 16;
+/// Layout version of a trace file: 3 added the parameters.
+pub const TRACE_FILE_VERSION: u32 = 3;
+/// Words of the parameters ([`encode_params`]).
+pub const PARAM_WORDS: usize = 71;
+/// Bytes of a trace file's header: magic, file version, record layout version, words per
+/// record, record count, words of parameters (u32 LE), then the parameters.
+pub const TRACE_HEADER_BYTES: usize = 24 + 4 * PARAM_WORDS;
 
 /// Whether input word `i` holds an f32 (the others: `has_velocity` 12, `has_height` 14, the
 /// height reference 39 and `yaw_control` 43, as 0 or 1).
@@ -185,34 +191,254 @@ pub fn encode_output(c: &Command<f32>) -> [u32; OUTPUT_WORDS] {
     w
 }
 
-/// The header of a trace file of `count` input records.
-pub fn trace_header(count: u32) -> [u8; TRACE_HEADER_BYTES] {
+/// One parameter field, as [`visit_params`] hands it over.
+enum Field<'a> {
+    F32(&'a mut f32),
+    Bool(&'a mut bool),
+    U32(&'a mut u32),
+    Mode(&'a mut Mode),
+    Source(&'a mut VerticalSource),
+}
+
+/// A PID's five gains and limits.
+fn visit_pid(c: &mut PidConfig<f32>, v: &mut impl FnMut(Field<'_>)) {
+    for x in [
+        &mut c.kp,
+        &mut c.ki,
+        &mut c.kd,
+        &mut c.d_filter_hz,
+        &mut c.output_limit,
+    ] {
+        v(Field::F32(x));
+    }
+}
+
+/// Every field of `p`, once each, in the order of the words.
+fn visit_params(p: &mut Params<f32>, v: &mut impl FnMut(Field<'_>)) {
+    use Field::{Bool, F32, U32};
+    let g = &mut p.geometry;
+    for x in [
+        &mut g.thigh_length_m,
+        &mut g.calf_length_m,
+        &mut g.wheel_radius_m,
+        &mut g.wheel_width_m,
+        &mut g.hip_front_x_m,
+        &mut g.hip_rear_x_m,
+        &mut g.hip_y_m,
+        &mut g.hip_z_m,
+        &mut g.wheel_outboard_m,
+        &mut g.front_default.hip_rad,
+        &mut g.front_default.knee_rad,
+        &mut g.rear_default.hip_rad,
+        &mut g.rear_default.knee_rad,
+        &mut g.stand_height_m,
+    ] {
+        v(F32(x));
+    }
+    v(Field::Mode(&mut p.mode));
+    for x in [
+        &mut p.vmc.kpx,
+        &mut p.vmc.kdx,
+        &mut p.vmc.kpz,
+        &mut p.vmc.kdz,
+        &mut p.ik_comp_kp_nm_per_deg,
+        &mut p.position.kp_nm_per_rad,
+        &mut p.position.kd_nm_s_per_rad,
+        &mut p.position.ki_nm_per_rad_s,
+    ] {
+        v(F32(x));
+    }
+    let a = &mut p.attitude;
+    visit_pid(&mut a.pitch, v);
+    visit_pid(&mut a.roll, v);
+    visit_pid(&mut a.height, v);
+    for x in [
+        &mut a.pitch_enabled,
+        &mut a.roll_enabled,
+        &mut a.height_enabled,
+    ] {
+        v(Bool(x));
+    }
+    let (w, st) = (&mut p.wheel, &mut p.steering);
+    let (jm, wm, pl) = (
+        &mut p.joint_motor,
+        &mut p.wheel_motor,
+        &mut p.posture_limits,
+    );
+    for x in [
+        &mut w.kp_nm_s_per_rad,
+        &mut w.ki_nm_per_rad,
+        &mut w.max_accel_rad_s2,
+        &mut st.kp_m_s_per_rad_s,
+        &mut st.ki_m_s_per_rad,
+        &mut st.feedforward,
+        &mut st.max_differential_m_s,
+        &mut st.turn_inset_m,
+        &mut st.inset_full_rate_rad_s,
+        &mut st.inset_rate_m_s,
+        &mut jm.peak_torque_nm,
+        &mut jm.continuous_torque_nm,
+        &mut jm.no_load_speed_rad_s,
+        &mut wm.peak_torque_nm,
+        &mut wm.continuous_torque_nm,
+        &mut wm.no_load_speed_rad_s,
+        &mut pl.max_tilt_rad,
+        &mut pl.min_stand_height_m,
+        &mut pl.max_stand_height_m,
+        &mut p.skyhook.kpz,
+        &mut p.skyhook.kdz,
+        &mut p.skyhook.leg_kdz,
+        &mut p.skyhook.supported_mass_kg,
+        &mut p.skyhook.ki,
+    ] {
+        v(F32(x));
+    }
+    v(Field::Source(&mut p.estimator.source));
+    for x in [
+        &mut p.estimator.crossover_hz,
+        &mut p.estimator.damping,
+        &mut p.estimator.bias_crossover_hz,
+        &mut p.ik_margin_rad,
+    ] {
+        v(F32(x));
+    }
+    v(U32(&mut p.max_hold_steps));
+}
+
+/// A mode's word.
+const fn mode_word(m: Mode) -> u32 {
+    match m {
+        Mode::Position => 0,
+        Mode::GroundRelative => 1,
+        Mode::Vmc => 2,
+        Mode::VmcIk => 3,
+        Mode::Attitude => 4,
+        Mode::Skyhook => 5,
+    }
+}
+
+/// The parameters as words (f32 as their bits; flags, the mode and the estimator's source as
+/// small integers).
+pub fn encode_params(p: &Params<f32>) -> [u32; PARAM_WORDS] {
+    let mut w = [0u32; PARAM_WORDS];
+    let mut slots = w.iter_mut();
+    let mut copy = *p;
+    visit_params(&mut copy, &mut |f| {
+        let word = match f {
+            Field::F32(x) => x.to_bits(),
+            Field::Bool(b) => u32::from(*b),
+            Field::U32(u) => *u,
+            Field::Mode(m) => mode_word(*m),
+            Field::Source(s) => match s {
+                VerticalSource::Truth => 0,
+                VerticalSource::Inertial => 1,
+            },
+        };
+        if let Some(slot) = slots.next() {
+            *slot = word;
+        }
+    });
+    w
+}
+
+/// The parameters back from their words, or `None` if a flag, the mode or the source is not
+/// one of its values (they are not validated: [`crate::Controller::new`] does that).
+pub fn decode_params(w: &[u32; PARAM_WORDS]) -> Option<Params<f32>> {
+    const MODES: [Mode; 6] = [
+        Mode::Position,
+        Mode::GroundRelative,
+        Mode::Vmc,
+        Mode::VmcIk,
+        Mode::Attitude,
+        Mode::Skyhook,
+    ];
+    let mut p = Params::<f32>::default();
+    let mut words = w.iter().copied();
+    let mut ok = true;
+    visit_params(&mut p, &mut |f| {
+        let word = words.next().unwrap_or(u32::MAX);
+        match f {
+            Field::F32(x) => *x = f32::from_bits(word),
+            Field::Bool(b) => {
+                ok &= word <= 1;
+                *b = word == 1;
+            }
+            Field::U32(u) => *u = word,
+            Field::Mode(m) => match MODES.iter().find(|c| mode_word(**c) == word) {
+                Some(c) => *m = *c,
+                None => ok = false,
+            },
+            Field::Source(s) => {
+                ok &= word <= 1;
+                *s = if word == 1 {
+                    VerticalSource::Inertial
+                } else {
+                    VerticalSource::Truth
+                };
+            }
+        }
+    });
+    ok.then_some(p)
+}
+
+/// The header of a trace file of `count` input records run with `params`.
+pub fn trace_header(count: u32, params: &Params<f32>) -> [u8; TRACE_HEADER_BYTES] {
     let mut h = [0u8; TRACE_HEADER_BYTES];
     let fields = [
         u32::from_le_bytes(TRACE_MAGIC),
+        TRACE_FILE_VERSION,
         TRACE_VERSION,
         INPUT_WORDS as u32,
         count,
-    ];
+        PARAM_WORDS as u32,
+    ]
+    .into_iter()
+    .chain(encode_params(params));
     for (chunk, v) in h.chunks_exact_mut(4).zip(fields) {
         chunk.copy_from_slice(&v.to_le_bytes());
     }
     h
 }
 
-/// A trace file's records, or `None` if the bytes are not a trace of this layout.
-pub fn trace_records(bytes: &[u8]) -> Option<impl Iterator<Item = [u32; INPUT_WORDS]> + '_> {
-    let word = |i: usize| -> Option<u32> {
-        let b: [u8; 4] = bytes.get(4 * i..4 * i + 4)?.try_into().ok()?;
-        Some(u32::from_le_bytes(b))
-    };
-    if bytes.get(0..4)? != TRACE_MAGIC
-        || word(1)? != TRACE_VERSION
-        || word(2)? != INPUT_WORDS as u32
-    {
+/// The little-endian word `i` of `bytes`.
+fn word_at(bytes: &[u8], i: usize) -> Option<u32> {
+    let b: [u8; 4] = bytes.get(4 * i..4 * i + 4)?.try_into().ok()?;
+    Some(u32::from_le_bytes(b))
+}
+
+/// Whether `bytes` starts with a trace header of this layout, and its record count.
+fn trace_count(bytes: &[u8]) -> Option<usize> {
+    let layout = [
+        u32::from_le_bytes(TRACE_MAGIC),
+        TRACE_FILE_VERSION,
+        TRACE_VERSION,
+        INPUT_WORDS as u32,
+    ];
+    for (i, want) in layout.into_iter().enumerate() {
+        if word_at(bytes, i)? != want {
+            return None;
+        }
+    }
+    if word_at(bytes, 5)? != PARAM_WORDS as u32 {
         return None;
     }
-    let count = word(3)? as usize;
+    Some(word_at(bytes, 4)? as usize)
+}
+
+/// A trace file's parameters, or `None` if the bytes are not a trace of this layout or the
+/// parameters' words are not valid ([`decode_params`]).
+pub fn trace_params(bytes: &[u8]) -> Option<Params<f32>> {
+    trace_count(bytes)?;
+    let mut w = [0u32; PARAM_WORDS];
+    for (i, slot) in w.iter_mut().enumerate() {
+        *slot = word_at(bytes, 6 + i)?;
+    }
+    decode_params(&w)
+}
+
+/// A trace file's records, or `None` if the bytes are not a trace of this layout.
+pub fn trace_records(bytes: &[u8]) -> Option<impl Iterator<Item = [u32; INPUT_WORDS]> + '_> {
+    let count = trace_count(bytes)?;
     let body = bytes.get(TRACE_HEADER_BYTES..)?;
     if body.len() != count * INPUT_WORDS * 4 {
         return None;
@@ -224,4 +450,28 @@ pub fn trace_records(bytes: &[u8]) -> Option<impl Iterator<Item = [u32; INPUT_WO
         }
         w
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_parameter_has_one_word() {
+        let mut n = 0;
+        visit_params(&mut Params::default(), &mut |_| n += 1);
+        assert_eq!(n, PARAM_WORDS);
+    }
+
+    #[test]
+    fn a_bad_mode_or_flag_word_is_refused() {
+        let good = encode_params(&Params::default());
+        assert_eq!(decode_params(&good), Some(Params::default()));
+        // the mode is word 14 (after the geometry), the first flag 38, the estimator source 65
+        for (i, bad) in [(14, 6), (38, 2), (65, 2)] {
+            let mut w = good;
+            w[i] = bad;
+            assert_eq!(decode_params(&w), None, "word {i} = {bad} accepted");
+        }
+    }
 }

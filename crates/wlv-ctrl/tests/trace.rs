@@ -59,7 +59,7 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
     );
     let sp = Setpoint::standing(0.335f32);
     let rec = encode_input(&s, &sp);
-    let mut bytes = trace_header(3).to_vec();
+    let mut bytes = trace_header(3, &Params::default()).to_vec();
     for _ in 0..3 {
         bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
     }

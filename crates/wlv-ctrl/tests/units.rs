@@ -274,18 +274,30 @@ fn the_skyhook_damps_the_hips_speed_from_the_body_rates() {
     }
 }
 
-/// A trace header wrong in any one of its fields (magic, version, word count, record count) is
-/// refused.
+/// A trace header wrong in any one of its fields (magic, file version, record layout, word
+/// count, record count, parameter words) is refused.
 #[test]
 fn a_trace_header_wrong_in_one_field_is_refused() {
-    use wlv_ctrl::trace::{trace_header, trace_records, INPUT_WORDS};
-    let mut good = trace_header(1).to_vec();
+    use wlv_ctrl::trace::{trace_header, trace_params, trace_records, INPUT_WORDS};
+    let mut good = trace_header(1, &Params::default()).to_vec();
     good.extend(std::iter::repeat_n(0u8, INPUT_WORDS * 4));
     assert_eq!(trace_records(&good).map(Iterator::count), Some(1));
-    for (at, what) in [(0, "magic"), (4, "version"), (8, "words"), (12, "count")] {
+    assert_eq!(trace_params(&good), Some(Params::default()));
+    for (at, what) in [
+        (0, "magic"),
+        (4, "file version"),
+        (8, "record layout"),
+        (12, "words"),
+        (16, "count"),
+        (20, "parameter words"),
+    ] {
         let mut bad = good.clone();
         bad[at] ^= 0x01;
         assert!(trace_records(&bad).is_none(), "{what} changed and accepted");
+        assert!(
+            at == 16 || trace_params(&bad).is_none(),
+            "{what} changed and its parameters accepted"
+        );
     }
 }
 

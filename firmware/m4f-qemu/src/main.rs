@@ -1,7 +1,8 @@
-//! wlv-ctrl on a Cortex-M4F, unchanged: the full controller (`attitude` mode, f32, default
-//! parameters) runs over a sensor trace recorded from a wlv simulation of terrain 2 (built into
-//! the image), and every command is printed as f32 bits through semihosting, for
-//! `wlv replay --trace trace.bin --compare OUTPUT` to check bit for bit against the host.
+//! wlv-ctrl on a Cortex-M4F, unchanged: the controller of a recorded run (its parameters are
+//! in the trace: any mode, estimator and steering) runs over the run's sensor trace (built into
+//! the image: `WLV_TRACE`, default `trace.bin`, an `attitude` run of terrain 2), and every
+//! command is printed as f32 bits through semihosting, for
+//! `wlv replay --trace TRACE --compare OUTPUT` to check bit for bit against the host.
 //!
 //! Output lines: `C <step> <30 hex words>` (the words of `wlv_ctrl::trace::encode_output`), then
 //! `I <key> <value>` lines: steps, SysTick ticks per step (under `qemu -icount shift=0` one tick
@@ -15,11 +16,11 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use panic_semihosting as _;
-use wlv_ctrl::trace::{decode_input, encode_output, trace_records, OUTPUT_WORDS};
-use wlv_ctrl::{Controller, Params};
+use wlv_ctrl::trace::{decode_input, encode_output, trace_params, trace_records, OUTPUT_WORDS};
+use wlv_ctrl::Controller;
 
-/// The trace, written by `wlv replay LOG --export-trace firmware/m4f-qemu/trace.bin`.
-static TRACE: &[u8] = include_bytes!("../trace.bin");
+/// The trace, written by `wlv replay LOG --export-trace FILE` (build.rs names the file).
+static TRACE: &[u8] = include_bytes!(env!("WLV_TRACE_PATH"));
 
 /// Most steps the image holds results for (2.5 s at 1 kHz, with room).
 const MAX_STEPS: usize = 4000;
@@ -97,8 +98,11 @@ fn main() -> ! {
     syst.clear_current();
     syst.enable_counter();
 
-    let Ok(mut controller) = Controller::new(Params::<f32>::default()) else {
-        fail(&mut out, "default parameters rejected");
+    let Some(params) = trace_params(TRACE) else {
+        fail(&mut out, "the trace's parameters are not valid words");
+    };
+    let Ok(mut controller) = Controller::new(params) else {
+        fail(&mut out, "the trace's parameters are out of range");
     };
     let (mut steps, mut total, mut worst) = (0usize, 0u64, 0u32);
     // SAFETY: single-threaded, no interrupts touch RESULTS
@@ -134,6 +138,7 @@ fn main() -> ! {
         let _ = line.write_str("\n");
         let _ = out.write_all(line.buf.get(..line.len).unwrap_or(&[]));
     }
+    emit(&mut out, format_args!("I mode {}\n", params.mode.name()));
     emit(&mut out, format_args!("I steps {steps}\n"));
     emit(&mut out, format_args!("I systick_ticks_total {total}\n"));
     emit(&mut out, format_args!("I systick_ticks_max_step {worst}\n"));

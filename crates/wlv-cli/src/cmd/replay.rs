@@ -6,7 +6,7 @@ use crate::Failure;
 use anyhow::anyhow;
 use clap::Args;
 use std::path::PathBuf;
-use wlv_cli::replay::{export_trace, host_commands, parity, read_log, replay};
+use wlv_cli::replay::{export_trace, host_commands, log_params, parity, read_log, replay};
 
 /// Arguments of `wlv replay`.
 #[derive(Args, Debug)]
@@ -16,7 +16,8 @@ pub struct ReplayArgs {
     /// Change the controller before replaying, e.g. `--set controller.vmc.kpz=6000`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Write the recorded inputs as a firmware trace instead of replaying.
+    /// Write the recorded inputs as a firmware trace instead of replaying, with the run's
+    /// controller parameters (and any --set changes).
     #[arg(long, value_name = "FILE")]
     export_trace: Option<PathBuf>,
     /// With --export-trace: first instant to export, s.
@@ -25,7 +26,8 @@ pub struct ReplayArgs {
     /// With --export-trace: last instant to export, s.
     #[arg(long, default_value_t = f64::INFINITY)]
     to_s: f64,
-    /// Parity check: a trace file (run through the default controller on the host) ...
+    /// Parity check: a trace file (run on the host through the controller of the parameters it
+    /// carries) ...
     #[arg(long, value_name = "FILE")]
     trace: Option<PathBuf>,
     /// With --trace: print the host's commands in the firmware's format instead of comparing.
@@ -73,8 +75,10 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
             log.display()
         )));
     }
+    let label = log.with_extension("config.toml");
     if let Some(out) = &args.export_trace {
-        let (steps, bytes) = export_trace(&records, args.from_s, args.to_s, out)?;
+        let params = log_params(config, &args.sets, &label)?;
+        let (steps, bytes) = export_trace(&records, &params, args.from_s, args.to_s, out)?;
         println!(
             "wrote {steps} control steps ({bytes} bytes) to {}",
             out.display()
@@ -82,12 +86,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         return Ok(());
     }
     // the run's controller, as configured then, with any changes asked now
-    let cmp = replay(
-        &records,
-        config,
-        &args.sets,
-        &log.with_extension("config.toml"),
-    )?;
+    let cmp = replay(&records, config, &args.sets, &label)?;
     print!("{}", cmp.table(&format!("{}", log.display())));
     if cmp.identical() {
         Ok(())
