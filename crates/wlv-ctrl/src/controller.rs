@@ -72,16 +72,17 @@ pub struct ControllerState<T> {
     pub joint_integral_nm: [[T; 2]; 4],
     /// World height and vertical speed of the centre of mass, as estimated.
     pub vertical: VerticalState<T>,
-    /// The last command computed from valid input.
-    pub last_valid: Command<T>,
-    /// Whether `last_valid` holds anything yet.
+    /// The hip and knee torques of the last step on valid input, N m (held while input is
+    /// rejected).
+    pub held_joint_nm: [[T; 2]; 4],
+    /// The motors that were at their limit in the last step on valid input (status bits).
+    pub last_torque_limited: u16,
+    /// Whether a step on valid input has run yet.
     pub has_valid: bool,
     /// Running totals reported in the status.
     pub time_over_continuous_s: [T; 12],
     /// Consecutive rejected steps.
     pub rejected_steps: u32,
-    /// The last step's internals.
-    pub diagnostics: Diagnostics<T>,
 }
 
 /// The attitude stability controller (thesis Fig 6-1), generic over f32/f64.
@@ -99,6 +100,17 @@ pub struct Controller<T> {
     params: Params<T>,
     state: ControllerState<T>,
     derived: Derived<T>,
+    /// The last valid step's internals (written in place: copying them costs the MCU more
+    /// than computing them).
+    diag: Diagnostics<T>,
+}
+
+/// One step's view of the controller: what it reads, what it changes (the diagnostics are
+/// borrowed beside it).
+struct Step<'a, T> {
+    p: &'a Params<T>,
+    dv: &'a Derived<T>,
+    st: &'a mut ControllerState<T>,
 }
 
 /// What follows from the parameters alone, computed once in [`Controller::new`] rather than
@@ -124,31 +136,33 @@ impl<T: Real> Derived<T> {
 }
 
 fn sensors_finite<T: Real>(s: &Sensors<T>) -> bool {
+    // `x * 0` is 0 for every finite x and NaN for NaN and either infinity: one multiply and
+    // one add a reading, and one test at the end (36 separate tests cost the MCU 250
+    // instructions)
+    let z = T::ZERO;
     let imu = &s.imu;
-    let mut ok = s.dt_s.is_finite()
-        && s.dt_s > T::ZERO
-        && imu.attitude.is_finite()
-        && imu.angular_velocity_rad_s.is_finite()
-        && imu.linear_acceleration_m_s2.is_finite()
-        && (!imu.has_velocity || imu.velocity_m_s.is_finite())
-        && (!imu.has_height || imu.height_m.is_finite());
-    for l in &s.legs {
-        ok &= l.hip_rad.is_finite()
-            && l.hip_rad_s.is_finite()
-            && l.knee_rad.is_finite()
-            && l.knee_rad_s.is_finite()
-            && l.wheel_rad_s.is_finite();
+    let a = &imu.attitude;
+    let (w, f) = (&imu.angular_velocity_rad_s, &imu.linear_acceleration_m_s2);
+    let mut sum = a.roll_rad * z + a.pitch_rad * z + a.yaw_rad * z;
+    sum += w.x * z + w.y * z + w.z * z + f.x * z + f.y * z + f.z * z;
+    if imu.has_velocity {
+        let v = &imu.velocity_m_s;
+        sum += v.x * z + v.y * z + v.z * z;
     }
-    ok
+    if imu.has_height {
+        sum += imu.height_m * z;
+    }
+    for l in &s.legs {
+        sum += l.hip_rad * z + l.hip_rad_s * z + l.knee_rad * z + l.knee_rad_s * z;
+        sum += l.wheel_rad_s * z;
+    }
+    sum == z && s.dt_s.is_finite() && s.dt_s > z
 }
 
 fn setpoint_finite<T: Real>(s: &Setpoint<T>) -> bool {
-    s.roll_rad.is_finite()
-        && s.pitch_rad.is_finite()
-        && s.height_m.is_finite()
-        && s.wheel_speed_rad_s.is_finite()
-        && s.speed_m_s.is_finite()
-        && s.yaw_rate_rad_s.is_finite()
+    let z = T::ZERO;
+    let sum = s.roll_rad * z + s.pitch_rad * z + s.height_m * z + s.wheel_speed_rad_s * z;
+    sum + s.speed_m_s * z + s.yaw_rate_rad_s * z == z
 }
 
 impl<T: Real> Controller<T> {
@@ -159,6 +173,7 @@ impl<T: Real> Controller<T> {
             derived: Derived::of(&params),
             params,
             state: ControllerState::default(),
+            diag: Diagnostics::default(),
         })
     }
 
@@ -174,12 +189,13 @@ impl<T: Real> Controller<T> {
 
     /// The internals of the last valid step.
     pub fn diagnostics(&self) -> &Diagnostics<T> {
-        &self.state.diagnostics
+        &self.diag
     }
 
     /// Back to the initial state (integrators and filters cleared).
     pub fn reset(&mut self) {
         self.state = ControllerState::default();
+        self.diag = Diagnostics::default();
     }
 
     /// One control step.
@@ -194,9 +210,18 @@ impl<T: Real> Controller<T> {
             return self.safe_output();
         }
         self.state.rejected_steps = 0;
-        let cmd = self.compute(sensors, setpoint);
-        self.state.last_valid = cmd;
-        self.state.has_valid = true;
+        let mut step = Step {
+            p: &self.params,
+            dv: &self.derived,
+            st: &mut self.state,
+        };
+        let cmd = step.compute(sensors, setpoint, &mut self.diag);
+        let st = &mut self.state;
+        for (held, leg) in st.held_joint_nm.iter_mut().zip(cmd.legs.iter()) {
+            *held = [leg.hip_nm, leg.knee_nm];
+        }
+        st.last_torque_limited = cmd.status.torque_limited;
+        st.has_valid = true;
         cmd
     }
 
@@ -205,9 +230,9 @@ impl<T: Real> Controller<T> {
         st.rejected_steps = st.rejected_steps.saturating_add(1);
         let mut cmd = Command::default();
         if st.has_valid && st.rejected_steps <= self.params.max_hold_steps {
-            for (out, held) in cmd.legs.iter_mut().zip(st.last_valid.legs.iter()) {
-                out.hip_nm = held.hip_nm;
-                out.knee_nm = held.knee_nm;
+            for (out, [hip, knee]) in cmd.legs.iter_mut().zip(st.held_joint_nm) {
+                out.hip_nm = hip;
+                out.knee_nm = knee;
             }
         }
         cmd.status.input_rejected = true;
@@ -215,25 +240,36 @@ impl<T: Real> Controller<T> {
         cmd.status.time_over_continuous_s = st.time_over_continuous_s;
         cmd
     }
+}
 
+impl<T: Real> Step<'_, T> {
     /// One step on valid input, as the thesis's Fig 6-1 draws it.
-    fn compute(&mut self, s: &Sensors<T>, sp: &Setpoint<T>) -> Command<T> {
+    fn compute(
+        &mut self,
+        s: &Sensors<T>,
+        sp: &Setpoint<T>,
+        diag: &mut Diagnostics<T>,
+    ) -> Command<T> {
         let mut status = Status::default();
-        let mut diag = Diagnostics::default();
+        // What a step may leave unwritten: the steering's, with yaw control off. (The loop
+        // terms and the virtual forces are written every step or, as the mode and the loops'
+        // switches never change, never: then they stay zero from `new`.)
+        diag.yaw_rate_rad_s = T::ZERO;
+        diag.wheel_differential_m_s = T::ZERO;
         // what the sensors say of the body and the legs
-        let m = self.measure(s, sp, &mut diag);
+        let m = self.measure(s, sp, diag);
         // the posture for the leg-vector calculator, and its leg vectors (Eq 2-8; the inputs
         // are finite here, so this cannot fail)
-        let posture = self.posture(sp, &m, &mut status, &mut diag);
+        let posture = self.posture(sp, &m, &mut status, diag);
         let mut vectors = self
-            .params
+            .p
             .geometry
-            .leg_vectors_to(posture, &self.derived.wheel_points)
+            .leg_vectors_to(posture, &self.dv.wheel_points)
             .unwrap_or_default();
         self.inset_wheels(sp, s.dt_s, &mut vectors);
         // the skyhook's vertical forces, the wheels' speed targets
         let sky_force = self.skyhook_forces(s, sp, &m);
-        let wheel_targets = self.wheel_targets(s, sp, &mut diag);
+        let wheel_targets = self.wheel_targets(s, sp, diag);
         // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
         let mut legs = [LegTorques::default(); 4];
         for (i, leg) in LegId::ALL.iter().enumerate() {
@@ -253,8 +289,7 @@ impl<T: Real> Controller<T> {
                 *out = self.leg(i, *leg, &cmd, &m, ls, &mut status, d);
             }
         }
-        status.time_over_continuous_s = self.state.time_over_continuous_s;
-        self.state.diagnostics = diag;
+        status.time_over_continuous_s = self.st.time_over_continuous_s;
         Command { legs, status }
     }
 
@@ -262,11 +297,11 @@ impl<T: Real> Controller<T> {
     /// (and no cost) without yaw control once the inset is back at zero.
     #[inline]
     fn inset_wheels(&mut self, sp: &Setpoint<T>, dt: T, vectors: &mut [LegVector<T>; 4]) {
-        let gains = &self.params.steering;
-        if !sp.yaw_control && self.state.turn_inset_m == T::ZERO {
+        let gains = &self.p.steering;
+        if !sp.yaw_control && self.st.turn_inset_m == T::ZERO {
             return;
         }
-        let inset = gains.inset(&mut self.state.turn_inset_m, sp, dt);
+        let inset = gains.inset(&mut self.st.turn_inset_m, sp, dt);
         for (v, leg) in vectors.iter_mut().zip(LegId::ALL) {
             v.in_hip_m.x += if leg.is_front() { -inset } else { inset };
         }
@@ -281,7 +316,7 @@ impl<T: Real> Controller<T> {
         sp: &Setpoint<T>,
         diag: &mut Diagnostics<T>,
     ) -> Measurement<T> {
-        let g = &self.params.geometry;
+        let g = &self.p.geometry;
         let mut q = [JointAngles::default(); 4];
         let mut q_dot = [JointAngles::default(); 4];
         measured_joints(s, &mut q, &mut q_dot);
@@ -298,8 +333,8 @@ impl<T: Real> Controller<T> {
                 .world_from_body();
         let stand_height = stand_height(g, &level_from_body, &wheel_m);
         diag.measured_stand_height_m = stand_height;
-        let vertical = self.params.estimator.estimate(
-            &mut self.state.vertical,
+        let vertical = self.p.estimator.estimate(
+            &mut self.st.vertical,
             &s.imu,
             &level_from_body,
             stand_height + g.wheel_radius_m,
@@ -332,8 +367,8 @@ impl<T: Real> Controller<T> {
         status: &mut Status<T>,
         diag: &mut Diagnostics<T>,
     ) -> Posture<T> {
-        let p = &self.params;
-        let st = &mut self.state;
+        let p = self.p;
+        let st = &mut *self.st;
         let wanted = if p.mode == Mode::Attitude {
             let states = posture::LoopStates {
                 pitch: &mut st.pitch,
@@ -372,7 +407,7 @@ impl<T: Real> Controller<T> {
     /// the world; zero otherwise.
     #[inline]
     fn skyhook_forces(&mut self, s: &Sensors<T>, sp: &Setpoint<T>, m: &Measurement<T>) -> [T; 4] {
-        let p = &self.params;
+        let p = self.p;
         if p.mode != Mode::Skyhook {
             return [T::ZERO; 4];
         }
@@ -388,7 +423,7 @@ impl<T: Real> Controller<T> {
             &body,
             m.set_stand_height_m + p.geometry.wheel_radius_m,
             &want,
-            &mut self.state.skyhook_integral_n,
+            &mut self.st.skyhook_integral_n,
             m.dt,
         )
     }
@@ -402,8 +437,8 @@ impl<T: Real> Controller<T> {
         sp: &Setpoint<T>,
         diag: &mut Diagnostics<T>,
     ) -> [T; 4] {
-        let p = &self.params;
-        let st = &mut self.state;
+        let p = self.p;
+        let st = &mut *self.st;
         let g = &p.geometry;
         let radius = g.wheel_radius_m;
         let base = p.wheel.target(
@@ -417,7 +452,7 @@ impl<T: Real> Controller<T> {
             return [base; 4];
         }
         let yaw_rate = steering::world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
-        let saturated = st.last_valid.status.torque_limited & WHEEL_MOTORS != 0;
+        let saturated = st.last_torque_limited & WHEEL_MOTORS != 0;
         // the wheels' half wheelbase now (pulled in by the inset) over the hips'
         let half_base = (g.hip_front_x_m - g.hip_rear_x_m) / T::from_f64(2.0);
         let share = if half_base > T::ZERO {
@@ -458,8 +493,8 @@ impl<T: Real> Controller<T> {
         status: &mut Status<T>,
         d: &mut LegDiagnostics<T>,
     ) -> LegTorques<T> {
-        let p = &self.params;
-        let st = &mut self.state;
+        let p = self.p;
+        let st = &mut *self.st;
         let g = &p.geometry;
         let links = g.links();
         let dt = m.dt;
@@ -472,7 +507,7 @@ impl<T: Real> Controller<T> {
             (Some(q), Some(qd), Some(w), Some(j)) => (*q, *qd, *w, *j),
             _ => return LegTorques::default(),
         };
-        let ik = links.ik_clamped_within(leg.branch(), cmd.vector, &self.derived.ik_limits);
+        let ik = links.ik_clamped_within(leg.branch(), cmd.vector, &self.dv.ik_limits);
         let (q_des, target) = match ik {
             Ok(c) => {
                 if c.clamped {
@@ -511,7 +546,7 @@ impl<T: Real> Controller<T> {
                 let kp = if p.mode == Mode::Vmc {
                     T::ZERO
                 } else {
-                    self.derived.ik_comp_kp_nm_per_rad
+                    self.dv.ik_comp_kp_nm_per_rad
                 };
                 vmc::ik_compensation(tau, kp, q_des, qi)
             }

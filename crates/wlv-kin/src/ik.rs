@@ -184,15 +184,29 @@ impl<T: Real> LegLinks<T> {
         // Eq 3-21/3-22). A target at the hip itself has no direction: the hip at mid-domain.
         let (a, b) = (l1 + l2 * ck, l2 * sk);
         let (h0, h1) = branch.hip_domain::<T>();
+        let (lo, hi) = (h0 + m, h1 - m);
+        // (cos, sin) of the hip angle times rho
+        let (hx, hy) = (target.x * a + target.y * b, target.y * a - target.x * b);
         let hip_raw = if r > T::ZERO {
-            wrap_hip((target.y * a - target.x * b).atan2(target.x * a + target.y * b))
+            wrap_hip(hy.atan2(hx))
         } else {
             wrap_hip((h0 + h1) * T::HALF)
         };
-        let hip = hip_raw.clamp_to(h0 + m, h1 - m);
+        let hip = hip_raw.clamp_to(lo, hi);
         let angles = JointAngles::new(hip, knee);
-        // the wheel centre those angles reach (Eq 3-13), the knee's sine and cosine reused
-        let (s1, c1) = hip.sin_cos();
+        // The wheel centre those angles reach (Eq 3-13), without a sine or cosine: the hip's
+        // from the atan2's own arguments, or at a clamp the bound's, computed once.
+        let rho = (hx * hx + hy * hy).sqrt();
+        let (s1, c1) = if hip == lo {
+            limits.hip_bound_trig(branch, 0)
+        } else if hip == hi {
+            limits.hip_bound_trig(branch, 1)
+        } else if r > T::ZERO && rho > T::ZERO {
+            let inv = T::ONE / rho;
+            (hy * inv, hx * inv)
+        } else {
+            hip.sin_cos()
+        };
         let (s12, c12) = (s1 * ck + c1 * sk, c1 * ck - s1 * sk);
         let reached = Vec2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12);
         let c2 = ck;
@@ -206,26 +220,46 @@ impl<T: Real> LegLinks<T> {
     }
 }
 
-/// The margin of [`LegLinks::ik_clamped`] and the knee-cosine range it leaves, computed once.
+/// The margin of [`LegLinks::ik_clamped`] and what follows from it, computed once: the
+/// knee-cosine range, and the sine and cosine of each branch's hip bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkLimits<T> {
-    /// The margin from straight, folded and the hip domain's edges, rad, within [0, pi/4].
-    pub margin_rad: T,
-    /// cos(pi - margin): the most folded knee allowed.
-    pub min_knee_cos: T,
-    /// cos(margin): the straightest knee allowed.
-    pub max_knee_cos: T,
+    margin_rad: T,
+    min_knee_cos: T,
+    max_knee_cos: T,
+    /// (sin, cos) of the lower and upper hip bound, elbow branch then knee branch.
+    hip_bounds: [[(T, T); 2]; 2],
 }
 
 impl<T: Real> IkLimits<T> {
     /// The limits of a margin, rad (taken within [0, pi/4]; NaN stays NaN and clamps nothing).
     pub fn new(margin_rad: T) -> Self {
         let m = margin_rad.clamp_to(T::ZERO, T::FRAC_PI_2 * T::HALF);
+        let bounds = |b: Branch| {
+            let (h0, h1) = b.hip_domain::<T>();
+            [(h0 + m).sin_cos(), (h1 - m).sin_cos()]
+        };
         Self {
             margin_rad: m,
             min_knee_cos: (T::PI - m).cos(),
             max_knee_cos: m.cos(),
+            hip_bounds: [bounds(Branch::Elbow), bounds(Branch::Knee)],
         }
+    }
+
+    /// The margin, rad, within [0, pi/4].
+    pub fn margin_rad(&self) -> T {
+        self.margin_rad
+    }
+
+    /// (sin, cos) of the branch's lower (`which` 0) or upper (1) hip bound.
+    #[inline]
+    fn hip_bound_trig(&self, branch: Branch, which: usize) -> (T, T) {
+        let b = match branch {
+            Branch::Elbow => &self.hip_bounds[0],
+            Branch::Knee => &self.hip_bounds[1],
+        };
+        b.get(which).copied().unwrap_or((T::ZERO, T::ONE))
     }
 }
 

@@ -122,8 +122,8 @@ mod fast_trig {
     /// (sin, cos) of `x`.
     #[inline]
     pub fn sincosf_fast(x: f32) -> (f32, f32) {
-        if x.is_nan() || x.abs() > LIMIT {
-            // large or NaN: the exact (slow) routine
+        if !(x.abs() <= LIMIT) {
+            // large or NaN (one comparison for both): the exact (slow) routine
             return libm::sincosf(x);
         }
         let (sign_x, ax) = if x < 0.0 { (-1.0f32, -x) } else { (1.0f32, x) };
@@ -196,6 +196,49 @@ mod fast_trig {
         }
     }
 
+    /// atan(x) for |x| <= tan(pi/8) (Cephes' `atanf` polynomial).
+    #[inline]
+    fn atan_poly(x: f32) -> f32 {
+        let z = x * x;
+        (((8.053_744_5e-2 * z - 1.387_768_6e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1) * z * x
+            + x
+    }
+
+    /// `atan2(y, x)` in f32 arithmetic only (Cephes' `atanf`: the ratio reduced to
+    /// |t| <= tan(pi/8) by pi/4 or pi/2, a degree-9 odd polynomial, then the quadrant). libm's
+    /// `atan2f` is f32 too but takes some 85 instructions a call on a Cortex-M4F, eight calls a
+    /// step; this about 35. Error within 4e-7 rad of the true angle (measured by
+    /// `crates/wlv-kin/tests/thesis.rs`). Zeros, infinities and NaN go to libm, so their
+    /// signed-zero and infinity conventions are libm's.
+    #[inline]
+    pub fn atan2f_fast(y: f32, x: f32) -> f32 {
+        const TAN_3PI_8: f32 = 2.414_213_6;
+        const TAN_PI_8: f32 = 0.414_213_57;
+        let t = y / x;
+        // zeros, infinities and NaN (in either) all give a ratio of 0, infinity or NaN; so
+        // does an ordinary ratio that underflows or overflows, which libm handles as well
+        if !(t.abs() < f32::INFINITY) || t == 0.0 {
+            return ::libm::atan2f(y, x);
+        }
+        let (neg, a) = if t < 0.0 { (true, -t) } else { (false, t) };
+        let atan_a = if a > TAN_3PI_8 {
+            core::f32::consts::FRAC_PI_2 + atan_poly(-1.0 / a)
+        } else if a > TAN_PI_8 {
+            core::f32::consts::FRAC_PI_4 + atan_poly((a - 1.0) / (a + 1.0))
+        } else {
+            atan_poly(a)
+        };
+        let atan_t = if neg { -atan_a } else { atan_a };
+        // atan(y / x) is in (-pi/2, pi/2): the left half-plane is pi away
+        if x > 0.0 {
+            atan_t
+        } else if y > 0.0 {
+            atan_t + core::f32::consts::PI
+        } else {
+            atan_t - core::f32::consts::PI
+        }
+    }
+
     /// `sqrt(x^2 + y^2)` in f32: libm's `hypotf` works in f64 (soft-float on the M4F, some
     /// 300 instructions). The lengths here are metres and newtons, far from overflow; the
     /// result is within 1 ulp of the exact one.
@@ -210,7 +253,9 @@ mod fast_trig {
 
 /// libm's functions plus the fast f32 sine and cosine, so the macro below names them alike.
 mod libm {
-    pub use super::fast_trig::{cosf_fast, hypotf_fast, sincosf_fast, sinf_fast, sqrtf_fast};
+    pub use super::fast_trig::{
+        atan2f_fast, cosf_fast, hypotf_fast, sincosf_fast, sinf_fast, sqrtf_fast,
+    };
     pub use ::libm::*;
 }
 
@@ -278,7 +323,7 @@ impl_real!(
     sinf_fast,
     cosf_fast,
     sincosf_fast,
-    atan2f,
+    atan2f_fast,
     sqrtf_fast,
     acosf,
     fabsf,

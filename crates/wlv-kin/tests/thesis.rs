@@ -468,3 +468,61 @@ fn fast_f32_sine_and_cosine_are_within_their_bound() {
     });
     assert!(differs);
 }
+
+/// The f32 atan2 (f32 arithmetic only, for the MCU) stays within 4e-7 rad of the true angle
+/// over every direction and a wide range of lengths, and hands zeros, infinities and NaN to
+/// libm.
+#[test]
+fn fast_f32_atan2_is_within_its_bound() {
+    use wlv_kin::Real;
+    let mut worst: f64 = 0.0;
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 40) as f64 / (1u64 << 24) as f64
+    };
+    for i in 0..400_000 {
+        // every direction, lengths from 1e-6 to 1e6 (and a dense sweep of the unit circle)
+        let (y, x) = if i < 100_000 {
+            let a = (i as f64 / 100_000.0 * 2.0 - 1.0) * std::f64::consts::PI;
+            (a.sin() as f32, a.cos() as f32)
+        } else {
+            let a = (next() * 2.0 - 1.0) * std::f64::consts::PI;
+            let r = 10f64.powf(next() * 12.0 - 6.0);
+            ((r * a.sin()) as f32, (r * a.cos()) as f32)
+        };
+        let got = f64::from(<f32 as Real>::atan2(y, x));
+        let want = f64::from(y).atan2(f64::from(x));
+        // atan2 jumps by 2 pi across the negative x axis: compare on the circle
+        let mut e = (got - want).abs();
+        e = e.min((e - 2.0 * std::f64::consts::PI).abs());
+        assert!(
+            e <= 4e-7,
+            "atan2({y}, {x}) = {got}, true {want}, error {e:e}"
+        );
+        worst = worst.max(e);
+    }
+    println!("worst error {worst:e}");
+    for (y, x) in [
+        (0.0f32, 1.0f32),
+        (-0.0, -1.0),
+        (0.0, -1.0),
+        (1.0, 0.0),
+        (f32::INFINITY, 1.0),
+        (1.0, f32::NEG_INFINITY),
+    ] {
+        assert_eq!(
+            <f32 as Real>::atan2(y, x).to_bits(),
+            libm::atan2f(y, x).to_bits(),
+            "atan2({y}, {x})"
+        );
+    }
+    assert!(<f32 as Real>::atan2(f32::NAN, 1.0).is_nan());
+    // not libm's (which would make the bound vacuous)
+    assert!((0..1000).any(|i| {
+        let x = 1.0 + i as f32 * 1e-3;
+        <f32 as Real>::atan2(0.7, x).to_bits() != libm::atan2f(0.7, x).to_bits()
+    }));
+}
