@@ -121,6 +121,8 @@ mod fast_trig {
 
     /// (sin, cos) of `x`.
     #[inline]
+    // `!(a <= b)` is meant: it is true for NaN too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn sincosf_fast(x: f32) -> (f32, f32) {
         if !(x.abs() <= LIMIT) {
             // large or NaN (one comparison for both): the exact (slow) routine
@@ -211,6 +213,8 @@ mod fast_trig {
     /// `crates/wlv-kin/tests/thesis.rs`). Zeros, infinities and NaN go to libm, so their
     /// signed-zero and infinity conventions are libm's.
     #[inline]
+    // `!(a < b)` is meant: it is true for NaN too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn atan2f_fast(y: f32, x: f32) -> f32 {
         const TAN_3PI_8: f32 = 2.414_213_6;
         const TAN_PI_8: f32 = 0.414_213_57;
