@@ -261,14 +261,16 @@ impl<T: Real> Step<'_, T> {
         // the posture for the leg-vector calculator, and its leg vectors (Eq 2-8; the inputs
         // are finite here, so this cannot fail)
         let posture = self.posture(sp, &m, &mut status, diag);
+        let rotation =
+            wlv_kin::Attitude::new(posture.roll_rad, posture.pitch_rad, T::ZERO).world_from_body();
         let mut vectors = self
             .p
             .geometry
-            .leg_vectors_to(posture, &self.dv.wheel_points)
+            .leg_vectors_rotated(posture, &rotation, &self.dv.wheel_points)
             .unwrap_or_default();
         self.inset_wheels(sp, s.dt_s, &mut vectors);
         // the skyhook's vertical forces, the wheels' speed targets
-        let sky_force = self.skyhook_forces(s, sp, &m);
+        let sky_force = self.skyhook_forces(s, &m, &rotation);
         let wheel_targets = self.wheel_targets(s, sp, diag);
         // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
         let mut legs = [LegTorques::default(); 4];
@@ -406,7 +408,9 @@ impl<T: Real> Step<'_, T> {
     /// In skyhook mode, each leg's vertical force on its wheel against the desired body pose in
     /// the world; zero otherwise.
     #[inline]
-    fn skyhook_forces(&mut self, s: &Sensors<T>, sp: &Setpoint<T>, m: &Measurement<T>) -> [T; 4] {
+    /// `want` is the desired attitude's rotation (the set point's roll and pitch, within the
+    /// posture limits).
+    fn skyhook_forces(&mut self, s: &Sensors<T>, m: &Measurement<T>, want: &Mat3<T>) -> [T; 4] {
         let p = self.p;
         if p.mode != Mode::Skyhook {
             return [T::ZERO; 4];
@@ -417,12 +421,11 @@ impl<T: Real> Step<'_, T> {
             height_m: m.vertical.height_m,
             vertical_speed_m_s: m.vertical.velocity_m_s,
         };
-        let want = wlv_kin::Attitude::new(sp.roll_rad, sp.pitch_rad, T::ZERO).world_from_body();
         p.skyhook.wheel_forces(
             &p.geometry,
             &body,
             m.set_stand_height_m + p.geometry.wheel_radius_m,
-            &want,
+            want,
             &mut self.st.skyhook_integral_n,
             m.dt,
         )

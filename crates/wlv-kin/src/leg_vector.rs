@@ -1,7 +1,7 @@
 //! The leg-vector calculator (thesis 2.5, Eq 2-4 to 2-8): from a desired posture to the desired
 //! wheel centre of each leg in its hip frame.
 
-use crate::{Attitude, JointAngles, KinError, LegId, Real, Vec2, Vec3, VehicleGeometry};
+use crate::{Attitude, JointAngles, KinError, LegId, Mat3, Real, Vec2, Vec3, VehicleGeometry};
 
 /// A posture of the body relative to the ground under it: roll, pitch and stand height (the
 /// height of the centre of mass above the plane through the wheel centres).
@@ -76,14 +76,26 @@ impl<T: Real> VehicleGeometry<T> {
         posture: Posture<T>,
         wheel_points: &[Vec3<T>; 4],
     ) -> Result<[LegVector<T>; 4], KinError<T>> {
-        if !posture.is_finite() {
+        let world_from_body =
+            Attitude::new(posture.roll_rad, posture.pitch_rad, T::ZERO).world_from_body();
+        self.leg_vectors_rotated(posture, &world_from_body, wheel_points)
+    }
+
+    /// [`VehicleGeometry::leg_vectors_to`] with the posture's rotation given:
+    /// `world_from_body` of its roll and pitch (yaw 0), for a caller that needs it too.
+    pub fn leg_vectors_rotated(
+        &self,
+        posture: Posture<T>,
+        world_from_body: &Mat3<T>,
+        wheel_points: &[Vec3<T>; 4],
+    ) -> Result<[LegVector<T>; 4], KinError<T>> {
+        if !posture.is_finite() || !world_from_body.is_finite() {
             return Err(KinError::NonFinite {
                 leg: None,
                 input: "posture",
             });
         }
-        let world_from_body =
-            Attitude::new(posture.roll_rad, posture.pitch_rad, T::ZERO).world_from_body();
+        let world_from_body = *world_from_body;
         let body_from_world = world_from_body.transpose();
         let mut out = [LegVector::default(); 4];
         for (slot, leg) in out.iter_mut().zip(LegId::ALL) {

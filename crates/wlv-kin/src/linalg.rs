@@ -170,6 +170,14 @@ impl<T: Real> Mat3<T> {
         let (o, z) = (T::ONE, T::ZERO);
         Self::from_rows([o, z, z], [z, o, z], [z, z, o])
     }
+    /// True unless an element is NaN or infinite.
+    #[inline]
+    pub fn is_finite(&self) -> bool {
+        // x * 0 is 0 for finite x, NaN otherwise: one test for the nine
+        let z = T::ZERO;
+        let sum = self.m.iter().flatten().fold(z, |acc, x| acc + *x * z);
+        sum == z
+    }
     /// Transpose (the inverse, for a rotation).
     #[inline]
     pub fn transpose(self) -> Self {
