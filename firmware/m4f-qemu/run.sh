@@ -29,6 +29,15 @@ modes=(
 # the thesis's)
 targeted=" attitude skyhook-robust "
 
+# no panic path: an image whose panic handler is a symbol defined nowhere links only if no
+# panic is reachable from the controller (src/bin/panic-never.rs)
+echo "== firmware: no panic path in the controller"
+if ! (cd "$here" && cargo build --release --quiet --bin panic-never); then
+    echo "firmware: a panic is reachable from the controller (undefined symbol wlv_ctrl_can_panic)" >&2
+    exit 1
+fi
+echo "firmware: panic-never image links: no panic is reachable from Controller::new, step, or the word codecs"
+
 summary=()
 failed=0
 for m in "${modes[@]}"; do
@@ -41,7 +50,7 @@ for m in "${modes[@]}"; do
     "$wlv" replay "$run/$variant.mcap" --export-trace "$trace" --from-s "$from" --to-s "$to" > /dev/null
     if [[ $name == attitude ]]; then cp "$trace" "$here/trace.bin"; fi
 
-    (cd "$here" && WLV_TRACE="$trace" cargo build --release --quiet)
+    (cd "$here" && WLV_TRACE="$trace" cargo build --release --quiet --bin wlv-m4f-qemu)
     elf="$here/target/thumbv7em-none-eabihf/release/wlv-m4f-qemu"
     # QEMU never exits if the guest hangs: a timeout
     timeout 300 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -serial null -monitor none \
