@@ -2,8 +2,10 @@
 # For each controller the bundled scenarios run (every mode, the inertial estimator, steering on
 # a course): records a trace of a real run, builds the firmware with it, runs it under QEMU
 # (Cortex-M4F, mps2-an386), and fails unless every command is bit-identical to the host's and
-# every controller step stays within the instruction budget. Needs qemu-system-arm and
-# binutils-arm-none-eabi (apt), the thumbv7em-none-eabihf target (rustup), and a built `wlv`
+# every controller step stays within the instruction budget; then runs the same trace from C
+# through the C ABI (firmware/c-qemu), bit-identical too. First it proves that no panic is
+# reachable from the controller. Needs qemu-system-arm, binutils-arm-none-eabi and
+# gcc-arm-none-eabi (apt), the thumbv7em-none-eabihf target (rustup), and a built `wlv`
 # (WLV=path, default target/debug/wlv). `trace.bin` (the image's default trace) is the attitude
 # trace.
 set -euo pipefail
@@ -58,6 +60,9 @@ for m in "${modes[@]}"; do
 
     # bit for bit against the host, on the trace's own controller
     "$wlv" replay --trace "$trace" --compare "$run/fw.out"
+
+    # the same trace from C, through the C ABI (firmware/c-qemu)
+    "$root/firmware/c-qemu/run.sh" "$trace" "$run/c"
 
     info() { awk -v k="$1" '$1 == "I" && $2 == k { print $3 }' "$run/fw.out"; }
     steps=$(info steps)

@@ -1,0 +1,247 @@
+//! The C ABI: its structs are the trace's words under the right names, and its functions give
+//! the controller's answers or the documented error codes.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+// The C functions are called as C would.
+#![allow(unsafe_code)]
+
+use proptest::prelude::*;
+use std::ptr::{null, null_mut};
+use wlv_ctrl::trace::{decode_input, encode_input, encode_output, INPUT_WORDS};
+use wlv_ctrl::{Controller, Params, Sensors, Setpoint};
+use wlv_ctrl_ffi::*;
+
+fn controller() -> Box<WlvController> {
+    Box::new(WlvController {
+        storage: [0; WLV_CONTROLLER_WORDS],
+        initialised: 0,
+    })
+}
+
+proptest! {
+    /// The C structs read from a record's words give the values the trace's decoder does.
+    #[test]
+    fn c_structs_are_the_trace_words(w in prop::array::uniform32(any::<u32>()), rest in prop::array::uniform12(any::<u32>()), flags in any::<u8>()) {
+        let mut words = [0u32; INPUT_WORDS];
+        words[..32].copy_from_slice(&w);
+        words[32..].copy_from_slice(&rest);
+        // the flag words as the C side might write them: 0, 1 or anything
+        for (k, i) in [12usize, 14, 39, 43].into_iter().enumerate() {
+            words[i] = u32::from(flags >> (2 * k) & 3);
+        }
+        let (s, sp) = from_input_words(words);
+        let (want_s, want_sp) = decode_input(&words);
+        prop_assert_eq!(encode_input(&s.to_sensors(), &sp.to_setpoint()), encode_input(&want_s, &want_sp));
+        prop_assert_eq!(input_words(&s, &sp), words);
+    }
+}
+
+/// A few fields by name, against the Rust structs: the C names sit on the right words.
+#[test]
+fn c_fields_have_the_rust_meaning() {
+    let mut s = WlvSensors::default();
+    s.imu.pitch_rad = 0.1;
+    s.imu.angular_velocity_rad_s[2] = 0.2;
+    s.imu.has_height = 1;
+    s.imu.height_m = 0.4;
+    s.legs[2].knee_rad_s = 0.3;
+    s.legs[3].wheel_rad_s = 0.5;
+    s.dt_s = 0.001;
+    let sp = WlvSetpoint {
+        yaw_rate_rad_s: 0.6,
+        yaw_control: 1,
+        height_reference: 1,
+        ..WlvSetpoint::default()
+    };
+    let (rs, rsp) = decode_input(&input_words(&s, &sp));
+    assert_eq!(rs.imu.attitude.pitch_rad, 0.1);
+    assert_eq!(rs.imu.angular_velocity_rad_s.z, 0.2);
+    assert!(rs.imu.has_height && !rs.imu.has_velocity);
+    assert_eq!(rs.imu.height_m, 0.4);
+    assert_eq!(rs.legs[2].knee_rad_s, 0.3);
+    assert_eq!(rs.legs[3].wheel_rad_s, 0.5);
+    assert_eq!(rs.dt_s, 0.001);
+    assert_eq!(rsp.yaw_rate_rad_s, 0.6);
+    assert!(rsp.yaw_control);
+    assert_eq!(rsp.height_reference, wlv_ctrl::HeightReference::World);
+
+    let p = Params::<f32>::default();
+    let c = WlvParams::from_params(&p);
+    assert_eq!(c.thigh_length_m, p.geometry.thigh_length_m);
+    assert_eq!(c.rear_default_knee_rad, p.geometry.rear_default.knee_rad);
+    assert_eq!(c.stand_height_m, p.geometry.stand_height_m);
+    assert_eq!(c.mode, WLV_MODE_ATTITUDE);
+    assert_eq!(c.vmc_kdz, p.vmc.kdz);
+    assert_eq!(c.position_ki_nm_per_rad_s, p.position.ki_nm_per_rad_s);
+    assert_eq!(c.roll.d_filter_hz, p.attitude.roll.d_filter_hz);
+    assert_eq!(c.height.output_limit, p.attitude.height.output_limit);
+    assert_eq!(c.height_enabled, 1);
+    assert_eq!(c.wheel_ki_nm_per_rad, p.wheel.ki_nm_per_rad);
+    assert_eq!(c.steering_inset_rate_m_s, p.steering.inset_rate_m_s);
+    assert_eq!(
+        c.joint_motor.no_load_speed_rad_s,
+        p.joint_motor.no_load_speed_rad_s
+    );
+    assert_eq!(c.wheel_motor.peak_torque_nm, 27.0);
+    assert_eq!(c.max_stand_height_m, p.posture_limits.max_stand_height_m);
+    assert_eq!(c.skyhook_supported_mass_kg, p.skyhook.supported_mass_kg);
+    assert_eq!(c.estimator_source, 0);
+    assert_eq!(c.estimator_bias_crossover_hz, p.estimator.bias_crossover_hz);
+    assert_eq!(c.ik_margin_rad, p.ik_margin_rad);
+    assert_eq!(c.max_hold_steps, p.max_hold_steps);
+    assert_eq!(c.to_params(), Some(p));
+    let sky = WlvParams {
+        mode: WLV_MODE_SKYHOOK,
+        estimator_source: 1,
+        ..c
+    };
+    let back = sky.to_params().unwrap();
+    assert_eq!(back.mode, wlv_ctrl::Mode::Skyhook);
+    assert_eq!(back.estimator.source, wlv_ctrl::VerticalSource::Inertial);
+}
+
+/// The functions: the controller's own answers, and each error code where documented.
+#[test]
+fn the_functions_answer_as_the_controller_and_refuse_as_documented() {
+    unsafe {
+        let mut p = WlvParams::default();
+        assert_eq!(wlv_params_default(&mut p), WLV_OK);
+        assert_eq!(wlv_params_default(null_mut()), WLV_ERR_NULL);
+        let mut c = controller();
+        let (s, sp) = (WlvSensors::default(), WlvSetpoint::default());
+        let mut out = WlvCommand::default();
+        // not initialised yet
+        assert_eq!(
+            wlv_controller_step(&mut *c, &s, &sp, &mut out),
+            WLV_ERR_NOT_INITIALISED
+        );
+        assert_eq!(wlv_controller_reset(&mut *c), WLV_ERR_NOT_INITIALISED);
+        assert_eq!(
+            wlv_controller_init(null_mut(), &p, null_mut()),
+            WLV_ERR_NULL
+        );
+        assert_eq!(
+            wlv_controller_init(&mut *c, null(), null_mut()),
+            WLV_ERR_NULL
+        );
+        // a bad mode word, then a gain out of range: refused, with the field named
+        let mut err = WlvError {
+            message: [0xff; 128],
+        };
+        let bad_mode = WlvParams { mode: 9, ..p };
+        assert_eq!(
+            wlv_controller_init(&mut *c, &bad_mode, &mut err),
+            WLV_ERR_PARAM_WORDS
+        );
+        let bad_gain = WlvParams { vmc_kpz: -1.0, ..p };
+        assert_eq!(
+            wlv_controller_init(&mut *c, &bad_gain, &mut err),
+            WLV_ERR_PARAMS
+        );
+        let end = err
+            .message
+            .iter()
+            .position(|&b| b == 0)
+            .expect("NUL-terminated");
+        let msg = std::str::from_utf8(&err.message[..end]).unwrap();
+        assert!(msg.starts_with("vmc.kpz: allowed"), "{msg}");
+        assert_eq!(
+            wlv_controller_step(&mut *c, &s, &sp, &mut out),
+            WLV_ERR_NOT_INITIALISED,
+            "a refused init leaves it uninitialised"
+        );
+        // a good one: the same commands as the Rust controller, step for step
+        assert_eq!(wlv_controller_init(&mut *c, &p, null_mut()), WLV_OK);
+        let mut rust = Controller::new(Params::<f32>::default()).unwrap();
+        let g = Params::<f32>::default().geometry;
+        let rest = wlv_ctrl::sensors_at_rest(
+            &[
+                g.front_default,
+                g.front_default,
+                g.rear_default,
+                g.rear_default,
+            ],
+            wlv_ctrl::wlv_kin::Attitude::new(0.01, -0.02, 0.0),
+            0.001,
+        );
+        let setpoint = Setpoint::standing(0.335f32);
+        let (cs, csp) = from_input_words(encode_input(&rest, &setpoint));
+        for _ in 0..50 {
+            assert_eq!(wlv_controller_step(&mut *c, &cs, &csp, &mut out), WLV_OK);
+            assert_eq!(
+                command_words(&out),
+                encode_output(&rust.step(&rest, &setpoint))
+            );
+        }
+        // a NaN reading: rejected, the safe output, as in Rust
+        let mut nan = cs;
+        nan.legs[1].hip_rad = f32::NAN;
+        assert_eq!(
+            wlv_controller_step(&mut *c, &nan, &csp, &mut out),
+            WLV_INPUT_REJECTED
+        );
+        let mut rust_nan: Sensors<f32> = rest;
+        rust_nan.legs[1].hip_rad = f32::NAN;
+        assert_eq!(
+            command_words(&out),
+            encode_output(&rust.step(&rust_nan, &setpoint))
+        );
+        assert_eq!(
+            wlv_controller_step(&mut *c, &cs, null(), &mut out),
+            WLV_ERR_NULL
+        );
+        // reset: back to the first step's answer
+        assert_eq!(wlv_controller_reset(&mut *c), WLV_OK);
+        rust.reset();
+        assert_eq!(wlv_controller_step(&mut *c, &cs, &csp, &mut out), WLV_OK);
+        assert_eq!(
+            command_words(&out),
+            encode_output(&rust.step(&rest, &setpoint))
+        );
+    }
+}
+
+/// Traces: their parameters and records, and refusals of what is not one.
+#[test]
+fn traces_are_read_and_foreign_bytes_refused() {
+    let p = Params::<f32> {
+        mode: wlv_ctrl::Mode::Skyhook,
+        ..Params::default()
+    };
+    let rest = Sensors::<f32> {
+        dt_s: 0.001,
+        ..Sensors::default()
+    };
+    let sp = Setpoint::standing(0.335f32);
+    let mut bytes = wlv_ctrl::trace::trace_header(2, &p).to_vec();
+    for _ in 0..2 {
+        bytes.extend(
+            encode_input(&rest, &sp)
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        );
+    }
+    unsafe {
+        let mut got = WlvParams::default();
+        assert_eq!(
+            wlv_trace_params(bytes.as_ptr(), bytes.len(), &mut got),
+            WLV_OK
+        );
+        assert_eq!(got.to_params(), Some(p));
+        let (mut s, mut spc) = (WlvSensors::default(), WlvSetpoint::default());
+        assert_eq!(
+            wlv_trace_record(bytes.as_ptr(), bytes.len(), 1, &mut s, &mut spc),
+            WLV_OK
+        );
+        assert_eq!(input_words(&s, &spc), encode_input(&rest, &sp));
+        assert_eq!(
+            wlv_trace_record(bytes.as_ptr(), bytes.len(), 2, &mut s, &mut spc),
+            WLV_ERR_INDEX
+        );
+        assert_eq!(
+            wlv_trace_params(bytes.as_ptr(), bytes.len() - 1, &mut got),
+            WLV_ERR_NOT_A_TRACE
+        );
+        assert_eq!(wlv_trace_params(null(), 0, &mut got), WLV_ERR_NULL);
+    }
+}
