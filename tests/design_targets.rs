@@ -203,3 +203,24 @@ fn the_rough_course_is_finished_level_within_a_degree() {
     assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 1.0, "{m}");
     assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 1.0, "{m}");
 }
+
+/// Issue 16's push target: a 300 N sideways push for 0.2 s on terrain 2 at 1.0 m/s, on the
+/// waves (t = 4 s, the body 1 m onto them), given as `--set event=[...]`: `skyhook-robust`
+/// survives (completed, |roll| and |pitch| within 5 deg), and the push is what rolled it (the
+/// same run without it rolls far less).
+#[test]
+fn skyhook_robust_survives_a_300_n_sideways_push() {
+    let push = "event=[{t_s=4.0, kind=\"push\", force_n=[0.0, 300.0, 0.0], duration_s=0.2}]";
+    let mut sets = AT_SPEED.to_vec();
+    let calm = run_with("terrain-2", &["skyhook-robust"], &sets);
+    sets.push(push);
+    let pushed = run_with("terrain-2", &["skyhook-robust"], &sets);
+    let (m, c) = (&pushed[0]["metrics"], &calm[0]["metrics"]);
+    assert_eq!(pushed[0]["outcome"], "completed", "{m}");
+    assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 5.0, "{m}");
+    assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 5.0, "{m}");
+    assert!(
+        m["max_abs_roll_deg"].as_f64().unwrap() > 3.0 * c["max_abs_roll_deg"].as_f64().unwrap(),
+        "the push did not show: pushed {m}, calm {c}"
+    );
+}

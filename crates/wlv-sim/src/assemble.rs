@@ -219,18 +219,21 @@ fn start_height(plant: &Plant, terrain: &Ground, pose: &Pose2<f64>) -> f64 {
         .fold(f64::MIN, f64::max)
 }
 
-/// The body: a uniform brick with its centre of mass at `at`, plus the payload (a small
-/// 0.1 m cube of its mass at its place in the body frame).
-fn insert_body(world: &mut PhysicsWorld, plant: &Plant, at: Vector) -> RigidBodyHandle {
+/// A payload: a 0.1 m cube of `mass_kg` centred at `at` (body frame).
+fn cube(mass_kg: f64, [px, py, pz]: [f64; 3]) -> MassProperties {
+    MassProperties::new(
+        Vector::new(px as Real, py as Real, pz as Real),
+        mass_kg as Real,
+        Vector::splat((mass_kg * 0.02 / 12.0) as Real),
+    )
+}
+
+/// The body's mass properties: a uniform brick with its centre of mass at the body's origin,
+/// plus the plant's payload and `extra` payloads (mass, place), each a small 0.1 m cube.
+pub(crate) fn body_mass_properties(plant: &Plant, extra: &[(f64, [f64; 3])]) -> MassProperties {
     let [bx, by, bz] = plant.body_size_m;
     let mb = plant.body_mass_kg;
-    let mp = plant.payload_kg;
-    let [px, py, pz] = plant.payload_position_m;
-    let payload = MassProperties::new(
-        Vector::new(px as Real, py as Real, pz as Real),
-        mp as Real,
-        Vector::splat((mp * 0.02 / 12.0) as Real),
-    );
+    let payload = cube(plant.payload_kg, plant.payload_position_m);
     let brick = MassProperties::new(
         Vector::ZERO,
         mb as Real,
@@ -240,10 +243,17 @@ fn insert_body(world: &mut PhysicsWorld, plant: &Plant, at: Vector) -> RigidBody
             (mb * (bx * bx + by * by) / 12.0) as Real,
         ),
     );
+    extra
+        .iter()
+        .fold(brick + payload, |m, (mass, at)| m + cube(*mass, *at))
+}
+
+/// The body, its centre of mass at `at`.
+fn insert_body(world: &mut PhysicsWorld, plant: &Plant, at: Vector) -> RigidBodyHandle {
     world.bodies.insert(
         RigidBodyBuilder::dynamic()
             .translation(at)
-            .additional_mass_properties(brick + payload)
+            .additional_mass_properties(body_mass_properties(plant, &[]))
             .can_sleep(false)
             .build(),
     )

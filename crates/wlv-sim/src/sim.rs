@@ -2,6 +2,7 @@
 
 use crate::assemble::{assemble, Assembly, JointHandle, JointModel, Region};
 use crate::convert::k3;
+use crate::events::{parse_joint, Event, EventKind, Fault};
 use crate::sensors::SensorPipeline;
 use crate::tyre::{camber_couple, rolling_resistance_nm, TyreShape};
 use crate::{
@@ -64,6 +65,9 @@ pub struct SimConfig {
     /// End the run (completed) once every wheel is this far past the terrain's feature, m;
     /// 0 runs the whole duration. For sweeps over speed, where one duration does not fit all.
     pub end_past_terrain_m: f64,
+    /// Faults and disturbances (`[[event]]` in a scenario): pushes, motor and IMU faults,
+    /// payloads.
+    pub event: Vec<Event>,
 }
 
 impl Default for SimConfig {
@@ -89,6 +93,7 @@ impl Default for SimConfig {
             max_tilt_deg: 45.0,
             stall_time_s: 3.0,
             end_past_terrain_m: 0.0,
+            event: Vec::new(),
         }
     }
 }
@@ -151,6 +156,8 @@ pub struct Sample {
     pub command: Command<f32>,
     /// Its internals.
     pub diagnostics: wlv_ctrl::Diagnostics<f32>,
+    /// Bit `i` set: `config.event[i]` acts now (the first 64 events).
+    pub active_events: u64,
 }
 
 /// A wheel's contact at one step.
@@ -212,6 +219,11 @@ pub struct Simulation {
     contacts: [Option<WheelContactState>; 4],
     /// A force on the body's centre of mass from outside (a push), world frame, N.
     external_force: Vector,
+    /// Bit `i`: `config.event[i]` acted in the last step.
+    active_events: u64,
+    /// Per event: the joint angle a `stuck` motor holds, the IMU reading a `freeze` keeps.
+    held_angle: Vec<f64>,
+    frozen_imu: Vec<wlv_ctrl::Imu<f32>>,
     previous_velocity: Vector,
     time_s: f64,
     steps: u64,
@@ -313,6 +325,15 @@ impl SimConfig {
             "> 0 s",
         )?;
         self.plant.validate()?;
+        check(
+            "event",
+            self.event.len() as f64,
+            self.event.len() <= 64,
+            "at most 64 events",
+        )?;
+        for (i, e) in self.event.iter().enumerate() {
+            e.validate(i)?;
+        }
         self.setpoint.validate(&self.plant)?;
         self.sensors.validate()?;
         self.controller.validate().map_err(SimError::controller)?;
@@ -404,6 +425,9 @@ impl Simulation {
             applied: [0.0; 12],
             contacts: [None; 4],
             external_force: Vector::ZERO,
+            active_events: 0,
+            held_angle: Vec::new(),
+            frozen_imu: Vec::new(),
             previous_velocity,
             time_s: 0.0,
             steps: 0,
@@ -486,9 +510,11 @@ impl Simulation {
     /// One physics step (and a control step when one is due). Returns false once the state is
     /// no longer finite.
     pub fn step(&mut self) -> bool {
+        self.update_events();
         if self.steps % self.control_every == 0 {
             let ideal = self.read_sensors();
             self.sensors = self.pipeline.process(ideal);
+            self.sensor_faults();
             let mut sp = self.config.setpoint.at(self.time_s);
             self.steer(&mut sp);
             self.control_ran_at = None;
@@ -510,6 +536,110 @@ impl Simulation {
         self.time_s = self.steps as f64 * self.config.physics_dt_s;
         self.body().is_some_and(|b| {
             b.translation().is_finite() && b.rotation().is_finite() && b.linvel().is_finite()
+        })
+    }
+
+    /// Which events act now; at their start, what a stuck joint holds, what a frozen IMU
+    /// keeps, a payload's mass on the body (and off it at their end).
+    fn update_events(&mut self) {
+        let n = self.config.event.len();
+        if n == 0 {
+            return;
+        }
+        if self.held_angle.len() != n {
+            self.held_angle = vec![0.0; n];
+            self.frozen_imu = vec![wlv_ctrl::Imu::default(); n];
+        }
+        let t = self.time_s;
+        let before = self.active_events;
+        let mut now = 0u64;
+        for (i, e) in self.config.event.iter().enumerate() {
+            if e.active_at(t) {
+                now |= 1 << i;
+            }
+        }
+        let started = now & !before;
+        let changed = now ^ before;
+        for i in (0..n).filter(|i| started & (1 << i) != 0) {
+            let e = &self.config.event[i];
+            if let (EventKind::Motor, Some((leg, j))) = (e.kind, parse_joint(&e.joint)) {
+                let parts = self.asm.legs[leg.index()];
+                let handle = [parts.hip, parts.knee, parts.axle][j];
+                self.held_angle[i] = self.joint_state(handle).0;
+            }
+            self.frozen_imu[i] = self.sensors.imu;
+        }
+        let payload_changed = self
+            .config
+            .event
+            .iter()
+            .enumerate()
+            .any(|(i, e)| e.kind == EventKind::Payload && changed & (1 << i) != 0);
+        self.active_events = now;
+        if payload_changed {
+            let extra: Vec<(f64, [f64; 3])> = self
+                .config
+                .event
+                .iter()
+                .enumerate()
+                .filter(|(i, e)| e.kind == EventKind::Payload && now & (1 << i) != 0)
+                .map(|(_, e)| (e.mass_kg, e.point_m))
+                .collect();
+            let props = crate::assemble::body_mass_properties(&self.config.plant, &extra);
+            if let Some(b) = self.asm.world.bodies.get_mut(self.asm.body) {
+                b.set_additional_mass_properties(props, true);
+            }
+        }
+    }
+
+    /// The events that act on the sensors: encoders lost, the IMU frozen, dropped, saturated.
+    fn sensor_faults(&mut self) {
+        for (i, e) in self.config.event.iter().enumerate() {
+            if self.active_events & (1 << i) == 0 {
+                continue;
+            }
+            match (e.kind, e.fault) {
+                (EventKind::Motor, Some(Fault::EncoderLoss)) => {
+                    if let Some(k) = e.motor_index() {
+                        crate::events::encoder_loss(&mut self.sensors, k);
+                    }
+                }
+                (EventKind::Imu, Some(_)) => {
+                    let frozen = self.frozen_imu.get(i).copied().unwrap_or_default();
+                    self.sensors.imu = crate::events::imu_fault(e, &self.sensors.imu, &frozen);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// The pushes acting now: the force and its point in the world.
+    fn pushes(&self) -> Vec<(Vector, Vector)> {
+        let Some(body) = self.body() else {
+            return Vec::new();
+        };
+        self.config
+            .event
+            .iter()
+            .enumerate()
+            .filter(|(i, e)| e.kind == EventKind::Push && self.active_events & (1 << i) != 0)
+            .map(|(_, e)| {
+                let [fx, fy, fz] = e.force_n;
+                let [px, py, pz] = e.point_m;
+                let local = Vector::new(px as Real, py as Real, pz as Real);
+                let at = body.translation() + body.rotation() * local;
+                (Vector::new(fx as Real, fy as Real, fz as Real), at)
+            })
+            .collect()
+    }
+
+    /// A motor fault on motor `k` acting now, and the event's index.
+    fn motor_fault(&self, k: usize) -> Option<(usize, &Event)> {
+        self.config.event.iter().enumerate().find(|(i, e)| {
+            e.kind == EventKind::Motor
+                && self.active_events & (1 << i) != 0
+                && e.motor_index() == Some(k)
+                && e.fault != Some(Fault::EncoderLoss)
         })
     }
 
@@ -563,6 +693,14 @@ impl Simulation {
             self.tyre_shape(),
             self.contacts,
         );
+        let pushes = self.pushes();
+        // per motor: a fault acting on it (limp, stuck at an angle, derated)
+        let faults: [Option<(Fault, f64, f64)>; 12] = std::array::from_fn(|k| {
+            self.motor_fault(k).and_then(|(i, e)| {
+                e.fault
+                    .map(|f| (f, self.held_angle.get(i).copied().unwrap_or(0.0), e.factor))
+            })
+        });
         let world = &mut self.asm.world;
         for (_, rb) in world.bodies.iter_mut() {
             rb.reset_torques(false);
@@ -570,6 +708,9 @@ impl Simulation {
         if let Some(b) = world.bodies.get_mut(self.asm.body) {
             b.reset_forces(false);
             b.add_force(self.external_force, true);
+            for (force, at) in pushes {
+                b.add_force_at_point(force, at, true);
+            }
         }
         let body_rot = world
             .bodies
@@ -591,10 +732,15 @@ impl Simulation {
                 } else {
                     &self.config.plant.joint_motor
                 };
-                let speed = joint_state(world, handle).1;
+                let (angle, speed) = joint_state(world, handle);
                 let speed = if speed.is_finite() { speed } else { 0.0 };
                 let asked = torques.get(k).copied().map_or(0.0, f64::from);
-                let (tau, _, _) = motor.limit(asked, speed);
+                let tau = match faults.get(k).copied().flatten() {
+                    None => motor.limit(asked, speed).0,
+                    Some((Fault::Limp, _, _)) => 0.0,
+                    Some((Fault::Stuck, held, _)) => stuck_torque(angle - held, speed),
+                    Some((_, _, factor)) => derated(motor, factor).limit(asked, speed).0,
+                };
                 if let Some(slot) = self.applied.get_mut(k) {
                     *slot = tau;
                 }
@@ -620,6 +766,11 @@ impl Simulation {
                 }
             }
         }
+    }
+
+    /// Bit `i` set: `config.event[i]` acts now.
+    pub fn active_events(&self) -> u64 {
+        self.active_events
     }
 
     /// The wheels' shape as the tyre contact sees it.
@@ -735,6 +886,7 @@ impl Simulation {
             pose_estimate: self.guidance_pose(),
             command: self.command,
             diagnostics: self.controller.diagnostics().copied().unwrap_or_default(),
+            active_events: self.active_events,
             ..Sample::default()
         };
         if let Some(body) = self.body() {
@@ -890,4 +1042,20 @@ fn joint_state(world: &PhysicsWorld, handle: JointHandle) -> (f64, f64) {
             (f64::from(angle), f64::from(speed))
         }
     }
+}
+
+/// The torque of a seized joint `error_rad` past where it stuck: a stiff spring and damper (a
+/// gearbox holds far beyond the motor's peak), N m.
+fn stuck_torque(error_rad: f64, speed_rad_s: f64) -> f64 {
+    const STIFFNESS_NM_PER_RAD: f64 = 2000.0;
+    const DAMPING_NM_S_PER_RAD: f64 = 40.0;
+    -STIFFNESS_NM_PER_RAD * error_rad - DAMPING_NM_S_PER_RAD * speed_rad_s
+}
+
+/// A motor's limits scaled by `factor`.
+fn derated(m: &wlv_ctrl::MotorLimits<f64>, factor: f64) -> wlv_ctrl::MotorLimits<f64> {
+    let mut d = *m;
+    d.peak_torque_nm *= factor;
+    d.continuous_torque_nm *= factor;
+    d
 }

@@ -173,6 +173,7 @@ pub fn run_variant_with(
         opts.progress.clone(),
         opts.controller_io,
     );
+    rec.tracker.scheduled = cfg.event.iter().map(wlv_sim::Event::describe).collect();
     if let Some(log) = &mut rec.mcap {
         log.write_event(&Event {
             t_s: 0.0,

@@ -1,5 +1,5 @@
 //! Events worth a line in the log panel: motors entering saturation, wheels leaving and
-//! regaining the ground.
+//! regaining the ground, the scenario's scheduled events beginning and ending.
 
 use super::trace::{joint_name, leg_name, CONTACT_N, JOINTS};
 use wlv_kin::LegId;
@@ -31,6 +31,9 @@ pub struct EventTracker {
     pub episode_s: [(f64, f64); 4],
     /// Saturation episodes.
     pub saturations: u32,
+    /// The scheduled events' descriptions (`SimConfig::event`), logged when they start and end.
+    pub scheduled: Vec<String>,
+    active_events: u64,
 }
 
 impl EventTracker {
@@ -87,6 +90,21 @@ impl EventTracker {
                 });
             }
         }
+        let (began, ended) = (
+            s.active_events & !self.active_events,
+            self.active_events & !s.active_events,
+        );
+        for (i, what) in self.scheduled.iter().enumerate().take(64) {
+            let (b, e) = (began & (1 << i) != 0, ended & (1 << i) != 0);
+            if b || e {
+                out.push(Event {
+                    t_s: s.t_s,
+                    level: if b { 3 } else { 2 },
+                    message: format!("event {i} {}: {what}", if b { "begins" } else { "ends" }),
+                });
+            }
+        }
+        self.active_events = s.active_events;
         self.started = true;
         for (slot, c) in self.in_contact.iter_mut().zip(contact) {
             *slot = c;
