@@ -29,6 +29,7 @@ mod posture;
 mod servo;
 mod skyhook;
 mod steering;
+mod supervisor;
 pub mod trace;
 mod vmc;
 mod wheel;
@@ -46,4 +47,7 @@ pub use params::{
 };
 pub use pid::{PidConfig, PidState, PidTerms};
 pub use steering::world_yaw_rate;
+pub use supervisor::{
+    FaultReason, Request, Supervisor, SupervisorParams, SupervisorReport, SupervisorState,
+};
 pub use wlv_kin;

@@ -302,7 +302,7 @@ impl<T: Real> Default for Params<T> {
     }
 }
 
-fn check<T: Real>(
+pub(crate) fn check<T: Real>(
     field: &'static str,
     value: T,
     ok: bool,

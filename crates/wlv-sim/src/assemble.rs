@@ -52,6 +52,8 @@ pub struct LegParts {
     pub axle: JointHandle,
     /// The wheel's collider.
     pub wheel_collider: ColliderHandle,
+    /// The thigh's and the calf's colliders (they touch only the ground).
+    pub link_colliders: [ColliderHandle; 2],
 }
 
 /// The built world.
@@ -60,6 +62,8 @@ pub struct Assembly {
     pub world: PhysicsWorld,
     /// The body.
     pub body: RigidBodyHandle,
+    /// The body's collider (a box of `plant.body_size_m`; it touches only the ground).
+    pub body_collider: ColliderHandle,
     /// The legs, FL, FR, RL, RR.
     pub legs: [LegParts; 4],
     /// The ground's collider.
@@ -86,7 +90,15 @@ pub fn assemble(
     region: Region,
     solver_iterations: usize,
 ) -> Result<Assembly, SimError> {
-    let plant = &config.plant;
+    // the legs start in the plant's default posture, or folded
+    let folded_plant;
+    let plant = match config.start_posture {
+        StartPosture::Standing => &config.plant,
+        StartPosture::Folded => {
+            folded_plant = folded(&config.plant);
+            &folded_plant
+        }
+    };
     let mut world = new_world(plant, config.physics_dt_s, solver_iterations);
     let (ground, patches) = insert_ground(
         &mut world,
@@ -99,6 +111,16 @@ pub fn assemble(
     let com_z = start_height(plant, terrain, &pose) + config.drop_height_m;
     let start = Vector::new(pose.x_m as Real, pose.y_m as Real, com_z as Real);
     let body = insert_body(&mut world, plant, start);
+    let [bx, by, bz] = plant.body_size_m;
+    let body_collider = world.colliders.insert_with_parent(
+        ColliderBuilder::cuboid((bx / 2.0) as Real, (by / 2.0) as Real, (bz / 2.0) as Real)
+            .density(0.0)
+            .friction(LINK_FRICTION)
+            .collision_groups(vehicle_part())
+            .build(),
+        body,
+        &mut world.bodies,
+    );
     let mut legs = Vec::with_capacity(4);
     for leg in LegId::ALL {
         legs.push(insert_leg(
@@ -122,6 +144,7 @@ pub fn assemble(
     Ok(Assembly {
         world,
         body,
+        body_collider,
         legs,
         ground,
         patches,
@@ -195,13 +218,74 @@ fn insert_ground(
                 .friction((f / plant.friction) as Real)
                 .friction_combine_rule(CoefficientCombineRule::Multiply),
         };
-        handles.push(world.colliders.insert(builder.build()));
+        handles.push(
+            world
+                .colliders
+                .insert(builder.collision_groups(ground_part()).build()),
+        );
     }
     let first = handles
         .first()
         .copied()
         .ok_or(SimError::Assembly("the ground has no triangles"))?;
     Ok((first, handles.split_off(1)))
+}
+
+/// How the legs start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum StartPosture {
+    /// In the plant's default posture, the wheels on the ground.
+    #[default]
+    Standing,
+    /// Folded: each knee at its fold stop (`plant.knee_fold_stop_deg` from fully folded), its
+    /// wheel straight below its hip, on the ground (the lowest the legs go within their joint
+    /// domains: the body rests on them, 0.2 m up on the thesis's vehicle).
+    Folded,
+}
+
+/// The plant with its default posture folded (see [`StartPosture::Folded`]).
+fn folded(plant: &Plant) -> Plant {
+    let mut p = plant.clone();
+    let g = &mut p.geometry;
+    let links = g.links();
+    for (branch, slot) in [
+        (wlv_kin::Branch::Elbow, &mut g.front_default),
+        (wlv_kin::Branch::Knee, &mut g.rear_default),
+    ] {
+        let knee = plant.joint_stops(branch)[1][match branch {
+            wlv_kin::Branch::Elbow => 0,
+            wlv_kin::Branch::Knee => 1,
+        }];
+        let (l1, l2) = (links.thigh_m, links.calf_m);
+        let reach = (l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * knee.cos()).sqrt();
+        if let Ok(q) = links.ik_geometric(branch, wlv_kin::Vec2::new(0.0, reach)) {
+            *slot = q;
+        }
+    }
+    p
+}
+
+/// The links' capsule radius, m.
+const LINK_RADIUS_M: f64 = 0.025;
+/// Friction of the body and the links on the ground (metal and plastic on the ground).
+const LINK_FRICTION: Real = 0.5;
+
+/// The body's and the links' collision groups: group 2, touching only group 1, the ground's:
+/// never each other, never the wheels (group 3, which also touch only the ground).
+fn vehicle_part() -> InteractionGroups {
+    InteractionGroups::new(Group::GROUP_2, Group::GROUP_1, InteractionTestMode::And)
+}
+
+/// The wheels' collision groups (see [`vehicle_part`]).
+fn wheel_part() -> InteractionGroups {
+    InteractionGroups::new(Group::GROUP_3, Group::GROUP_1, InteractionTestMode::And)
+}
+
+/// The ground's collision groups: group 1, touching everything.
+fn ground_part() -> InteractionGroups {
+    InteractionGroups::new(Group::GROUP_1, Group::ALL, InteractionTestMode::And)
 }
 
 /// The centre of mass's height at which, in the default posture, the lowest wheel just
@@ -292,10 +376,14 @@ fn insert_joint(
     model: JointModel,
     (parent, child): (RigidBodyHandle, RigidBodyHandle),
     anchor_in_parent: Vector,
+    stops: Option<[f64; 2]>,
 ) -> Result<JointHandle, SimError> {
-    let joint = RevoluteJointBuilder::new(Vector::Y)
+    let mut joint = RevoluteJointBuilder::new(Vector::Y)
         .local_anchor1(anchor_in_parent)
         .local_anchor2(Vector::ZERO);
+    if let Some([lo, hi]) = stops {
+        joint = joint.limits([lo as Real, hi as Real]);
+    }
     match model {
         JointModel::Multibody => world
             .multibody_joints
@@ -363,18 +451,28 @@ fn insert_leg(
         wheel_at,
         q12 as Real,
     );
-    let hip = insert_joint(world, model, (body, thigh), v3(g.hip_in_body(leg)))?;
+    let [hip_stops, knee_stops] = plant.joint_stops(leg.branch());
+    let stops = |s: [f64; 2]| plant.joint_stops.then_some(s);
+    let hip = insert_joint(
+        world,
+        model,
+        (body, thigh),
+        v3(g.hip_in_body(leg)),
+        stops(hip_stops),
+    )?;
     let knee = insert_joint(
         world,
         model,
         (thigh, calf),
         Vector::new(g.thigh_length_m as Real, 0.0, 0.0),
+        stops(knee_stops),
     )?;
     let axle = insert_joint(
         world,
         model,
         (calf, wheel),
         Vector::new(g.calf_length_m as Real, outboard as Real, 0.0),
+        None,
     )?;
     let shape = match plant.wheel.model {
         WheelModel::Ball | WheelModel::Tyre => ColliderBuilder::ball(r as Real),
@@ -389,10 +487,35 @@ fn insert_leg(
         }
     };
     let wheel_collider = world.colliders.insert_with_parent(
-        shape.density(0.0).friction(plant.friction as Real).build(),
+        shape
+            .density(0.0)
+            .friction(plant.friction as Real)
+            .collision_groups(wheel_part())
+            .build(),
         wheel,
         &mut world.bodies,
     );
+    // the links as capsules along their +x: the thigh whole, the calf up to the wheel's rim
+    // (the wheel's own collider takes the rest)
+    let capsule = |from: f64, to: f64| {
+        ColliderBuilder::capsule_x(((to - from) / 2.0) as Real, LINK_RADIUS_M as Real)
+            .translation(Vector::new(((from + to) / 2.0) as Real, 0.0, 0.0))
+            .density(0.0)
+            .friction(LINK_FRICTION)
+            .collision_groups(vehicle_part())
+            .build()
+    };
+    let calf_end = (g.calf_length_m - r - LINK_RADIUS_M).max(0.0);
+    let link_colliders = [
+        world.colliders.insert_with_parent(
+            capsule(0.0, g.thigh_length_m),
+            thigh,
+            &mut world.bodies,
+        ),
+        world
+            .colliders
+            .insert_with_parent(capsule(0.0, calf_end), calf, &mut world.bodies),
+    ];
     Ok(LegParts {
         thigh,
         calf,
@@ -401,6 +524,7 @@ fn insert_leg(
         knee,
         axle,
         wheel_collider,
+        link_colliders,
     })
 }
 

@@ -38,6 +38,11 @@ pub trait VehicleController {
     fn diagnostics(&self) -> Option<&Diagnostics<f32>> {
         None
     }
+
+    /// The supervisor's report after the last step, if the controller has one.
+    fn supervisor(&self) -> Option<wlv_ctrl::SupervisorReport<f32>> {
+        None
+    }
 }
 
 impl VehicleController for Controller<f32> {

@@ -48,6 +48,26 @@ pub struct Plant {
     pub joint_motor: MotorLimits<f64>,
     /// Wheel motors.
     pub wheel_motor: MotorLimits<f64>,
+    /// Mechanical end stops on the hips and knees: each hip at the edges of its branch's
+    /// domain (Eq 3-1), each knee 1 deg from straight and `knee_fold_stop_deg` from fully
+    /// folded. Default true (a robot has them; without them a limp leg folds through itself).
+    pub joint_stops: bool,
+    /// How far from fully folded the knees' stop is, deg. Default 20.
+    pub knee_fold_stop_deg: f64,
+}
+
+impl Plant {
+    /// The end stops of a leg's hip and knee, rad (joint angles as the kinematics count them).
+    pub fn joint_stops(&self, branch: wlv_kin::Branch) -> [[f64; 2]; 2] {
+        let (h0, h1) = branch.hip_domain::<f64>();
+        let fold = std::f64::consts::PI - self.knee_fold_stop_deg.to_radians();
+        let straight = 1f64.to_radians();
+        let knee = match branch {
+            wlv_kin::Branch::Elbow => [-fold, -straight],
+            wlv_kin::Branch::Knee => [straight, fold],
+        };
+        [[h0, h1], knee]
+    }
 }
 
 impl Default for Plant {
@@ -67,6 +87,8 @@ impl Default for Plant {
             contact_damping_ratio: 3.0,
             joint_motor: MotorLimits::thesis_joint(),
             wheel_motor: MotorLimits::thesis_wheel(),
+            joint_stops: true,
+            knee_fold_stop_deg: 20.0,
         }
     }
 }

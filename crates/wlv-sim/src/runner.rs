@@ -87,6 +87,18 @@ fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64, f64)) -> Option<
             cfg.max_tilt_deg
         ));
     }
+    // Under a supervisor that no longer carries the body (passive, damping, a fault), the body
+    // may rest on the ground (its collider holds it) and stand still.
+    let carrying = s.supervisor.is_none_or(|r| {
+        matches!(
+            r.state,
+            wlv_ctrl::SupervisorState::Drive | wlv_ctrl::SupervisorState::StandUp
+        )
+    });
+    if !carrying {
+        *stall = (s.t_s, s.position_m.x, s.position_m.y);
+        return None;
+    }
     // the body's bottom corners against the ground
     let r = s.attitude.world_from_body();
     let [bx, by, bz] = cfg.plant.body_size_m;

@@ -1,6 +1,6 @@
 //! The simulation: the plant in rapier, the controller at its own rate, the motors between.
 
-use crate::assemble::{assemble, Assembly, JointHandle, JointModel, Region};
+use crate::assemble::{assemble, Assembly, JointHandle, JointModel, Region, StartPosture};
 use crate::convert::k3;
 use crate::events::{parse_joint, Event, EventKind, Fault};
 use crate::sensors::SensorPipeline;
@@ -41,6 +41,8 @@ pub struct SimConfig {
     pub course: Option<Course>,
     /// Height of the lowest wheel above the ground at the start, m.
     pub drop_height_m: f64,
+    /// How the legs start: `standing` (default) or `folded`.
+    pub start_posture: StartPosture,
     /// Run length, s (a course run ends 1 s after the course is finished, if that is sooner).
     pub duration_s: f64,
     /// Physics step, s. Default 0.001.
@@ -68,6 +70,9 @@ pub struct SimConfig {
     /// Faults and disturbances (`[[event]]` in a scenario): pushes, motor and IMU faults,
     /// payloads.
     pub event: Vec<Event>,
+    /// The supervisor around the controller (start-up, shut-down, faults), with the
+    /// operator's requests; none: the controller drives from the start.
+    pub supervisor: Option<crate::SupervisorConfig>,
 }
 
 impl Default for SimConfig {
@@ -83,6 +88,7 @@ impl Default for SimConfig {
             start_yaw_deg: 0.0,
             course: None,
             drop_height_m: 0.0005,
+            start_posture: StartPosture::Standing,
             duration_s: 5.0,
             physics_dt_s: 0.001,
             joints: JointModel::Multibody,
@@ -94,6 +100,7 @@ impl Default for SimConfig {
             stall_time_s: 3.0,
             end_past_terrain_m: 0.0,
             event: Vec::new(),
+            supervisor: None,
         }
     }
 }
@@ -158,6 +165,12 @@ pub struct Sample {
     pub diagnostics: wlv_ctrl::Diagnostics<f32>,
     /// Bit `i` set: `config.event[i]` acts now (the first 64 events).
     pub active_events: u64,
+    /// The ground's normal force on the body and the links (not the wheels), N.
+    pub body_ground_force_n: f64,
+    /// Links on the ground: bit `2 * leg + 0` the thigh, `+ 1` the calf.
+    pub links_touching: u8,
+    /// The supervisor's report, if one runs.
+    pub supervisor: Option<wlv_ctrl::SupervisorReport<f32>>,
 }
 
 /// A wheel's contact at one step.
@@ -334,6 +347,9 @@ impl SimConfig {
         for (i, e) in self.event.iter().enumerate() {
             e.validate(i)?;
         }
+        if let Some(s) = &self.supervisor {
+            s.validate()?;
+        }
         self.setpoint.validate(&self.plant)?;
         self.sensors.validate()?;
         self.controller.validate().map_err(SimError::controller)?;
@@ -370,7 +386,11 @@ impl Simulation {
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
         let ground = config.validate()?;
         let controller = Controller::new(config.controller).map_err(SimError::controller)?;
-        Self::build(config, ground, Box::new(controller))
+        let controller: Box<dyn VehicleController> = match &config.supervisor {
+            Some(s) => Box::new(crate::Supervised::new(controller, s)),
+            None => Box::new(controller),
+        };
+        Self::build(config, ground, controller)
     }
 
     /// Builds the world around a controller of the caller's (`config.controller` is then
@@ -787,6 +807,39 @@ impl Simulation {
 
     /// Wheel `i`'s contact with the ground at the last step, if it touches (summed over the
     /// ground's colliders: a wheel on a patch's edge touches two).
+    /// The ground's normal force on one of its colliders' partners, N (0 if apart).
+    fn ground_normal_n(&self, collider: ColliderHandle) -> f64 {
+        let world = &self.asm.world;
+        let mut impulse: Real = 0.0;
+        for ground in std::iter::once(&self.asm.ground).chain(self.asm.patches.iter()) {
+            if let Some(pair) = world.narrow_phase.contact_pair(*ground, collider) {
+                impulse += pair
+                    .solver_manifolds()
+                    .iter()
+                    .flat_map(|m| m.points.iter())
+                    .map(|p| p.data.impulse)
+                    .sum::<Real>();
+            }
+        }
+        f64::from(impulse) / self.config.physics_dt_s
+    }
+
+    /// The ground's force on the body and the links, N, and which links touch it.
+    fn body_contacts(&self) -> (f64, u8) {
+        let mut force = self.ground_normal_n(self.asm.body_collider);
+        let mut touching = 0u8;
+        for (i, parts) in self.asm.legs.iter().enumerate() {
+            for (j, c) in parts.link_colliders.iter().enumerate() {
+                let f = self.ground_normal_n(*c);
+                if f > 0.0 {
+                    touching |= 1 << (2 * i + j);
+                    force += f;
+                }
+            }
+        }
+        (force, touching)
+    }
+
     fn wheel_contact(&self, i: usize) -> Option<WheelContactState> {
         let parts = self.asm.legs.get(i)?;
         let world = &self.asm.world;
@@ -887,8 +940,10 @@ impl Simulation {
             command: self.command,
             diagnostics: self.controller.diagnostics().copied().unwrap_or_default(),
             active_events: self.active_events,
+            supervisor: self.controller.supervisor(),
             ..Sample::default()
         };
+        (s.body_ground_force_n, s.links_touching) = self.body_contacts();
         if let Some(body) = self.body() {
             let rot = body.rotation().normalize();
             s.position_m = k3(body.translation());

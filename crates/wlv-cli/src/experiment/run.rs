@@ -28,6 +28,11 @@ pub struct RunResult {
     /// Whether the controller read anything filled from the simulation's ground truth (see
     /// `SimConfig::uses_ground_truth`).
     pub uses_ground_truth: bool,
+    /// With a supervisor: its states as they changed (the first: passive at the start).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub supervisor: Option<Vec<crate::record::SupervisorChange>>,
+    /// The largest force of the ground on the body and the links (not the wheels), N.
+    pub peak_body_ground_force_n: f64,
     /// The metrics.
     pub metrics: Metrics,
     /// Files written, relative to the output directory.
@@ -245,6 +250,11 @@ pub fn run_variant_with(
             failure,
             failure_time_s,
             uses_ground_truth: cfg.uses_ground_truth(),
+            supervisor: cfg
+                .supervisor
+                .as_ref()
+                .map(|_| rec.tracker.supervisor.clone()),
+            peak_body_ground_force_n: rec.tracker.peak_body_ground_force_n,
             metrics,
             files,
         },

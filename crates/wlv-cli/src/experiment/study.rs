@@ -698,6 +698,8 @@ mod tests {
                 failure: None,
                 failure_time_s: None,
                 uses_ground_truth: false,
+                supervisor: None,
+                peak_body_ground_force_n: 0.0,
                 metrics: crate::record::Metrics {
                     max_abs_pitch_deg: pitch,
                     mean_speed_mps: speed / 1000.0,
@@ -750,6 +752,8 @@ mod tests {
                 failure: None,
                 failure_time_s: None,
                 uses_ground_truth: false,
+                supervisor: None,
+                peak_body_ground_force_n: 0.0,
                 metrics: crate::record::Metrics {
                     max_abs_roll_deg: roll,
                     path_rms_error_m: Some(e),

@@ -34,6 +34,23 @@ pub struct EventTracker {
     /// The scheduled events' descriptions (`SimConfig::event`), logged when they start and end.
     pub scheduled: Vec<String>,
     active_events: u64,
+    /// The supervisor's states as they changed: (time s, state, fault reason).
+    pub supervisor: Vec<SupervisorChange>,
+    /// The largest force of the ground on the body and the links, N.
+    pub peak_body_ground_force_n: f64,
+    links_touching: u8,
+    body_touching: bool,
+}
+
+/// One change of the supervisor's state, for summary.json.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SupervisorChange {
+    /// When, s.
+    pub t_s: f64,
+    /// The new state.
+    pub state: &'static str,
+    /// Why, for a fault.
+    pub fault: Option<String>,
 }
 
 impl EventTracker {
@@ -105,6 +122,52 @@ impl EventTracker {
             }
         }
         self.active_events = s.active_events;
+        if let Some(r) = s.supervisor {
+            let last = self.supervisor.last().map(|c| c.state);
+            if last != Some(r.state.name()) {
+                let fault = r.fault.map(|f| format!("{f:?}"));
+                out.push(Event {
+                    t_s: s.t_s,
+                    level: if fault.is_some() { 4 } else { 2 },
+                    message: match &fault {
+                        Some(f) => format!("supervisor: {} ({f})", r.state.name()),
+                        None => format!("supervisor: {}", r.state.name()),
+                    },
+                });
+                self.supervisor.push(SupervisorChange {
+                    t_s: s.t_s,
+                    state: r.state.name(),
+                    fault,
+                });
+            }
+        }
+        self.peak_body_ground_force_n = self.peak_body_ground_force_n.max(s.body_ground_force_n);
+        let links_now = s.links_touching & !self.links_touching;
+        for (i, leg) in LegId::ALL.iter().enumerate() {
+            for (j, link) in ["thigh", "calf"].into_iter().enumerate() {
+                if links_now & (1 << (2 * i + j)) != 0 {
+                    out.push(Event {
+                        t_s: s.t_s,
+                        level: 3,
+                        message: format!("{} {link} touches the ground", leg_name(*leg)),
+                    });
+                }
+            }
+        }
+        self.links_touching = s.links_touching;
+        // the body alone: the force beyond what the links take
+        let body = s.body_ground_force_n > 0.0 && s.links_touching == 0;
+        if body && !self.body_touching {
+            out.push(Event {
+                t_s: s.t_s,
+                level: 3,
+                message: format!(
+                    "the body touches the ground ({:.0} N)",
+                    s.body_ground_force_n
+                ),
+            });
+        }
+        self.body_touching = body;
         self.started = true;
         for (slot, c) in self.in_contact.iter_mut().zip(contact) {
             *slot = c;

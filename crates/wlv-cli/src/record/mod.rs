@@ -14,7 +14,7 @@ mod run;
 pub mod trace;
 
 pub use self::csv::CsvLog;
-pub use events::{Event, EventTracker};
+pub use events::{Event, EventTracker, SupervisorChange};
 pub use mcap::{McapLog, RunInfo, TerrainView};
 pub use metrics::{Metrics, MetricsWindow};
 pub use run::RunRecorder;

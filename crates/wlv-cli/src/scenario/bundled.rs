@@ -14,6 +14,7 @@ pub const BUNDLED: &[(&str, &str)] = &[
         "course-rough",
         include_str!("../../../../scenarios/course-rough.toml"),
     ),
+    ("day", include_str!("../../../../scenarios/day.toml")),
     (
         "drop-test",
         include_str!("../../../../scenarios/drop-test.toml"),
