@@ -709,7 +709,9 @@ mod tests {
 
     #[test]
     fn faults_stop_the_vehicle_with_their_reason() {
-        let cases: [(&str, fn(&mut Sensors<f64>, u32), FaultReason); 4] = [
+        /// A sensor change at step k.
+        type Change = fn(&mut Sensors<f64>, u32);
+        let cases: [(&str, Change, FaultReason); 4] = [
             (
                 "tip-over",
                 |s, k| {
