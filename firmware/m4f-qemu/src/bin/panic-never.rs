@@ -1,7 +1,8 @@
 //! The proof that the controller cannot panic: this image runs the whole controller (building
 //! it from parameter words, checking them, decoding a step's input words, the step, encoding
-//! its output) and the guidance with its dead reckoning (a path from waypoints, pure pursuit,
-//! odometry) on inputs the compiler cannot see (volatile reads), and its panic handler calls
+//! its output) under the supervisor, and the guidance with its dead reckoning (a path from
+//! waypoints, pure pursuit, odometry) on inputs the compiler cannot see (volatile reads), and
+//! its panic handler calls
 //! a function that exists nowhere. If any panic were reachable from that code (an index out of
 //! range, an `unwrap`, an overflow check, a division by zero in integers), the optimised,
 //! link-time-optimised image would keep the call and the link would fail with
@@ -16,7 +17,7 @@ use wlv_ctrl::guidance::{Guidance, GuidanceParams, Odometry, Path, Pose2, MAX_WA
 use wlv_ctrl::trace::{
     decode_input, decode_params, encode_output, INPUT_WORDS, OUTPUT_WORDS, PARAM_WORDS,
 };
-use wlv_ctrl::Controller;
+use wlv_ctrl::{Controller, Request, Supervisor, SupervisorParams};
 
 /// Where a real firmware's drivers would put the parameters, the sensors and the set point,
 /// and take the command from.
@@ -28,6 +29,9 @@ static mut COURSE: (u32, u32, [[f32; 2]; MAX_WAYPOINTS], f32, u32) =
     (0, 0, [[0.0; 2]; MAX_WAYPOINTS], 0.0, 0);
 /// Guidance's asks.
 static mut GUIDED: (f32, f32, u32) = (0.0, 0.0, 0);
+/// The operator's request to the supervisor (0 none .. 4 reset), and its state.
+static mut REQUEST: u32 = 0;
+static mut STATE: u32 = 0;
 /// Set when the parameters or the course are refused.
 static mut REFUSED: u32 = 0;
 
@@ -61,6 +65,7 @@ fn main() -> ! {
     };
     let mut odometry = Odometry::new(guidance.start_pose());
     let geometry = controller.params().geometry;
+    let mut supervisor = Supervisor::new(SupervisorParams::<f32>::default());
     loop {
         // SAFETY: as above
         let input = unsafe { read_volatile(addr_of!(INPUT)) };
@@ -69,9 +74,18 @@ fn main() -> ! {
         let ask = guidance.step(&pose, sensors.dt_s);
         setpoint.speed_m_s = ask.speed_m_s;
         setpoint.yaw_rate_rad_s = ask.yaw_rate_rad_s;
-        let command = controller.step(&sensors, &setpoint);
+        // SAFETY: as above
+        let request = match unsafe { read_volatile(addr_of!(REQUEST)) } {
+            1 => Request::StandUp,
+            2 => Request::SitDown,
+            3 => Request::Stop,
+            4 => Request::Reset,
+            _ => Request::None,
+        };
+        let (command, report) = supervisor.step(&mut controller, &sensors, &setpoint, request);
         // SAFETY: as above
         unsafe {
+            write_volatile(addr_of_mut!(STATE), report.state as u32);
             write_volatile(addr_of_mut!(OUTPUT), encode_output(&command));
             write_volatile(
                 addr_of_mut!(GUIDED),
