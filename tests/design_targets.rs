@@ -21,6 +21,11 @@ fn run(terrain: &str, variants: &[&str]) -> Value {
 }
 
 fn run_with(terrain: &str, variants: &[&str], sets: &[&str]) -> Value {
+    run_checked(terrain, variants, sets, true)
+}
+
+/// As [`run_with`]; `must_complete` false accepts a failed run (exit status 1).
+fn run_checked(terrain: &str, variants: &[&str], sets: &[&str], must_complete: bool) -> Value {
     let dir = tempfile::tempdir().unwrap();
     let mut out = Vec::new();
     for v in variants {
@@ -41,7 +46,11 @@ fn run_with(terrain: &str, variants: &[&str], sets: &[&str]) -> Value {
             .current_dir(env!("CARGO_MANIFEST_DIR"))
             .output()
             .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(
+            o.status.success() || (!must_complete && o.status.code() == Some(1)),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         let s: Value = serde_json::from_slice(
             &std::fs::read(dir.path().join(v).join("summary.json")).unwrap(),
         )
@@ -133,8 +142,8 @@ fn robust_skyhook_passes_both_terrains_with_the_robots_sensors() {
 }
 
 /// On an 8 deg ramp (0.28 m up), holding the world height of an external estimator folds the
-/// legs to their stop; the on-board estimator's height follows the ground and the legs stay
-/// near their stand height.
+/// legs onto their knee stops (and the body then scrapes the ground: the run fails); the
+/// on-board estimator's height follows the ground and the legs stay near their stand height.
 #[test]
 fn skyhook_on_a_slope_needs_the_on_board_estimator() {
     let slope = "terrain={kind=\"slope\", start_x_m=1.0, angle_deg=8.0, length_m=2.0}";
@@ -144,12 +153,13 @@ fn skyhook_on_a_slope_needs_the_on_board_estimator() {
         let est = format!("controller.estimator.source=\"{source}\"");
         let mut sets = base.to_vec();
         sets.push(&est);
-        let r = run_with("terrain-2", &["skyhook-robust"], &sets);
+        let r = run_checked("terrain-2", &["skyhook-robust"], &sets, source != "imu");
         results.push(r[0]["metrics"].clone());
     }
     let (imu, inertial) = (&results[0], &results[1]);
-    // 0.335 m at the start; the controller's own lower posture limit is 0.12 m
-    assert!(imu["min_stand_height_m"].as_f64().unwrap() < 0.12, "{imu}");
+    // 0.335 m at the start; folded on the knee stops (20 deg from fully folded) the stand
+    // height is 0.15 m
+    assert!(imu["min_stand_height_m"].as_f64().unwrap() < 0.16, "{imu}");
     let lo = inertial["min_stand_height_m"].as_f64().unwrap();
     let hi = inertial["max_stand_height_m"].as_f64().unwrap();
     assert!(lo > 0.29 && hi < 0.38, "{inertial}");

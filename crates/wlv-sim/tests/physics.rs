@@ -235,27 +235,29 @@ fn bad_config_names_the_field() {
     assert!(e.to_string().contains("vmc.kpz"), "{e}");
 }
 
-/// A run that tips over ends as Failed, with what was recorded kept.
+/// A run that tips over ends as Failed, with what was recorded kept: a sideways push rolls the
+/// body past a tilt limit set low for the test.
 #[test]
 fn tipping_over_is_a_failure_with_the_record_kept() {
     let mut cfg = config(Mode::Attitude);
-    cfg.controller.joint_motor.peak_torque_nm = 5.0;
-    cfg.controller.joint_motor.continuous_torque_nm = 5.0;
-    cfg.plant.joint_motor.peak_torque_nm = 5.0;
-    cfg.plant.joint_motor.continuous_torque_nm = 5.0;
+    cfg.max_tilt_deg = 1.0;
     cfg.duration_s = 4.0;
+    cfg.event = vec![wlv_sim::Event {
+        t_s: 1.0,
+        duration_s: 0.3,
+        force_n: [0.0, 400.0, 0.0],
+        point_m: [0.0, 0.0, 0.05],
+        ..wlv_sim::Event::default()
+    }];
     let mut rec = VecRecorder::default();
     let summary = run(cfg, &mut rec).unwrap();
     match summary.outcome {
         Outcome::Failed { reason, time_s } => {
-            assert!(
-                reason.contains("body touched the ground") || reason.contains("tipped"),
-                "{reason}"
-            );
-            assert!(time_s < 4.0 && !rec.samples.is_empty());
+            assert!(reason.contains("tipped"), "{reason}");
+            assert!(time_s > 1.0 && time_s < 4.0 && !rec.samples.is_empty());
             assert!(rec.samples.last().unwrap().t_s <= time_s);
         }
-        Outcome::Completed => panic!("weak motors should let the body fall"),
+        Outcome::Completed => panic!("the push should have rolled the body past 1 deg"),
     }
 }
 
@@ -352,5 +354,33 @@ fn impulse_joints_against_the_multibody_on_terrain_2() {
         "pitch {} vs {}",
         ij.0,
         mb.0
+    );
+}
+
+/// With the end stops, weak motors let the legs fold onto their knee stops: the body comes to
+/// rest on them at the folded stand height (0.15 m above the wheel centres on the thesis's
+/// vehicle: the knees 20 deg from fully folded), not on the ground.
+#[test]
+fn weak_legs_fold_onto_their_end_stops() {
+    let mut cfg = config(Mode::Attitude);
+    cfg.controller.joint_motor.peak_torque_nm = 5.0;
+    cfg.controller.joint_motor.continuous_torque_nm = 5.0;
+    cfg.plant.joint_motor.peak_torque_nm = 5.0;
+    cfg.plant.joint_motor.continuous_torque_nm = 5.0;
+    cfg.duration_s = 3.0;
+    let mut rec = VecRecorder::default();
+    let summary = run(cfg.clone(), &mut rec).unwrap();
+    assert_eq!(summary.outcome, Outcome::Completed);
+    let last = rec.samples.last().unwrap();
+    let fold = 160f64.to_radians();
+    for (leg, k) in [(0, 1), (1, 4), (2, 7), (3, 10)] {
+        // within 1 deg of the stop (front knees negative, rear positive)
+        let q = last.joints[k].angle_rad.abs();
+        assert!((q - fold).abs() < 1f64.to_radians(), "leg {leg}: knee {q}");
+    }
+    assert!(
+        last.position_m.z > 0.15,
+        "the body is down: {}",
+        last.position_m.z
     );
 }
