@@ -234,3 +234,52 @@ fn skyhook_robust_survives_a_300_n_sideways_push() {
         "the push did not show: pushed {m}, calm {c}"
     );
 }
+
+/// The robot's sensors of the design study's `skyhook` part, less the accelerometer's bias.
+const ROBOT_SENSORS: &[&str] = &[
+    "sensors.seed=3",
+    "sensors.attitude_noise_deg=0.05",
+    "sensors.gyro_noise_deg_s=0.5",
+    "sensors.encoder_resolution_deg=0.022",
+    "sensors.latency_s=0.002",
+    "sensors.accel_noise_m_s2=0.05",
+];
+
+/// Issue 16's AHRS target: `skyhook-robust` with its roll and pitch from wlv-ctrl's AHRS (gyro
+/// and accelerometer only) and the robot's sensor imperfections passes terrains 2 and 3 at
+/// 1.0 m/s within 0.5 deg. An accelerometer bias is the limit: no filter tells it from a tilt,
+/// so 0.1 m/s^2 along x holds the body atan(0.1 / 9.81) = 0.58 deg pitched.
+#[test]
+fn skyhook_robust_on_the_ahrs_passes_both_terrains() {
+    let mut sets = AT_SPEED.to_vec();
+    sets.extend_from_slice(ROBOT_SENSORS);
+    sets.push("controller.attitude_source=\"ahrs\"");
+    for terrain in ["terrain-2", "terrain-3"] {
+        let r = run_with(terrain, &["skyhook-robust"], &sets);
+        let m = &r[0]["metrics"];
+        assert_eq!(r[0]["outcome"], "completed", "{terrain}: {m}");
+        assert!(
+            m["max_abs_pitch_deg"].as_f64().unwrap() <= 0.5,
+            "{terrain}: {m}"
+        );
+        assert!(
+            m["max_abs_roll_deg"].as_f64().unwrap() <= 0.5,
+            "{terrain}: {m}"
+        );
+    }
+    // the bias's tilt: on flat ground, standing, the body held within 0.1 deg of 0.58 deg
+    let flat = [
+        "terrain={kind=\"flat\"}",
+        "duration_s=40",
+        "controller.attitude_source=\"ahrs\"",
+        "sensors.accel_bias_m_s2=[0.1, 0.0, 0.0]",
+        "metrics.from_s=30",
+    ];
+    let r = run_with("terrain-2", &["skyhook-robust"], &flat);
+    let pitch = r[0]["metrics"]["max_abs_pitch_deg"].as_f64().unwrap();
+    let bias_tilt = (0.1f64 / 9.80665).atan().to_degrees();
+    assert!(
+        (pitch - bias_tilt).abs() < 0.1,
+        "pitch {pitch}, bias tilt {bias_tilt}"
+    );
+}

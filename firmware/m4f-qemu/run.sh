@@ -17,7 +17,7 @@ target=4000
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 
-# name | scenario | variant | from s | to s (2.5 s at 1 kHz, past the start-up)
+# name | scenario | variant | from s | to s (2.5 s at 1 kHz, past the start-up) | a --set
 modes=(
     "attitude|terrain-2|attitude|1.5|3.999"
     "skyhook-robust|terrain-2|skyhook-robust|1.5|3.999"
@@ -26,6 +26,7 @@ modes=(
     "vmc-ik|step-test|vmc-ik|0.5|2.999"
     "position|pitch-test|default|1.5|3.999"
     "steering|course-figure-eight|skyhook-robust|1.5|3.999"
+    "ahrs|terrain-2|skyhook-robust|1.5|3.999|controller.attitude_source=\"ahrs\""
 )
 # modes whose max must meet the instruction target (the README's recommended controller and
 # the thesis's)
@@ -43,11 +44,11 @@ echo "firmware: panic-never image links: no panic is reachable from Controller::
 summary=()
 failed=0
 for m in "${modes[@]}"; do
-    IFS='|' read -r name scenario variant from to <<< "$m"
-    echo "== firmware: $name ($scenario, $variant)"
+    IFS='|' read -r name scenario variant from to extra <<< "$m"
+    echo "== firmware: $name ($scenario, $variant${extra:+, $extra})"
     run="$work/$name"
     "$wlv" run "$scenario" --variant "$variant" --log-controller-io --set "duration_s=$(( ${to%.*} + 1 ))" --set metrics.from_s=0 \
-        --out "$run" --quiet > /dev/null
+        ${extra:+--set "$extra"} --out "$run" --quiet > /dev/null
     trace="$work/$name.bin"
     "$wlv" replay "$run/$variant.mcap" --export-trace "$trace" --from-s "$from" --to-s "$to" > /dev/null
     if [[ $name == attitude ]]; then cp "$trace" "$here/trace.bin"; fi

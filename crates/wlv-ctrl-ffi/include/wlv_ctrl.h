@@ -191,6 +191,14 @@ typedef struct {
   float ik_margin_rad;
   // Steps of rejected input during which the last joint torques are held.
   uint32_t max_hold_steps;
+  // Where roll and pitch come from: 0 the IMU's attitude reading, 1 wlv-ctrl's AHRS.
+  uint32_t attitude_source;
+  // AHRS: proportional gain, rad/s per rad.
+  float ahrs_kp;
+  // AHRS: integral gain.
+  float ahrs_ki;
+  // AHRS: the accelerometer's gate, a fraction of 1 g.
+  float ahrs_gate;
 } WlvParams;
 
 // A controller's storage, for the caller to place (a `static`, typically); its fields are

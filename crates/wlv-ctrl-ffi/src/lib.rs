@@ -330,6 +330,14 @@ pub struct WlvParams {
     pub ik_margin_rad: f32,
     /// Steps of rejected input during which the last joint torques are held.
     pub max_hold_steps: u32,
+    /// Where roll and pitch come from: 0 the IMU's attitude reading, 1 wlv-ctrl's AHRS.
+    pub attitude_source: u32,
+    /// AHRS: proportional gain, rad/s per rad.
+    pub ahrs_kp: f32,
+    /// AHRS: integral gain.
+    pub ahrs_ki: f32,
+    /// AHRS: the accelerometer's gate, a fraction of 1 g.
+    pub ahrs_gate: f32,
 }
 
 /// What `wlv_controller_init` says of parameters it refused: a NUL-terminated message naming
@@ -562,7 +570,7 @@ pub unsafe extern "C" fn wlv_controller_init(
     let Some(p) = params.to_params() else {
         report(
             err,
-            &["mode, estimator_source or a *_enabled flag is not one of its values"],
+            &["mode, estimator_source, attitude_source or a *_enabled flag is not one of its values"],
         );
         return WLV_ERR_PARAM_WORDS;
     };

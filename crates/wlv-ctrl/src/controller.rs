@@ -41,6 +41,8 @@ pub struct Diagnostics<T> {
     pub roll_pid: PidTerms<T>,
     /// Height loop terms, m.
     pub height_pid: PidTerms<T>,
+    /// The attitude the controller used: the IMU's reading, or the AHRS's estimate.
+    pub attitude: wlv_kin::Attitude<T>,
     /// The body's yaw rate about the world's z from the gyro, rad/s.
     pub yaw_rate_rad_s: T,
     /// The steering's ground-speed difference, m/s: right wheels `+`, left `-`.
@@ -83,6 +85,8 @@ pub struct ControllerState<T> {
     pub time_over_continuous_s: [T; 12],
     /// Consecutive rejected steps.
     pub rejected_steps: u32,
+    /// The AHRS's attitude (with `attitude_source = "ahrs"`).
+    pub ahrs: crate::AhrsState<T>,
 }
 
 /// The attitude stability controller (thesis Fig 6-1), generic over f32/f64.
@@ -210,6 +214,21 @@ impl<T: Real> Controller<T> {
             return self.safe_output();
         }
         self.state.rejected_steps = 0;
+        // with the AHRS, its roll and pitch (and yaw) in place of the IMU's reading
+        let estimated;
+        let sensors = match self.params.attitude_source {
+            crate::AttitudeSource::Imu => sensors,
+            crate::AttitudeSource::Ahrs => {
+                let mut s = *sensors;
+                s.imu.attitude =
+                    self.params
+                        .ahrs
+                        .update(&mut self.state.ahrs, &sensors.imu, sensors.dt_s);
+                estimated = s;
+                &estimated
+            }
+        };
+        self.diag.attitude = sensors.imu.attitude;
         let mut step = Step {
             p: &self.params,
             dv: &self.derived,

@@ -17,6 +17,7 @@
 #![no_std]
 #![deny(missing_docs)]
 
+mod ahrs;
 mod controller;
 mod error;
 mod estimator;
@@ -34,6 +35,7 @@ pub mod trace;
 mod vmc;
 mod wheel;
 
+pub use ahrs::{AhrsGains, AhrsState, AttitudeSource};
 pub use controller::{sensors_at_rest, Controller, ControllerState, Diagnostics, LegDiagnostics};
 pub use error::ParamError;
 pub use estimator::{VerticalEstimator, VerticalSource, VerticalState, GRAVITY_M_S2};

@@ -234,6 +234,11 @@ pub struct Params<T> {
     /// Steps of rejected input during which the last valid joint torques are held; after
     /// that every torque is zero. Default 100 (0.1 s at 1 kHz).
     pub max_hold_steps: u32,
+    /// Where roll and pitch come from: the IMU's attitude reading (default) or wlv-ctrl's
+    /// AHRS from the gyro and the accelerometer.
+    pub attitude_source: crate::AttitudeSource,
+    /// The AHRS's gains (with `attitude_source = "ahrs"`).
+    pub ahrs: crate::AhrsGains<T>,
 }
 
 impl<T: Real> Default for Params<T> {
@@ -298,6 +303,8 @@ impl<T: Real> Default for Params<T> {
                 ki: f(0.0),
             },
             estimator: VerticalEstimator::default(),
+            attitude_source: crate::AttitudeSource::Imu,
+            ahrs: crate::AhrsGains::default(),
         }
     }
 }
@@ -367,6 +374,7 @@ impl<T: Real> Params<T> {
         self.position.validate()?;
         self.skyhook.validate()?;
         self.estimator.validate()?;
+        self.ahrs.validate()?;
         self.attitude.validate()?;
         self.wheel.validate()?;
         self.steering.validate()?;

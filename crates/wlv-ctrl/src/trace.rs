@@ -52,10 +52,10 @@ pub const fn output_is_f32(i: usize) -> bool {
 pub const TRACE_MAGIC: [u8; 4] = *b"WLVT";
 /// Layout version of the input and output records (the MCAP's `/controller/io` too).
 pub const TRACE_VERSION: u32 = 2;
-/// Layout version of a trace file: 3 added the parameters.
-pub const TRACE_FILE_VERSION: u32 = 3;
+/// Layout version of a trace file: 3 added the parameters, 4 the attitude source and the AHRS.
+pub const TRACE_FILE_VERSION: u32 = 4;
 /// Words of the parameters ([`encode_params`]).
-pub const PARAM_WORDS: usize = 71;
+pub const PARAM_WORDS: usize = 75;
 /// Bytes of a trace file's header: magic, file version, record layout version, words per
 /// record, record count, words of parameters (u32 LE), then the parameters.
 pub const TRACE_HEADER_BYTES: usize = 24 + 4 * PARAM_WORDS;
@@ -198,6 +198,7 @@ enum Field<'a> {
     U32(&'a mut u32),
     Mode(&'a mut Mode),
     Source(&'a mut VerticalSource),
+    Attitude(&'a mut crate::AttitudeSource),
 }
 
 /// A PID's five gains and limits.
@@ -303,6 +304,10 @@ fn visit_params(p: &mut Params<f32>, v: &mut impl FnMut(Field<'_>)) {
         v(F32(x));
     }
     v(U32(&mut p.max_hold_steps));
+    v(Field::Attitude(&mut p.attitude_source));
+    for x in [&mut p.ahrs.kp, &mut p.ahrs.ki, &mut p.ahrs.gate] {
+        v(F32(x));
+    }
 }
 
 /// A mode's word.
@@ -332,6 +337,10 @@ pub fn encode_params(p: &Params<f32>) -> [u32; PARAM_WORDS] {
             Field::Source(s) => match s {
                 VerticalSource::Truth => 0,
                 VerticalSource::Inertial => 1,
+            },
+            Field::Attitude(a) => match a {
+                crate::AttitudeSource::Imu => 0,
+                crate::AttitudeSource::Ahrs => 1,
             },
         };
         if let Some(slot) = slots.next() {
@@ -374,6 +383,14 @@ pub fn decode_params(w: &[u32; PARAM_WORDS]) -> Option<Params<f32>> {
                     VerticalSource::Inertial
                 } else {
                     VerticalSource::Truth
+                };
+            }
+            Field::Attitude(a) => {
+                ok &= word <= 1;
+                *a = if word == 1 {
+                    crate::AttitudeSource::Ahrs
+                } else {
+                    crate::AttitudeSource::Imu
                 };
             }
         }
@@ -467,8 +484,9 @@ mod tests {
     fn a_bad_mode_or_flag_word_is_refused() {
         let good = encode_params(&Params::default());
         assert_eq!(decode_params(&good), Some(Params::default()));
-        // the mode is word 14 (after the geometry), the first flag 38, the estimator source 65
-        for (i, bad) in [(14, 6), (38, 2), (65, 2)] {
+        // the mode is word 14 (after the geometry), the first flag 38, the estimator source
+        // 65, the attitude source 71
+        for (i, bad) in [(14, 6), (38, 2), (65, 2), (71, 2)] {
             let mut w = good;
             w[i] = bad;
             assert_eq!(decode_params(&w), None, "word {i} = {bad} accepted");

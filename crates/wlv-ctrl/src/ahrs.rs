@@ -1,0 +1,261 @@
+//! The attitude from the gyro and the accelerometer (an AHRS): Mahony's complementary filter on
+//! the unit quaternion. The gyro's rates are integrated; the accelerometer's direction of
+//! gravity pulls the estimate back by a PI on the angle between the two "up"s, but only while
+//! the specific force is near 1 g (braking, turns and the terrain's heave tilt it), so it can
+//! only correct slowly and the gyro carries every fast motion.
+
+use crate::Imu;
+use wlv_kin::{Attitude, Real, Vec3};
+
+/// Where the controller's roll and pitch come from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum AttitudeSource {
+    /// The IMU's own attitude reading (the simulation fills it from the truth, with the
+    /// sensor model's noise and bias).
+    #[default]
+    Imu,
+    /// wlv-ctrl's AHRS from the gyro and the accelerometer ([`AhrsGains`]).
+    Ahrs,
+}
+
+/// The AHRS's gains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct AhrsGains<T> {
+    /// Proportional gain on the angle between the estimated and the measured up, rad/s per
+    /// rad (the crossover, in rad/s, between gyro and accelerometer). Default 0.1 (measured on
+    /// terrains 2 and 3 at 1.0 m/s: 0.3 and above let the waves' accelerations in; 0.03 holds
+    /// the body as well, and 0.1 corrects a wrong start three times faster).
+    pub kp: T,
+    /// Integral gain (the gyro's bias), rad/s^2 per rad. Default 0.01.
+    pub ki: T,
+    /// The accelerometer is used only while its magnitude is within this fraction of 1 g.
+    /// Default 0.1.
+    pub gate: T,
+}
+
+impl<T: Real> Default for AhrsGains<T> {
+    fn default() -> Self {
+        let f = T::from_f64;
+        Self {
+            kp: f(0.1),
+            ki: f(0.01),
+            gate: f(0.1),
+        }
+    }
+}
+
+impl<T: Real> AhrsGains<T> {
+    /// Checks every gain (field names under `ahrs.`).
+    pub fn validate(&self) -> Result<(), crate::ParamError<T>> {
+        use crate::params::check;
+        let z = T::ZERO;
+        check("ahrs.kp", self.kp, self.kp >= z, ">= 0 rad/s per rad")?;
+        check("ahrs.ki", self.ki, self.ki >= z, ">= 0")?;
+        check(
+            "ahrs.gate",
+            self.gate,
+            self.gate > z && self.gate <= T::ONE,
+            "0 < gate <= 1 (a fraction of 1 g)",
+        )
+    }
+}
+
+/// The AHRS's state: the attitude as a unit quaternion (w, x, y, z), world from body, and the
+/// integral (the gyro bias estimate), rad/s.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AhrsState<T> {
+    /// The quaternion, (w, x, y, z); all zero before the first step.
+    pub q: [T; 4],
+    /// The integral term, rad/s, body frame.
+    pub integral: Vec3<T>,
+}
+
+impl<T: Real> AhrsState<T> {
+    /// The attitude of the estimate.
+    pub fn attitude(&self) -> Attitude<T> {
+        let [w, x, y, z] = self.q;
+        let two = T::TWO;
+        let roll = (two * (w * x + y * z)).atan2(T::ONE - two * (x * x + y * y));
+        let s = (two * (w * y - z * x)).clamp_to(-T::ONE, T::ONE);
+        let pitch = s.atan2((T::ONE - s * s).max_of(T::ZERO).sqrt());
+        let yaw = (two * (w * z + x * y)).atan2(T::ONE - two * (y * y + z * z));
+        Attitude::new(roll, pitch, yaw)
+    }
+
+    /// The quaternion of an attitude.
+    fn from_attitude(a: Attitude<T>) -> [T; 4] {
+        let h = T::HALF;
+        let (sr, cr) = (a.roll_rad * h).sin_cos();
+        let (sp, cp) = (a.pitch_rad * h).sin_cos();
+        let (sy, cy) = (a.yaw_rad * h).sin_cos();
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ]
+    }
+}
+
+impl<T: Real> AhrsGains<T> {
+    /// One step from the IMU's gyro and accelerometer; returns the new attitude. The first
+    /// step starts from the accelerometer's roll and pitch (yaw 0).
+    pub fn update(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T) -> Attitude<T> {
+        let a = imu.linear_acceleration_m_s2;
+        let g = T::from_f64(crate::GRAVITY_M_S2);
+        let norm_a = (a.x * a.x + a.y * a.y + a.z * a.z).sqrt();
+        if st.q == [T::ZERO; 4] {
+            let roll = a.y.atan2(a.z);
+            let pitch = (-a.x).atan2((a.y * a.y + a.z * a.z).sqrt());
+            st.q = AhrsState::from_attitude(Attitude::new(roll, pitch, T::ZERO));
+            return st.attitude();
+        }
+        let [w, x, y, z] = st.q;
+        let mut omega = imu.angular_velocity_rad_s;
+        if norm_a > T::ZERO && (norm_a - g).abs() <= self.gate * g {
+            // up in the body frame: estimated (the world's z by the quaternion) and measured
+            let two = T::TWO;
+            let est = Vec3::new(
+                two * (x * z - w * y),
+                two * (w * x + y * z),
+                w * w - x * x - y * y + z * z,
+            );
+            let inv = T::ONE / norm_a;
+            let meas = Vec3::new(a.x * inv, a.y * inv, a.z * inv);
+            // the rotation that takes the estimate to the measurement
+            let e = Vec3::new(
+                meas.y * est.z - meas.z * est.y,
+                meas.z * est.x - meas.x * est.z,
+                meas.x * est.y - meas.y * est.x,
+            );
+            st.integral = Vec3::new(
+                st.integral.x + self.ki * e.x * dt,
+                st.integral.y + self.ki * e.y * dt,
+                st.integral.z + self.ki * e.z * dt,
+            );
+            omega = Vec3::new(
+                omega.x + self.kp * e.x + st.integral.x,
+                omega.y + self.kp * e.y + st.integral.y,
+                omega.z + self.kp * e.z + st.integral.z,
+            );
+        } else {
+            omega = Vec3::new(
+                omega.x + st.integral.x,
+                omega.y + st.integral.y,
+                omega.z + st.integral.z,
+            );
+        }
+        // q' = q (x) (0, omega) / 2
+        let h = dt * T::HALF;
+        let q = [
+            w - h * (x * omega.x + y * omega.y + z * omega.z),
+            x + h * (w * omega.x + y * omega.z - z * omega.y),
+            y + h * (w * omega.y - x * omega.z + z * omega.x),
+            z + h * (w * omega.z + x * omega.y - y * omega.x),
+        ];
+        let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+        if n > T::ZERO && n.is_finite() {
+            let inv = T::ONE / n;
+            st.q = [q[0] * inv, q[1] * inv, q[2] * inv, q[3] * inv];
+        }
+        st.attitude()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn imu(att: Attitude<f64>, gyro: Vec3<f64>) -> Imu<f64> {
+        let g = crate::GRAVITY_M_S2;
+        let body_from_world = att.world_from_body().transpose();
+        Imu {
+            attitude: att,
+            angular_velocity_rad_s: gyro,
+            linear_acceleration_m_s2: body_from_world * Vec3::new(0.0, 0.0, g),
+            ..Imu::default()
+        }
+    }
+
+    #[test]
+    fn it_starts_from_the_accelerometer_and_holds_a_still_tilt() {
+        let gains = AhrsGains::<f64>::default();
+        let mut st = AhrsState::default();
+        let tilt = Attitude::new(0.1, -0.05, 0.0);
+        for _ in 0..1000 {
+            gains.update(&mut st, &imu(tilt, Vec3::zero()), 0.001);
+        }
+        let a = st.attitude();
+        assert!(
+            (a.roll_rad - 0.1).abs() < 1e-9 && (a.pitch_rad + 0.05).abs() < 1e-9,
+            "{a:?}"
+        );
+    }
+
+    #[test]
+    fn the_gyro_carries_a_turn_and_the_accelerometer_pulls_a_wrong_start_back() {
+        let gains = AhrsGains::<f64> {
+            kp: 0.3,
+            ..AhrsGains::default()
+        };
+        let mut st = AhrsState::default();
+        // start level, then roll at 0.5 rad/s for 0.4 s: the gyro's integral, 0.2 rad
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
+        for k in 0..400 {
+            let att = Attitude::new(0.5 * f64::from(k + 1) * 0.001, 0.0, 0.0);
+            gains.update(&mut st, &imu(att, Vec3::new(0.5, 0.0, 0.0)), 0.001);
+        }
+        assert!(
+            (st.attitude().roll_rad - 0.2).abs() < 2e-3,
+            "{:?}",
+            st.attitude()
+        );
+        // a wrong estimate (0.1 rad off) decays at kp: after 10 s, e^-3
+        st.q = AhrsState::from_attitude(Attitude::new(0.3, 0.0, 0.0));
+        for _ in 0..10_000 {
+            gains.update(
+                &mut st,
+                &imu(Attitude::new(0.2, 0.0, 0.0), Vec3::zero()),
+                0.001,
+            );
+        }
+        let err = st.attitude().roll_rad - 0.2;
+        assert!(err.abs() < 0.1 * 0.08 && err.abs() > 0.0, "{err}");
+    }
+
+    #[test]
+    fn a_gyro_bias_is_learned_by_the_integral() {
+        let gains = AhrsGains::<f64> {
+            ki: 0.05,
+            ..AhrsGains::default()
+        };
+        let mut st = AhrsState::default();
+        let bias = Vec3::new(0.01, -0.02, 0.0);
+        for _ in 0..120_000 {
+            gains.update(&mut st, &imu(Attitude::default(), bias), 0.001);
+        }
+        let a = st.attitude();
+        // without the integral the bias would hold roll at bias / kp = 0.033 rad
+        assert!(a.roll_rad.abs() < 2e-3 && a.pitch_rad.abs() < 2e-3, "{a:?}");
+        assert!((st.integral.x + 0.01).abs() < 2e-3, "{:?}", st.integral);
+    }
+
+    #[test]
+    fn a_large_specific_force_is_not_trusted() {
+        let gains = AhrsGains::<f64>::default();
+        let mut st = AhrsState::default();
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
+        // braking at 3 m/s^2: the accelerometer leans 17 deg, its magnitude 2.2 % over 1 g
+        // (inside the gate) ... and at 6 m/s^2, 18 % over (outside): not used
+        let mut hard = imu(Attitude::default(), Vec3::zero());
+        hard.linear_acceleration_m_s2.x = 6.0;
+        for _ in 0..1000 {
+            gains.update(&mut st, &hard, 0.001);
+        }
+        assert!(st.attitude().pitch_rad.abs() < 1e-9, "{:?}", st.attitude());
+    }
+}
