@@ -27,6 +27,8 @@ enum Command {
     Sweep(cmd::sweep::SweepArgs),
     /// Run every experiment of the thesis and write docs/reproduction/REPORT.md.
     Reproduce(cmd::reproduce::ReproduceArgs),
+    /// Run faults and disturbances x controllers and write docs/faults/REPORT.md.
+    Faults(cmd::faults::FaultsArgs),
     /// Run the design study and write docs/design-study/REPORT.md.
     Study(cmd::study::StudyArgs),
     /// Replay a log's controller inputs through the current controller; export a firmware trace.
@@ -110,6 +112,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
+        Command::Faults(args) => cmd::faults::run(&args),
         Command::Replay(args) => cmd::replay::run(&args),
         Command::Study(args) => cmd::study::run(&args),
         Command::Urdf(args) => cmd::urdf::run(&args),

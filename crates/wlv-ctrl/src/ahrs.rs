@@ -249,7 +249,7 @@ mod tests {
         let gains = AhrsGains::<f64>::default();
         let mut st = AhrsState::default();
         gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
-        // braking at 3 m/s^2: the accelerometer leans 17 deg, its magnitude 2.2 % over 1 g
+        // braking at 3 m/s^2: the accelerometer leans 17 deg, its magnitude 4.6 % over 1 g
         // (inside the gate) ... and at 6 m/s^2, 18 % over (outside): not used
         let mut hard = imu(Attitude::default(), Vec3::zero());
         hard.linear_acceleration_m_s2.x = 6.0;

@@ -94,6 +94,10 @@ pub(crate) struct SensorPipeline {
     rng: SplitMix64,
     in_flight: VecDeque<Sensors<f32>>,
     delay: usize,
+    /// With quantised encoders: each hip's and knee's last quantised angle (rad), and the
+    /// control period, for their speeds by differences as a robot gets them.
+    last_angles: Option<[[f64; 2]; 4]>,
+    dt_s: f64,
 }
 
 impl SensorPipeline {
@@ -104,6 +108,8 @@ impl SensorPipeline {
             model,
             in_flight: VecDeque::with_capacity(delay + 1),
             delay,
+            last_angles: None,
+            dt_s: control_dt_s,
         }
     }
 
@@ -158,12 +164,31 @@ impl SensorPipeline {
             m.joint_speed_noise_deg_s.to_radians(),
             m.wheel_speed_noise_deg_s.to_radians(),
         );
-        for leg in &mut s.legs {
-            for angle in [&mut leg.hip_rad, &mut leg.knee_rad] {
+        let mut angles = [[0.0f64; 2]; 4];
+        for (leg, now) in s.legs.iter_mut().zip(angles.iter_mut()) {
+            for (angle, slot) in [&mut leg.hip_rad, &mut leg.knee_rad]
+                .into_iter()
+                .zip(now.iter_mut())
+            {
                 noisy(angle, en, 0.0);
                 if q > 0.0 {
                     *angle = ((f64::from(*angle) / q).round() * q) as f32;
                 }
+                *slot = f64::from(*angle);
+            }
+        }
+        // Quantised encoders: the joints' speeds are their angles' differences over a control
+        // period, as the robot's firmware computes them (a 14-bit encoder at 1 kHz steps them
+        // by 22 deg/s); the first reading has no difference yet and keeps the exact speed.
+        let differences = if q > 0.0 { self.last_angles } else { None };
+        if q > 0.0 {
+            self.last_angles = Some(angles);
+        }
+        for (i, leg) in s.legs.iter_mut().enumerate() {
+            if let (Some(before), Some(now)) = (differences, angles.get(i)) {
+                let b = before.get(i).copied().unwrap_or(*now);
+                leg.hip_rad_s = ((now[0] - b[0]) / self.dt_s) as f32;
+                leg.knee_rad_s = ((now[1] - b[1]) / self.dt_s) as f32;
             }
             noisy(&mut leg.hip_rad_s, jn, 0.0);
             noisy(&mut leg.knee_rad_s, jn, 0.0);

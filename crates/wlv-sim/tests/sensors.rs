@@ -184,3 +184,50 @@ fn accelerometer_bias_offsets_the_reading() {
     // standing still at the end: the accelerometer reads one g up
     assert!((at_rest - 9.80665).abs() < 0.05, "{at_rest}");
 }
+
+/// With quantised encoders the joints' speeds are the quantised angles' differences over a
+/// control period: whole multiples of one count per period, and on average the true speed
+/// (here a pitch step makes the joints move).
+#[test]
+fn quantised_encoders_give_speeds_by_differences() {
+    let q_deg = 0.022;
+    let cfg = SimConfig {
+        controller: Params {
+            mode: Mode::Attitude,
+            ..Params::default()
+        },
+        sensors: SensorModel {
+            encoder_resolution_deg: q_deg,
+            ..SensorModel::default()
+        },
+        setpoint: wlv_sim::SetpointSchedule {
+            pitch_deg: wlv_sim::Signal(vec![[0.0, 0.0], [0.5, 0.0], [1.0, 8.0]]),
+            ..wlv_sim::SetpointSchedule::default()
+        },
+        duration_s: 1.5,
+        log_rate_hz: 1000.0,
+        ..SimConfig::default()
+    };
+    let mut rec = VecRecorder::default();
+    run(cfg, &mut rec).unwrap();
+    let step = q_deg.to_radians() / 0.001;
+    let (mut measured, mut truth) = (0.0, 0.0);
+    for s in rec.samples.iter().skip(5) {
+        let v = f64::from(s.sensors.legs[0].hip_rad_s);
+        let counts = v / step;
+        assert!(
+            (counts - counts.round()).abs() < 1e-3,
+            "{v} rad/s is {counts} counts"
+        );
+        if s.t_s > 0.5 && s.t_s < 1.0 {
+            measured += v;
+            truth += s.joints[0].speed_rad_s;
+        }
+    }
+    // the differences sum to the angle moved: their mean is the true mean speed
+    assert!(truth.abs() > 10.0, "the hip hardly moved: {truth}");
+    assert!(
+        (measured - truth).abs() < 0.05 * truth.abs(),
+        "{measured} vs {truth}"
+    );
+}

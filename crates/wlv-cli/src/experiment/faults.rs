@@ -1,0 +1,277 @@
+//! `wlv faults`: a matrix of faults and disturbances x controllers on terrain 2 at 1.0 m/s under
+//! the supervisor, each cell an outcome (survived, safe stop, fell), written as
+//! `docs/faults/REPORT.md` and `results.json`.
+
+use crate::experiment::run::{progress, run_variant, RunOptions, RunResult};
+use crate::scenario::{self, bundled};
+use crate::{output, Error};
+use anyhow::anyhow;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What to run and where.
+#[derive(Clone, Debug, Default)]
+pub struct FaultsOptions {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Parallel runs; `None`: all cores.
+    pub jobs: Option<usize>,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+/// The faults: id, what, the `[[event]]` as an inline table (empty: none). All at 6 s, the
+/// vehicle then 1 m onto the waves.
+pub const FAULTS: [(&str, &str, &str); 12] = [
+    ("none", "no fault", ""),
+    (
+        "push-side",
+        "300 N sideways for 0.2 s",
+        "{t_s=6.0, kind=\"push\", force_n=[0.0, 300.0, 0.0], duration_s=0.2}",
+    ),
+    (
+        "push-back",
+        "300 N backwards for 0.2 s, 0.1 m above the centre of mass",
+        "{t_s=6.0, kind=\"push\", force_n=[-300.0, 0.0, 0.0], point_m=[0.0, 0.0, 0.1], duration_s=0.2}",
+    ),
+    (
+        "knee-limp",
+        "FL knee limp (to the end)",
+        "{t_s=6.0, kind=\"motor\", joint=\"FL.knee\", fault=\"limp\"}",
+    ),
+    (
+        "hip-stuck",
+        "RR hip stuck (to the end)",
+        "{t_s=6.0, kind=\"motor\", joint=\"RR.hip\", fault=\"stuck\"}",
+    ),
+    (
+        "knee-derate",
+        "FR knee derated to 30 % (to the end)",
+        "{t_s=6.0, kind=\"motor\", joint=\"FR.knee\", fault=\"derate\", factor=0.3}",
+    ),
+    (
+        "encoder-loss",
+        "FL knee encoder lost for 50 ms",
+        "{t_s=6.0, kind=\"motor\", joint=\"FL.knee\", fault=\"encoder-loss\", duration_s=0.05}",
+    ),
+    (
+        "imu-freeze-short",
+        "IMU frozen for 50 ms",
+        "{t_s=6.0, kind=\"imu\", fault=\"freeze\", duration_s=0.05}",
+    ),
+    (
+        "imu-freeze-long",
+        "IMU frozen for 1 s",
+        "{t_s=6.0, kind=\"imu\", fault=\"freeze\", duration_s=1.0}",
+    ),
+    (
+        "imu-dropout",
+        "IMU readings NaN for 50 ms",
+        "{t_s=6.0, kind=\"imu\", fault=\"dropout\", duration_s=0.05}",
+    ),
+    (
+        "gyro-saturate",
+        "gyro clipped at 5 deg/s for 2 s",
+        "{t_s=6.0, kind=\"imu\", fault=\"saturate\", gyro_limit_deg_s=5.0, duration_s=2.0}",
+    ),
+    (
+        "payload",
+        "20 kg put on the body 0.2 m ahead of the centre of mass",
+        "{t_s=6.0, kind=\"payload\", mass_kg=20.0, point_m=[0.2, 0.0, 0.1]}",
+    ),
+];
+
+/// The controllers (variants of terrain-2).
+pub const VARIANTS: [&str; 2] = ["attitude-tuned", "skyhook-robust"];
+
+/// terrain 2 at 1.0 m/s, the waves 3 m out, under the supervisor (its stand-up from standing
+/// is a 2 s pause: the wheels start at 2 s).
+const BASE: [&str; 5] = [
+    "setpoint.wheel_speed_deg_s=573",
+    "terrain.start_x_m=3.0",
+    "duration_s=16",
+    "supervisor={requests=[[0.0, \"stand-up\"]]}",
+    "metrics.from_s=2.0",
+];
+
+/// How a cell ended.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Verdict {
+    /// Completed, no supervisor fault, |roll| and |pitch| within 5 deg.
+    Survived,
+    /// The supervisor stopped the vehicle, it did not tip over, and the body and links met the
+    /// ground with less than twice the vehicle's weight.
+    SafeStop,
+    /// Neither.
+    Fell,
+}
+
+impl Verdict {
+    fn name(self) -> &'static str {
+        match self {
+            Verdict::Survived => "survived",
+            Verdict::SafeStop => "safe stop",
+            Verdict::Fell => "fell",
+        }
+    }
+}
+
+/// One cell.
+#[derive(Serialize, Debug, Clone)]
+pub struct Cell {
+    /// The fault's id.
+    pub fault: &'static str,
+    /// The controller.
+    pub variant: &'static str,
+    /// The outcome.
+    pub verdict: Verdict,
+    /// Why the supervisor stopped it, and when, s.
+    pub stopped: Option<(String, f64)>,
+    /// The run as summary.json has it.
+    pub run: RunResult,
+}
+
+/// The vehicle's weight, N.
+fn weight_n() -> f64 {
+    wlv_sim::Plant::default().total_mass_kg() * 9.80665
+}
+
+/// The verdict of a run.
+pub fn verdict(r: &RunResult) -> (Verdict, Option<(String, f64)>) {
+    let stop = r.supervisor.as_ref().and_then(|changes| {
+        changes
+            .iter()
+            .find(|c| c.state == "fault" || c.state == "damping")
+            .map(|c| (c.fault.clone().unwrap_or_else(|| c.state.into()), c.t_s))
+    });
+    let m = &r.metrics;
+    let level = m.max_abs_roll_deg <= 5.0 && m.max_abs_pitch_deg <= 5.0;
+    let v = if r.outcome == "completed" && stop.is_none() && level {
+        Verdict::Survived
+    } else if r.outcome == "completed"
+        && stop.is_some()
+        && r.peak_body_ground_force_n < 2.0 * weight_n()
+    {
+        Verdict::SafeStop
+    } else {
+        Verdict::Fell
+    };
+    (v, stop)
+}
+
+/// Runs the matrix and writes the report; returns the cells.
+pub fn run(opts: &FaultsOptions) -> Result<Vec<Cell>, Error> {
+    let text = bundled::find("terrain-2")
+        .ok_or_else(|| Error::input(anyhow!("no bundled scenario terrain-2")))?;
+    let mut jobs = Vec::new();
+    for (fault, _, event) in FAULTS {
+        let mut sets: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
+        if !event.is_empty() {
+            sets.push(format!("event=[{event}]"));
+        }
+        for variant in VARIANTS {
+            let s = scenario::from_text(
+                Path::new("scenarios/terrain-2.toml"),
+                text.to_string(),
+                &sets,
+                Some(variant),
+            )
+            .map_err(Error::input)?;
+            jobs.push((fault, variant, s));
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::run(anyhow!("{e}")))?;
+    let bar = progress(opts.quiet, "faults");
+    bar.set_length(jobs.len() as u64);
+    let cells: Vec<Result<Cell, Error>> = pool.install(|| {
+        jobs.par_iter()
+            .map(|(fault, variant, s)| {
+                let run = s
+                    .runs
+                    .first()
+                    .ok_or_else(|| Error::input(anyhow!("no variant {variant}")))?;
+                let out = run_variant(s, run, &RunOptions::default()).map_err(Error::run)?;
+                bar.inc(1);
+                let (verdict, stopped) = verdict(&out.result);
+                Ok(Cell {
+                    fault,
+                    variant,
+                    verdict,
+                    stopped,
+                    run: out.result,
+                })
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
+    // the wall clock's figures change every run: kept out of the committed results
+    for c in &mut cells {
+        c.run.metrics.wall_time_s = 0.0;
+        c.run.metrics.real_time_factor = 0.0;
+    }
+    std::fs::create_dir_all(&opts.out).map_err(|e| Error::run(anyhow::Error::from(e)))?;
+    let json = serde_json::to_vec_pretty(&cells).map_err(|e| Error::run(anyhow::Error::from(e)))?;
+    output::write_atomic(&opts.out.join("results.json"), &json).map_err(Error::run)?;
+    output::write_atomic(&opts.out.join("REPORT.md"), render(&cells).as_bytes())
+        .map_err(Error::run)?;
+    Ok(cells)
+}
+
+/// REPORT.md.
+fn render(cells: &[Cell]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Faults and disturbances\n\nGenerated by `cargo run --release -p wlv-cli -- faults` \
+         (wlv {}). Terrain 2 at 1.0 m/s (the waves 3 m out), under the supervisor \
+         (docs/supervisor.md), each fault at 6 s, the vehicle then 1 m onto the waves. \
+         *survived*: completed, no supervisor fault, |roll| and |pitch| within 5 deg (from 2 s); \
+         *safe stop*: the supervisor stopped it, it did not tip over, and the body and links met \
+         the ground with less than twice the vehicle's weight ({:.0} N); *fell*: neither.\n",
+        env!("CARGO_PKG_VERSION"),
+        2.0 * weight_n()
+    );
+    let _ = write!(s, "| fault |");
+    for v in VARIANTS {
+        let _ = write!(s, " {v} |");
+    }
+    let _ = writeln!(s, "\n|---|{}", "---|".repeat(VARIANTS.len()));
+    for (fault, what, _) in FAULTS {
+        let _ = write!(s, "| {what} |");
+        for v in VARIANTS {
+            let c = cells.iter().find(|c| c.fault == fault && c.variant == v);
+            let text = match c {
+                Some(c) => {
+                    let m = &c.run.metrics;
+                    let mut t = format!(
+                        "**{}**: roll {:.2}, pitch {:.2} deg",
+                        c.verdict.name(),
+                        m.max_abs_roll_deg,
+                        m.max_abs_pitch_deg
+                    );
+                    if let Some((why, at)) = &c.stopped {
+                        let _ = write!(t, "; stopped at {at:.2} s ({why})");
+                    }
+                    if c.run.peak_body_ground_force_n > 0.0 {
+                        let _ = write!(t, "; ground {:.0} N", c.run.peak_body_ground_force_n);
+                    }
+                    if let Some(f) = &c.run.failure {
+                        let _ = write!(t, "; {f}");
+                    }
+                    t
+                }
+                None => "not run".into(),
+            };
+            let _ = write!(s, " {text} |");
+        }
+        let _ = writeln!(s);
+    }
+    s
+}

@@ -1,0 +1,66 @@
+//! `wlv faults` on a fresh run: the outcomes issue 16 asks for, and the committed
+//! docs/faults/results.json still what the matrix gives (the simulation is deterministic).
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod common;
+
+use common::{text, wlv};
+use serde_json::Value;
+
+fn cell<'a>(cells: &'a [Value], fault: &str, variant: &str) -> &'a Value {
+    cells
+        .iter()
+        .find(|c| c["fault"] == fault && c["variant"] == variant)
+        .unwrap_or_else(|| panic!("no cell {fault} x {variant}"))
+}
+
+#[test]
+fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = wlv(&["faults", "--quiet", "--out", dir.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let fresh: Vec<Value> =
+        serde_json::from_slice(&std::fs::read(dir.path().join("results.json")).unwrap()).unwrap();
+    let verdict = |f: &str, v: &str| cell(&fresh, f, v)["verdict"].as_str().unwrap().to_string();
+    for v in ["attitude-tuned", "skyhook-robust"] {
+        assert_eq!(verdict("none", v), "survived", "{v}");
+        // an IMU frozen for 50 ms is ridden out, for 1 s the supervisor stops the vehicle
+        assert_eq!(verdict("imu-freeze-short", v), "survived", "{v}");
+        assert_eq!(verdict("imu-freeze-long", v), "safe-stop", "{v}");
+        let stopped = &cell(&fresh, "imu-freeze-long", v)["stopped"];
+        assert_eq!(stopped[0], "StaleImu", "{v}");
+    }
+    // the push target
+    assert_eq!(verdict("push-side", "skyhook-robust"), "survived");
+    // a limp knee: the recommended controller does not fall
+    assert_ne!(verdict("knee-limp", "skyhook-robust"), "fell");
+
+    let committed: Vec<Value> = serde_json::from_str(
+        &std::fs::read_to_string("../../docs/faults/results.json").expect("committed results"),
+    )
+    .unwrap();
+    assert_eq!(
+        committed.len(),
+        fresh.len(),
+        "regenerate docs/faults (`wlv faults`)"
+    );
+    for (a, b) in fresh.iter().zip(&committed) {
+        let id = format!("{} x {}", a["fault"], a["variant"]);
+        assert_eq!(
+            a["verdict"], b["verdict"],
+            "{id}: the verdict moved; regenerate docs/faults if a change meant it to, and say why"
+        );
+        for m in ["max_abs_roll_deg", "max_abs_pitch_deg"] {
+            let (x, y) = (
+                a["run"]["metrics"][m].as_f64().unwrap(),
+                b["run"]["metrics"][m].as_f64().unwrap(),
+            );
+            assert!(
+                (x - y).abs() <= 1e-6 + 1e-3 * y.abs(),
+                "{id}: {m} {x} vs committed {y}"
+            );
+        }
+    }
+    assert!(std::path::Path::new("../../docs/faults/REPORT.md").exists());
+}
