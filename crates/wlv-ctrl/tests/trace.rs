@@ -128,3 +128,64 @@ fn a_non_finite_value_in_any_input_word_is_rejected() {
     // 44 words less the four flags, three values each
     assert_eq!(checked, 40 * 3);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// What a fuzzer would try: any bit pattern in every input word (NaN, infinities, denormals,
+    /// huge values, flags that are not 0 or 1), in every mode, with the AHRS and the steering on
+    /// or off, for several steps: the torques are always finite and within the motor limits,
+    /// and the input is rejected exactly when a word the controller reads is not finite (or
+    /// dt <= 0).
+    #[test]
+    fn any_input_words_give_finite_limited_torques(
+        words in prop::collection::vec(
+            prop_oneof![any::<u32>(), (-1e3f32..1e3).prop_map(f32::to_bits), Just(0u32)],
+            INPUT_WORDS,
+        ),
+        mode in 0usize..6,
+        ahrs in any::<bool>(),
+        steps in 1usize..5,
+    ) {
+        use wlv_ctrl::{AttitudeSource, Mode};
+        let modes = [Mode::Position, Mode::GroundRelative, Mode::Vmc, Mode::VmcIk, Mode::Attitude, Mode::Skyhook];
+        let params = Params::<f32> {
+            mode: modes[mode],
+            attitude_source: if ahrs { AttitudeSource::Ahrs } else { AttitudeSource::Imu },
+            ..Params::default()
+        };
+        let mut c = Controller::new(params).unwrap();
+        let mut w = [0u32; INPUT_WORDS];
+        w.copy_from_slice(&words);
+        let (s, sp) = decode_input(&w);
+        // the fields the controller reads: every float but the unused velocity / height
+        let used = |i: usize| wlv_ctrl::trace::input_is_f32(i)
+            && (!(9..12).contains(&i) || s.imu.has_velocity)
+            && (i != 13 || s.imu.has_height);
+        let bad = (0..INPUT_WORDS).any(|i| used(i) && !f32::from_bits(w[i]).is_finite())
+            || s.dt_s <= 0.0;
+        for _ in 0..steps {
+            let cmd = c.step(&s, &sp);
+            prop_assert_eq!(cmd.status.input_rejected, bad);
+            for (i, t) in cmd.torques().iter().enumerate() {
+                let peak = if i % 3 == 2 { 27.0 } else { 150.0 };
+                prop_assert!(t.is_finite() && t.abs() <= peak, "motor {}: {}", i, t);
+            }
+        }
+    }
+
+    /// Any bytes are a trace or refused, never a panic; a truncated or extended trace is
+    /// refused.
+    #[test]
+    fn any_bytes_are_a_trace_or_refused(bytes in prop::collection::vec(any::<u8>(), 0..600), cut in 0usize..400) {
+        let _ = wlv_ctrl::trace::trace_params(&bytes);
+        if let Some(r) = trace_records(&bytes) { let _ = r.count(); }
+        let mut good = trace_header(1, &Params::default()).to_vec();
+        good.extend(std::iter::repeat_n(0u8, INPUT_WORDS * 4));
+        let cut = cut.min(good.len() - 1);
+        prop_assert!(trace_records(&good[..cut]).is_none());
+        let mut longer = good.clone();
+        longer.push(0);
+        prop_assert!(trace_records(&longer).is_none());
+    }
+}
