@@ -102,14 +102,9 @@ fn skyhook_passes_both_terrains_at_one_metre_per_second() {
 #[test]
 fn robust_skyhook_passes_both_terrains_with_the_robots_sensors() {
     let mut sets = AT_SPEED.to_vec();
+    sets.extend_from_slice(ROBOT_SENSORS);
     sets.extend([
         "controller.estimator.source=\"inertial\"",
-        "sensors.seed=3",
-        "sensors.attitude_noise_deg=0.05",
-        "sensors.gyro_noise_deg_s=0.5",
-        "sensors.encoder_resolution_deg=0.022",
-        "sensors.latency_s=0.002",
-        "sensors.accel_noise_m_s2=0.05",
         "sensors.accel_bias_m_s2=[0.1, 0.0, 0.1]",
     ]);
     for terrain in ["terrain-2", "terrain-3"] {

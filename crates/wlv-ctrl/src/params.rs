@@ -31,6 +31,16 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Every mode.
+    pub const ALL: [Mode; 6] = [
+        Mode::Position,
+        Mode::GroundRelative,
+        Mode::Vmc,
+        Mode::VmcIk,
+        Mode::Attitude,
+        Mode::Skyhook,
+    ];
+
     /// The name used in scenario files.
     pub const fn name(self) -> &'static str {
         match self {

@@ -353,14 +353,6 @@ pub fn encode_params(p: &Params<f32>) -> [u32; PARAM_WORDS] {
 /// The parameters back from their words, or `None` if a flag, the mode or the source is not
 /// one of its values (they are not validated: [`crate::Controller::new`] does that).
 pub fn decode_params(w: &[u32; PARAM_WORDS]) -> Option<Params<f32>> {
-    const MODES: [Mode; 6] = [
-        Mode::Position,
-        Mode::GroundRelative,
-        Mode::Vmc,
-        Mode::VmcIk,
-        Mode::Attitude,
-        Mode::Skyhook,
-    ];
     let mut p = Params::<f32>::default();
     let mut words = w.iter().copied();
     let mut ok = true;
@@ -373,7 +365,7 @@ pub fn decode_params(w: &[u32; PARAM_WORDS]) -> Option<Params<f32>> {
                 *b = word == 1;
             }
             Field::U32(u) => *u = word,
-            Field::Mode(m) => match MODES.iter().find(|c| mode_word(**c) == word) {
+            Field::Mode(m) => match Mode::ALL.iter().find(|c| mode_word(**c) == word) {
                 Some(c) => *m = *c,
                 None => ok = false,
             },

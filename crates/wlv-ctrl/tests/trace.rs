@@ -148,9 +148,8 @@ proptest! {
         steps in 1usize..5,
     ) {
         use wlv_ctrl::{AttitudeSource, Mode};
-        let modes = [Mode::Position, Mode::GroundRelative, Mode::Vmc, Mode::VmcIk, Mode::Attitude, Mode::Skyhook];
         let params = Params::<f32> {
-            mode: modes[mode],
+            mode: Mode::ALL[mode],
             attitude_source: if ahrs { AttitudeSource::Ahrs } else { AttitudeSource::Imu },
             ..Params::default()
         };

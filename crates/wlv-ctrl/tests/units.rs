@@ -36,17 +36,7 @@ fn motors_are_numbered_leg_by_leg() {
 
 #[test]
 fn modes_have_their_scenario_names() {
-    let names: Vec<&str> = [
-        Mode::Position,
-        Mode::GroundRelative,
-        Mode::Vmc,
-        Mode::VmcIk,
-        Mode::Attitude,
-        Mode::Skyhook,
-    ]
-    .iter()
-    .map(|m| m.name())
-    .collect();
+    let names: Vec<&str> = Mode::ALL.iter().map(|m| m.name()).collect();
     assert_eq!(
         names,
         [
