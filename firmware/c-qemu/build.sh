@@ -10,7 +10,7 @@ out="$2"
 # fewer cycles than VMLA there)
 (cd "$root" && CARGO_TARGET_THUMBV7EM_NONE_EABIHF_RUSTFLAGS="-C target-cpu=cortex-m4" \
     cargo build --quiet -p wlv-ctrl-ffi --profile ffi --target thumbv7em-none-eabihf)
-lib="$root/target/thumbv7em-none-eabihf/ffi/libwlv_ctrl_ffi.a"
+lib="${CARGO_TARGET_DIR:-$root/target}/thumbv7em-none-eabihf/ffi/libwlv_ctrl_ffi.a"
 flags=(-mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -ffunction-sections
     -fdata-sections -ffreestanding -Wall -Wextra -Werror)
 arm-none-eabi-gcc "${flags[@]}" -I "$root/crates/wlv-ctrl-ffi/include" -c "$here/main.c" -o "$out.main.o"
