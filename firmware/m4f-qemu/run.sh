@@ -54,7 +54,7 @@ for m in "${modes[@]}"; do
     if [[ $name == attitude ]]; then cp "$trace" "$here/trace.bin"; fi
 
     (cd "$here" && WLV_TRACE="$trace" cargo build --release --quiet --bin wlv-m4f-qemu)
-    elf="$here/target/thumbv7em-none-eabihf/release/wlv-m4f-qemu"
+    elf="${CARGO_TARGET_DIR:-$here/target}/thumbv7em-none-eabihf/release/wlv-m4f-qemu"
     # QEMU never exits if the guest hangs: a timeout
     timeout 300 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -serial null -monitor none \
         -semihosting-config enable=on,target=native -icount shift=0 -kernel "$elf" > "$run/fw.out"
