@@ -20,8 +20,9 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
     let dir = tempfile::tempdir().unwrap();
     let o = wlv(&["faults", "--quiet", "--out", dir.path().to_str().unwrap()]);
     assert!(o.status.success(), "{}", text(&o));
-    let fresh: Vec<Value> =
+    let report: Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("results.json")).unwrap()).unwrap();
+    let fresh: Vec<Value> = report["cells"].as_array().unwrap().clone();
     let verdict = |f: &str, v: &str| cell(&fresh, f, v)["verdict"].as_str().unwrap().to_string();
     for v in ["attitude-tuned", "skyhook-robust"] {
         assert_eq!(verdict("none", v), "survived", "{v}");
@@ -35,11 +36,31 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
     assert_eq!(verdict("push-side", "skyhook-robust"), "survived");
     // a limp knee: the recommended controller does not fall
     assert_ne!(verdict("knee-limp", "skyhook-robust"), "fell");
+    // the largest pushes: a bracket each, and sideways beyond the 300 N of the target
+    let pushes = report["pushes"].as_array().unwrap();
+    assert_eq!(pushes.len(), 6);
+    for p in pushes {
+        let (ok, bad) = (
+            p["survived_n"].as_f64().unwrap(),
+            p["failed_n"].as_f64().unwrap(),
+        );
+        assert!(ok < bad && bad - ok < 25.0, "{p}");
+    }
+    let left = pushes
+        .iter()
+        .find(|p| p["variant"] == "skyhook-robust" && p["direction"] == "left")
+        .unwrap();
+    assert!(left["survived_n"].as_f64().unwrap() >= 300.0, "{left}");
 
-    let committed: Vec<Value> = serde_json::from_str(
+    let committed: Value = serde_json::from_str(
         &std::fs::read_to_string("../../docs/faults/results.json").expect("committed results"),
     )
     .unwrap();
+    assert_eq!(
+        committed["pushes"], report["pushes"],
+        "the push limits moved: regenerate docs/faults if a change meant them to, and say why"
+    );
+    let committed: Vec<Value> = committed["cells"].as_array().unwrap().clone();
     assert_eq!(
         committed.len(),
         fresh.len(),

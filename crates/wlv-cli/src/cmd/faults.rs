@@ -22,19 +22,21 @@ pub struct FaultsArgs {
 
 /// Runs `wlv faults`.
 pub fn run(args: &FaultsArgs) -> Result<(), Failure> {
-    let cells = faults::run(&FaultsOptions {
+    let report = faults::run(&FaultsOptions {
         out: args.out.clone(),
         jobs: args.jobs,
         quiet: args.quiet,
     })?;
+    let cells = &report.cells;
     let count = |v: Verdict| cells.iter().filter(|c| c.verdict == v).count();
     println!(
-        "wrote {}: {} cells, {} survived, {} safe stops, {} fell",
+        "wrote {}: {} cells, {} survived, {} safe stops, {} fell; {} push limits",
         args.out.join("REPORT.md").display(),
         cells.len(),
         count(Verdict::Survived),
         count(Verdict::SafeStop),
-        count(Verdict::Fell)
+        count(Verdict::Fell),
+        report.pushes.len()
     );
     Ok(())
 }

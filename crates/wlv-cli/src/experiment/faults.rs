@@ -134,6 +134,38 @@ pub struct Cell {
     pub run: RunResult,
 }
 
+/// The largest push of 0.2 s survived in one direction, found by bisection.
+#[derive(Serialize, Debug, Clone)]
+pub struct PushLimit {
+    /// The controller.
+    pub variant: &'static str,
+    /// Which way: `left`, `forward`, `backward`.
+    pub direction: &'static str,
+    /// The largest force survived, N.
+    pub survived_n: f64,
+    /// The smallest force tried that was not, N (`PUSH_MAX_N` if none failed).
+    pub failed_n: f64,
+}
+
+/// What `wlv faults` found.
+#[derive(Serialize, Debug, Clone)]
+pub struct FaultsReport {
+    /// The matrix.
+    pub cells: Vec<Cell>,
+    /// The largest pushes survived.
+    pub pushes: Vec<PushLimit>,
+}
+
+/// The push directions: name and unit force in the world.
+const DIRECTIONS: [(&str, [f64; 3]); 3] = [
+    ("left", [0.0, 1.0, 0.0]),
+    ("forward", [1.0, 0.0, 0.0]),
+    ("backward", [-1.0, 0.0, 0.0]),
+];
+/// The push bisection's range, N, and its steps (1500 / 2^6: 23 N).
+const PUSH_MAX_N: f64 = 1500.0;
+const PUSH_STEPS: usize = 6;
+
 /// The vehicle's weight, N.
 fn weight_n() -> f64 {
     wlv_sim::Plant::default().total_mass_kg() * 9.80665
@@ -162,25 +194,64 @@ pub fn verdict(r: &RunResult) -> (Verdict, Option<(String, f64)>) {
     (v, stop)
 }
 
-/// Runs the matrix and writes the report; returns the cells.
-pub fn run(opts: &FaultsOptions) -> Result<Vec<Cell>, Error> {
+/// One run of terrain 2's `variant` with the base settings and `event` (an inline table, or
+/// empty); its summary and verdict.
+fn run_one(text: &str, variant: &str, event: &str) -> Result<RunResult, Error> {
+    let mut sets: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
+    if !event.is_empty() {
+        sets.push(format!("event=[{event}]"));
+    }
+    let s = scenario::from_text(
+        Path::new("scenarios/terrain-2.toml"),
+        text.to_string(),
+        &sets,
+        Some(variant),
+    )
+    .map_err(Error::input)?;
+    let run = s
+        .runs
+        .first()
+        .ok_or_else(|| Error::input(anyhow!("no variant {variant}")))?;
+    Ok(run_variant(&s, run, &RunOptions::default())
+        .map_err(Error::run)?
+        .result)
+}
+
+/// The largest 0.2 s push survived, by bisection over 0 .. `PUSH_MAX_N`.
+fn largest_push(
+    text: &str,
+    variant: &'static str,
+    (direction, unit): (&'static str, [f64; 3]),
+) -> Result<PushLimit, Error> {
+    let (mut lo, mut hi) = (0.0, PUSH_MAX_N);
+    for _ in 0..PUSH_STEPS {
+        let f = (lo + hi) / 2.0;
+        let [x, y, z] = unit.map(|u| u * f);
+        let event =
+            format!("{{t_s=6.0, kind=\"push\", force_n=[{x:.1}, {y:.1}, {z:.1}], duration_s=0.2}}");
+        let r = run_one(text, variant, &event)?;
+        if verdict(&r).0 == Verdict::Survived {
+            lo = f;
+        } else {
+            hi = f;
+        }
+    }
+    Ok(PushLimit {
+        variant,
+        direction,
+        survived_n: lo,
+        failed_n: hi,
+    })
+}
+
+/// Runs the matrix and the push limits, writes the report; returns what it found.
+pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
     let text = bundled::find("terrain-2")
         .ok_or_else(|| Error::input(anyhow!("no bundled scenario terrain-2")))?;
     let mut jobs = Vec::new();
     for (fault, _, event) in FAULTS {
-        let mut sets: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
-        if !event.is_empty() {
-            sets.push(format!("event=[{event}]"));
-        }
         for variant in VARIANTS {
-            let s = scenario::from_text(
-                Path::new("scenarios/terrain-2.toml"),
-                text.to_string(),
-                &sets,
-                Some(variant),
-            )
-            .map_err(Error::input)?;
-            jobs.push((fault, variant, s));
+            jobs.push((fault, variant, event));
         }
     }
     let pool = rayon::ThreadPoolBuilder::new()
@@ -191,41 +262,51 @@ pub fn run(opts: &FaultsOptions) -> Result<Vec<Cell>, Error> {
     bar.set_length(jobs.len() as u64);
     let cells: Vec<Result<Cell, Error>> = pool.install(|| {
         jobs.par_iter()
-            .map(|(fault, variant, s)| {
-                let run = s
-                    .runs
-                    .first()
-                    .ok_or_else(|| Error::input(anyhow!("no variant {variant}")))?;
-                let out = run_variant(s, run, &RunOptions::default()).map_err(Error::run)?;
+            .map(|(fault, variant, event)| {
+                let run = run_one(text, variant, event)?;
                 bar.inc(1);
-                let (verdict, stopped) = verdict(&out.result);
+                let (verdict, stopped) = verdict(&run);
                 Ok(Cell {
                     fault,
                     variant,
                     verdict,
                     stopped,
-                    run: out.result,
+                    run,
                 })
             })
             .collect()
     });
+    let limits: Vec<(&'static str, (&'static str, [f64; 3]))> = VARIANTS
+        .iter()
+        .flat_map(|v| DIRECTIONS.iter().map(move |d| (*v, *d)))
+        .collect();
+    let pushes: Vec<Result<PushLimit, Error>> = pool.install(|| {
+        limits
+            .par_iter()
+            .map(|(v, d)| largest_push(text, v, *d))
+            .collect()
+    });
     bar.finish_and_clear();
+    let pushes: Vec<PushLimit> = pushes.into_iter().collect::<Result<_, _>>()?;
     let mut cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
     // the wall clock's figures change every run: kept out of the committed results
     for c in &mut cells {
         c.run.metrics.wall_time_s = 0.0;
         c.run.metrics.real_time_factor = 0.0;
     }
+    let report = FaultsReport { cells, pushes };
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::run(anyhow::Error::from(e)))?;
-    let json = serde_json::to_vec_pretty(&cells).map_err(|e| Error::run(anyhow::Error::from(e)))?;
+    let json =
+        serde_json::to_vec_pretty(&report).map_err(|e| Error::run(anyhow::Error::from(e)))?;
     output::write_atomic(&opts.out.join("results.json"), &json).map_err(Error::run)?;
-    output::write_atomic(&opts.out.join("REPORT.md"), render(&cells).as_bytes())
+    output::write_atomic(&opts.out.join("REPORT.md"), render(&report).as_bytes())
         .map_err(Error::run)?;
-    Ok(cells)
+    Ok(report)
 }
 
 /// REPORT.md.
-fn render(cells: &[Cell]) -> String {
+fn render(report: &FaultsReport) -> String {
+    let cells = &report.cells;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -272,6 +353,19 @@ fn render(cells: &[Cell]) -> String {
             let _ = write!(s, " {text} |");
         }
         let _ = writeln!(s);
+    }
+    let _ = writeln!(
+        s,
+        "\n## The largest push survived\n\nA push of 0.2 s at the centre of mass at 6 s, \
+         its force found by bisection over 0 to {PUSH_MAX_N:.0} N in {PUSH_STEPS} steps \
+         (survived: as above).\n\n| controller | direction | survived | not survived |\n|---|---|---|---|"
+    );
+    for p in &report.pushes {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.0} N | {:.0} N |",
+            p.variant, p.direction, p.survived_n, p.failed_n
+        );
     }
     s
 }
