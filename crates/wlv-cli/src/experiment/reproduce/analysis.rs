@@ -559,6 +559,24 @@ pub(super) fn terrain3(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()>
         Some(gr.max_abs_roll_deg >= 3.0),
         "+-5",
     ));
+    // the world height the attitude variants hold: the simulation's truth, or on board
+    let onboard = m("attitude-tuned-onboard")?;
+    e.checks.push(check(
+        "attitude-tuned-onboard: rise of the centre of mass (the world height estimated on board, no ground truth)",
+        onboard.height_rise_m * 1e3,
+        "mm",
+        "",
+        None,
+        "6 (with its height from the truth)",
+    ));
+    e.checks.push(check(
+        "attitude-tuned-onboard: max |roll|",
+        onboard.max_abs_roll_deg,
+        "deg",
+        "",
+        None,
+        "",
+    ));
     for v in ["attitude", "attitude-tuned"] {
         let a = m(v)?;
         let gains = gains_label(v);

@@ -104,6 +104,25 @@ pub(super) fn render(
                 c.thesis
             );
         }
+        let truth: Vec<&str> = e
+            .runs
+            .iter()
+            .filter(|r| r.uses_ground_truth)
+            .map(|r| r.variant.as_str())
+            .collect();
+        if !truth.is_empty() {
+            let _ = writeln!(
+                s,
+                "\nGround truth: {} read the body's world height or vertical speed from the \
+                 simulation (as if from an external estimator: motion capture, visual-inertial \
+                 odometry); a robot without one gets what the on-board estimator gives.",
+                truth
+                    .iter()
+                    .map(|v| format!("`{v}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
         for n in &e.notes {
             let _ = writeln!(s, "\n{n}");
         }
