@@ -100,9 +100,11 @@ fn runs_that_read_ground_truth_are_flagged() {
         ("ground-relative", false), // holds the height above the wheels
         ("attitude", true),         // a world height from the IMU's true velocity
         ("attitude-tuned", true),
-        ("skyhook", false), // the on-board estimator
+        ("attitude-tuned-onboard", false), // its world height estimated on board
+        ("skyhook", false),                // the on-board estimator
         ("skyhook-robust", false),
     ];
+    assert_eq!(flags.len(), want.len(), "{flags:?}");
     for ((v, f), (wv, wf)) in flags.iter().zip(want) {
         assert_eq!((v.as_str(), *f), (wv, wf));
     }
