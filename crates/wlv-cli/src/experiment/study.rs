@@ -692,15 +692,9 @@ mod tests {
                     (SPEED.into(), toml::Value::Float(speed)),
                 ],
             };
-            let result = RunResult {
-                variant: v.into(),
-                outcome: "completed",
-                failure: None,
-                failure_time_s: None,
-                uses_ground_truth: false,
-                supervisor: None,
-                peak_body_ground_force_n: 0.0,
-                metrics: crate::record::Metrics {
+            let result = completed(
+                v,
+                crate::record::Metrics {
                     max_abs_pitch_deg: pitch,
                     mean_speed_mps: speed / 1000.0,
                     min_stand_height_m: 0.3,
@@ -708,8 +702,7 @@ mod tests {
                     terrain_crossed: true,
                     ..Default::default()
                 },
-                files: Vec::new(),
-            };
+            );
             rows.push((point, v.to_string(), result));
         }
         SweepOutcome {
@@ -721,6 +714,21 @@ mod tests {
             threads: 1,
             csv_path: PathBuf::new(),
             plots: Vec::new(),
+        }
+    }
+
+    /// A completed run of `variant` with these metrics, for the maps' fixtures.
+    fn completed(variant: &str, metrics: crate::record::Metrics) -> RunResult {
+        RunResult {
+            variant: variant.into(),
+            outcome: "completed",
+            failure: None,
+            failure_time_s: None,
+            uses_ground_truth: false,
+            supervisor: None,
+            peak_body_ground_force_n: 0.0,
+            metrics,
+            files: Vec::new(),
         }
     }
 
@@ -746,15 +754,9 @@ mod tests {
                     (COURSE_SPEED.into(), toml::Value::Float(s)),
                 ],
             };
-            let result = RunResult {
-                variant: "v".into(),
-                outcome: "completed",
-                failure: None,
-                failure_time_s: None,
-                uses_ground_truth: false,
-                supervisor: None,
-                peak_body_ground_force_n: 0.0,
-                metrics: crate::record::Metrics {
+            let result = completed(
+                "v",
+                crate::record::Metrics {
                     max_abs_roll_deg: roll,
                     path_rms_error_m: Some(e),
                     min_stand_height_m: 0.3,
@@ -762,8 +764,7 @@ mod tests {
                     terrain_crossed: true,
                     ..Default::default()
                 },
-                files: Vec::new(),
-            };
+            );
             rows.push((point, "v".to_string(), result));
         }
         let o = SweepOutcome {
