@@ -568,6 +568,58 @@ fn ctrl_c_keeps_a_valid_log() {
     assert!(out.join("summary.json").exists());
 }
 
+/// A log that cannot be written any more (its reader went away: a full disk, a lost share)
+/// stops the run at once with the file named, and the other log is closed readable.
+#[cfg(unix)]
+#[test]
+fn a_write_error_stops_the_run_naming_the_file() {
+    use std::io::Read;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("broken");
+    std::fs::create_dir_all(&out).unwrap();
+    // the CSV's temporary file is a pipe whose reader leaves after 64 kB
+    let fifo = out.join(".partial-attitude.csv");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let reader = std::thread::spawn(move || {
+        let mut f = std::fs::File::open(&fifo).unwrap();
+        let mut buf = vec![0u8; 64 * 1024];
+        f.read_exact(&mut buf).unwrap();
+    });
+    let started = std::time::Instant::now();
+    let o = common::wlv(&[
+        "run",
+        &scenario("terrain-2"),
+        "--out",
+        out.to_str().unwrap(),
+        "--variant",
+        "attitude",
+        "--set",
+        "duration_s=600",
+        "--quiet",
+    ]);
+    reader.join().unwrap();
+    let text = common::text(&o);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("cannot write")
+            && text.contains("attitude.csv")
+            && text.contains("Broken pipe"),
+        "{text}"
+    );
+    // 64 kB of CSV is a few seconds of the run: it stopped long before its 600 s
+    assert!(started.elapsed().as_secs() < 60, "{:?}", started.elapsed());
+    let (summary, messages) = read_mcap(&out.join("attitude.mcap"));
+    assert!(!messages.is_empty());
+    assert_eq!(
+        summary.stats.unwrap().message_count as usize,
+        messages.len()
+    );
+}
+
 /// A sweep runs every point; two shards merged give the same rows as the whole.
 #[test]
 fn sweep_shards_merge_to_the_whole() {

@@ -3,7 +3,8 @@
 
 use crate::output;
 use crate::record::{
-    metrics, plots, CsvLog, Event, McapLog, Metrics, RunInfo, RunRecorder, TerrainView, TraceRow,
+    metrics, plots, CsvLog, Event, McapLog, Metrics, RunInfo, RunLogs, RunRecorder, TerrainView,
+    TraceRow,
 };
 use crate::scenario::{Run, Scenario};
 use anyhow::Result;
@@ -170,26 +171,23 @@ pub fn run_variant_with(
         None => (None, None),
     };
     opts.progress.set_length((cfg.duration_s * 1000.0) as u64);
-    let mut rec = RunRecorder::new(
-        cfg.setpoint.clone(),
-        mcap,
-        csv,
-        opts.interrupted.clone(),
-        opts.progress.clone(),
-        opts.controller_io,
-    );
-    rec.tracker.scheduled = cfg.event.iter().map(wlv_sim::Event::describe).collect();
-    if let Some(log) = &mut rec.mcap {
+    let mut logs = RunLogs::new(cfg.setpoint.clone(), mcap, csv, opts.progress.clone());
+    logs.tracker.scheduled = cfg.event.iter().map(wlv_sim::Event::describe).collect();
+    if let Some(log) = &mut logs.mcap {
         log.write_event(&Event {
             t_s: 0.0,
             level: 2,
             message: format!("start: {} / {}", scenario.name, run.variant),
         })?;
     }
+    let mut rec = RunRecorder::new(logs, opts.interrupted.clone(), opts.controller_io)?;
     let summary = match controller {
-        Some(c) => wlv_sim::run_with(cfg.clone(), c, &mut rec)?,
-        None => wlv_sim::run(cfg.clone(), &mut rec)?,
+        Some(c) => wlv_sim::run_with(cfg.clone(), c, &mut rec),
+        None => wlv_sim::run(cfg.clone(), &mut rec),
     };
+    // everything sent is written before the files close, also after an error
+    let mut rec = rec.finish()?;
+    let summary = summary?;
     opts.progress.finish_and_clear();
     let (outcome, failure, failure_time_s) = match &summary.outcome {
         Outcome::Completed => ("completed", None, None),
@@ -213,11 +211,12 @@ pub fn run_variant_with(
         log.write_event(&end)?;
         log.finish()?;
     }
-    if let Some(w) = rec.csv.take() {
-        w.finish()?;
-    }
+    // the first write error is the one to report (finishing that log would only fail again)
     if let Some(e) = rec.error.take() {
         return Err(e);
+    }
+    if let Some(w) = rec.csv.take() {
+        w.finish()?;
     }
     let mut metrics = metrics::metrics(&rec.trace, &cfg, &ground, &run.metrics, &rec.tracker);
     metrics.sim_time_s = summary.sim_time_s;

@@ -127,7 +127,9 @@ impl CsvLog {
         let file =
             File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
         let mut writer = ::csv::Writer::from_writer(BufWriter::new(file));
-        writer.write_record(header())?;
+        writer
+            .write_record(header())
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
         Ok(Self {
             writer,
             path: path.to_path_buf(),
@@ -136,8 +138,9 @@ impl CsvLog {
 
     /// One row.
     pub fn write(&mut self, s: &Sample, sp: &Setpoint<f32>) -> Result<()> {
-        self.writer.serialize(row(s, sp))?;
-        Ok(())
+        self.writer
+            .serialize(row(s, sp))
+            .with_context(|| format!("cannot write {}", output::temp_path(&self.path).display()))
     }
 
     /// Flushes, syncs and renames the file to its name.
@@ -145,10 +148,10 @@ impl CsvLog {
         let inner = self
             .writer
             .into_inner()
-            .map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", self.path.display()))?;
         let file = inner
             .into_inner()
-            .map_err(|e| anyhow::anyhow!("csv: {}", e.error()))?;
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {}", self.path.display(), e.error()))?;
         file.sync_all()?;
         output::commit(&self.path)?;
         Ok(self.path)

@@ -3,7 +3,7 @@
 //!
 //! Each piece works on its own: [`McapLog`] records any loop's samples (a doctest in the
 //! crate's documentation drives one from a user's own loop), [`RunRecorder`] combines them all
-//! for one scenario run.
+//! for one scenario run, written by a thread of their own ([`RunLogs`]).
 
 pub mod csv;
 pub mod events;
@@ -17,5 +17,5 @@ pub use self::csv::CsvLog;
 pub use events::{Event, EventTracker, SupervisorChange};
 pub use mcap::{McapLog, RunInfo, TerrainView};
 pub use metrics::{Metrics, MetricsWindow};
-pub use run::RunRecorder;
+pub use run::{RunLogs, RunRecorder};
 pub use trace::TraceRow;

@@ -1,15 +1,22 @@
-//! Every recorder of one run at once: MCAP, CSV, the trace and its events.
+//! Every recorder of one run at once: MCAP, CSV, the trace and its events, written by a thread
+//! of their own so that the simulation's thread only copies each sample into a bounded queue.
 
 use super::{CsvLog, Event, EventTracker, McapLog, TraceRow};
-use anyhow::Result;
+use anyhow::{anyhow, Result};
 use indicatif::ProgressBar;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
+use std::sync::{Arc, OnceLock};
+use std::thread::JoinHandle;
+use wlv_ctrl::trace::{INPUT_WORDS, OUTPUT_WORDS};
 use wlv_sim::{Recorder, Sample, SetpointSchedule};
 
-/// Hands each sample to the logs that are open and keeps the trace; the first write error
-/// stops the run (what was written stays readable).
-pub struct RunRecorder {
+/// Samples (and control steps) the queue holds before the simulation waits for the writer:
+/// about a second of a run at the default 100 Hz log rate and 1 kHz control rate.
+const QUEUE: usize = 1024;
+
+/// The logs of one run and what is kept for its metrics and plots.
+pub struct RunLogs {
     setpoint: SetpointSchedule,
     /// The MCAP log, if one is written.
     pub mcap: Option<McapLog>,
@@ -23,23 +30,19 @@ pub struct RunRecorder {
     pub events: Vec<Event>,
     /// The first write error.
     pub error: Option<anyhow::Error>,
-    interrupted: Arc<AtomicBool>,
     progress: ProgressBar,
     /// Time of the last sample, s.
     pub last_t: f64,
-    controller_io: bool,
 }
 
-impl RunRecorder {
-    /// A recorder for a run with this set-point schedule; `interrupted` stops the run when set
-    /// (Ctrl-C); `controller_io` also logs every control step's I/O on `/controller/io`.
+impl RunLogs {
+    /// The logs of a run with this set-point schedule (`None`: not written); `progress` follows
+    /// the samples as they are written.
     pub fn new(
         setpoint: SetpointSchedule,
         mcap: Option<McapLog>,
         csv: Option<CsvLog>,
-        interrupted: Arc<AtomicBool>,
         progress: ProgressBar,
-        controller_io: bool,
     ) -> Self {
         Self {
             setpoint,
@@ -49,14 +52,12 @@ impl RunRecorder {
             tracker: EventTracker::default(),
             events: Vec::new(),
             error: None,
-            interrupted,
             progress,
             last_t: 0.0,
-            controller_io,
         }
     }
 
-    fn record_inner(&mut self, s: &Sample) -> Result<()> {
+    fn record(&mut self, s: &Sample) -> Result<()> {
         let sp = self.setpoint.at(s.t_s);
         let dt = s.t_s - self.last_t;
         self.last_t = s.t_s;
@@ -75,19 +76,107 @@ impl RunRecorder {
         self.progress.set_position((s.t_s * 1000.0) as u64);
         Ok(())
     }
+
+    /// Writes every message until the queue closes; the first error stops the writing (what
+    /// was written stays readable) and is published in `failed` for the simulation to stop.
+    fn drain(mut self, rx: Receiver<Message>, failed: &OnceLock<String>) -> Self {
+        for m in rx {
+            if self.error.is_some() {
+                continue; // keep receiving: the simulation stops at its next check
+            }
+            let r = match m {
+                Message::Sample(s) => self.record(&s),
+                Message::Control { t_s, input, output } => match &mut self.mcap {
+                    Some(log) => log.write_control(t_s, &input, &output),
+                    None => Ok(()),
+                },
+            };
+            if let Err(e) = r {
+                let _ = failed.set(format!("{e:#}"));
+                self.error = Some(e);
+            }
+        }
+        self
+    }
+}
+
+enum Message {
+    Sample(Box<Sample>),
+    Control {
+        t_s: f64,
+        input: [u32; INPUT_WORDS],
+        output: [u32; OUTPUT_WORDS],
+    },
+}
+
+/// Hands each sample to a writer thread that owns the [`RunLogs`]; the first write error
+/// stops the run. [`RunRecorder::finish`] waits for the writer and gives the logs back.
+pub struct RunRecorder {
+    queue: Option<SyncSender<Message>>,
+    writer: Option<JoinHandle<RunLogs>>,
+    failed: Arc<OnceLock<String>>,
+    interrupted: Arc<AtomicBool>,
+    control_io: bool,
+}
+
+impl RunRecorder {
+    /// Starts the writer of `logs`; `interrupted` stops the run when set (Ctrl-C);
+    /// `controller_io` also logs every control step's I/O on `/controller/io`.
+    pub fn new(logs: RunLogs, interrupted: Arc<AtomicBool>, controller_io: bool) -> Result<Self> {
+        let control_io = controller_io && logs.mcap.is_some();
+        let (queue, rx) = sync_channel(QUEUE);
+        let failed = Arc::new(OnceLock::new());
+        let published = failed.clone();
+        let writer = std::thread::Builder::new()
+            .name("wlv-log-writer".into())
+            .spawn(move || logs.drain(rx, &published))
+            .map_err(|e| anyhow!("cannot start the log writer thread: {e}"))?;
+        Ok(Self {
+            queue: Some(queue),
+            writer: Some(writer),
+            failed,
+            interrupted,
+            control_io,
+        })
+    }
+
+    fn send(&mut self, m: Message) {
+        let gone = self.queue.as_ref().is_some_and(|q| q.send(m).is_err());
+        if gone {
+            // the writer ended early (it panicked): `finish` reports it
+            self.queue = None;
+            let _ = self.failed.set("the log writer thread stopped".into());
+        }
+    }
+
+    /// Closes the queue, waits until everything sent is written and returns the logs.
+    pub fn finish(mut self) -> Result<RunLogs> {
+        self.queue = None;
+        match self.writer.take().map(JoinHandle::join) {
+            Some(Ok(logs)) => Ok(logs),
+            _ => Err(anyhow!(
+                "the log writer thread panicked: the logs of this run are incomplete"
+            )),
+        }
+    }
+}
+
+impl Drop for RunRecorder {
+    fn drop(&mut self) {
+        self.queue = None;
+        if let Some(w) = self.writer.take() {
+            let _ = w.join();
+        }
+    }
 }
 
 impl Recorder for RunRecorder {
     fn record(&mut self, sample: &Sample) {
-        if self.error.is_none() {
-            if let Err(e) = self.record_inner(sample) {
-                self.error = Some(e);
-            }
-        }
+        self.send(Message::Sample(Box::new(sample.clone())));
     }
 
     fn wants_control_steps(&self) -> bool {
-        self.controller_io && self.mcap.is_some()
+        self.control_io
     }
 
     fn record_control(
@@ -97,25 +186,18 @@ impl Recorder for RunRecorder {
         setpoint: &wlv_ctrl::Setpoint<f32>,
         command: &wlv_ctrl::Command<f32>,
     ) {
-        if self.error.is_some() {
-            return;
-        }
         let input = wlv_ctrl::trace::encode_input(sensors, setpoint);
         let output = wlv_ctrl::trace::encode_output(command);
-        if let Some(log) = &mut self.mcap {
-            if let Err(e) = log.write_control(t_s, &input, &output) {
-                self.error = Some(e);
-            }
-        }
+        self.send(Message::Control { t_s, input, output });
     }
 
     fn stop_requested(&self) -> Option<String> {
         if self.interrupted.load(Ordering::Relaxed) {
             Some("interrupted (Ctrl-C)".into())
         } else {
-            self.error
-                .as_ref()
-                .map(|e| format!("writing the logs failed: {e:#}"))
+            self.failed
+                .get()
+                .map(|e| format!("writing the logs failed: {e}"))
         }
     }
 }
