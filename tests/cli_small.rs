@@ -109,3 +109,71 @@ fn runs_that_read_ground_truth_are_flagged() {
         assert_eq!((v.as_str(), *f), (wv, wf));
     }
 }
+
+/// `wlv bench` times each case of a scenario (both joint models, bare and logged), writes JSON
+/// that `--compare` reads back, and names a case missing from the old run.
+#[test]
+fn bench_json_and_compare() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("short.toml");
+    std::fs::write(
+        &scenario,
+        "duration_s = 0.3\n[[variant]]\nname = \"attitude\"\ncontroller.mode = \"attitude\"\n",
+    )
+    .unwrap();
+    let sc = scenario.to_str().unwrap();
+    let o = wlv(&["bench", "--scenario", sc, "--repeat", "1", "--json"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cases = report["cases"].as_array().unwrap();
+    let kinds: Vec<(String, bool)> = cases
+        .iter()
+        .map(|c| {
+            (
+                c["joints"].as_str().unwrap().to_string(),
+                c["logs"].as_bool().unwrap(),
+            )
+        })
+        .collect();
+    let want = [
+        ("multibody", false),
+        ("multibody", true),
+        ("impulse", false),
+        ("impulse", true),
+    ];
+    assert_eq!(kinds.len(), want.len(), "{kinds:?}");
+    for (k, w) in kinds.iter().zip(want) {
+        assert_eq!((k.0.as_str(), k.1), w);
+    }
+    for c in cases {
+        let sps = c["steps_per_s"].as_f64().unwrap();
+        let rtf = c["real_time_factor"].as_f64().unwrap();
+        assert!(sps > 0.0 && (sps * 1e-3 - rtf).abs() < 1e-9 * sps, "{c}");
+    }
+    // drop one case from the old run: the comparison says so, the others get a ratio
+    let mut old = report.clone();
+    old["cases"].as_array_mut().unwrap().remove(3);
+    let old_path = dir.path().join("old.json");
+    std::fs::write(&old_path, old.to_string()).unwrap();
+    let o = wlv(&[
+        "bench",
+        "--scenario",
+        sc,
+        "--repeat",
+        "1",
+        "--compare",
+        old_path.to_str().unwrap(),
+    ]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert_eq!(out.matches("x the old run").count(), 3, "{out}");
+    assert_eq!(out.matches("(not in the old run)").count(), 1, "{out}");
+    // not a bench report: a clear error naming the file
+    let o = wlv(&["bench", "--scenario", sc, "--compare", sc]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("not the output of `wlv bench --json`"),
+        "{}",
+        text(&o)
+    );
+}

@@ -1,58 +1,95 @@
-//! `wlv bench`: steps per second of the whole loop, bare and with logging, in one process so
-//! the figures are ratios measured in the same run.
+//! `wlv bench`: steps per second of the whole loop on flat ground, terrain 2 and obstacles,
+//! bare and with logging, in one process so the figures are ratios measured in the same run.
 
 use crate::Failure;
 use clap::Args;
+use std::collections::HashMap;
 use std::path::PathBuf;
-use wlv_cli::experiment::bench::bench;
+use wlv_cli::experiment::bench::{
+    bench, default_targets, read_report, Target, MUJOCO_FLAT_STEPS_PER_S,
+};
 
 /// Arguments of `wlv bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Scenario to time (default: the bundled terrain-2).
-    #[arg(long, default_value = "terrain-2")]
-    scenario: PathBuf,
-    /// Variant to time (default: `attitude` if the scenario has it, else its first).
+    /// Time only this scenario, with both joint models (default: terrain 2, flat ground
+    /// (`step-test`) and obstacles (`terrain-1`)).
     #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Variant to time (default: `attitude` if the scenario has it, else its first).
+    #[arg(long, requires = "scenario")]
     variant: Option<String>,
     /// Repetitions of each case (the best is reported).
     #[arg(long, default_value_t = 3)]
     repeat: u32,
-    /// Print JSON.
+    /// Print JSON (what `--compare` reads).
     #[arg(long)]
     json: bool,
+    /// An earlier `wlv bench --json`: print each case's ratio to it.
+    #[arg(long, value_name = "OLD.json")]
+    compare: Option<PathBuf>,
 }
 
 /// Runs `wlv bench`.
 pub fn run(args: &BenchArgs) -> Result<(), Failure> {
-    let report = bench(&args.scenario, args.variant.as_deref(), args.repeat)?;
-    let cases = &report.cases;
+    let old = match &args.compare {
+        Some(p) => Some(read_report(p)?),
+        None => None,
+    };
+    let targets = match &args.scenario {
+        Some(s) => vec![Target {
+            scenario: s.clone(),
+            variant: args.variant.clone(),
+            both_joint_models: true,
+        }],
+        None => default_targets(),
+    };
+    let report = bench(&targets, args.repeat)?;
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(cases).map_err(Failure::check)?
+            serde_json::to_string_pretty(&report).map_err(Failure::check)?
         );
         return Ok(());
     }
-    let s = &report.scenario;
-    if let Some(run) = s.runs.first() {
+    let old: HashMap<&str, f64> = old
+        .iter()
+        .flat_map(|r| r.cases.iter().map(|c| (c.name.as_str(), c.steps_per_s)))
+        .collect();
+    println!(
+        "best of {} (1 ms steps; the first case of each scenario is its ratios' base):",
+        report.repeat
+    );
+    let mut base = 1.0;
+    let mut scenario = "";
+    for c in &report.cases {
+        if c.scenario != scenario {
+            scenario = &c.scenario;
+            base = c.steps_per_s;
+        }
+        let vs_old = match old.get(c.name.as_str()) {
+            Some(o) => format!("  {:.2}x the old run", c.steps_per_s / o),
+            None if args.compare.is_some() => "  (not in the old run)".into(),
+            None => String::new(),
+        };
         println!(
-            "{} / {} ({} s simulated, dt {} ms, best of {}):",
-            s.name,
-            run.variant,
-            run.config.duration_s,
-            run.config.physics_dt_s * 1e3,
-            args.repeat
-        );
-    }
-    let base = cases.first().map_or(1.0, |c| c.steps_per_s);
-    for c in cases {
-        println!(
-            "  {:<42} {:>9.0} steps/s  RTF {:>6.1}  ({:.2} of the first)",
+            "  {:<60} {:>7.0} steps/s  RTF {:>5.1}  ({:.2}){vs_old}",
             c.name,
             c.steps_per_s,
             c.real_time_factor,
             c.steps_per_s / base
+        );
+    }
+    if let Some(flat) = report
+        .cases
+        .iter()
+        .find(|c| c.scenario == "step-test" && c.joints == "multibody" && !c.logs)
+    {
+        println!(
+            "flat ground, plant + controller: {:.2} of MuJoCo's physics-only {:.0} steps/s \
+             (an independent model, measured on this machine when issue 20 was filed)",
+            flat.steps_per_s / MUJOCO_FLAT_STEPS_PER_S,
+            MUJOCO_FLAT_STEPS_PER_S
         );
     }
     Ok(())
