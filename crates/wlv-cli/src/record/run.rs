@@ -86,8 +86,8 @@ impl RunLogs {
             }
             let r = match m {
                 Message::Sample(s) => self.record(&s),
-                Message::Control { t_s, input, output } => match &mut self.mcap {
-                    Some(log) => log.write_control(t_s, &input, &output),
+                Message::Control(c) => match &mut self.mcap {
+                    Some(log) => log.write_control(c.t_s, &c.input, &c.output),
                     None => Ok(()),
                 },
             };
@@ -102,11 +102,14 @@ impl RunLogs {
 
 enum Message {
     Sample(Box<Sample>),
-    Control {
-        t_s: f64,
-        input: [u32; INPUT_WORDS],
-        output: [u32; OUTPUT_WORDS],
-    },
+    Control(Box<ControlStep>),
+}
+
+/// One control step's I/O as the trace encodes it.
+struct ControlStep {
+    t_s: f64,
+    input: [u32; INPUT_WORDS],
+    output: [u32; OUTPUT_WORDS],
 }
 
 /// Hands each sample to a writer thread that owns the [`RunLogs`]; the first write error
@@ -188,7 +191,11 @@ impl Recorder for RunRecorder {
     ) {
         let input = wlv_ctrl::trace::encode_input(sensors, setpoint);
         let output = wlv_ctrl::trace::encode_output(command);
-        self.send(Message::Control { t_s, input, output });
+        self.send(Message::Control(Box::new(ControlStep {
+            t_s,
+            input,
+            output,
+        })));
     }
 
     fn stop_requested(&self) -> Option<String> {
