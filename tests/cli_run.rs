@@ -514,22 +514,31 @@ fn every_bundled_scenario_is_valid_and_listed() {
 }
 
 /// Ctrl-C ends the run with the MCAP written so far closed and valid.
+/// `wlv run` of terrain 2's `attitude` for 600 s into `out`: a run that is stopped, not finished.
+fn long_run(out: &Path) -> Vec<String> {
+    let sc = scenario("terrain-2");
+    let out = out.to_str().unwrap();
+    [
+        "run",
+        &sc,
+        "--out",
+        out,
+        "--variant",
+        "attitude",
+        "--set",
+        "duration_s=600",
+        "--quiet",
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
 #[test]
 fn ctrl_c_keeps_a_valid_log() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("int");
     let child = Command::new(env!("CARGO_BIN_EXE_wlv"))
-        .args([
-            "run",
-            &scenario("terrain-2"),
-            "--out",
-            out.to_str().unwrap(),
-            "--variant",
-            "attitude",
-            "--set",
-            "duration_s=600",
-            "--quiet",
-        ])
+        .args(long_run(&out))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .spawn()
         .unwrap();
@@ -590,17 +599,8 @@ fn a_write_error_stops_the_run_naming_the_file() {
         f.read_exact(&mut buf).unwrap();
     });
     let started = std::time::Instant::now();
-    let o = common::wlv(&[
-        "run",
-        &scenario("terrain-2"),
-        "--out",
-        out.to_str().unwrap(),
-        "--variant",
-        "attitude",
-        "--set",
-        "duration_s=600",
-        "--quiet",
-    ]);
+    let args = long_run(&out);
+    let o = common::wlv(&args.iter().map(String::as_str).collect::<Vec<_>>());
     reader.join().unwrap();
     let text = common::text(&o);
     assert_eq!(o.status.code(), Some(1), "{text}");
