@@ -449,3 +449,84 @@ fn errors_name_the_variant_only_when_it_is_at_fault() {
     assert!(text(&o).contains("\"Z\" is out of range"), "{}", text(&o));
     assert!(!text(&o).contains("variant `"), "{}", text(&o));
 }
+
+/// `wlv check` warns (exit 0) where the controller's model differs from the plant, naming the
+/// field and both values, and not where the file marks the difference deliberate.
+#[test]
+fn check_warns_where_the_controller_model_differs_from_the_plant() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("light.toml");
+    // a lighter robot with the thesis's skyhook block and motors copied into it
+    std::fs::write(
+        &file,
+        r#"
+duration_s = 1.0
+[plant]
+body_mass_kg = 30.0
+geometry = { thigh_length_m = 0.35, calf_length_m = 0.33, wheel_radius_m = 0.08 }
+[[variant]]
+name = "copied"
+controller.mode = "skyhook"
+controller.skyhook = { kpz = 30000.0, kdz = 2000.0, supported_mass_kg = 62.4 }
+controller.geometry.wheel_radius_m = 0.1
+controller.wheel_motor.peak_torque_nm = 40.0
+[[variant]]
+name = "studied"
+model_mismatch_deliberate = true
+controller.mode = "skyhook"
+controller.skyhook = { kpz = 30000.0, kdz = 2000.0, supported_mass_kg = 62.4 }
+controller.geometry.wheel_radius_m = 0.1
+[[variant]]
+name = "vmc"
+controller.mode = "vmc"
+"#,
+    )
+    .unwrap();
+    let o = wlv(&["check", file.to_str().unwrap()]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    let warnings: Vec<&str> = out.lines().filter(|l| l.starts_with("warning:")).collect();
+    // writing one field of `controller.geometry` writes that table: its other fields are the
+    // defaults (the thesis's legs), no longer the plant's, and are flagged too
+    assert_eq!(warnings.len(), 5, "{out}");
+    assert!(
+        out.contains("controller.geometry.thigh_length_m = 0.29 but the plant's is 0.35"),
+        "{out}"
+    );
+    assert!(
+        warnings.iter().all(|w| w.contains("variant `copied`")),
+        "{out}"
+    );
+    // 62.4 kg against 30 + 4 x (0.3 + 0.3) = 32.4 kg
+    assert!(
+        out.contains("supported_mass_kg = 62.4 but the plant's legs carry 32.40 kg"),
+        "{out}"
+    );
+    assert!(out.contains("+93 %"), "{out}");
+    assert!(
+        out.contains("controller.geometry.wheel_radius_m = 0.1 but the plant's is 0.08"),
+        "{out}"
+    );
+    assert!(
+        out.contains("controller.wheel_motor.peak_torque_nm = 40 but the plant's is 27"),
+        "{out}"
+    );
+    // the same supported mass within 5 % of the plant's: no warning
+    let o = wlv(&[
+        "check",
+        file.to_str().unwrap(),
+        "--set",
+        "controller.skyhook.supported_mass_kg=33",
+        "--set",
+        "controller.geometry.wheel_radius_m=0.08",
+        "--set",
+        "controller.geometry.thigh_length_m=0.35",
+        "--set",
+        "controller.geometry.calf_length_m=0.33",
+        "--set",
+        "controller.wheel_motor.peak_torque_nm=27",
+    ]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(!out.contains("warning:"), "{out}");
+}

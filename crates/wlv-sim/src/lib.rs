@@ -14,6 +14,7 @@ mod course;
 mod error;
 mod events;
 mod model;
+mod model_check;
 pub mod rng;
 mod runner;
 mod schedule;

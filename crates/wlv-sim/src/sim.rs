@@ -73,6 +73,10 @@ pub struct SimConfig {
     /// The supervisor around the controller (start-up, shut-down, faults), with the
     /// operator's requests; none: the controller drives from the start.
     pub supervisor: Option<crate::SupervisorConfig>,
+    /// The controller's model of the vehicle differs from the plant on purpose (a study of a
+    /// wrong model): `wlv check` does not warn about it ([`SimConfig::model_mismatches`]).
+    /// Default false.
+    pub model_mismatch_deliberate: bool,
 }
 
 impl Default for SimConfig {
@@ -101,6 +105,7 @@ impl Default for SimConfig {
             end_past_terrain_m: 0.0,
             event: Vec::new(),
             supervisor: None,
+            model_mismatch_deliberate: false,
         }
     }
 }

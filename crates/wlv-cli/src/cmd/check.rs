@@ -33,6 +33,16 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    // warnings, not errors: a wrong model may be what a study is about
+    for r in &s.runs {
+        for w in r.config.model_mismatches() {
+            eprintln!(
+                "warning: variant `{}`: the controller's model differs from the plant: {w} \
+                 (set `model_mismatch_deliberate = true` if that is the point)",
+                r.variant
+            );
+        }
+    }
     if args.print_resolved {
         for r in &s.runs {
             let text = toml::to_string(&r.config).map_err(Failure::check)?;
