@@ -486,13 +486,8 @@ controller.mode = "vmc"
     let out = text(&o);
     assert!(o.status.success(), "{out}");
     let warnings: Vec<&str> = out.lines().filter(|l| l.starts_with("warning:")).collect();
-    // writing one field of `controller.geometry` writes that table: its other fields are the
-    // defaults (the thesis's legs), no longer the plant's, and are flagged too
-    assert_eq!(warnings.len(), 5, "{out}");
-    assert!(
-        out.contains("controller.geometry.thigh_length_m = 0.29 but the plant's is 0.35"),
-        "{out}"
-    );
+    // the fields of `controller.geometry` not written follow the plant: no thigh or calf here
+    assert_eq!(warnings.len(), 3, "{out}");
     assert!(
         warnings.iter().all(|w| w.contains("variant `copied`")),
         "{out}"
@@ -519,10 +514,6 @@ controller.mode = "vmc"
         "controller.skyhook.supported_mass_kg=33",
         "--set",
         "controller.geometry.wheel_radius_m=0.08",
-        "--set",
-        "controller.geometry.thigh_length_m=0.35",
-        "--set",
-        "controller.geometry.calf_length_m=0.33",
         "--set",
         "controller.wheel_motor.peak_torque_nm=27",
     ]);

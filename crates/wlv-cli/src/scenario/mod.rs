@@ -337,13 +337,14 @@ fn resolve_config<'i>(
     })?;
     // the controller's model of the vehicle is the plant unless the file says otherwise
     // (so a sweep over leg lengths changes both)
+    // (field by field: writing one field of `controller.geometry` keeps the others the plant's)
     for key in ["geometry", "joint_motor", "wheel_motor"] {
-        let written = table::spans_under(&table, &format!("controller.{key}"))
-            .iter()
-            .any(|s| errors.sources.locate(s) != Location::Default);
-        if !written {
-            follow_plant(&mut config, key);
-        }
+        let written: Vec<String> = table::leaves_under(&table, &format!("controller.{key}"))
+            .into_iter()
+            .filter(|(_, span)| errors.sources.locate(span) != Location::Default)
+            .map(|(path, _)| path)
+            .collect();
+        follow_plant(&mut config, key, &written);
     }
     if let Err(e) = config.validate() {
         let (field, message) = match &e {
@@ -496,26 +497,52 @@ pub fn from_text(
     })
 }
 
-/// Copies the plant's `key` (geometry or a motor) into the controller's f32 parameters.
-fn follow_plant(config: &mut SimConfig, key: &str) {
+/// Copies the plant's `key` (geometry or a motor) into the controller's f32 parameters, but
+/// for the fields in `written` (dotted paths below `key`), which keep the file's values.
+fn follow_plant(config: &mut SimConfig, key: &str, written: &[String]) {
     fn cast<A: Serialize, B: serde::de::DeserializeOwned>(a: &A) -> Option<B> {
         toml::Value::try_from(a).ok()?.try_into().ok()
+    }
+    /// `plant` with the `written` leaves taken from `model`.
+    fn merged<P: Serialize, M: Serialize>(
+        plant: &P,
+        model: &M,
+        written: &[String],
+    ) -> Option<toml::Value> {
+        let mut out = toml::Value::try_from(plant).ok()?;
+        let model = toml::Value::try_from(model).ok()?;
+        for path in written {
+            let parts: Vec<&str> = path.split('.').collect();
+            let mut from = &model;
+            for p in &parts {
+                from = from.get(p)?;
+            }
+            let (last, init) = parts.split_last()?;
+            let mut to = &mut out;
+            for p in init {
+                to = to.get_mut(p)?;
+            }
+            *to.as_table_mut()?.get_mut(*last)? = from.clone();
+        }
+        Some(out)
     }
     let c = &mut config.controller;
     let p = &config.plant;
     match key {
         "geometry" => {
-            if let Some(g) = cast(&p.geometry) {
+            if let Some(g) = merged(&p.geometry, &c.geometry, written).and_then(|v| cast(&v)) {
                 c.geometry = g;
             }
         }
         "joint_motor" => {
-            if let Some(m) = cast(&p.joint_motor) {
+            if let Some(m) = merged(&p.joint_motor, &c.joint_motor, written).and_then(|v| cast(&v))
+            {
                 c.joint_motor = m;
             }
         }
         "wheel_motor" => {
-            if let Some(m) = cast(&p.wheel_motor) {
+            if let Some(m) = merged(&p.wheel_motor, &c.wheel_motor, written).and_then(|v| cast(&v))
+            {
                 c.wheel_motor = m;
             }
         }

@@ -185,26 +185,33 @@ pub(super) fn table_at<'a, 'i>(t: &'a Table<'i>, path: &str) -> Option<&'a Table
     Some(here)
 }
 
-/// The spans of every value at or under the dotted `path` (a table's own span is only where it
-/// was last written: a `--set` of one of its fields leaves it at the defaults).
-pub(super) fn spans_under(t: &Table<'_>, path: &str) -> Vec<Range<usize>> {
-    fn collect(v: &Value<'_>, out: &mut Vec<Range<usize>>) {
-        out.push(v.span());
+/// The leaves (values that are not tables) under the dotted `path`, each as its path below
+/// `path` (dotted) and its span.
+pub(super) fn leaves_under(t: &Table<'_>, path: &str) -> Vec<(String, Range<usize>)> {
+    fn collect(v: &Value<'_>, at: &str, out: &mut Vec<(String, Range<usize>)>) {
         match v.get_ref() {
-            DeValue::Table(t) => t.values().for_each(|v| collect(v, out)),
-            DeValue::Array(a) => a.iter().for_each(|v| collect(v, out)),
-            _ => {}
+            DeValue::Table(t) => {
+                for (k, v) in t {
+                    let sub = if at.is_empty() {
+                        k.get_ref().to_string()
+                    } else {
+                        format!("{at}.{}", k.get_ref())
+                    };
+                    collect(v, &sub, out);
+                }
+            }
+            _ => out.push((at.to_string(), v.span())),
         }
     }
     let mut out = Vec::new();
-    let mut parts = path.split('.').peekable();
     let mut here = t;
+    let mut parts = path.split('.').peekable();
     while let Some(part) = parts.next() {
         let Some(v) = here.get(part) else {
             return out;
         };
         if parts.peek().is_none() {
-            collect(v, &mut out);
+            collect(v, "", &mut out);
             return out;
         }
         match v.get_ref().as_table() {
