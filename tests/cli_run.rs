@@ -269,6 +269,32 @@ fn run_writes_every_output_and_the_mcap_follows_its_schemas() {
         }
         assert!((r["metrics"]["sim_time_s"].as_f64().unwrap() - 4.0).abs() < 1e-6);
     }
+    // what ran: the overrides as given, each variant's resolved configuration, the version
+    assert_eq!(
+        s["overrides"],
+        serde_json::json!(["duration_s=4", "log_rate_hz=50"])
+    );
+    assert_eq!(s["wlv_version"], env!("CARGO_PKG_VERSION"));
+    let resolved = s["resolved"].as_array().unwrap();
+    let names = |v: &[Value], k: &str| -> Vec<String> {
+        v.iter()
+            .map(|r| r[k].as_str().unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(names(resolved, "variant"), names(runs, "variant"));
+    for r in resolved {
+        assert_eq!(r["config"]["duration_s"], 4.0);
+        assert_eq!(r["config"]["log_rate_hz"], 50.0);
+    }
+    let mode = |v: &str| {
+        let r = resolved.iter().find(|r| r["variant"] == v).unwrap();
+        r["config"]["controller"]["mode"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(mode("attitude"), "attitude");
+    assert_eq!(mode("skyhook-robust"), "skyhook");
 }
 
 /// The committed Foxglove layout names only topics a real log has.

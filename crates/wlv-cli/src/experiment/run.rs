@@ -40,6 +40,15 @@ pub struct RunResult {
     pub files: Vec<String>,
 }
 
+/// A variant's configuration as it ran.
+#[derive(Serialize, Debug)]
+pub struct ResolvedRun {
+    /// Variant name.
+    pub variant: String,
+    /// Its configuration.
+    pub config: wlv_sim::SimConfig,
+}
+
 /// summary.json.
 #[derive(Serialize, Debug)]
 pub struct Summary {
@@ -47,6 +56,11 @@ pub struct Summary {
     pub scenario: String,
     /// wlv version.
     pub wlv_version: &'static str,
+    /// The `--set key=value` overrides of the command line, in order.
+    pub overrides: Vec<String>,
+    /// Each variant's configuration as it ran (defaults, file, variant and overrides merged,
+    /// the controller's model following the plant): what `wlv check --print-resolved` prints.
+    pub resolved: Vec<ResolvedRun>,
     /// One per variant.
     pub runs: Vec<RunResult>,
 }
@@ -308,6 +322,16 @@ pub fn run_scenario(
     let summary = Summary {
         scenario: scenario.name.clone(),
         wlv_version: env!("CARGO_PKG_VERSION"),
+        overrides: scenario.overrides.clone(),
+        resolved: scenario
+            .runs
+            .iter()
+            .filter(|r| results.iter().any(|res| res.variant == r.variant))
+            .map(|r| ResolvedRun {
+                variant: r.variant.clone(),
+                config: r.config.clone(),
+            })
+            .collect(),
         runs: results.clone(),
     };
     output::write_atomic(

@@ -47,6 +47,8 @@ pub struct Scenario {
     pub description: String,
     /// The file's text, as read.
     pub text: String,
+    /// The `--set key=value` overrides it was loaded with, in order.
+    pub overrides: Vec<String>,
     /// One per variant.
     pub runs: Vec<Run>,
 }
@@ -493,6 +495,7 @@ pub fn from_text(
         name: parts.name,
         description: parts.description,
         text,
+        overrides: sets.to_vec(),
         runs,
     })
 }
