@@ -177,3 +177,79 @@ fn bench_json_and_compare() {
         text(&o)
     );
 }
+
+/// `wlv compare` puts two runs of different settings side by side: their metrics from
+/// summary.json, the one configuration key that differs, an overlay plot from their CSVs; and
+/// names what it cannot read.
+#[test]
+fn compare_shows_metrics_and_where_the_configurations_differ() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |name: &str, kpz: &str| {
+        let out = dir.path().join(name);
+        let o = wlv(&[
+            "run",
+            "../../scenarios/step-test.toml",
+            "--variant",
+            "vmc",
+            "--set",
+            "duration_s=1",
+            "--set",
+            "metrics.from_s=0",
+            "--set",
+            &format!("controller.vmc.kpz={kpz}"),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        out
+    };
+    let (a, b) = (run("a", "5000"), run("b", "6000"));
+    let png = dir.path().join("cmp.png");
+    let o = wlv(&[
+        "compare",
+        a.to_str().unwrap(),
+        b.join("summary.json").to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    let header = out.lines().next().unwrap();
+    assert!(
+        header.contains("a/vmc") && header.contains("b/vmc"),
+        "{out}"
+    );
+    for m in [
+        "outcome",
+        "max_abs_pitch_deg",
+        "peak_knee_torque_nm",
+        "liftoffs",
+    ] {
+        assert!(out.lines().any(|l| l.starts_with(m)), "{m}: {out}");
+    }
+    // exactly one key differs, with both values
+    let diffs: Vec<&str> = out
+        .lines()
+        .skip_while(|l| !l.starts_with("where the configurations differ"))
+        .skip(1)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    assert_eq!(diffs.len(), 1, "{out}");
+    let d: Vec<&str> = diffs[0].split_whitespace().collect();
+    assert_eq!(d, ["controller.vmc.kpz", "5000", "6000"], "{out}");
+    assert!(std::fs::metadata(&png).unwrap().len() > 10_000);
+    // the same run twice: nothing differs
+    let o = wlv(&["compare", a.to_str().unwrap(), a.to_str().unwrap()]);
+    assert!(
+        text(&o).contains("the configurations are the same"),
+        "{}",
+        text(&o)
+    );
+    // not a summary: exit 2 naming the file
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, "{}").unwrap();
+    let o = wlv(&["compare", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("bad.json"), "{}", text(&o));
+}

@@ -35,6 +35,8 @@ enum Command {
     Replay(cmd::replay::ReplayArgs),
     /// Time the simulation loop: plant, controller, logging.
     Bench(cmd::bench::BenchArgs),
+    /// Runs side by side: metrics, where their configurations differ, an overlay plot.
+    Compare(cmd::compare::CompareArgs),
     /// List the bundled scenarios (run one by name: `wlv run terrain-2`).
     Scenarios(cmd::scenarios::ScenariosArgs),
     /// The vehicle of a scenario as URDF (for ROS, Gazebo, MuJoCo, Foxglove's URDF layer).
@@ -110,6 +112,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cmd::run::run(&args),
         Command::Scenarios(args) => cmd::scenarios::run(&args),
         Command::Bench(args) => cmd::bench::run(&args),
+        Command::Compare(args) => cmd::compare::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
         Command::Faults(args) => cmd::faults::run(&args),

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod compare;
 pub mod faults;
 pub mod pose;
 pub mod replay;

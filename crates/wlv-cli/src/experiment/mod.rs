@@ -2,6 +2,7 @@
 //! the reproduction of the thesis, and the loop's benchmark.
 
 pub mod bench;
+pub mod compare;
 pub mod faults;
 pub mod reproduce;
 pub mod run;
