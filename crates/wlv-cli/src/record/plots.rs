@@ -64,16 +64,82 @@ pub fn color(i: usize) -> RGBColor {
 type Chart<'a, 'b> =
     ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// The series' legend in the chart's upper right corner.
-fn upper_right_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>) -> std::result::Result<(), String> {
+/// Decimals for the tick labels of an axis spanning `range`: ticks about a tenth of it apart
+/// must not print alike (a roll of a few thousandths of a degree is not "0.0, 0.0, -0.0").
+fn tick_decimals(range: f64) -> usize {
+    if !(range.is_finite() && range > 0.0) {
+        return 1;
+    }
+    let step = range / 10.0;
+    (-step.log10().floor()).clamp(0.0, 9.0) as usize
+}
+
+/// The series' legend in `corner`.
+fn legend<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    corner: SeriesLabelPosition,
+) -> std::result::Result<(), String> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
-        .position(SeriesLabelPosition::UpperRight)
+        .position(corner)
         .draw()
         .map_err(|e| e.to_string())
+}
+
+/// The corner whose legend box (`box_frac`: its width and height as fractions of the plot's)
+/// covers the fewest of the points, the upper right one on a tie, so that the legend hides as
+/// little data as it can.
+fn quiet_corner<'p>(
+    points: impl Iterator<Item = &'p (f64, f64)> + Clone,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    box_frac: (f64, f64),
+) -> SeriesLabelPosition {
+    let (w, h) = ((x1 - x0) * box_frac.0, (y1 - y0) * box_frac.1);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, (x1 - w, x1), (y1 - h, y1)),
+        (SeriesLabelPosition::UpperLeft, (x0, x0 + w), (y1 - h, y1)),
+        (SeriesLabelPosition::LowerRight, (x1 - w, x1), (y0, y0 + h)),
+        (SeriesLabelPosition::LowerLeft, (x0, x0 + w), (y0, y0 + h)),
+    ];
+    let covered = |(xs, ys): ((f64, f64), (f64, f64))| {
+        points
+            .clone()
+            .filter(|(x, y)| (xs.0..=xs.1).contains(x) && (ys.0..=ys.1).contains(y))
+            .count()
+    };
+    let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+    for (corner, xs, ys) in corners {
+        let n = covered((xs, ys));
+        if n < best.1 {
+            best = (corner, n);
+        }
+    }
+    best.0
+}
+
+/// The legend's box as fractions of a plot `size_px` wide and high: a line of 20 px per label,
+/// 7 px per character of the longest plus the sample line.
+fn legend_box(labels: &[&str], size_px: (u32, u32)) -> (f64, f64) {
+    let chars = labels.iter().map(|l| l.len()).max().unwrap_or(0) as f64;
+    let w = (7.0 * chars + 50.0) / f64::from(size_px.0.max(1));
+    let h = (20.0 * labels.len() as f64 + 10.0) / f64::from(size_px.1.max(1));
+    (w.min(1.0), h.min(1.0))
+}
+
+/// A panel's ranges (x, and y padded by 8 %), the decimals its y ticks need ([`tick_decimals`])
+/// and the room their labels take beside the axis's name, px.
+fn y_axis(lines: &[Line<'_>]) -> (f64, f64, f64, f64, usize, u32) {
+    let (x0, x1, y0, y1) = bounds(lines.iter().flat_map(|l| l.points.iter()));
+    let pad = ((y1 - y0) * 0.08).max(1e-6);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    let decimals = tick_decimals(y1 - y0);
+    let digits = (y0.abs().max(y1.abs()).max(1.0).log10().floor() as u32 + 1) as usize;
+    let label_px = (32 + 8 * (decimals + digits + 2)).max(64) as u32;
+    (x0, x1, y0, y1, decimals, label_px)
 }
 
 fn panel(
@@ -82,23 +148,23 @@ fn panel(
     x_label: &str,
     y_label: &str,
     lines: &[Line<'_>],
+    label_px: u32,
 ) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("plot `{title}`: {e}");
-    let (x0, x1, y0, y1) = bounds(lines.iter().flat_map(|l| l.points.iter()));
-    let pad = ((y1 - y0) * 0.08).max(1e-6);
-    let (y0, y1) = (y0 - pad, y1 + pad);
-    let x1 = if x1 > x0 { x1 } else { x0 + 1.0 };
+    let (x0, x1, y0, y1, decimals, _) = y_axis(lines);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 20))
         .margin(8)
         .x_label_area_size(36)
-        .y_label_area_size(64)
+        .y_label_area_size(label_px)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| err(&e))?;
+    let y_fmt = |v: &f64| format!("{v:.decimals$}");
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
+        .y_label_formatter(&y_fmt)
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| err(&e))?;
@@ -111,7 +177,13 @@ fn panel(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
     }
     if lines.len() > 1 || lines.iter().any(|l| !l.label.is_empty()) {
-        upper_right_legend(&mut chart).map_err(|e| err(&e))?;
+        let labels: Vec<&str> = lines.iter().map(|l| l.label.as_str()).collect();
+        let corner = quiet_corner(
+            lines.iter().flat_map(|l| l.points.iter()),
+            (x0, x1, y0, y1),
+            legend_box(&labels, chart.plotting_area().dim_in_pixel()),
+        );
+        legend(&mut chart, corner).map_err(|e| err(&e))?;
     }
     Ok(())
 }
@@ -129,8 +201,14 @@ pub fn stacked(
         let root = BitMapBackend::new(&tmp, (1000, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("plot: {e}"))?;
         let areas = root.split_evenly((panels.len().max(1), 1));
+        // one label width for all, so that the panels' time axes line up
+        let label_px = panels
+            .iter()
+            .map(|(_, _, lines)| y_axis(lines).5)
+            .max()
+            .unwrap_or(64);
         for (area, (title, y, lines)) in areas.iter().zip(panels) {
-            panel(area, title, x_label, y, lines)?;
+            panel(area, title, x_label, y, lines, label_px)?;
         }
         root.present()
             .map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
@@ -369,8 +447,67 @@ pub fn top_down_plot(
                 )
                 .map_err(|e| err(&e))?;
         }
-        upper_right_legend(&mut chart).map_err(|e| err(&e))?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
     crate::output::commit(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn corner_of(points: &[(f64, f64)]) -> SeriesLabelPosition {
+        quiet_corner(points.iter(), (0.0, 10.0, 0.0, 10.0), (0.3, 0.3))
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_data_is_not() {
+        // a line rising to the upper right (the step test's pitch): not there
+        let rising: Vec<(f64, f64)> = (0..=100)
+            .map(|i| (f64::from(i) * 0.1, f64::from(i) * 0.1))
+            .collect();
+        let c = corner_of(&rising);
+        assert!(
+            matches!(
+                c,
+                SeriesLabelPosition::UpperLeft | SeriesLabelPosition::LowerRight
+            ),
+            "{c:?}"
+        );
+        // data along the top: a lower corner
+        let top: Vec<(f64, f64)> = (0..=100).map(|i| (f64::from(i) * 0.1, 9.5)).collect();
+        assert!(matches!(
+            corner_of(&top),
+            SeriesLabelPosition::LowerRight | SeriesLabelPosition::LowerLeft
+        ));
+        // nothing in the way: the upper right, as before
+        assert!(matches!(corner_of(&[]), SeriesLabelPosition::UpperRight));
+        // a box as wide as the plot covers everything everywhere: still a valid corner
+        let c = quiet_corner(top.iter(), (0.0, 10.0, 0.0, 10.0), (1.0, 1.0));
+        assert!(matches!(c, SeriesLabelPosition::UpperRight), "{c:?}");
+    }
+
+    #[test]
+    fn tick_labels_have_the_decimals_their_spacing_needs() {
+        assert_eq!(tick_decimals(10.0), 0);
+        assert_eq!(tick_decimals(1.0), 1);
+        assert_eq!(tick_decimals(0.03), 3);
+        assert_eq!(tick_decimals(0.0), 1);
+        assert_eq!(tick_decimals(f64::NAN), 1);
+        // ticks a tenth of the range apart differ in the last printed decimal
+        for range in [0.003, 0.07, 2.5, 40.0, 900.0] {
+            let d = tick_decimals(range);
+            let (a, b) = (format!("{:.d$}", 0.0), format!("{:.d$}", range / 10.0));
+            assert_ne!(a, b, "range {range}");
+        }
+    }
+
+    #[test]
+    fn the_legend_box_grows_with_its_labels() {
+        let small = legend_box(&["a"], (900, 250));
+        let big = legend_box(&["a long label for a run", "b", "c"], (900, 250));
+        assert!(big.0 > small.0 && big.1 > small.1, "{small:?} {big:?}");
+        assert!(big.0 <= 1.0 && big.1 <= 1.0);
+    }
 }
