@@ -74,6 +74,11 @@ fn tick_decimals(range: f64) -> usize {
     (-step.log10().floor()).clamp(0.0, 9.0) as usize
 }
 
+/// Whether a line's label names a right leg (`fr_...`, `rr_...`): drawn dashed.
+fn is_right_leg(label: &str) -> bool {
+    label.starts_with("fr_") || label.starts_with("rr_")
+}
+
 /// The series' legend in `corner`.
 fn legend<'a, 'b: 'a>(
     chart: &mut Chart<'a, 'b>,
@@ -170,11 +175,33 @@ fn panel(
         .map_err(|e| err(&e))?;
     for l in lines {
         let c = l.color;
-        chart
-            .draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(2)))
+        // the right legs' lines dashed: where a left/right pair overlaps (a symmetric terrain)
+        // the line drawn first still shows through the gaps
+        let series = if is_right_leg(&l.label) {
+            chart.draw_series(DashedLineSeries::new(
+                l.points.iter().copied(),
+                8,
+                5,
+                c.stroke_width(2),
+            ))
+        } else {
+            chart.draw_series(LineSeries::new(l.points.iter().copied(), c.stroke_width(2)))
+        };
+        let dashed = is_right_leg(&l.label);
+        series
             .map_err(|e| err(&e))?
             .label(l.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
+            .legend(move |(x, y)| {
+                if dashed {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (7, 0)], c.stroke_width(2))
+                        + PathElement::new(vec![(11, 0), (18, 0)], c.stroke_width(2))
+                } else {
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (18, 0)], c.stroke_width(2))
+                        + PathElement::new(vec![(0, 0), (0, 0)], c.stroke_width(2))
+                }
+            });
     }
     if lines.len() > 1 || lines.iter().any(|l| !l.label.is_empty()) {
         let labels: Vec<&str> = lines.iter().map(|l| l.label.as_str()).collect();
@@ -501,6 +528,18 @@ mod tests {
             let (a, b) = (format!("{:.d$}", 0.0), format!("{:.d$}", range / 10.0));
             assert_ne!(a, b, "range {range}");
         }
+    }
+
+    #[test]
+    fn right_legs_are_the_dashed_twins() {
+        let dashed: Vec<bool> = (0..12)
+            .map(|k| is_right_leg(&crate::record::trace::joint_name(k)))
+            .collect();
+        // fl, fr, rl, rr: each leg's three joints
+        let per_leg: Vec<bool> = dashed.chunks(3).map(|c| c[0]).collect();
+        assert_eq!(per_leg, [false, true, false, true]);
+        assert!(dashed.chunks(3).all(|c| c.iter().all(|d| *d == c[0])));
+        assert!(!is_right_leg("pitch") && !is_right_leg("a/vmc"));
     }
 
     #[test]
