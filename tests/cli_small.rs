@@ -253,3 +253,69 @@ fn compare_shows_metrics_and_where_the_configurations_differ() {
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
     assert!(text(&o).contains("bad.json"), "{}", text(&o));
 }
+
+/// `--set terrain.kind=...` replaces the terrain table, as a whole table with a `kind` does:
+/// the sinewave's fields do not follow it into a flat ground.
+#[test]
+fn a_set_terrain_kind_replaces_the_terrain() {
+    let o = wlv(&[
+        "check",
+        "../../scenarios/terrain-2.toml",
+        "--set",
+        "terrain.kind=flat",
+        "--print-resolved",
+    ]);
+    let out = text(&o);
+    assert!(o.status.success(), "{out}");
+    assert!(out.contains("kind = \"flat\""), "{out}");
+    assert!(!out.contains("amplitude_m"), "{out}");
+    // the new kind's own fields can follow it
+    let o = wlv(&[
+        "check",
+        "../../scenarios/terrain-2.toml",
+        "--set",
+        "terrain.kind=slope",
+        "--set",
+        "terrain.start_x_m=1",
+        "--set",
+        "terrain.angle_deg=5",
+        "--set",
+        "terrain.length_m=3",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+/// A sweep that names a variant its scenario does not have says which, and lists the names.
+#[test]
+fn a_sweep_names_an_unknown_variant_and_lists_the_variants() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenarios/terrain-2.toml")
+        .canonicalize()
+        .unwrap();
+    let sweep = dir.path().join("s.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "scenario = {:?}\nvariants = [\"attitude\", \"atitude-tuned\"]\n[grid]\nduration_s = [1.0]\n",
+            scenario.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out_dir = dir.path().join("out");
+    let o = wlv(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let out = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{out}");
+    assert!(out.contains("`atitude-tuned`"), "{out}");
+    assert!(
+        out.contains("attitude-tuned, skyhook, skyhook-robust"),
+        "{out}"
+    );
+    assert!(!out_dir.join("runs.csv").exists());
+}

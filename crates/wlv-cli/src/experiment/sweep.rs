@@ -183,6 +183,25 @@ fn plan(
     shard: Option<(usize, usize)>,
 ) -> Result<Vec<Job>, Error> {
     let fixed: Vec<String> = file.set.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    // every variant asked for must exist: a misspelt one would silently run nothing
+    let names: Vec<&str> = base.runs.iter().map(|r| r.variant.as_str()).collect();
+    let unknown: Vec<&String> = file
+        .variants
+        .iter()
+        .filter(|v| !names.contains(&v.as_str()))
+        .collect();
+    if !unknown.is_empty() {
+        return Err(Error::input(anyhow!(
+            "`variants`: {} not in {} (its variants: {})",
+            unknown
+                .iter()
+                .map(|v| format!("`{v}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
+            scenario_path.display(),
+            names.join(", ")
+        )));
+    }
     let mut jobs = Vec::new();
     for p in points
         .iter()

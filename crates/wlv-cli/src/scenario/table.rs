@@ -61,7 +61,8 @@ pub(super) fn merge<'i>(base: &mut Table<'i>, over: Table<'i>) {
     }
 }
 
-/// Inserts `value` at the dotted `path`, creating tables on the way.
+/// Inserts `value` at the dotted `path`, creating tables on the way; a `kind` replaces its
+/// table.
 pub(super) fn set_path<'i>(
     t: &mut Table<'i>,
     path: &[&'i str],
@@ -72,6 +73,11 @@ pub(super) fn set_path<'i>(
     };
     let span = value.span();
     if rest.is_empty() {
+        if *first == "kind" {
+            // a new kind is a new table (as a whole table with a `kind` replaces the one below
+            // it): `--set terrain.kind=flat` drops the sinewave's fields
+            t.clear();
+        }
         let mut over = Table::new();
         over.insert(Spanned::new(span, (*first).into()), value);
         merge(t, over);
