@@ -20,6 +20,13 @@ pub struct Diff {
     pub max_abs: f64,
     /// Largest difference in units in the last place (f32 words).
     pub max_ulp: u64,
+    /// The wanted and the computed value where the difference was largest (the first step
+    /// of that size), as numbers.
+    pub at_max: (f64, f64),
+    /// The step of that largest difference (0 = the first compared).
+    pub at_step: usize,
+    /// For an integer or flag word: every bit that differed at some step.
+    pub bits: u32,
 }
 
 /// Distance in units in the last place between two f32s (bits ordered by sign and magnitude).
@@ -55,21 +62,27 @@ impl Default for Comparison {
 impl Comparison {
     /// Adds one step.
     pub fn add(&mut self, got: &[u32; OUTPUT_WORDS], want: &[u32]) {
+        let step = self.steps;
         self.steps += 1;
         for (i, (d, (&g, &w))) in self.diffs.iter_mut().zip(got.iter().zip(want)).enumerate() {
             if g == w {
                 continue;
             }
             d.steps += 1;
-            if output_is_f32(i) {
+            let (a, b, abs) = if output_is_f32(i) {
                 let (a, b) = (f64::from(f32::from_bits(g)), f64::from(f32::from_bits(w)));
                 let abs = (a - b).abs();
-                d.max_abs = d
-                    .max_abs
-                    .max(if abs.is_nan() { f64::INFINITY } else { abs });
                 d.max_ulp = d.max_ulp.max(ulps(g, w));
+                (a, b, if abs.is_nan() { f64::INFINITY } else { abs })
             } else {
-                d.max_abs = d.max_abs.max((f64::from(g) - f64::from(w)).abs());
+                d.bits |= g ^ w;
+                let (a, b) = (f64::from(g), f64::from(w));
+                (a, b, (a - b).abs())
+            };
+            if abs > d.max_abs || d.steps == 1 {
+                d.max_abs = abs;
+                d.at_max = (b, a);
+                d.at_step = step;
             }
         }
     }
@@ -94,17 +107,56 @@ impl Comparison {
         );
         if !differing.is_empty() {
             s += &format!(
-                "  {:<18} {:>8} {:>14} {:>12}\n",
-                "output", "steps", "max |diff|", "max ulp"
+                "  {:<18} {:>15} {:>12} {:>11}   {}\n",
+                "output", "steps differing", "largest by", "max ulp", "at step: wanted -> got"
             );
             for (i, d) in differing {
+                let unit = OUTPUT_NAMES[i].rsplit('_').next().map_or("", |u| match u {
+                    "nm" => " N m",
+                    "s" => " s",
+                    _ => "",
+                });
+                let (by, ulp, values) = if output_is_f32(i) {
+                    (
+                        format!("{}{unit}", num(d.max_abs)),
+                        d.max_ulp.to_string(),
+                        format!("{}: {} -> {}", d.at_step, num(d.at_max.0), num(d.at_max.1)),
+                    )
+                } else {
+                    (
+                        format!("bits {:#x}", d.bits),
+                        "-".into(),
+                        format!(
+                            "{}: {:#x} -> {:#x}",
+                            d.at_step, d.at_max.0 as u32, d.at_max.1 as u32
+                        ),
+                    )
+                };
                 s += &format!(
-                    "  {:<18} {:>8} {:>14.6e} {:>12}\n",
-                    OUTPUT_NAMES[i], d.steps, d.max_abs, d.max_ulp
+                    "  {:<18} {:>15} {:>12} {:>11}   {}\n",
+                    OUTPUT_NAMES[i],
+                    format!("{} of {}", d.steps, self.steps),
+                    by,
+                    ulp,
+                    values
                 );
             }
+            s += "  (ulp: units in the last place, how many f32 values lie between the two at the\n   \
+                  step where they are farthest apart; 1 is the smallest step a float can take, a\n   \
+                  few are rounding (another compiler or FPU), millions a different computation;\n   \
+                  a sign flip near zero counts every value on both sides of it. Flag words show\n   \
+                  the bits that differed at any step.)\n";
         }
         s
+    }
+}
+
+/// A value for the table: plain decimals where they read well, else scientific.
+fn num(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e6).contains(&x.abs()) {
+        format!("{x:.4}")
+    } else {
+        format!("{x:.3e}")
     }
 }
 
@@ -402,4 +454,62 @@ pub fn replay(
         cmp.add(&encode_output(&c.step(&s, &sp)), want);
     }
     Ok(cmp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_says_what_differed_by_how_much_and_where() {
+        let want = [0u32; OUTPUT_WORDS];
+        let mut c = Comparison::default();
+        c.add(&[0; OUTPUT_WORDS], &want);
+        // step 1: fl_knee_nm 2.5 N m instead of 0; torque_limited with bit 2 set
+        let mut got = [0u32; OUTPUT_WORDS];
+        got[1] = 2.5f32.to_bits();
+        got[12] = 0b100;
+        c.add(&got, &want);
+        // step 2: fl_knee_nm one float above 0
+        got[1] = 1;
+        got[12] = 0;
+        c.add(&got, &want);
+        assert!(!c.identical());
+        let d = c.diffs[1];
+        assert_eq!((d.steps, d.at_step, d.at_max), (2, 1, (0.0, 2.5)));
+        assert_eq!(d.max_ulp, u64::from(2.5f32.to_bits()));
+        assert_eq!(c.diffs[12].bits, 0b100);
+        let t = c.table("test");
+        assert!(
+            t.contains("test: 3 steps x 30 outputs compared: 2 output(s) differ"),
+            "{t}"
+        );
+        let knee = t
+            .lines()
+            .find(|l| l.trim_start().starts_with("fl_knee_nm"))
+            .unwrap();
+        assert!(
+            knee.contains("2 of 3") && knee.contains("2.5000 N m"),
+            "{knee}"
+        );
+        assert!(knee.contains("1: 0.0000 -> 2.5000"), "{knee}");
+        let flags = t
+            .lines()
+            .find(|l| l.trim_start().starts_with("torque_limited"))
+            .unwrap();
+        assert!(
+            flags.contains("bits 0x4") && flags.contains("1: 0x0 -> 0x4"),
+            "{flags}"
+        );
+        assert!(t.contains("ulp: units in the last place"), "{t}");
+    }
+
+    #[test]
+    fn ulps_count_the_floats_between() {
+        assert_eq!(ulps(1f32.to_bits(), 1f32.to_bits()), 0);
+        assert_eq!(ulps(1f32.to_bits(), 1f32.to_bits() + 1), 1);
+        // +0 and -0 are the same place; the smallest floats on either side are 2 apart
+        assert_eq!(ulps(0, 0x8000_0000), 0);
+        assert_eq!(ulps(1, 0x8000_0001), 2);
+    }
 }
