@@ -199,8 +199,12 @@ pub fn run_variant_with(
         Some(c) => wlv_sim::run_with(cfg.clone(), c, &mut rec),
         None => wlv_sim::run(cfg.clone(), &mut rec),
     };
-    // everything sent is written before the files close, also after an error
+    // everything sent is written before the files close, also after an error; the wait for
+    // the writer's backlog counts in the run's wall time (a writer slower than the simulation
+    // must show in the real-time factor)
+    let drain = std::time::Instant::now();
     let mut rec = rec.finish()?;
+    let drain_s = drain.elapsed().as_secs_f64();
     let summary = summary?;
     opts.progress.finish_and_clear();
     let (outcome, failure, failure_time_s) = match &summary.outcome {
@@ -234,8 +238,8 @@ pub fn run_variant_with(
     }
     let mut metrics = metrics::metrics(&rec.trace, &cfg, &ground, &run.metrics, &rec.tracker);
     metrics.sim_time_s = summary.sim_time_s;
-    metrics.wall_time_s = summary.wall_time_s;
-    metrics.real_time_factor = summary.real_time_factor;
+    metrics.wall_time_s = summary.wall_time_s + drain_s;
+    metrics.real_time_factor = summary.sim_time_s / metrics.wall_time_s.max(f64::MIN_POSITIVE);
     if let Some(dir) = dir {
         let png = format!("{}.png", run.variant);
         plots::run_plot(
