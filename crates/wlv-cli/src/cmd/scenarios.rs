@@ -8,7 +8,8 @@ use wlv_cli::scenario::{self, bundled};
 /// Arguments of `wlv scenarios`.
 #[derive(Args, Debug)]
 pub struct ScenariosArgs {
-    /// Print the defaults every scenario writes over, as TOML (every field and its value).
+    /// Print the defaults every scenario writes over, as TOML (every field and its value),
+    /// then every terrain kind's fields.
     #[arg(long)]
     defaults: bool,
     /// Print a bundled scenario's file, e.g. `--show terrain-2` (to copy and edit).
@@ -20,6 +21,7 @@ pub struct ScenariosArgs {
 pub fn run(args: &ScenariosArgs) -> Result<(), Failure> {
     if args.defaults {
         print!("{}", scenario::defaults_toml());
+        print!("{}", scenario::terrain_kinds_toml());
         return Ok(());
     }
     if let Some(name) = &args.show {

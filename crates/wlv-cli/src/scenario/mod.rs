@@ -61,6 +61,66 @@ pub fn defaults_toml() -> String {
     toml::to_string(&SimConfig::default()).unwrap_or_default()
 }
 
+/// Each terrain kind with the fields it must be given (example values: the thesis's where it
+/// has them) and those it may leave out, which `TERRAIN_KINDS`' test checks against the
+/// deserializer.
+pub const TERRAIN_KINDS: [(&str, &str, &[&str]); 7] = [
+    ("flat", "", &[]),
+    (
+        "sinewave",
+        "wavelength_m = 0.4\namplitude_m = 0.04\nperiods = 5",
+        &["start_x_m", "left_lead_periods"],
+    ),
+    (
+        "obstacles",
+        "count = 20\nheight_range_m = [0.02, 0.05]\nradius_range_m = [0.1, 0.2]\nlength_m = 3.0\nhalf_width_m = 0.4",
+        &["seed", "start_x_m"],
+    ),
+    ("slope", "angle_deg = 10.0\nlength_m = 2.0", &["start_x_m"]),
+    ("step", "x_m = 1.0\nheight_m = 0.05", &["edge_m"]),
+    (
+        "iso8608",
+        "class = \"C\"\nlength_m = 6.0\ntrack_correlation = 0.5\ncomponents = 256",
+        &["seed", "start_x_m"],
+    ),
+    (
+        "composite",
+        "patch = [{ kind = \"slope\", angle_deg = 5.0, length_m = 2.0, width_m = 2.0 }]",
+        &[],
+    ),
+];
+
+/// The terrain kinds as commented TOML: each kind's fields, the optional ones marked with
+/// their defaults (the values the deserializer fills in).
+pub fn terrain_kinds_toml() -> String {
+    let mut out = String::from(
+        "\n# The terrain kinds (`[terrain]` replaces the table whole, `--set terrain.kind=...` too):\n\
+         # each kind's fields; those marked `optional` may be left out and take the value shown.\n",
+    );
+    for (kind, required, optional) in TERRAIN_KINDS {
+        let text = format!("kind = \"{kind}\"\n{required}");
+        let full = toml::from_str::<wlv_sim::Terrain>(&text)
+            .ok()
+            .and_then(|t| toml::to_string(&t).ok())
+            .unwrap_or(text);
+        out += "#\n# [terrain]\n";
+        for line in full.lines().filter(|l| !l.trim().is_empty()) {
+            let line = if line.trim() == "[[patch]]" {
+                "[[terrain.patch]]"
+            } else {
+                line
+            };
+            let key = line.split('=').next().unwrap_or("").trim();
+            if optional.contains(&key) {
+                out += &format!("# {line}    # optional\n");
+            } else {
+                out += &format!("# {line}\n");
+            }
+        }
+    }
+    out
+}
+
 /// Loads a scenario: `sets` are `key=value` overrides (TOML values; a bare word is a
 /// string), `only` keeps one variant. `path` may also be the bare name of a bundled scenario.
 pub fn load(path: &Path, sets: &[String], only: Option<&str>) -> Result<Scenario, ScenarioError> {
@@ -550,5 +610,48 @@ fn follow_plant(config: &mut SimConfig, key: &str, written: &[String]) {
             }
         }
         _ => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `TERRAIN_KINDS` says what the deserializer does: each kind's required fields are enough,
+    /// each one of them is needed, and the optional ones are filled in.
+    #[test]
+    fn the_terrain_kinds_listed_are_what_deserializes() {
+        for (kind, required, optional) in TERRAIN_KINDS {
+            let text = format!("kind = \"{kind}\"\n{required}");
+            let t: wlv_sim::Terrain = toml::from_str(&text)
+                .unwrap_or_else(|e| panic!("{kind}: its required fields do not parse: {e}"));
+            let full = toml::to_string(&t).unwrap();
+            for field in optional {
+                assert!(
+                    full.lines().any(|l| l.starts_with(&format!("{field} ="))),
+                    "{kind}: optional `{field}` not filled in: {full}"
+                );
+            }
+            for (i, _) in required.lines().enumerate() {
+                let without: Vec<&str> = required
+                    .lines()
+                    .enumerate()
+                    .filter(|(j, _)| *j != i)
+                    .map(|(_, l)| l)
+                    .collect();
+                let text = format!("kind = \"{kind}\"\n{}", without.join("\n"));
+                assert!(
+                    toml::from_str::<wlv_sim::Terrain>(&text).is_err(),
+                    "{kind}: `{}` is listed as required but is not",
+                    required.lines().nth(i).unwrap_or("")
+                );
+            }
+        }
+        let listed = terrain_kinds_toml();
+        assert!(
+            listed.contains("# edge_m = 0.005    # optional"),
+            "{listed}"
+        );
+        assert!(listed.contains("[[terrain.patch]]"), "{listed}");
     }
 }

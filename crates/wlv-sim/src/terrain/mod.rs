@@ -12,6 +12,12 @@ use iso8608::Wave;
 use obstacles::Bump;
 use std::f64::consts::{PI, TAU};
 
+/// The default width of a step's edge, m.
+#[cfg(feature = "serde")]
+fn default_edge_m() -> f64 {
+    0.005
+}
+
 /// One terrain. Heights are above the flat ground plane z = 0. Seeded kinds give the same
 /// ground for the same seed on every machine (the generator is wlv's own SplitMix64).
 #[derive(Clone, Debug, PartialEq)]
@@ -34,9 +40,12 @@ pub enum Terrain {
         amplitude_m: f64,
         /// Number of whole periods on each track (terrain 2: 5, terrain 3: 3).
         periods: u32,
-        /// Where the right track's waves start, m.
+        /// Where the right track's waves start, m. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         start_x_m: f64,
         /// How far the left track's waves lead the right's, in periods (terrain 3: 0.5).
+        /// Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         left_lead_periods: f64,
     },
     /// Scattered smooth bumps (the thesis's terrain 1): `count` raised-cosine domes
@@ -45,7 +54,8 @@ pub enum Terrain {
     /// their ranges. Domes never overlap (a candidate that would is drawn again, up to 100
     /// times), so the surface stays smooth and the mesh bound holds.
     Obstacles {
-        /// Seed of the generator.
+        /// Seed of the generator. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         seed: u64,
         /// Number of bumps.
         count: u32,
@@ -53,7 +63,8 @@ pub enum Terrain {
         height_range_m: [f64; 2],
         /// Smallest and largest base radius, m.
         radius_range_m: [f64; 2],
-        /// Where the field starts, m.
+        /// Where the field starts, m. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         start_x_m: f64,
         /// Its length along x, m.
         length_m: f64,
@@ -62,7 +73,8 @@ pub enum Terrain {
     },
     /// A ramp: flat, then rising at `angle_deg` over `length_m` along x, then flat at the top.
     Slope {
-        /// Where the ramp starts, m.
+        /// Where the ramp starts, m. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         start_x_m: f64,
         /// Its angle, degrees (negative goes down).
         angle_deg: f64,
@@ -76,7 +88,8 @@ pub enum Terrain {
         x_m: f64,
         /// Height, m (negative: a step down).
         height_m: f64,
-        /// Width of the edge, m. Default in scenarios 0.005.
+        /// Width of the edge, m. Default 0.005.
+        #[cfg_attr(feature = "serde", serde(default = "default_edge_m"))]
         edge_m: f64,
     },
     /// A random road profile of ISO 8608 class A (smoothest) to H: displacement PSD
@@ -88,9 +101,11 @@ pub enum Terrain {
     Iso8608 {
         /// Class letter, "A" to "H".
         class: char,
-        /// Seed of the generator.
+        /// Seed of the generator. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         seed: u64,
-        /// Where the road starts, m.
+        /// Where the road starts, m. Default 0.
+        #[cfg_attr(feature = "serde", serde(default))]
         start_x_m: f64,
         /// Its length, m.
         length_m: f64,
