@@ -6,7 +6,6 @@ use wlv_ctrl::{Mode, MotorLimits};
 use wlv_kin::VehicleGeometry;
 
 /// Relative difference past which two model values differ (the controller's are f32).
-/// Geometry fields are compared in the order of [`geometry_fields`] and [`geometry_fields_f32`].
 const REL_TOL: f64 = 1e-4;
 /// Relative difference of the supported mass past which the skyhook's feed-forward is off.
 const MASS_TOL: f64 = 0.05;
@@ -16,7 +15,7 @@ fn differs(plant: f64, model: f32) -> bool {
     (plant - m).abs() > REL_TOL * plant.abs().max(1.0) || !m.is_finite()
 }
 
-fn geometry_fields(g: &VehicleGeometry<f64>) -> [(&'static str, f64); 14] {
+fn geometry_fields<T: Copy>(g: &VehicleGeometry<T>) -> [(&'static str, T); 14] {
     [
         ("thigh_length_m", g.thigh_length_m),
         ("calf_length_m", g.calf_length_m),
@@ -32,25 +31,6 @@ fn geometry_fields(g: &VehicleGeometry<f64>) -> [(&'static str, f64); 14] {
         ("rear_default.hip_rad", g.rear_default.hip_rad),
         ("rear_default.knee_rad", g.rear_default.knee_rad),
         ("stand_height_m", g.stand_height_m),
-    ]
-}
-
-fn geometry_fields_f32(g: &VehicleGeometry<f32>) -> [f32; 14] {
-    [
-        g.thigh_length_m,
-        g.calf_length_m,
-        g.wheel_radius_m,
-        g.wheel_width_m,
-        g.hip_front_x_m,
-        g.hip_rear_x_m,
-        g.hip_y_m,
-        g.hip_z_m,
-        g.wheel_outboard_m,
-        g.front_default.hip_rad,
-        g.front_default.knee_rad,
-        g.rear_default.hip_rad,
-        g.rear_default.knee_rad,
-        g.stand_height_m,
     ]
 }
 
@@ -92,8 +72,8 @@ impl SimConfig {
         }
         let c = &self.controller;
         let mut out = Vec::new();
-        let model = geometry_fields_f32(&c.geometry);
-        for ((field, p), m) in geometry_fields(&self.plant.geometry).iter().zip(model) {
+        let model = geometry_fields(&c.geometry);
+        for ((field, p), (_, m)) in geometry_fields(&self.plant.geometry).iter().zip(model) {
             if differs(*p, m) {
                 out.push(format!(
                     "controller.geometry.{field} = {m} but the plant's is {p}"
