@@ -72,6 +72,7 @@
 //!     &config.plant,
 //!     &ground,
 //!     TerrainView::Along((-1.0, 1.0)),
+//!     None, // or a LiveView, to watch it in Foxglove as it runs
 //! )?;
 //! let setpoint = config.setpoint.clone();
 //! let mut sim = Simulation::new(config)?;

@@ -6,7 +6,9 @@ use clap::Args;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use wlv_cli::experiment::run::{progress, run_scenario, table};
+use wlv_cli::experiment::run::{progress, run_scenario, table, RunOptions};
+use wlv_cli::record::live::DEFAULT_ADDR;
+use wlv_cli::record::LiveView;
 use wlv_cli::scenario;
 
 /// Arguments of `wlv run`.
@@ -30,6 +32,17 @@ pub struct RunArgs {
     /// `/controller/io`, for `wlv replay`.
     #[arg(long)]
     pub log_controller_io: bool,
+    /// Serve the run over the Foxglove WebSocket protocol while it simulates, on ADDR
+    /// (default 127.0.0.1:8765; port 0 picks a free one): in Foxglove, Open connection >
+    /// Foxglove WebSocket > ws://ADDR. Put it after the scenario, or write `--live=ADDR`.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = DEFAULT_ADDR)]
+    pub live: Option<String>,
+    /// Pace the run to real time (a simulated second takes a second), to watch it live.
+    #[arg(long)]
+    pub real_time: bool,
+    /// With `--live`: wait until a client connects before simulating.
+    #[arg(long, requires = "live")]
+    pub wait_for_client: bool,
 }
 
 /// Runs `wlv run`.
@@ -49,14 +62,34 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         // a second handler cannot be set (tests call run twice in one process): ignore that
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
-    let out = run_scenario(
-        &scenario,
-        &dir,
-        args.log_controller_io,
+    let live = match &args.live {
+        Some(addr) => {
+            let view = LiveView::start(addr).map_err(Failure::input)?;
+            eprintln!(
+                "live: serving on ws://{} (Foxglove: Open connection > Foxglove WebSocket)",
+                view.addr()
+            );
+            if args.wait_for_client {
+                eprintln!("live: waiting for a client to connect (Ctrl-C to stop)");
+                if !view.wait_for_client(&interrupted) {
+                    return Err(Failure::check(anyhow::anyhow!(
+                        "interrupted before a client connected; nothing was run"
+                    )));
+                }
+            }
+            Some(Arc::new(view))
+        }
+        None => None,
+    };
+    let opts = RunOptions {
+        controller_io: args.log_controller_io,
         interrupted,
-        &|label| progress(args.quiet, label),
-    )
-    .map_err(Failure::check)?;
+        live,
+        real_time: args.real_time,
+        ..RunOptions::default()
+    };
+    let out = run_scenario(&scenario, &dir, &opts, &|label| progress(args.quiet, label))
+        .map_err(Failure::check)?;
     println!("{}: {}", scenario.name, scenario.description);
     print!("{}", table(&out.results));
     println!(

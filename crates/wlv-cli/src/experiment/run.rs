@@ -3,8 +3,8 @@
 
 use crate::output;
 use crate::record::{
-    metrics, plots, CsvLog, Event, McapLog, Metrics, RunInfo, RunLogs, RunRecorder, TerrainView,
-    TraceRow,
+    metrics, plots, CsvLog, Event, LiveView, McapLog, Metrics, RunInfo, RunLogs, RunRecorder,
+    TerrainView, TraceRow,
 };
 use crate::scenario::{Run, Scenario};
 use anyhow::Result;
@@ -76,6 +76,11 @@ pub struct RunOptions {
     pub interrupted: Arc<AtomicBool>,
     /// Progress in simulated milliseconds.
     pub progress: ProgressBar,
+    /// Also serve every message of the MCAP on this live view (`wlv run --live`); needs
+    /// `out_dir`.
+    pub live: Option<Arc<LiveView>>,
+    /// Pace the run to real time: a simulated second takes at least a second of wall time.
+    pub real_time: bool,
 }
 
 impl Default for RunOptions {
@@ -85,6 +90,8 @@ impl Default for RunOptions {
             controller_io: false,
             interrupted: Arc::new(AtomicBool::new(false)),
             progress: ProgressBar::hidden(),
+            live: None,
+            real_time: false,
         }
     }
 }
@@ -125,6 +132,7 @@ fn open_logs(
     run: &Run,
     ground: &Ground,
     dir: &Path,
+    live: Option<Arc<LiveView>>,
 ) -> Result<(McapLog, CsvLog)> {
     let cfg = &run.config;
     let x_end = cfg.start_x_m
@@ -151,6 +159,7 @@ fn open_logs(
         &cfg.plant,
         ground,
         view,
+        live,
     )?;
     if let Some(course) = &cfg.course {
         mcap.write_course(course, ground)?;
@@ -177,7 +186,7 @@ pub fn run_variant_with(
     let mut files = Vec::new();
     let (mcap, csv) = match dir {
         Some(dir) => {
-            let (m, c) = open_logs(scenario, run, &ground, dir)?;
+            let (m, c) = open_logs(scenario, run, &ground, dir, opts.live.clone())?;
             files.push(format!("{}.mcap", run.variant));
             files.push(format!("{}.csv", run.variant));
             (Some(m), Some(c))
@@ -194,7 +203,8 @@ pub fn run_variant_with(
             message: format!("start: {} / {}", scenario.name, run.variant),
         })?;
     }
-    let mut rec = RunRecorder::new(logs, opts.interrupted.clone(), opts.controller_io)?;
+    let mut rec =
+        RunRecorder::new(logs, opts.interrupted.clone(), opts.controller_io)?.paced(opts.real_time);
     let summary = match controller {
         Some(c) => wlv_sim::run_with(cfg.clone(), c, &mut rec),
         None => wlv_sim::run(cfg.clone(), &mut rec),
@@ -290,24 +300,23 @@ pub struct ScenarioOutput {
     pub interrupted: bool,
 }
 
-/// Runs every variant of a scenario into `dir` (each with a progress bar made by
-/// `progress(label)`), then writes `overlay.png` and `summary.json`. An error from a run is
+/// Runs every variant of a scenario into `dir` as `base` says (each with a progress bar made
+/// by `progress(label)`), then writes `overlay.png` and `summary.json`. An error from a run is
 /// returned as it happens; nothing already written is lost.
 pub fn run_scenario(
     scenario: &Scenario,
     dir: &Path,
-    controller_io: bool,
-    interrupted: Arc<AtomicBool>,
+    base: &RunOptions,
     progress: &dyn Fn(&str) -> ProgressBar,
 ) -> Result<ScenarioOutput> {
+    let interrupted = base.interrupted.clone();
     let mut results = Vec::new();
     let mut traces = Vec::new();
     for run in &scenario.runs {
         let opts = RunOptions {
             out_dir: Some(dir.to_path_buf()),
-            controller_io,
-            interrupted: interrupted.clone(),
             progress: progress(&format!("{}/{}", scenario.name, run.variant)),
+            ..base.clone()
         };
         let out = run_variant(scenario, run, &opts)?;
         results.push(out.result);

@@ -7,6 +7,7 @@
 
 pub mod csv;
 pub mod events;
+pub mod live;
 pub mod mcap;
 pub mod metrics;
 pub mod plots;
@@ -15,6 +16,7 @@ pub mod trace;
 
 pub use self::csv::CsvLog;
 pub use events::{Event, EventTracker, SupervisorChange};
+pub use live::LiveView;
 pub use mcap::{McapLog, RunInfo, TerrainView};
 pub use metrics::{Metrics, MetricsWindow};
 pub use run::{RunLogs, RunRecorder};

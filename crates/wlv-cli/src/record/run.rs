@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::{Arc, OnceLock};
 use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
 use wlv_ctrl::trace::{INPUT_WORDS, OUTPUT_WORDS};
 use wlv_sim::{Recorder, Sample, SetpointSchedule};
 
@@ -120,6 +121,8 @@ pub struct RunRecorder {
     failed: Arc<OnceLock<String>>,
     interrupted: Arc<AtomicBool>,
     control_io: bool,
+    /// With real-time pacing: the wall-clock instant of simulated time 0.
+    pace: Option<Option<Instant>>,
 }
 
 impl RunRecorder {
@@ -140,7 +143,28 @@ impl RunRecorder {
             failed,
             interrupted,
             control_io,
+            pace: None,
         })
+    }
+
+    /// Paces the run to real time when `real_time`: each sample waits until as much wall
+    /// time has passed since the first as simulated time (a run slower than real time is not
+    /// slowed further).
+    pub fn paced(mut self, real_time: bool) -> Self {
+        self.pace = real_time.then_some(None);
+        self
+    }
+
+    fn wait_for_wall_clock(&mut self, t_s: f64) {
+        let Some(start) = &mut self.pace else {
+            return;
+        };
+        let now = Instant::now();
+        let t0 = *start.get_or_insert_with(|| now - Duration::from_secs_f64(t_s.max(0.0)));
+        let due = t0 + Duration::from_secs_f64(t_s.max(0.0));
+        if due > now {
+            std::thread::sleep(due - now);
+        }
     }
 
     fn send(&mut self, m: Message) {
@@ -175,6 +199,7 @@ impl Drop for RunRecorder {
 
 impl Recorder for RunRecorder {
     fn record(&mut self, sample: &Sample) {
+        self.wait_for_wall_clock(sample.t_s);
         self.send(Message::Sample(Box::new(sample.clone())));
     }
 

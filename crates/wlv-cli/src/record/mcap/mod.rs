@@ -4,6 +4,7 @@
 mod messages;
 
 use super::events::Event;
+use super::live::LiveView;
 use super::trace::{leg_name, CONTACT_N};
 use anyhow::{Context, Result};
 use mcap::records::{MessageHeader, Metadata};
@@ -16,6 +17,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use wlv_kin::{LegId, VehicleGeometry};
 use wlv_sim::{Course, Ground, Plant, Region, Sample};
 
@@ -75,6 +77,35 @@ pub const TOPICS: [(&str, &str); 15] = [
     ("/events", "foxglove.Log"),
     ("/controller/io", "wlv.ControllerIo"),
 ];
+
+/// The JSON Schema of a Foxglove type this log uses.
+fn foxglove_schema(name: &str) -> Option<&'static str> {
+    match name {
+        "foxglove.FrameTransforms" => Some(FRAME_TRANSFORMS),
+        "foxglove.SceneUpdate" => Some(SCENE_UPDATE),
+        "foxglove.PoseInFrame" => Some(POSE_IN_FRAME),
+        "foxglove.Log" => Some(LOG),
+        _ => None,
+    }
+}
+
+/// A topic's schema: its name and its JSON Schema.
+fn schema_of(topic: &str) -> Result<(&'static str, &'static str)> {
+    let name = TOPICS
+        .iter()
+        .find(|(t, _)| *t == topic)
+        .map(|(_, s)| *s)
+        .ok_or_else(|| anyhow::anyhow!("no channel {topic} in the log's layout"))?;
+    foxglove_schema(name)
+        .or_else(|| {
+            WLV_SCHEMAS
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, s)| *s)
+        })
+        .map(|s| (name, s))
+        .ok_or_else(|| anyhow::anyhow!("no schema for {topic}"))
+}
 
 /// Simulated seconds to nanoseconds.
 pub fn ns(t_s: f64) -> u64 {
@@ -163,6 +194,7 @@ pub struct McapLog {
     geometry: VehicleGeometry<f64>,
     buf: Vec<u8>,
     course: Option<CourseLog>,
+    live: Option<Arc<LiveView>>,
 }
 
 /// What the header records of a run need.
@@ -180,14 +212,19 @@ pub struct RunInfo<'a> {
 }
 
 impl McapLog {
-    /// Opens `path`'s temporary sibling and writes the static records and the scene.
+    /// Opens `path`'s temporary sibling and writes the static records and the scene; with
+    /// `live`, every message also goes to that live view (in a session of its own).
     pub fn create(
         path: &Path,
         info: &RunInfo<'_>,
         plant: &Plant,
         ground: &Ground,
         view: TerrainView,
+        live: Option<Arc<LiveView>>,
     ) -> Result<Self> {
+        if let Some(l) = &live {
+            l.new_session(&format!("{}/{}", info.scenario, info.variant));
+        }
         let tmp = crate::output::temp_path(path);
         let file =
             File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
@@ -231,16 +268,10 @@ impl McapLog {
             geometry: plant.geometry,
             buf: Vec::with_capacity(8192),
             course: None,
+            live,
         };
         for (topic, schema) in TOPICS {
-            let data = match schema {
-                "foxglove.FrameTransforms" => Some(FRAME_TRANSFORMS),
-                "foxglove.SceneUpdate" => Some(SCENE_UPDATE),
-                "foxglove.PoseInFrame" => Some(POSE_IN_FRAME),
-                "foxglove.Log" => Some(LOG),
-                _ => None,
-            };
-            if let Some(d) = data {
+            if let Some(d) = foxglove_schema(schema) {
                 let sid = log.writer.add_schema(schema, "jsonschema", d.as_bytes())?;
                 let cid = log
                     .writer
@@ -258,15 +289,7 @@ impl McapLog {
             Some(&c) => c,
             None => {
                 // a wlv.* channel, added with its first message
-                let name = TOPICS
-                    .iter()
-                    .find(|(t, _)| *t == topic)
-                    .map_or("wlv.Unknown", |(_, s)| *s);
-                let schema = WLV_SCHEMAS
-                    .iter()
-                    .find(|(n, _)| *n == name)
-                    .map(|(_, s)| *s)
-                    .ok_or_else(|| anyhow::anyhow!("no schema for {topic}"))?;
+                let (name, schema) = schema_of(topic)?;
                 let sid = self
                     .writer
                     .add_schema(name, "jsonschema", schema.as_bytes())?;
@@ -279,6 +302,10 @@ impl McapLog {
         };
         self.buf.clear();
         serde_json::to_writer(&mut self.buf, msg)?;
+        if let Some(live) = &self.live {
+            let (name, schema) = schema_of(topic)?;
+            live.log(topic, name, schema, t_ns, &self.buf)?;
+        }
         let seq = self.sequence.entry(channel_id).or_insert(0);
         *seq += 1;
         self.writer.write_to_known_channel(
