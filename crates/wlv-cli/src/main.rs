@@ -25,6 +25,8 @@ enum Command {
     Check(cmd::check::CheckArgs),
     /// Run a grid or random sample over scenario fields, in parallel; or merge shards.
     Sweep(cmd::sweep::SweepArgs),
+    /// Tune a variant's gains for its robot by CMA-ES against its scenario.
+    Tune(cmd::tune::TuneArgs),
     /// Run every experiment of the thesis and write docs/reproduction/REPORT.md.
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Run faults and disturbances x controllers and write docs/faults/REPORT.md.
@@ -114,6 +116,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(&args),
         Command::Compare(args) => cmd::compare::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
+        Command::Tune(args) => cmd::tune::run(&args),
         Command::Reproduce(args) => cmd::reproduce::run(&args),
         Command::Faults(args) => cmd::faults::run(&args),
         Command::Replay(args) => cmd::replay::run(&args),

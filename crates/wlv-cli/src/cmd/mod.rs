@@ -11,4 +11,5 @@ pub mod run;
 pub mod scenarios;
 pub mod study;
 pub mod sweep;
+pub mod tune;
 pub mod urdf;

@@ -8,3 +8,4 @@ pub mod reproduce;
 pub mod run;
 pub mod study;
 pub mod sweep;
+pub mod tune;

@@ -24,6 +24,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../scenarios/iso-road-c.toml"),
     ),
     (
+        "light-robot",
+        include_str!("../../../../scenarios/light-robot.toml"),
+    ),
+    (
         "pitch-test",
         include_str!("../../../../scenarios/pitch-test.toml"),
     ),

@@ -408,6 +408,17 @@ fn resolve_config<'i>(
             .collect();
         follow_plant(&mut config, key, &written);
     }
+    // the skyhook's weight feed-forward holds up the plant's mass (body, payload, thighs and
+    // calves) unless written: exactly the old default, 62.4 kg, for the thesis's vehicle; a
+    // study of a load the controller is not told of writes it (and marks it deliberate)
+    let mass_written = table::leaves_under(&table, "controller.skyhook")
+        .into_iter()
+        .any(|(path, span)| {
+            path == "supported_mass_kg" && errors.sources.locate(&span) != Location::Default
+        });
+    if !mass_written {
+        config.controller.skyhook.supported_mass_kg = config.plant_supported_mass_kg() as f32;
+    }
     if let Err(e) = config.validate() {
         let (field, message) = match &e {
             SimError::Config {

@@ -1,0 +1,124 @@
+//! `wlv tune` on the bundled `light-robot` (a 30 kg vehicle with other legs and wheels, on an
+//! ISO class D road with the robot's sensors): the gains copied from terrain 2 chatter, the
+//! tuned ones hold the body within 0.5 deg without, and the file written runs them.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::{Command, Output};
+
+fn wlv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wlv"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn json(path: &std::path::Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+#[test]
+fn tune_fixes_the_copied_gains_of_a_lighter_robot() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().to_str().unwrap();
+    let o = wlv(&[
+        "tune",
+        "light-robot",
+        "--variant",
+        "skyhook-robust",
+        "--budget",
+        "24",
+        "--jobs",
+        "2",
+        "--quiet",
+        "--out",
+        dir,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = json(&out.path().join("light-robot-tune.json"));
+    let (initial, best) = (&r["initial"], &r["best"]);
+    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
+    // the copied gains chatter: wheels leave the road, the knees sit at their peak torque
+    assert!(f(initial, "liftoffs") > 100.0, "{initial}");
+    assert!(f(initial, "time_at_peak_torque_s") > 1.0, "{initial}");
+    // the tuned ones: level within 0.5 deg, the wheels on the ground, no motor at its peak
+    assert_eq!(best["outcome"], "completed", "{best}");
+    assert_eq!(best["terrain_crossed"], true, "{best}");
+    assert!(f(best, "max_abs_pitch_deg") <= 0.5, "{best}");
+    assert!(f(best, "max_abs_roll_deg") <= 0.5, "{best}");
+    assert!(f(best, "liftoffs") <= 20.0, "{best}");
+    assert!(f(best, "time_at_peak_torque_s") < 0.01, "{best}");
+    assert!(f(best, "cost") < f(initial, "cost"));
+    assert!(r["runs"].as_u64().unwrap() >= 24);
+
+    // the file written runs the tuned variant to the same result
+    let tuned = out.path().join("light-robot-tuned.toml");
+    let run_dir = out.path().join("run");
+    let o = wlv(&[
+        "run",
+        tuned.to_str().unwrap(),
+        "--variant",
+        "skyhook-robust-tuned",
+        "--quiet",
+        "--out",
+        run_dir.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = json(&run_dir.join("summary.json"));
+    let m = &s["runs"][0]["metrics"];
+    for k in ["max_abs_pitch_deg", "max_abs_roll_deg", "liftoffs"] {
+        assert_eq!(m[k].as_f64(), best[k].as_f64(), "{k}: {m} vs {best}");
+    }
+    // and its gains are the report's
+    let text = std::fs::read_to_string(&tuned).unwrap();
+    for p in r["params"].as_array().unwrap() {
+        let key = p["key"].as_str().unwrap().rsplit('.').next().unwrap();
+        let v = p["tuned"].as_f64().unwrap();
+        assert!(
+            text.contains(&format!("{key} = {v:?}")),
+            "{key} = {v:?} not in {text}"
+        );
+    }
+}
+
+#[test]
+fn tune_rejects_what_it_cannot_tune() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().to_str().unwrap();
+    for (args, says) in [
+        (vec!["--variant", "nope"], "nope"),
+        (
+            vec![
+                "--variant",
+                "skyhook-robust",
+                "--param",
+                "controller.skyhook.ki",
+            ],
+            "controller.skyhook.ki: starts at 0",
+        ),
+        (
+            vec![
+                "--variant",
+                "skyhook-robust",
+                "--param",
+                "controller.skyhook.nothing",
+            ],
+            "controller.skyhook.nothing: not a number",
+        ),
+        (
+            vec!["--variant", "skyhook-robust", "--budget", "1"],
+            "--budget 1",
+        ),
+    ] {
+        let mut a = vec!["tune", "light-robot", "--quiet", "--out", dir];
+        a.extend(args);
+        let o = wlv(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        assert!(err.contains(says), "{a:?}: {err}");
+    }
+    assert!(
+        std::fs::read_dir(out.path()).unwrap().next().is_none(),
+        "something was written"
+    );
+}
