@@ -521,3 +521,89 @@ controller.mode = "vmc"
     assert!(o.status.success(), "{out}");
     assert!(!out.contains("warning:"), "{out}");
 }
+
+/// The skyhook's supported mass follows the plant (body, payload, thighs, calves) unless
+/// written; the thesis's vehicle gives exactly the old default.
+#[test]
+fn the_supported_mass_follows_the_plant_unless_written() {
+    use std::path::Path;
+    let load = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        wlv_cli::scenario::load(Path::new("terrain-2"), &sets, Some("skyhook-robust"))
+            .unwrap()
+            .runs[0]
+            .config
+            .clone()
+    };
+    assert_eq!(load(&[]).controller.skyhook.supported_mass_kg, 62.4);
+    let c = load(&[
+        "plant.body_mass_kg=30",
+        "plant.payload_kg=5",
+        "plant.calf_mass_kg=0.5",
+    ]);
+    // 30 + 5 + 4 x (0.3 + 0.5)
+    assert!((c.controller.skyhook.supported_mass_kg - 38.2).abs() < 1e-5);
+    let c = load(&[
+        "plant.body_mass_kg=30",
+        "controller.skyhook.supported_mass_kg=50",
+    ]);
+    assert_eq!(c.controller.skyhook.supported_mass_kg, 50.0);
+}
+
+/// A leg suspension given as a natural frequency and a damping ratio sets kpz = m w^2 and
+/// kdz = 2 zeta m w with m a quarter of the mass the controller's model carries; both are
+/// needed, neither with kpz or kdz, within range.
+#[test]
+fn a_suspension_given_as_a_frequency_scales_with_the_mass() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("nf.toml");
+    let write = |variant: &str| {
+        std::fs::write(
+            &file,
+            format!("duration_s = 1.0\n[plant]\nbody_mass_kg = 30.0\n[[variant]]\nname = \"a\"\n{variant}\n"),
+        )
+        .unwrap();
+    };
+    let resolve = || wlv_cli::scenario::load(&file, &[], Some("a"));
+    let w = 2.0 * std::f64::consts::PI * 7.0;
+    // the legs carry 30 + 4 x 0.6 = 32.4 kg: 8.1 kg each
+    write("controller.mode = \"skyhook\"\ncontroller.skyhook = { natural_frequency_hz = 7.0, damping_ratio = 1.5 }");
+    let c = resolve().unwrap().runs[0].config.controller.clone();
+    assert!(
+        (f64::from(c.skyhook.kpz) / (8.1 * w * w) - 1.0).abs() < 1e-6,
+        "{}",
+        c.skyhook.kpz
+    );
+    assert!((f64::from(c.skyhook.kdz) / (2.0 * 1.5 * 8.1 * w) - 1.0).abs() < 1e-6);
+    // the skyhook's own model of the mass is what it scales with
+    write("controller.mode = \"skyhook\"\ncontroller.skyhook = { natural_frequency_hz = 7.0, damping_ratio = 1.5, supported_mass_kg = 40.0 }\nmodel_mismatch_deliberate = true");
+    let c = resolve().unwrap().runs[0].config.controller.clone();
+    assert!((f64::from(c.skyhook.kpz) / (10.0 * w * w) - 1.0).abs() < 1e-6);
+    write("controller.mode = \"vmc\"\ncontroller.vmc = { natural_frequency_hz = 7.0, damping_ratio = 1.5 }");
+    let c = resolve().unwrap().runs[0].config.controller.clone();
+    assert!((f64::from(c.vmc.kpz) / (8.1 * w * w) - 1.0).abs() < 1e-6);
+    assert_eq!(c.skyhook.kpz, 5000.0, "the other block keeps its gains");
+    for (variant, says) in [
+        ("controller.vmc.natural_frequency_hz = 7.0", "give both"),
+        ("controller.vmc.damping_ratio = 1.0", "give both"),
+        (
+            "controller.vmc = { natural_frequency_hz = 7.0, damping_ratio = 1.5, kdz = 100.0 }",
+            "controller.vmc.kdz",
+        ),
+        (
+            "controller.vmc = { natural_frequency_hz = 0.0, damping_ratio = 1.5 }",
+            "allowed a number in (0, 30]",
+        ),
+        (
+            "controller.vmc = { natural_frequency_hz = 3.0, damping_ratio = 9.0 }",
+            "allowed a number in (0, 5]",
+        ),
+    ] {
+        write(variant);
+        let e = resolve()
+            .err()
+            .unwrap_or_else(|| panic!("{variant}: accepted"))
+            .to_string();
+        assert!(e.contains(says), "{variant}: {e}");
+    }
+}

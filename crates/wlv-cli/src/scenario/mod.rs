@@ -22,7 +22,10 @@ use error::{read_error, Sources};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::path::Path;
-use table::{locate_de_error, merge, set_path, shift_table, shift_value, span_of, Table, Value};
+use table::{
+    locate_de_error, merge, number, set_path, shift_table, shift_value, span_of, take_path, Table,
+    Value,
+};
 use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 use wlv_sim::{SimConfig, SimError};
@@ -384,6 +387,57 @@ fn resolve_config<'i>(
         set_path(&mut table, &path, v.clone())
             .map_err(|m| errors.at(None, Some(v.span()), Some((*k).into()), m))?;
     }
+    // a leg suspension given as a natural frequency and a damping ratio: its kpz and kdz
+    // follow the mass each leg carries (set below, once the plant is known)
+    let mut suspensions = Vec::new();
+    for block in ["vmc", "skyhook"] {
+        let fk = format!("controller.{block}.natural_frequency_hz");
+        let zk = format!("controller.{block}.damping_ratio");
+        let (f, z) = (take_path(&mut table, &fk), take_path(&mut table, &zk));
+        let (f, z) =
+            match (f, z) {
+                (None, None) => continue,
+                (Some(f), Some(z)) => (f, z),
+                (Some(v), None) | (None, Some(v)) => return Err(errors.at(
+                    in_variant(Some(&fk)).or(in_variant(Some(&zk))),
+                    Some(v.span()),
+                    Some(fk.clone()),
+                    format!(
+                        "goes with controller.{block}.damping_ratio: give both (or kpz and kdz)"
+                    ),
+                )),
+            };
+        for (key, v, lo, hi) in [(&fk, &f, 0.0, 30.0), (&zk, &z, 0.0, 5.0)] {
+            if !number(v.get_ref()).is_some_and(|x| x > lo && x <= hi) {
+                return Err(errors.at(
+                    in_variant(Some(key)),
+                    Some(v.span()),
+                    Some(key.clone()),
+                    format!("allowed a number in ({lo}, {hi}]"),
+                ));
+            }
+        }
+        for gain in ["kpz", "kdz"] {
+            let written = table::leaves_under(&table, &format!("controller.{block}"))
+                .into_iter()
+                .find(|(path, span)| {
+                    path == gain && errors.sources.locate(span) != Location::Default
+                });
+            if let Some((_, span)) = written {
+                let key = format!("controller.{block}.{gain}");
+                return Err(errors.at(
+                    in_variant(Some(&key)),
+                    Some(span),
+                    Some(key),
+                    format!("given with controller.{block}.natural_frequency_hz, which sets it: give one or the other"),
+                ));
+            }
+        }
+        let (Some(f), Some(z)) = (number(f.get_ref()), number(z.get_ref())) else {
+            continue; // checked above
+        };
+        suspensions.push((block, f, z));
+    }
     let mut config: SimConfig = SimConfig::deserialize(toml::de::Deserializer::from(Spanned::new(
         0..source_len,
         table.clone(),
@@ -418,6 +472,22 @@ fn resolve_config<'i>(
         });
     if !mass_written {
         config.controller.skyhook.supported_mass_kg = config.plant_supported_mass_kg() as f32;
+    }
+    // kpz = m w^2, kdz = 2 zeta m w, m the mass a leg carries in the controller's model
+    for (block, f, z) in suspensions {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let m = if block == "skyhook" {
+            f64::from(config.controller.skyhook.supported_mass_kg) / 4.0
+        } else {
+            config.plant_supported_mass_kg() / 4.0
+        };
+        let (kpz, kdz) = ((m * w * w) as f32, (2.0 * z * m * w) as f32);
+        let c = &mut config.controller;
+        if block == "skyhook" {
+            (c.skyhook.kpz, c.skyhook.kdz) = (kpz, kdz);
+        } else {
+            (c.vmc.kpz, c.vmc.kdz) = (kpz, kdz);
+        }
     }
     if let Err(e) = config.validate() {
         let (field, message) = match &e {

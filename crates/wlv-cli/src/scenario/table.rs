@@ -227,3 +227,28 @@ pub(super) fn leaves_under(t: &Table<'_>, path: &str) -> Vec<(String, Range<usiz
     }
     out
 }
+
+/// Removes the value at the dotted `path` (tables on the way stay) and gives it back.
+pub(super) fn take_path<'i>(t: &mut Table<'i>, path: &str) -> Option<Value<'i>> {
+    let (init, last) = match path.rsplit_once('.') {
+        Some((a, b)) => (Some(a), b),
+        None => (None, path),
+    };
+    let mut here = t;
+    for p in init.into_iter().flat_map(|i| i.split('.')) {
+        here = match here.get_mut(p)?.get_mut() {
+            DeValue::Table(x) => x,
+            _ => return None,
+        };
+    }
+    here.remove(last)
+}
+
+/// A number's value (a TOML integer or float).
+pub(super) fn number(v: &DeValue<'_>) -> Option<f64> {
+    match v {
+        DeValue::Float(f) => f.as_str().replace('_', "").parse().ok(),
+        DeValue::Integer(i) if i.radix() == 10 => i.as_str().replace('_', "").parse().ok(),
+        _ => None,
+    }
+}
