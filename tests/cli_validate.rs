@@ -564,11 +564,11 @@ fn a_suspension_given_as_a_frequency_scales_with_the_mass() {
         )
         .unwrap();
     };
-    let resolve = || wlv_cli::scenario::load(&file, &[], Some("a"));
+    let resolve = || wlv_cli::scenario::load(&file, &[], Some("a")).map_err(|e| e.to_string());
     let w = 2.0 * std::f64::consts::PI * 7.0;
     // the legs carry 30 + 4 x 0.6 = 32.4 kg: 8.1 kg each
     write("controller.mode = \"skyhook\"\ncontroller.skyhook = { natural_frequency_hz = 7.0, damping_ratio = 1.5 }");
-    let c = resolve().unwrap().runs[0].config.controller.clone();
+    let c = resolve().unwrap().runs[0].config.controller;
     assert!(
         (f64::from(c.skyhook.kpz) / (8.1 * w * w) - 1.0).abs() < 1e-6,
         "{}",
@@ -577,10 +577,10 @@ fn a_suspension_given_as_a_frequency_scales_with_the_mass() {
     assert!((f64::from(c.skyhook.kdz) / (2.0 * 1.5 * 8.1 * w) - 1.0).abs() < 1e-6);
     // the skyhook's own model of the mass is what it scales with
     write("controller.mode = \"skyhook\"\ncontroller.skyhook = { natural_frequency_hz = 7.0, damping_ratio = 1.5, supported_mass_kg = 40.0 }\nmodel_mismatch_deliberate = true");
-    let c = resolve().unwrap().runs[0].config.controller.clone();
+    let c = resolve().unwrap().runs[0].config.controller;
     assert!((f64::from(c.skyhook.kpz) / (10.0 * w * w) - 1.0).abs() < 1e-6);
     write("controller.mode = \"vmc\"\ncontroller.vmc = { natural_frequency_hz = 7.0, damping_ratio = 1.5 }");
-    let c = resolve().unwrap().runs[0].config.controller.clone();
+    let c = resolve().unwrap().runs[0].config.controller;
     assert!((f64::from(c.vmc.kpz) / (8.1 * w * w) - 1.0).abs() < 1e-6);
     assert_eq!(c.skyhook.kpz, 5000.0, "the other block keeps its gains");
     for (variant, says) in [

@@ -394,19 +394,20 @@ fn resolve_config<'i>(
         let fk = format!("controller.{block}.natural_frequency_hz");
         let zk = format!("controller.{block}.damping_ratio");
         let (f, z) = (take_path(&mut table, &fk), take_path(&mut table, &zk));
-        let (f, z) =
-            match (f, z) {
-                (None, None) => continue,
-                (Some(f), Some(z)) => (f, z),
-                (Some(v), None) | (None, Some(v)) => return Err(errors.at(
+        let (f, z) = match (f, z) {
+            (None, None) => continue,
+            (Some(f), Some(z)) => (f, z),
+            (Some(v), None) | (None, Some(v)) => {
+                return Err(errors.at(
                     in_variant(Some(&fk)).or(in_variant(Some(&zk))),
                     Some(v.span()),
                     Some(fk.clone()),
                     format!(
                         "goes with controller.{block}.damping_ratio: give both (or kpz and kdz)"
                     ),
-                )),
-            };
+                ))
+            }
+        };
         for (key, v, lo, hi) in [(&fk, &f, 0.0, 30.0), (&zk, &z, 0.0, 5.0)] {
             if !number(v.get_ref()).is_some_and(|x| x > lo && x <= hi) {
                 return Err(errors.at(
