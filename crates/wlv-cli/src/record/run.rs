@@ -160,7 +160,11 @@ impl RunRecorder {
             return;
         };
         let now = Instant::now();
-        let t0 = *start.get_or_insert_with(|| now - Duration::from_secs_f64(t_s.max(0.0)));
+        // (an instant before the clock's own start cannot be formed: then from now)
+        let t0 = *start.get_or_insert_with(|| {
+            now.checked_sub(Duration::from_secs_f64(t_s.max(0.0)))
+                .unwrap_or(now)
+        });
         let due = t0 + Duration::from_secs_f64(t_s.max(0.0));
         if due > now {
             std::thread::sleep(due - now);
