@@ -83,8 +83,8 @@ pub const TERRAIN_KINDS: [(&str, &str, &[&str]); 7] = [
     ("step", "x_m = 1.0\nheight_m = 0.05", &["edge_m"]),
     (
         "iso8608",
-        "class = \"C\"\nlength_m = 6.0\ntrack_correlation = 0.5\ncomponents = 256",
-        &["seed", "start_x_m"],
+        "class = \"C\"\nlength_m = 6.0",
+        &["seed", "start_x_m", "track_correlation", "components"],
     ),
     (
         "composite",

@@ -18,6 +18,18 @@ fn default_edge_m() -> f64 {
     0.005
 }
 
+/// The default correlation of an ISO road's two tracks.
+#[cfg(feature = "serde")]
+fn default_track_correlation() -> f64 {
+    0.5
+}
+
+/// The default number of cosines per track of an ISO road.
+#[cfg(feature = "serde")]
+fn default_components() -> u32 {
+    256
+}
+
 /// One terrain. Heights are above the flat ground plane z = 0. Seeded kinds give the same
 /// ground for the same seed on every machine (the generator is wlv's own SplitMix64).
 #[derive(Clone, Debug, PartialEq)]
@@ -109,9 +121,11 @@ pub enum Terrain {
         start_x_m: f64,
         /// Its length, m.
         length_m: f64,
-        /// How alike the two tracks are, 0..1.
+        /// How alike the two tracks are, 0..1. Default 0.5 (half the profile shared).
+        #[cfg_attr(feature = "serde", serde(default = "default_track_correlation"))]
         track_correlation: f64,
-        /// Number of cosines per track.
+        /// Number of cosines per track. Default 256.
+        #[cfg_attr(feature = "serde", serde(default = "default_components"))]
         components: u32,
     },
     /// Terrains placed in the plane: each patch is any other kind, in its own frame (its x
