@@ -607,3 +607,27 @@ fn a_suspension_given_as_a_frequency_scales_with_the_mass() {
         assert!(e.contains(says), "{variant}: {e}");
     }
 }
+
+/// The height set point follows the plant's stand height unless written: hip plane to wheel
+/// centres above the ground, plus the wheel radius in the world.
+#[test]
+fn the_height_set_point_follows_the_stand_height_unless_written() {
+    use std::path::Path;
+    let height = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let s = wlv_cli::scenario::load(Path::new("step-test"), &sets, Some("vmc")).unwrap();
+        s.runs[0].config.setpoint.height_m.at(0.0)
+    };
+    assert_eq!(height(&[]), 0.335);
+    assert_eq!(height(&["plant.geometry.stand_height_m=0.4"]), 0.4);
+    let world = height(&[
+        "plant.geometry.stand_height_m=0.4",
+        "plant.geometry.wheel_radius_m=0.08",
+        "setpoint.height_reference=\"world\"",
+    ]);
+    assert!((world - 0.48).abs() < 1e-12, "{world}");
+    assert_eq!(
+        height(&["plant.geometry.stand_height_m=0.4", "setpoint.height_m=0.3"]),
+        0.3
+    );
+}

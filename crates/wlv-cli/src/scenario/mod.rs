@@ -474,6 +474,22 @@ fn resolve_config<'i>(
     if !mass_written {
         config.controller.skyhook.supported_mass_kg = config.plant_supported_mass_kg() as f32;
     }
+    // the height set point is the plant's stand height unless written (above the ground:
+    // hip to wheel centre; in the world: to the ground under the wheels)
+    let height_written = table::leaves_under(&table, "setpoint")
+        .into_iter()
+        .any(|(path, span)| {
+            (path == "height_m" || path.starts_with("height_m"))
+                && errors.sources.locate(&span) != Location::Default
+        });
+    if !height_written {
+        let g = &config.plant.geometry;
+        let h = match config.setpoint.height_reference {
+            wlv_ctrl::HeightReference::Ground => g.stand_height_m,
+            wlv_ctrl::HeightReference::World => g.stand_height_m + g.wheel_radius_m,
+        };
+        config.setpoint.height_m = wlv_sim::Signal::constant(h);
+    }
     // kpz = m w^2, kdz = 2 zeta m w, m the mass a leg carries in the controller's model
     for (block, f, z) in suspensions {
         let w = 2.0 * std::f64::consts::PI * f;
