@@ -19,7 +19,8 @@ pub struct LegDiagnostics<T> {
     /// Virtual force in the hip frame as the thesis writes it: x forward, z *up*, N (Eq 4-6,
     /// 4-7); the force the leg pushes on the ground with is `(x, -z)` in (x, down).
     pub virtual_force_n: Vec2<T>,
-    /// Joint angles from the IK of the desired wheel centre.
+    /// Joint angles from the IK of the desired wheel centre; zero in [`Mode::Skyhook`], whose
+    /// law uses no joint angles (the controller does not compute them there).
     pub desired_angles: JointAngles<T>,
 }
 
@@ -529,13 +530,24 @@ impl<T: Real> Step<'_, T> {
             (Some(q), Some(qd), Some(w), Some(j)) => (*q, *qd, *w, *j),
             _ => return LegTorques::default(),
         };
-        let ik = links.ik_clamped_within(leg.branch(), cmd.vector, &self.dv.ik_limits);
-        let (q_des, target) = match ik {
-            Ok(c) => {
-                if c.clamped {
+        // The leg vector clamped into the workspace; the joint angles only where the mode's
+        // law uses them (the skyhook's does not: two atan2 a leg saved)
+        let limits = &self.dv.ik_limits;
+        let solved = if p.mode == Mode::Skyhook {
+            links
+                .reach_clamped_within(leg.branch(), cmd.vector, limits)
+                .map(|c| (JointAngles::default(), c.reached_m, c.clamped))
+        } else {
+            links
+                .ik_clamped_within(leg.branch(), cmd.vector, limits)
+                .map(|c| (c.angles, c.reached_m, c.clamped))
+        };
+        let (q_des, target) = match solved {
+            Ok((angles, reached, clamped)) => {
+                if clamped {
                     status.ik_clamped |= 1 << i;
                 }
-                (c.angles, c.reached_m)
+                (angles, reached)
             }
             Err(_) => (
                 g.default_angles(leg),

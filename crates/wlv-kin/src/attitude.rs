@@ -46,14 +46,18 @@ impl<T: Real> Attitude<T> {
     /// assert!((nose.z - -(10f64.to_radians().sin())).abs() < 1e-15);
     /// ```
     pub fn world_from_body(self) -> Mat3<T> {
-        let (sr, cr) = self.roll_rad.sin_cos();
-        let (sp, cp) = self.pitch_rad.sin_cos();
-        // level frames (yaw 0) are most of the calls: sin_cos(0) is exactly (0, 1)
-        let (sy, cy) = if self.yaw_rad == T::ZERO {
-            (T::ZERO, T::ONE)
-        } else {
-            self.yaw_rad.sin_cos()
+        // level frames (yaw 0, and a set posture of roll and pitch 0) are many of the calls:
+        // sin_cos(+-0) is exactly (+-0, 1)
+        let sin_cos = |a: T| {
+            if a == T::ZERO {
+                (a, T::ONE)
+            } else {
+                a.sin_cos()
+            }
         };
+        let (sr, cr) = sin_cos(self.roll_rad);
+        let (sp, cp) = sin_cos(self.pitch_rad);
+        let (sy, cy) = sin_cos(self.yaw_rad);
         Mat3::from_rows(
             [cy * cp, -sy * cr + cy * sp * sr, sy * sr + cy * sp * cr],
             [sy * cp, cy * cr + sy * sp * sr, -cy * sr + sy * sp * cr],

@@ -165,6 +165,45 @@ impl<T: Real> LegLinks<T> {
         target: Vec2<T>,
         limits: &IkLimits<T>,
     ) -> Result<ClampedIk<T>, KinError<T>> {
+        let c = self.clamp_target::<true>(branch, target, limits)?;
+        // Eq 3-4: the knee's angle from its (clamped) cosine and signed sine
+        let knee = c.knee_sin.atan2(c.knee_cos);
+        Ok(ClampedIk {
+            angles: JointAngles::new(c.hip_rad, knee),
+            reached_m: c.reached_m,
+            clamped: c.clamped,
+            miss_m: (c.reached_m - target).norm(),
+        })
+    }
+
+    /// The wheel centre [`LegLinks::ik_clamped_within`] reaches, bit for bit, and whether it
+    /// had to move the target, without the joint angles: for a control law that needs only
+    /// the reachable point (the skyhook), it saves both atan2 of the IK when the target's
+    /// direction is clearly inside the hip's clamped domain (the usual case).
+    pub fn reach_clamped_within(
+        self,
+        branch: Branch,
+        target: Vec2<T>,
+        limits: &IkLimits<T>,
+    ) -> Result<ClampedReach<T>, KinError<T>> {
+        let c = self.clamp_target::<false>(branch, target, limits)?;
+        Ok(ClampedReach {
+            reached_m: c.reached_m,
+            clamped: c.clamped,
+        })
+    }
+
+    /// What [`LegLinks::ik_clamped_within`] and [`LegLinks::reach_clamped_within`] share: the
+    /// knee's clamped cosine and sine, the clamped hip angle (computed only if `ANGLES`, or
+    /// if the target's direction is near or past a hip bound), the wheel centre reached and
+    /// whether the target was moved.
+    #[inline(always)]
+    fn clamp_target<const ANGLES: bool>(
+        self,
+        branch: Branch,
+        target: Vec2<T>,
+        limits: &IkLimits<T>,
+    ) -> Result<ClampedTarget<T>, KinError<T>> {
         if !target.is_finite() {
             return Err(KinError::NonFinite {
                 leg: None,
@@ -175,49 +214,63 @@ impl<T: Real> LegLinks<T> {
         let m = limits.margin_rad;
         let r = target.norm();
         let c2_raw = (r * r - l1 * l1 - l2 * l2) / (T::TWO * l1 * l2);
-        // Eq 3-2, 3-3, 3-4: the knee's cosine, sine (the branch's sign) and angle
+        // Eq 3-2, 3-3: the knee's cosine and sine (the branch's sign)
         let ck = c2_raw.clamp_to(limits.min_knee_cos, limits.max_knee_cos);
         let sk = branch.knee_sign::<T>() * (T::ONE - ck * ck).max_of(T::ZERO).sqrt();
-        let knee = sk.atan2(ck);
         // The hip angle `beta - psi` (Eq 3-6, 3-9, 3-10) as one angle: the target's direction
         // rotated back by psi, the direction of (l1 + l2 ck, l2 sk) (the algebraic method's
         // Eq 3-21/3-22). A target at the hip itself has no direction: the hip at mid-domain.
         let (a, b) = (l1 + l2 * ck, l2 * sk);
-        let (h0, h1) = branch.hip_domain::<T>();
-        let (lo, hi) = (h0 + m, h1 - m);
         // (cos, sin) of the hip angle times rho
         let (hx, hy) = (target.x * a + target.y * b, target.y * a - target.x * b);
-        let hip_raw = if r > T::ZERO {
-            wrap_hip(hy.atan2(hx))
-        } else {
-            wrap_hip((h0 + h1) * T::HALF)
-        };
-        let hip = hip_raw.clamp_to(lo, hi);
-        let angles = JointAngles::new(hip, knee);
-        // The wheel centre those angles reach (Eq 3-13), without a sine or cosine: the hip's
-        // from the atan2's own arguments, or at a clamp the bound's, computed once.
         let rho = (hx * hx + hy * hy).sqrt();
-        let (s1, c1) = if hip == lo {
-            limits.hip_bound_trig(branch, 0)
-        } else if hip == hi {
-            limits.hip_bound_trig(branch, 1)
-        } else if r > T::ZERO && rho > T::ZERO {
+        let directed = r > T::ZERO && rho > T::ZERO;
+        // The wheel centre the angles reach (Eq 3-13) needs no sine or cosine: the hip's from
+        // the atan2's own arguments, or at a clamp the bound's, computed once. Clearly inside,
+        // the atan2 would give an angle strictly within the bounds: not clamped, not needed.
+        let (hip, hip_moved, (s1, c1)) = if !ANGLES && directed && limits.inside(branch, hx, hy) {
             let inv = T::ONE / rho;
-            (hy * inv, hx * inv)
+            (T::ZERO, false, (hy * inv, hx * inv))
         } else {
-            hip.sin_cos()
+            let (h0, h1) = branch.hip_domain::<T>();
+            let (lo, hi) = (h0 + m, h1 - m);
+            let hip_raw = if r > T::ZERO {
+                wrap_hip(hy.atan2(hx))
+            } else {
+                wrap_hip((h0 + h1) * T::HALF)
+            };
+            let hip = hip_raw.clamp_to(lo, hi);
+            let trig = if hip == lo {
+                limits.hip_bound_trig(branch, 0)
+            } else if hip == hi {
+                limits.hip_bound_trig(branch, 1)
+            } else if directed {
+                let inv = T::ONE / rho;
+                (hy * inv, hx * inv)
+            } else {
+                hip.sin_cos()
+            };
+            (hip, hip != hip_raw, trig)
         };
         let (s12, c12) = (s1 * ck + c1 * sk, c1 * ck - s1 * sk);
-        let reached = Vec2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12);
-        let c2 = ck;
-        let clamped = c2 != c2_raw || hip != hip_raw;
-        Ok(ClampedIk {
-            angles,
-            reached_m: reached,
-            clamped,
-            miss_m: (reached - target).norm(),
+        Ok(ClampedTarget {
+            knee_cos: ck,
+            knee_sin: sk,
+            hip_rad: hip,
+            reached_m: Vec2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12),
+            clamped: ck != c2_raw || hip_moved,
         })
     }
+}
+
+/// See [`LegLinks::clamp_target`].
+struct ClampedTarget<T> {
+    knee_cos: T,
+    knee_sin: T,
+    /// The clamped hip angle; zero where it was not computed.
+    hip_rad: T,
+    reached_m: Vec2<T>,
+    clamped: bool,
 }
 
 /// The margin of [`LegLinks::ik_clamped`] and what follows from it, computed once: the
@@ -229,7 +282,15 @@ pub struct IkLimits<T> {
     max_knee_cos: T,
     /// (sin, cos) of the lower and upper hip bound, elbow branch then knee branch.
     hip_bounds: [[(T, T); 2]; 2],
+    /// (sin, cos) of the hip bounds moved [`INSIDE_RAD`] further in, per branch; `None` where
+    /// that leaves no room.
+    inside_bounds: [Option<[(T, T); 2]>; 2],
 }
+
+/// How far inside its clamped domain a hip direction must be for
+/// [`LegLinks::reach_clamped_within`] to skip the atan2: far above the atan2's error (4e-7 rad)
+/// and the cross products' rounding, so the skipped angle would surely not have been clamped.
+const INSIDE_RAD: f64 = 1e-3;
 
 impl<T: Real> IkLimits<T> {
     /// The limits of a margin, rad (taken within [0, pi/4]; NaN stays NaN and clamps nothing).
@@ -239,11 +300,35 @@ impl<T: Real> IkLimits<T> {
             let (h0, h1) = b.hip_domain::<T>();
             [(h0 + m).sin_cos(), (h1 - m).sin_cos()]
         };
+        let inside = |b: Branch| {
+            let (h0, h1) = b.hip_domain::<T>();
+            let d = m + T::from_f64(INSIDE_RAD);
+            // (NaN compares false: no fast path)
+            (h1 - d > h0 + d).then(|| [(h0 + d).sin_cos(), (h1 - d).sin_cos()])
+        };
         Self {
             margin_rad: m,
             min_knee_cos: (T::PI - m).cos(),
             max_knee_cos: m.cos(),
             hip_bounds: [bounds(Branch::Elbow), bounds(Branch::Knee)],
+            inside_bounds: [inside(Branch::Elbow), inside(Branch::Knee)],
+        }
+    }
+
+    /// Whether the direction (`x`, `y`) (not zero) lies strictly between the branch's inner
+    /// bounds: counter-clockwise of the lower and clockwise of the upper, an arc of less than
+    /// pi (the hip domains span pi/2).
+    #[inline]
+    fn inside(&self, branch: Branch, x: T, y: T) -> bool {
+        let b = match branch {
+            Branch::Elbow => &self.inside_bounds[0],
+            Branch::Knee => &self.inside_bounds[1],
+        };
+        match *b {
+            Some([(s_lo, c_lo), (s_hi, c_hi)]) => {
+                c_lo * y - s_lo * x > T::ZERO && x * s_hi - y * c_hi > T::ZERO
+            }
+            None => false,
         }
     }
 
@@ -261,6 +346,15 @@ impl<T: Real> IkLimits<T> {
         };
         b.get(which).copied().unwrap_or((T::ZERO, T::ONE))
     }
+}
+
+/// The answer of [`LegLinks::reach_clamped_within`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClampedReach<T> {
+    /// The wheel centre the clamped IK reaches, in the hip frame, m.
+    pub reached_m: Vec2<T>,
+    /// True if the target had to be moved.
+    pub clamped: bool,
 }
 
 /// The answer of [`LegLinks::ik_clamped`].

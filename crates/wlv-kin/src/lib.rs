@@ -45,7 +45,7 @@ pub use attitude::Attitude;
 pub use error::KinError;
 pub use fk::LegLinks;
 pub use geometry::VehicleGeometry;
-pub use ik::{ClampedIk, IkLimits};
+pub use ik::{ClampedIk, ClampedReach, IkLimits};
 pub use jacobian::JointTorques;
 pub use leg::{Branch, Joint, JointAngles, LegId};
 pub use leg_vector::{LegVector, Posture};

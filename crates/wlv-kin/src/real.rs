@@ -128,7 +128,12 @@ mod fast_trig {
             // large or NaN (one comparison for both): the exact (slow) routine
             return libm::sincosf(x);
         }
-        let (sign_x, ax) = if x < 0.0 { (-1.0f32, -x) } else { (1.0f32, x) };
+        // by the sign bit, so that sin(-0) is -0 as libm's
+        let (sign_x, ax) = if x.is_sign_negative() {
+            (-1.0f32, -x)
+        } else {
+            (1.0f32, x)
+        };
         // the octant, made even
         let mut j = (ax * FOPI) as u32;
         let mut y = j as f32;

@@ -186,6 +186,66 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// The reach-only clamped IK gives the full one's reached point and clamp flag bit for
+    /// bit (in f32, as the controller runs it), anywhere: inside, out of reach, and at hip
+    /// angles within a few thousandths of a radian of the clamp bounds, where it must fall
+    /// back to the atan2.
+    #[test]
+    fn reach_only_ik_is_the_full_ik_bit_for_bit(
+        b in branch(),
+        margin in prop_oneof![Just(0.0f32), Just(0.02f32), 0.0f32..0.8],
+        anywhere in any::<bool>(),
+        x in -0.8f32..0.8, y in -0.8f32..0.8,
+        near_upper in any::<bool>(), off in -4e-3f32..4e-3, knee in 0.05f32..3.0, scale in 0.98f32..1.02,
+    ) {
+        let l = links::<f32>();
+        let limits = wlv_kin::IkLimits::new(margin);
+        let target = if anywhere {
+            Vec2::new(x, y)
+        } else {
+            // a target whose hip angle sits `off` from a clamp bound
+            let (h0, h1) = b.hip_domain::<f32>();
+            let m = limits.margin_rad();
+            let hip = if near_upper { h1 - m + off } else { h0 + m + off };
+            let k = b.knee_domain::<f32>();
+            let knee = if k.0 < 0.0 { -knee } else { knee };
+            let w = l.wheel_in_hip(JointAngles::new(hip, knee));
+            Vec2::new(w.x * scale, w.y * scale)
+        };
+        let full = l.ik_clamped_within(b, target, &limits).unwrap();
+        let reach = l.reach_clamped_within(b, target, &limits).unwrap();
+        prop_assert_eq!(reach.reached_m.x.to_bits(), full.reached_m.x.to_bits());
+        prop_assert_eq!(reach.reached_m.y.to_bits(), full.reached_m.y.to_bits());
+        prop_assert_eq!(reach.clamped, full.clamped);
+    }
+}
+
+/// The reach-only IK refuses what the full one refuses, and clamps at the hip bounds.
+#[test]
+fn reach_only_ik_refuses_non_finite_targets_and_clamps() {
+    let l = links::<f64>();
+    let limits = wlv_kin::IkLimits::new(0.05);
+    assert!(l
+        .reach_clamped_within(Branch::Knee, Vec2::new(f64::NAN, 0.3), &limits)
+        .is_err());
+    // straight ahead of the hip: hip angle 0, below the knee branch's lower bound 0.05
+    let ahead = Vec2::new(0.4, 0.0);
+    let r = l
+        .reach_clamped_within(Branch::Knee, ahead, &limits)
+        .unwrap();
+    let f = l.ik_clamped_within(Branch::Knee, ahead, &limits).unwrap();
+    assert!(r.clamped && r.reached_m == f.reached_m, "{r:?} {f:?}");
+    // a reachable target well inside: nothing moved
+    let inside = l.wheel_in_hip(JointAngles::new(0.8, 1.2));
+    let r = l
+        .reach_clamped_within(Branch::Knee, inside, &limits)
+        .unwrap();
+    assert!(!r.clamped && (r.reached_m - inside).norm() < 1e-12, "{r:?}");
+}
+
 /// Table 5-2: pitch 10 deg, roll 0, height 0.335 m, every leg within 0.01 deg.
 #[test]
 fn table_5_2_joint_angles_at_10_deg_pitch() {
@@ -425,6 +485,48 @@ fn singularity_margin_is_zero_straight_and_one_at_right_angle() {
     // det J = l1 l2 sin t2.
     let q = JointAngles::new(2.6, -2.1);
     assert!((l.jacobian(q).det() - 0.29 * 0.28 * (-2.1f64).sin()).abs() < 1e-15);
+}
+
+/// Signed zeros: the f32 sine keeps the zero's sign as libm's does, and the rotation's shortcut
+/// for zero angles gives the bits of the general path (a roll, a pitch or a yaw of +-0).
+#[test]
+fn zero_angles_keep_their_sign_and_the_rotation_its_bits() {
+    use wlv_kin::Real;
+    for z in [0.0f32, -0.0] {
+        let (s, c) = <f32 as Real>::sin_cos(z);
+        assert_eq!((s.to_bits(), c), (libm::sinf(z).to_bits(), 1.0), "{z}");
+    }
+    fn general<T: Real>(a: Attitude<T>) -> [[T; 3]; 3] {
+        // Eq 2-6 written out with every sine and cosine taken
+        let (sr, cr) = a.roll_rad.sin_cos();
+        let (sp, cp) = a.pitch_rad.sin_cos();
+        let (sy, cy) = a.yaw_rad.sin_cos();
+        [
+            [cy * cp, -sy * cr + cy * sp * sr, sy * sr + cy * sp * cr],
+            [sy * cp, cy * cr + sy * sp * sr, -cy * sr + sy * sp * cr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    }
+    let bits32 = |m: [[f32; 3]; 3]| m.map(|r| r.map(f32::to_bits));
+    let bits64 = |m: [[f64; 3]; 3]| m.map(|r| r.map(f64::to_bits));
+    for r in [0.0, -0.0, 0.1] {
+        for p in [0.0, -0.0, -0.2] {
+            for y in [0.0, -0.0, 0.3] {
+                let a32 = Attitude::new(r as f32, p as f32, y as f32);
+                assert_eq!(
+                    bits32(a32.world_from_body().m),
+                    bits32(general(a32)),
+                    "{a32:?}"
+                );
+                let a64 = Attitude::new(r, p, y);
+                assert_eq!(
+                    bits64(a64.world_from_body().m),
+                    bits64(general(a64)),
+                    "{a64:?}"
+                );
+            }
+        }
+    }
 }
 
 /// The f32 sine and cosine (f32 arithmetic only, for the MCU) stay within their stated bound,
