@@ -293,24 +293,27 @@ impl<T: Real> Step<'_, T> {
         let sky_force = self.skyhook_forces(s, &m, &rotation);
         let wheel_targets = self.wheel_targets(s, sp, diag);
         // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
-        let mut legs = [LegTorques::default(); 4];
-        for (i, leg) in LegId::ALL.iter().enumerate() {
-            if let (Some(v), Some(ls), Some(out), Some(d), Some(f), Some(w)) = (
+        // (built in place, not zeroed first)
+        let legs = LegId::ALL.map(|leg| {
+            let i = leg.index();
+            match (
                 vectors.get(i),
                 s.legs.get(i),
-                legs.get_mut(i),
                 diag.legs.get_mut(i),
                 sky_force.get(i),
                 wheel_targets.get(i),
             ) {
-                let cmd = LegCommand {
-                    vector: v.in_hip_m,
-                    sky_force_n: *f,
-                    wheel_target_rad_s: *w,
-                };
-                *out = self.leg(i, *leg, &cmd, &m, ls, &mut status, d);
+                (Some(v), Some(ls), Some(d), Some(f), Some(w)) => {
+                    let cmd = LegCommand {
+                        vector: v.in_hip_m,
+                        sky_force_n: *f,
+                        wheel_target_rad_s: *w,
+                    };
+                    self.leg(i, leg, &cmd, &m, ls, &mut status, d)
+                }
+                _ => LegTorques::default(),
             }
-        }
+        });
         status.time_over_continuous_s = self.st.time_over_continuous_s;
         Command { legs, status }
     }
@@ -339,16 +342,12 @@ impl<T: Real> Step<'_, T> {
         diag: &mut Diagnostics<T>,
     ) -> Measurement<T> {
         let g = &self.p.geometry;
-        let mut q = [JointAngles::default(); 4];
-        let mut q_dot = [JointAngles::default(); 4];
-        measured_joints(s, &mut q, &mut q_dot);
+        let (q, q_dot) = measured_joints(s);
         // each leg's wheel centre and Jacobian, from one set of sines and cosines for the step
         let links = g.links();
-        let mut wheel_m = [Vec2::default(); 4];
-        let mut jacobian = [Mat2::default(); 4];
-        for ((w, j), qi) in wheel_m.iter_mut().zip(jacobian.iter_mut()).zip(q.iter()) {
-            (*w, *j) = links.wheel_and_jacobian(*qi);
-        }
+        let solved = q.map(|qi| links.wheel_and_jacobian(qi));
+        let wheel_m = solved.map(|(w, _)| w);
+        let jacobian = solved.map(|(_, j)| j);
         let attitude = s.imu.attitude;
         let level_from_body =
             wlv_kin::Attitude::new(attitude.roll_rad, attitude.pitch_rad, T::ZERO)
@@ -645,17 +644,13 @@ struct LegCommand<T> {
     wheel_target_rad_s: T,
 }
 
-/// The encoders' joint angles and speeds per leg.
+/// The encoders' joint angles and speeds per leg (built in place: no array zeroed first).
 #[inline]
-fn measured_joints<T: Real>(
-    s: &Sensors<T>,
-    q: &mut [JointAngles<T>; 4],
-    q_dot: &mut [JointAngles<T>; 4],
-) {
-    for ((qi, qdi), l) in q.iter_mut().zip(q_dot.iter_mut()).zip(s.legs.iter()) {
-        *qi = JointAngles::new(l.hip_rad, l.knee_rad);
-        *qdi = JointAngles::new(l.hip_rad_s, l.knee_rad_s);
-    }
+fn measured_joints<T: Real>(s: &Sensors<T>) -> ([JointAngles<T>; 4], [JointAngles<T>; 4]) {
+    (
+        s.legs.map(|l| JointAngles::new(l.hip_rad, l.knee_rad)),
+        s.legs.map(|l| JointAngles::new(l.hip_rad_s, l.knee_rad_s)),
+    )
 }
 
 /// The stand height from the encoders: the wheel centres put into a level frame by the IMU's

@@ -211,7 +211,6 @@ impl<T: Real> LegLinks<T> {
             });
         }
         let (l1, l2) = (self.thigh_m, self.calf_m);
-        let m = limits.margin_rad;
         let r = target.norm();
         let c2_raw = (r * r - l1 * l1 - l2 * l2) / (T::TWO * l1 * l2);
         // Eq 3-2, 3-3: the knee's cosine and sine (the branch's sign)
@@ -233,7 +232,7 @@ impl<T: Real> LegLinks<T> {
             (T::ZERO, false, (hy * inv, hx * inv))
         } else {
             let (h0, h1) = branch.hip_domain::<T>();
-            let (lo, hi) = (h0 + m, h1 - m);
+            let (lo, hi) = limits.hip_range(branch);
             let hip_raw = if r > T::ZERO {
                 wrap_hip(hy.atan2(hx))
             } else {
@@ -280,6 +279,8 @@ pub struct IkLimits<T> {
     margin_rad: T,
     min_knee_cos: T,
     max_knee_cos: T,
+    /// The hip's range within the margin, elbow branch then knee branch.
+    hip_ranges: [(T, T); 2],
     /// (sin, cos) of the lower and upper hip bound, elbow branch then knee branch.
     hip_bounds: [[(T, T); 2]; 2],
     /// (sin, cos) of the hip bounds moved [`INSIDE_RAD`] further in, per branch; `None` where
@@ -296,9 +297,13 @@ impl<T: Real> IkLimits<T> {
     /// The limits of a margin, rad (taken within [0, pi/4]; NaN stays NaN and clamps nothing).
     pub fn new(margin_rad: T) -> Self {
         let m = margin_rad.clamp_to(T::ZERO, T::FRAC_PI_2 * T::HALF);
-        let bounds = |b: Branch| {
+        let range = |b: Branch| {
             let (h0, h1) = b.hip_domain::<T>();
-            [(h0 + m).sin_cos(), (h1 - m).sin_cos()]
+            (h0 + m, h1 - m)
+        };
+        let bounds = |b: Branch| {
+            let (lo, hi) = range(b);
+            [lo.sin_cos(), hi.sin_cos()]
         };
         let inside = |b: Branch| {
             let (h0, h1) = b.hip_domain::<T>();
@@ -310,6 +315,7 @@ impl<T: Real> IkLimits<T> {
             margin_rad: m,
             min_knee_cos: (T::PI - m).cos(),
             max_knee_cos: m.cos(),
+            hip_ranges: [range(Branch::Elbow), range(Branch::Knee)],
             hip_bounds: [bounds(Branch::Elbow), bounds(Branch::Knee)],
             inside_bounds: [inside(Branch::Elbow), inside(Branch::Knee)],
         }
@@ -335,6 +341,15 @@ impl<T: Real> IkLimits<T> {
     /// The margin, rad, within [0, pi/4].
     pub fn margin_rad(&self) -> T {
         self.margin_rad
+    }
+
+    /// The branch's hip range within the margin: its domain moved in by the margin.
+    #[inline]
+    fn hip_range(&self, branch: Branch) -> (T, T) {
+        match branch {
+            Branch::Elbow => self.hip_ranges[0],
+            Branch::Knee => self.hip_ranges[1],
+        }
     }
 
     /// (sin, cos) of the branch's lower (`which` 0) or upper (1) hip bound.

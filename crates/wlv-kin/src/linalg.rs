@@ -59,7 +59,8 @@ impl<T: Real> Vec2<T> {
     /// Both components finite.
     #[inline]
     pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite()
+        // x * 0 is 0 for finite x, NaN otherwise: one test for both
+        self.x * T::ZERO + self.y * T::ZERO == T::ZERO
     }
     /// Scaled by `s`.
     #[inline]
@@ -101,7 +102,9 @@ impl<T: Real> Vec3<T> {
     /// All components finite.
     #[inline]
     pub fn is_finite(self) -> bool {
-        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+        // x * 0 is 0 for finite x, NaN otherwise: one test for the three
+        let z = T::ZERO;
+        self.x * z + self.y * z + self.z * z == z
     }
     /// Scaled by `s`.
     #[inline]
