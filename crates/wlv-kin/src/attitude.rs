@@ -48,16 +48,18 @@ impl<T: Real> Attitude<T> {
     pub fn world_from_body(self) -> Mat3<T> {
         // level frames (yaw 0, and a set posture of roll and pitch 0) are many of the calls:
         // sin_cos(+-0) is exactly (+-0, 1)
-        let sin_cos = |a: T| {
-            if a == T::ZERO {
-                (a, T::ONE)
-            } else {
-                a.sin_cos()
-            }
+        // (roll and pitch tested together: a tilted frame pays one test)
+        let (r, p) = (self.roll_rad, self.pitch_rad);
+        let ((sr, cr), (sp, cp)) = if r == T::ZERO && p == T::ZERO {
+            ((r, T::ONE), (p, T::ONE))
+        } else {
+            (r.sin_cos(), p.sin_cos())
         };
-        let (sr, cr) = sin_cos(self.roll_rad);
-        let (sp, cp) = sin_cos(self.pitch_rad);
-        let (sy, cy) = sin_cos(self.yaw_rad);
+        let (sy, cy) = if self.yaw_rad == T::ZERO {
+            (self.yaw_rad, T::ONE)
+        } else {
+            self.yaw_rad.sin_cos()
+        };
         Mat3::from_rows(
             [cy * cp, -sy * cr + cy * sp * sr, sy * sr + cy * sp * cr],
             [sy * cp, cy * cr + sy * sp * sr, -cy * sr + sy * sp * cr],
