@@ -39,6 +39,8 @@ mod jacobian;
 mod leg;
 mod leg_vector;
 mod linalg;
+#[cfg(feature = "nalgebra")]
+pub mod nalgebra;
 mod real;
 
 pub use attitude::Attitude;

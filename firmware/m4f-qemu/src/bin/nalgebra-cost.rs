@@ -1,0 +1,138 @@
+//! What nalgebra would cost inside the controller on the MCU (feature `nalgebra`; not part of
+//! run.sh): instructions of wlv-kin's own small-type operations against nalgebra's for the same
+//! job, in f32, each repeated over inputs the compiler cannot see, and whether the results are
+//! the same bits.
+//!
+//!     cargo run --release --features nalgebra --bin nalgebra-cost
+//!
+//! Prints `N <operation> <wlv-kin instructions> <nalgebra instructions> <same bits: 1 or 0>`
+//! (per call; under `qemu -icount shift=0` one SysTick tick is 40 instructions, so each figure
+//! is the mean over the repetitions, to about 40 / REPS).
+
+#![no_std]
+#![no_main]
+
+use core::fmt::Write;
+use core::hint::black_box;
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m::peripheral::SYST;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hio};
+use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+use panic_semihosting as _;
+use wlv_kin::{Attitude, Mat3, Vec2, Vec3};
+
+const REPS: u32 = 1000;
+
+/// A line built in place and written with one semihosting call.
+struct Line {
+    buf: [u8; 160],
+    len: usize,
+}
+
+impl Write for Line {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        let end = self.len + s.len();
+        let dst = self.buf.get_mut(self.len..end).ok_or(core::fmt::Error)?;
+        dst.copy_from_slice(s.as_bytes());
+        self.len = end;
+        Ok(())
+    }
+}
+
+/// Instructions per call of `f` (REPS calls on inputs derived from the counter).
+fn cost(mut f: impl FnMut(f32) -> u32) -> (u32, u32) {
+    let mut acc = 0u32;
+    let before = SYST::get_current();
+    for i in 0..REPS {
+        acc ^= f(black_box(i as f32 * 1e-3));
+    }
+    let after = SYST::get_current();
+    let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
+    (ticks * 40 / REPS, acc)
+}
+
+fn row(
+    out: &mut hio::HostStream,
+    name: &str,
+    ours: impl FnMut(f32) -> u32,
+    theirs: impl FnMut(f32) -> u32,
+) {
+    let (a, bits_a) = cost(ours);
+    let (b, bits_b) = cost(theirs);
+    let mut line = Line {
+        buf: [0; 160],
+        len: 0,
+    };
+    let _ = writeln!(line, "N {name} {a} {b} {}", u32::from(bits_a == bits_b));
+    let _ = out.write_all(line.buf.get(..line.len).unwrap_or(&[]));
+}
+
+fn bits3(v: [f32; 3]) -> u32 {
+    v[0].to_bits() ^ v[1].to_bits().rotate_left(11) ^ v[2].to_bits().rotate_left(22)
+}
+
+#[entry]
+fn main() -> ! {
+    let (Ok(mut out), Some(mut p)) = (hio::hstdout(), cortex_m::Peripherals::take()) else {
+        debug::exit(debug::EXIT_FAILURE);
+        loop {
+            cortex_m::asm::wfi();
+        }
+    };
+    p.SYST.set_clock_source(SystClkSource::Core);
+    p.SYST.set_reload(0x00FF_FFFF);
+    p.SYST.clear_current();
+    p.SYST.enable_counter();
+
+    let m = black_box(Attitude::new(0.1f32, -0.2, 0.3).world_from_body());
+    let n: Matrix3<f32> = m.into();
+    row(
+        &mut out,
+        "matrix_times_vector",
+        |t| {
+            let v = m * Vec3::new(t, 0.2, -t);
+            bits3([v.x, v.y, v.z])
+        },
+        |t| {
+            let v = n * Vector3::new(t, 0.2, -t);
+            bits3([v.x, v.y, v.z])
+        },
+    );
+    row(
+        &mut out,
+        "matrix_times_matrix",
+        |t| {
+            let o = Mat3::from_rows([t, 0.1, 0.2], [0.3, t, 0.4], [0.5, 0.6, t]);
+            let r = m * o;
+            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
+        },
+        |t| {
+            let o = Matrix3::new(t, 0.1, 0.2, 0.3, t, 0.4, 0.5, 0.6, t);
+            let r = Mat3::from(n * o);
+            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
+        },
+    );
+    row(
+        &mut out,
+        "vector2_norm",
+        |t| Vec2::new(0.3 + t, 0.2).norm().to_bits(),
+        |t| Vector2::new(0.3 + t, 0.2).norm().to_bits(),
+    );
+    row(
+        &mut out,
+        "rotation_from_roll_pitch_yaw",
+        |t| {
+            let r = Attitude::new(t, 0.2, 0.0).world_from_body();
+            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
+        },
+        |t| {
+            let r = Mat3::from(Rotation3::from_euler_angles(t, 0.2, 0.0).into_inner());
+            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
+        },
+    );
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
