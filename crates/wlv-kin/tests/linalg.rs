@@ -103,6 +103,33 @@ fn identity_zero_and_finiteness() {
     assert!(Vec2::new(1.0f64, 2.0).is_finite());
     assert!(!Vec2::new(f64::INFINITY, 2.0).is_finite());
     assert!(!Vec2::new(1.0, f64::NAN).is_finite());
+    // every element of a matrix counts, NaN and both infinities alike
+    assert!(i.is_finite());
+    for k in 0..9 {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut m = i;
+            m.m[k / 3][k % 3] = bad;
+            assert!(!m.is_finite(), "element {k} = {bad}");
+        }
+    }
+}
+
+/// A rotation that is not finite is refused by the leg-vector calculator even when the posture
+/// is finite (its own check, not the posture's).
+#[test]
+fn a_non_finite_rotation_is_refused() {
+    use wlv_kin::{Posture, VehicleGeometry};
+    let g = VehicleGeometry::<f64>::default();
+    let posture = Posture {
+        roll_rad: 0.0,
+        pitch_rad: 0.0,
+        stand_height_m: 0.335,
+    };
+    let points = [Vec3::zero(); 4];
+    let mut r = Mat3::identity();
+    assert!(g.leg_vectors_rotated(posture, &r, &points).is_ok());
+    r.m[1][2] = f64::NAN;
+    assert!(g.leg_vectors_rotated(posture, &r, &points).is_err());
 }
 
 fn real_helpers<T: wlv_kin::Real + std::fmt::Debug>() {
