@@ -33,21 +33,8 @@ const PAINT: u32 = 0xDEAD_BEEF;
 /// How much of the stack is painted, bytes.
 const PAINT_BYTES: usize = 64 * 1024;
 
-/// A line built in place and written with one semihosting call.
-struct Line {
-    buf: [u8; 400],
-    len: usize,
-}
-
-impl Write for Line {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        let end = self.len + s.len();
-        let dst = self.buf.get_mut(self.len..end).ok_or(core::fmt::Error)?;
-        dst.copy_from_slice(s.as_bytes());
-        self.len = end;
-        Ok(())
-    }
-}
+mod line;
+use line::Line;
 
 fn emit(out: &mut hio::HostStream, args: core::fmt::Arguments<'_>) {
     let mut line = Line {

@@ -24,21 +24,9 @@ use wlv_kin::{Attitude, Mat3, Vec2, Vec3};
 
 const REPS: u32 = 1000;
 
-/// A line built in place and written with one semihosting call.
-struct Line {
-    buf: [u8; 160],
-    len: usize,
-}
-
-impl Write for Line {
-    fn write_str(&mut self, s: &str) -> core::fmt::Result {
-        let end = self.len + s.len();
-        let dst = self.buf.get_mut(self.len..end).ok_or(core::fmt::Error)?;
-        dst.copy_from_slice(s.as_bytes());
-        self.len = end;
-        Ok(())
-    }
-}
+#[path = "../line.rs"]
+mod line;
+use line::Line;
 
 /// Instructions per call of `f` (REPS calls on inputs derived from the counter).
 fn cost(mut f: impl FnMut(f32) -> u32) -> (u32, u32) {
@@ -61,7 +49,7 @@ fn row(
     let (a, bits_a) = cost(ours);
     let (b, bits_b) = cost(theirs);
     let mut line = Line {
-        buf: [0; 160],
+        buf: [0; 400],
         len: 0,
     };
     let _ = writeln!(line, "N {name} {a} {b} {}", u32::from(bits_a == bits_b));
