@@ -1,5 +1,6 @@
-//! Guidance: follow a polyline path with pure pursuit at a speed that slows for curvature, and
-//! the pose it needs from dead reckoning (wheel speeds and the gyro), as the robot would have.
+//! Guidance: follow a polyline path (pure pursuit or Stanley) at a speed that slows for
+//! curvature, and the pose it needs from dead reckoning (wheel speeds and the gyro), as the robot
+//! would have.
 //!
 //! Fixed capacity ([`MAX_WAYPOINTS`]), no allocation, no panics, f32 and f64.
 
@@ -57,8 +58,8 @@ impl core::fmt::Display for GuidanceError {
 #[derive(Clone, Copy, Debug)]
 pub struct Path<T> {
     points: [Vec2<T>; MAX_WAYPOINTS],
-    /// The curvature of the circle through each vertex and its neighbours, 1/m (0 at an open
-    /// path's ends).
+    /// The curvature of the circle through each vertex and its neighbours, 1/m, positive where
+    /// the path turns left (0 at an open path's ends).
     curvature: [T; MAX_WAYPOINTS],
     len: usize,
     closed: bool,
@@ -137,6 +138,12 @@ impl<T: Real> Path<T> {
 
     /// The curvature at waypoint `i` (modulo the count), 1/m.
     pub fn curvature_at(&self, i: usize) -> T {
+        self.turn_at(i).abs()
+    }
+
+    /// The signed curvature at waypoint `i` (modulo the count), 1/m: positive where the path
+    /// turns left.
+    pub fn turn_at(&self, i: usize) -> T {
         let n = self.len.max(1);
         self.curvature.get(i % n).copied().unwrap_or(T::ZERO)
     }
@@ -144,6 +151,30 @@ impl<T: Real> Path<T> {
     /// Segment `i`'s start and end.
     pub fn segment(&self, i: usize) -> (Vec2<T>, Vec2<T>) {
         (self.point(i), self.point(i + 1))
+    }
+
+    /// The path's direction at waypoint `i` (modulo the count), a unit vector: the bisector of
+    /// the segments before and after it (an open path's ends: their segment's).
+    pub fn tangent_at(&self, i: usize) -> Vec2<T> {
+        let n = self.len.max(1);
+        let i = i % n;
+        let unit = |d: Vec2<T>| {
+            let l = d.norm();
+            if l > T::ZERO {
+                d.scale(T::ONE / l)
+            } else {
+                d
+            }
+        };
+        let after = unit(self.point(i + 1) - self.point(i));
+        let before = unit(self.point(i) - self.point(i + n - 1));
+        if !self.closed && i == 0 {
+            after
+        } else if !self.closed && i + 1 >= n {
+            before
+        } else {
+            unit(before + after)
+        }
     }
 
     /// Total length of one pass, m.
@@ -194,16 +225,32 @@ impl<T: Real> Path<T> {
 }
 
 /// The curvature of the circle through three points, 1/m: `4 area / (|ab| |bc| |ca|)`
-/// (0 on a line).
+/// (0 on a line), positive when `a, b, c` turn left.
 fn menger_curvature<T: Real>(a: Vec2<T>, b: Vec2<T>, c: Vec2<T>) -> T {
     let (ab, bc, ca) = (b - a, c - b, a - c);
     let cross = ab.x * bc.y - ab.y * bc.x;
     let denom = ab.norm() * bc.norm() * ca.norm();
     if denom > T::ZERO {
-        T::TWO * cross.abs() / denom
+        T::TWO * cross / denom
     } else {
         T::ZERO
     }
+}
+
+/// How guidance turns the vehicle toward its path.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum FollowLaw {
+    /// Pure pursuit: the arc from the pose through the point a lookahead ahead on the path,
+    /// yaw rate `v 2 sin(alpha) / L`.
+    #[default]
+    PurePursuit,
+    /// Stanley (Thrun et al. 2006, for a skid-steered body): at a reference point ahead of the
+    /// body, the heading error to the path's direction (blended between its vertices') plus `atan(k e / (v + v0))` of the
+    /// cross-track error `e`, turned into a yaw rate over a time constant, plus the path's own
+    /// curvature (interpolated between its vertices) times the speed as a feed-forward.
+    Stanley,
 }
 
 /// How guidance drives a path.
@@ -227,6 +274,19 @@ pub struct GuidanceParams<T> {
     pub max_yaw_rate_rad_s: T,
     /// Passes of a closed path before stopping (an open path is driven once). Default 1.
     pub laps: u32,
+    /// The steering law. Default pure pursuit.
+    pub law: FollowLaw,
+    /// Stanley's cross-track gain `k`, 1/s: the heading asked toward the path is
+    /// `atan(k e / (v + v0))`. Default 4.
+    pub stanley_gain_per_s: T,
+    /// Stanley's softening speed `v0`, m/s (keeps the gain finite at rest). Default 0.2.
+    pub stanley_softening_m_s: T,
+    /// Stanley's heading time constant, s: the yaw rate asked is the steering angle over it.
+    /// Default 0.3.
+    pub stanley_heading_time_s: T,
+    /// Stanley's reference point, this far ahead of the body's centre, m (the front axle of a
+    /// car). Default 0.3.
+    pub stanley_offset_m: T,
 }
 
 impl<T: Real> Default for GuidanceParams<T> {
@@ -240,6 +300,11 @@ impl<T: Real> Default for GuidanceParams<T> {
             lookahead_s: f(0.5),
             max_yaw_rate_rad_s: f(1.5),
             laps: 1,
+            law: FollowLaw::PurePursuit,
+            stanley_gain_per_s: f(4.0),
+            stanley_softening_m_s: f(0.2),
+            stanley_heading_time_s: f(0.3),
+            stanley_offset_m: f(0.0),
         }
     }
 }
@@ -286,6 +351,34 @@ impl<T: Real> GuidanceParams<T> {
                 "max_yaw_rate_rad_s",
                 "0 < limit <= 10 rad/s",
             ),
+            (
+                self.stanley_gain_per_s,
+                0.0,
+                100.0,
+                "stanley_gain_per_s",
+                "0 < k <= 100 1/s",
+            ),
+            (
+                self.stanley_softening_m_s,
+                0.0,
+                10.0,
+                "stanley_softening_m_s",
+                "0 < v0 <= 10 m/s",
+            ),
+            (
+                self.stanley_heading_time_s,
+                0.0,
+                10.0,
+                "stanley_heading_time_s",
+                "0 < time <= 10 s",
+            ),
+            (
+                self.stanley_offset_m,
+                -1e-12,
+                5.0,
+                "stanley_offset_m",
+                "0..5 m",
+            ),
         ];
         for (v, lo, hi, field, allowed) in rules {
             if !ok(v, lo, hi) {
@@ -319,7 +412,8 @@ pub struct GuidanceOutput<T> {
     pub done: bool,
 }
 
-/// Pure-pursuit path following (chosen over Stanley by measurement: see docs/steering.md).
+/// Path following by pure pursuit or Stanley ([`FollowLaw`]; measured against each other in
+/// docs/steering.md).
 #[derive(Clone, Copy, Debug)]
 pub struct Guidance<T> {
     path: Path<T>,
@@ -496,13 +590,52 @@ impl<T: Real> Guidance<T> {
                 self.lap = p.laps;
             }
         }
-        let target = self.walk(t, self.lookahead());
         if self.done {
             self.speed_m_s = T::ZERO;
+            let target = match p.law {
+                FollowLaw::PurePursuit => self.walk(t, self.lookahead()),
+                FollowLaw::Stanley => self.stanley_reference(pose).1,
+            };
             return self.output(T::ZERO, target, side);
         }
-        // pure pursuit: the arc from the pose through the target, curvature 2 sin(alpha) / L
-        let d = target - here;
+        let (yaw_rate, target) = match p.law {
+            FollowLaw::PurePursuit => self.pure_pursuit(pose, t, dt_s),
+            FollowLaw::Stanley => self.stanley(pose, t, dt_s),
+        };
+        self.output(yaw_rate, target, side)
+    }
+
+    /// Moves the speed set point toward `wanted` (and what the curves ahead allow) within
+    /// `max_accel_m_s2`.
+    fn accelerate(&mut self, wanted: T, t: T, dt_s: T) {
+        let p = self.params;
+        let wanted = wanted.min_of(p.speed_m_s).min_of(self.preview_speed(t));
+        let step = p.max_accel_m_s2 * dt_s;
+        self.speed_m_s += (wanted - self.speed_m_s).clamp_to(-step, step);
+    }
+
+    /// Turning on the spot toward a target behind the vehicle (`left`: its side).
+    fn turn_around(&mut self, left: T) -> T {
+        let sign = if left < T::ZERO { -T::ONE } else { T::ONE };
+        self.speed_m_s = T::ZERO;
+        sign * self.params.max_yaw_rate_rad_s * T::HALF
+    }
+
+    /// The speed for a curvature: `v^2 |kappa| <= max_lateral_accel`.
+    fn curve_speed(&self, kappa: T) -> T {
+        let p = &self.params;
+        if kappa.abs() > T::ZERO {
+            (p.max_lateral_accel_m_s2 / kappa.abs()).sqrt()
+        } else {
+            p.speed_m_s
+        }
+    }
+
+    /// Pure pursuit: the arc from the pose through the lookahead point, curvature
+    /// `2 sin(alpha) / L`. Returns the yaw rate and the point pursued.
+    fn pure_pursuit(&mut self, pose: &Pose2<T>, t: T, dt_s: T) -> (T, Vec2<T>) {
+        let target = self.walk(t, self.lookahead());
+        let d = target - Vec2::new(pose.x_m, pose.y_m);
         let (s, c) = pose.yaw_rad.sin_cos();
         let (fwd, left) = (c * d.x + s * d.y, -s * d.x + c * d.y);
         let l2 = fwd * fwd + left * left;
@@ -511,25 +644,61 @@ impl<T: Real> Guidance<T> {
         } else {
             T::ZERO
         };
-        let wanted = p
-            .speed_m_s
-            .min_of(self.preview_speed(t))
-            .min_of(if kappa.abs() > T::ZERO {
-                (p.max_lateral_accel_m_s2 / kappa.abs()).sqrt()
-            } else {
-                p.speed_m_s
-            });
-        let step = p.max_accel_m_s2 * dt_s;
-        self.speed_m_s += (wanted - self.speed_m_s).clamp_to(-step, step);
+        self.accelerate(self.curve_speed(kappa), t, dt_s);
+        let max = self.params.max_yaw_rate_rad_s;
         // behind the vehicle: turn toward it on the spot
         let yaw_rate = if fwd < T::ZERO {
-            let sign = if left < T::ZERO { -T::ONE } else { T::ONE };
-            self.speed_m_s = T::ZERO;
-            sign * p.max_yaw_rate_rad_s * T::HALF
+            self.turn_around(left)
         } else {
-            (self.speed_m_s * kappa).clamp_to(-p.max_yaw_rate_rad_s, p.max_yaw_rate_rad_s)
+            (self.speed_m_s * kappa).clamp_to(-max, max)
         };
-        self.output(yaw_rate, target, side)
+        (yaw_rate, target)
+    }
+
+    /// Stanley's reference point (`stanley_offset_m` ahead of the body) projected on the
+    /// tracked segment or the next, whichever is nearer: the segment, its parameter, the point
+    /// and the reference's signed distance from it (positive left).
+    fn stanley_reference(&self, pose: &Pose2<T>) -> (usize, Vec2<T>, T, T) {
+        let (s, c) = pose.yaw_rad.sin_cos();
+        let reference =
+            Vec2::new(pose.x_m, pose.y_m) + Vec2::new(c, s).scale(self.params.stanley_offset_m);
+        let n = self.path.segments();
+        let (mut seg, mut best) = (self.segment, self.path.project(self.segment, reference));
+        let next = self.segment + 1;
+        if self.path.closed || next < n {
+            let other = self.path.project(next % n.max(1), reference);
+            if (reference - other.1).norm() < (reference - best.1).norm() {
+                seg = next % n.max(1);
+                best = other;
+            }
+        }
+        (seg, best.1, best.0, best.2)
+    }
+
+    /// Stanley: steering angle `psi + atan(-k e / (v + v0))` at the reference point, asked as
+    /// the yaw rate `v kappa_path + angle / time`. Returns the yaw rate and the reference's
+    /// point on the path.
+    fn stanley(&mut self, pose: &Pose2<T>, t: T, dt_s: T) -> (T, Vec2<T>) {
+        let p = self.params;
+        let (seg, point, u, e) = self.stanley_reference(pose);
+        // the path's direction there, blended between its vertices' (a polyline's own heading
+        // jumps at each vertex), in the body's frame: the heading error without wrapping
+        let d =
+            self.path.tangent_at(seg).scale(T::ONE - u) + self.path.tangent_at(seg + 1).scale(u);
+        let (s, c) = pose.yaw_rad.sin_cos();
+        let (fwd, left) = (c * d.x + s * d.y, -s * d.x + c * d.y);
+        let psi = left.atan2(fwd);
+        let kappa = self.path.turn_at(seg) * (T::ONE - u) + self.path.turn_at(seg + 1) * u;
+        self.accelerate(self.curve_speed(kappa), t, dt_s);
+        let max = p.max_yaw_rate_rad_s;
+        let yaw_rate = if fwd < T::ZERO {
+            self.turn_around(left)
+        } else {
+            let v = self.speed_m_s;
+            let steer = psi + (-(p.stanley_gain_per_s * e)).atan2(v + p.stanley_softening_m_s);
+            (v * kappa + steer / p.stanley_heading_time_s).clamp_to(-max, max)
+        };
+        (yaw_rate, point)
     }
 
     fn output(&self, yaw_rate: T, target: Vec2<T>, side: T) -> GuidanceOutput<T> {
@@ -743,6 +912,134 @@ mod tests {
         assert!((end.x_m - 5.0).hypot(end.y_m - 5.0) < 0.15, "{end:?}");
         // the corner is cut, by less than the lookahead
         assert!(worst < 0.4, "{worst}");
+    }
+
+    fn stanley() -> GuidanceParams<f64> {
+        GuidanceParams {
+            law: FollowLaw::Stanley,
+            ..GuidanceParams::default()
+        }
+    }
+
+    #[test]
+    fn curvature_is_signed_by_the_turns_sense() {
+        // the square counter-clockwise turns left at every corner
+        let p = square(true);
+        assert!(p.turn_at(1) > 0.0 && p.turn_at(1) == p.curvature_at(1));
+        let cw = Path::new(&[[0.0, 0.0], [0.0, 4.0], [4.0, 4.0], [4.0, 0.0]], true).unwrap();
+        assert!(cw.turn_at(1) < 0.0 && cw.curvature_at(1) == -cw.turn_at(1));
+    }
+
+    #[test]
+    fn stanley_follows_a_circle_to_within_its_chords() {
+        let circle: [[f64; 2]; 32] = core::array::from_fn(|i| {
+            let a = i as f64 * core::f64::consts::TAU / 32.0 - core::f64::consts::FRAC_PI_2;
+            [3.0 * a.cos(), 3.0 + 3.0 * a.sin()]
+        });
+        let params = GuidanceParams {
+            laps: 2,
+            ..stanley()
+        };
+        let mut g = Guidance::new(Path::new(&circle, true).unwrap(), params).unwrap();
+        let start = g.start_pose();
+        let (end, worst) = drive(&mut g, start, 100_000);
+        assert!(g.step(&end, 0.01).done);
+        assert!(
+            (end.x_m - start.x_m).hypot(end.y_m - start.y_m) < 0.3,
+            "{end:?}"
+        );
+        // the curvature feed-forward leaves the chords' sag, 3 (1 - cos(pi / 32)) = 0.014 m,
+        // and the corners between them; pure pursuit's cut is 0.04 m
+        assert!(worst < 0.03, "{worst}");
+    }
+
+    #[test]
+    fn stanley_returns_to_a_straight_path_as_a_damped_loop() {
+        let path = Path::new(&[[0.0, 0.0], [30.0, 0.0]], false).unwrap();
+        let mut g = Guidance::new(path, stanley()).unwrap();
+        let mut pose = Pose2 {
+            x_m: 0.0,
+            y_m: 0.5,
+            yaw_rad: 0.0,
+        };
+        let (dt, mut lowest, mut e) = (0.01, f64::MAX, 0.5);
+        for i in 0..1500 {
+            let out = g.step(&pose, dt);
+            // positive: left of the path, where the vehicle started
+            e = out.cross_track_m;
+            pose.yaw_rad += out.yaw_rate_rad_s * dt;
+            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
+            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            if i > 0 {
+                lowest = lowest.min(pose.y_m);
+            }
+        }
+        assert!(e.abs() < 0.01, "{e} m off after 15 s");
+        // linearised, `tau e'' + e' + k e = 0`: damping 1 / (2 sqrt(k tau)) = 0.46 with the
+        // defaults, an overshoot of exp(-pi 0.46 / sqrt(1 - 0.46^2)) = 20 % of the 0.5 m
+        assert!(lowest > -0.1, "overshot to {lowest} m");
+        assert!(lowest < 0.01, "never reached the path: {lowest} m");
+    }
+
+    #[test]
+    fn stanley_turns_on_the_spot_toward_a_path_behind() {
+        let path = Path::new(&[[0.0, 0.0], [10.0, 0.0]], false).unwrap();
+        let mut g = Guidance::new(path, stanley()).unwrap();
+        // facing away from the path's direction, a little to its left: turn right (clockwise)
+        // toward it... or left: either way on the spot, at half the largest yaw rate
+        let out = g.step(
+            &Pose2 {
+                x_m: 1.0,
+                y_m: 0.0,
+                yaw_rad: 3.0,
+            },
+            0.01,
+        );
+        assert_eq!(out.speed_m_s, 0.0);
+        assert_eq!(
+            out.yaw_rate_rad_s, -0.75,
+            "the segment is to the right of the heading"
+        );
+    }
+
+    #[test]
+    fn stanley_parameters_are_checked() {
+        for (bad, field) in [
+            (
+                GuidanceParams {
+                    stanley_gain_per_s: 0.0,
+                    ..stanley()
+                },
+                "stanley_gain_per_s",
+            ),
+            (
+                GuidanceParams {
+                    stanley_softening_m_s: f64::NAN,
+                    ..stanley()
+                },
+                "stanley_softening_m_s",
+            ),
+            (
+                GuidanceParams {
+                    stanley_heading_time_s: 11.0,
+                    ..stanley()
+                },
+                "stanley_heading_time_s",
+            ),
+            (
+                GuidanceParams {
+                    stanley_offset_m: -0.1,
+                    ..stanley()
+                },
+                "stanley_offset_m",
+            ),
+        ] {
+            match bad.validate() {
+                Err(GuidanceError::Invalid(f, _)) => assert_eq!(f, field),
+                other => panic!("{field}: {other:?}"),
+            }
+        }
+        assert!(stanley().validate().is_ok());
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use crate::SimError;
 use std::borrow::Cow;
-use wlv_ctrl::guidance::{Guidance, GuidanceParams, Path, Pose2, MAX_WAYPOINTS};
+use wlv_ctrl::guidance::{FollowLaw, Guidance, GuidanceParams, Path, Pose2, MAX_WAYPOINTS};
 
 /// Where guidance's pose comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -46,6 +46,16 @@ pub struct Course {
     pub max_yaw_rate_deg_s: f64,
     /// Where the pose comes from. Default odometry.
     pub localization: Localization,
+    /// The steering law: `"pure-pursuit"` (default) or `"stanley"`.
+    pub law: FollowLaw,
+    /// Stanley's cross-track gain, 1/s. Default 4.
+    pub stanley_gain_per_s: f64,
+    /// Stanley's softening speed, m/s. Default 0.2.
+    pub stanley_softening_m_s: f64,
+    /// Stanley's heading time constant, s. Default 0.3.
+    pub stanley_heading_time_s: f64,
+    /// Stanley's reference point ahead of the body's centre, m. Default 0.3.
+    pub stanley_offset_m: f64,
 }
 
 impl Default for Course {
@@ -63,6 +73,11 @@ impl Default for Course {
             lookahead_s: g.lookahead_s,
             max_yaw_rate_deg_s: g.max_yaw_rate_rad_s.to_degrees(),
             localization: Localization::Odometry,
+            law: g.law,
+            stanley_gain_per_s: g.stanley_gain_per_s,
+            stanley_softening_m_s: g.stanley_softening_m_s,
+            stanley_heading_time_s: g.stanley_heading_time_s,
+            stanley_offset_m: g.stanley_offset_m,
         }
     }
 }
@@ -113,6 +128,11 @@ impl Course {
             lookahead_s: self.lookahead_s as f32,
             max_yaw_rate_rad_s: self.max_yaw_rate_deg_s.to_radians() as f32,
             laps: self.laps,
+            law: self.law,
+            stanley_gain_per_s: self.stanley_gain_per_s as f32,
+            stanley_softening_m_s: self.stanley_softening_m_s as f32,
+            stanley_heading_time_s: self.stanley_heading_time_s as f32,
+            stanley_offset_m: self.stanley_offset_m as f32,
         }
     }
 
@@ -149,6 +169,10 @@ impl Course {
                     "max_accel_m_s2" => self.max_accel_m_s2,
                     "lookahead_min_m" => self.lookahead_min_m,
                     "lookahead_s" => self.lookahead_s,
+                    "stanley_gain_per_s" => self.stanley_gain_per_s,
+                    "stanley_softening_m_s" => self.stanley_softening_m_s,
+                    "stanley_heading_time_s" => self.stanley_heading_time_s,
+                    "stanley_offset_m" => self.stanley_offset_m,
                     "max_yaw_rate_rad_s" => {
                         return SimError::invalid(
                             "course.max_yaw_rate_deg_s",

@@ -3,6 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use wlv_ctrl::guidance::FollowLaw;
 use wlv_ctrl::{Mode, Params};
 use wlv_sim::{run, Course, Localization, Outcome, Signal, SimConfig, Simulation, VecRecorder};
 
@@ -114,46 +115,53 @@ fn without_a_yaw_rate_nothing_steers() {
 }
 
 /// A short open course with a 90 deg corner, on the true pose: guidance drives it and stops at
-/// its end. The corner is overshot (measured 0.69 m: the yaw rate lags what pure pursuit asks,
-/// see docs/steering.md); the bound is a gross one, 2.5 lookaheads.
+/// its end, by either law. Both cut or overshoot the corner (measured 0.27 m off it at worst by
+/// pure pursuit, 0.47 m by Stanley: the yaw rate lags what they ask, see docs/steering.md); the
+/// bound is a gross one, 2.5 lookaheads.
 #[test]
 fn a_course_is_followed_to_its_end() {
-    let mut c = skyhook_robust();
-    c.duration_s = 16.0;
-    c.course = Some(Course {
-        waypoints_m: vec![[0.0, 0.0], [3.0, 0.0], [3.0, 3.0]],
-        speed_m_s: 0.6,
-        localization: Localization::Truth,
-        ..Course::default()
-    });
-    let path = c.course.as_ref().unwrap().path().unwrap();
-    let mut r = VecRecorder::default();
-    let summary = run(c, &mut r).unwrap();
-    assert_eq!(summary.outcome, Outcome::Completed);
-    let done = r
-        .samples
-        .iter()
-        .find(|s| s.guidance.is_some_and(|g| g.done))
-        .expect("the course was not finished");
-    assert!(done.t_s < 15.0, "finished at {}", done.t_s);
-    // the run ends a second after the course, not at its duration
-    assert!(
-        (summary.sim_time_s - (done.t_s + 1.0)).abs() < 0.02,
-        "ended at {} s, the course at {} s",
-        summary.sim_time_s,
-        done.t_s
-    );
-    let end = r.samples.last().unwrap().position_m;
-    assert!((end.x - 3.0).hypot(end.y - 3.0) < 0.3, "ended at {end:?}");
-    let worst = r
-        .samples
-        .iter()
-        .map(|s| {
-            path.cross_track_m(wlv_kin::Vec2::new(s.position_m.x, s.position_m.y))
-                .abs()
-        })
-        .fold(0.0, f64::max);
-    assert!(worst < 1.0, "{worst} m off the course");
+    for law in [FollowLaw::PurePursuit, FollowLaw::Stanley] {
+        let mut c = skyhook_robust();
+        c.duration_s = 16.0;
+        c.course = Some(Course {
+            waypoints_m: vec![[0.0, 0.0], [3.0, 0.0], [3.0, 3.0]],
+            speed_m_s: 0.6,
+            localization: Localization::Truth,
+            law,
+            ..Course::default()
+        });
+        let path = c.course.as_ref().unwrap().path().unwrap();
+        let mut r = VecRecorder::default();
+        let summary = run(c, &mut r).unwrap();
+        assert_eq!(summary.outcome, Outcome::Completed, "{law:?}");
+        let done = r
+            .samples
+            .iter()
+            .find(|s| s.guidance.is_some_and(|g| g.done))
+            .expect("the course was not finished");
+        assert!(done.t_s < 15.0, "{law:?} finished at {}", done.t_s);
+        // the run ends a second after the course, not at its duration
+        assert!(
+            (summary.sim_time_s - (done.t_s + 1.0)).abs() < 0.02,
+            "ended at {} s, the course at {} s",
+            summary.sim_time_s,
+            done.t_s
+        );
+        let end = r.samples.last().unwrap().position_m;
+        assert!(
+            (end.x - 3.0).hypot(end.y - 3.0) < 0.3,
+            "{law:?} ended at {end:?}"
+        );
+        let worst = r
+            .samples
+            .iter()
+            .map(|s| {
+                path.cross_track_m(wlv_kin::Vec2::new(s.position_m.x, s.position_m.y))
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1.0, "{law:?}: {worst} m off the course");
+    }
 }
 
 /// The start pose turns the whole vehicle: its legs are where wlv-kin puts them, turned.

@@ -1,7 +1,7 @@
 //! The proof that the controller cannot panic: this image runs the whole controller (building
 //! it from parameter words, checking them, decoding a step's input words, the step, encoding
 //! its output) under the supervisor, and the guidance with its dead reckoning (a path from
-//! waypoints, pure pursuit, odometry) on inputs the compiler cannot see (volatile reads), and
+//! waypoints, pure pursuit or Stanley, odometry) on inputs the compiler cannot see (volatile reads), and
 //! its panic handler calls
 //! a function that exists nowhere. If any panic were reachable from that code (an index out of
 //! range, an `unwrap`, an overflow check, a division by zero in integers), the optimised,
@@ -13,7 +13,9 @@
 
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 use cortex_m_rt::entry;
-use wlv_ctrl::guidance::{Guidance, GuidanceParams, Odometry, Path, Pose2, MAX_WAYPOINTS};
+use wlv_ctrl::guidance::{
+    FollowLaw, Guidance, GuidanceParams, Odometry, Path, Pose2, MAX_WAYPOINTS,
+};
 use wlv_ctrl::trace::{
     decode_input, decode_params, encode_output, INPUT_WORDS, OUTPUT_WORDS, PARAM_WORDS,
 };
@@ -27,6 +29,8 @@ static mut OUTPUT: [u32; OUTPUT_WORDS] = [0; OUTPUT_WORDS];
 /// A course: waypoint count, closed flag, waypoints (x, y), guidance's speed and laps.
 static mut COURSE: (u32, u32, [[f32; 2]; MAX_WAYPOINTS], f32, u32) =
     (0, 0, [[0.0; 2]; MAX_WAYPOINTS], 0.0, 0);
+/// Guidance's law: 0 pure pursuit, otherwise Stanley.
+static mut LAW: u32 = 0;
 /// Guidance's asks.
 static mut GUIDED: (f32, f32, u32) = (0.0, 0.0, 0);
 /// The operator's request to the supervisor (0 none .. 4 reset), and its state.
@@ -49,9 +53,15 @@ fn main() -> ! {
     };
     // SAFETY: as above
     let (n, closed, points, speed, laps) = unsafe { read_volatile(addr_of!(COURSE)) };
+    // SAFETY: as above
+    let law = match unsafe { read_volatile(addr_of!(LAW)) } {
+        0 => FollowLaw::PurePursuit,
+        _ => FollowLaw::Stanley,
+    };
     let params = GuidanceParams {
         speed_m_s: speed,
         laps,
+        law,
         ..GuidanceParams::default()
     };
     let waypoints = points.get(..n as usize).unwrap_or(&[]);
