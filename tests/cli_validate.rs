@@ -355,6 +355,53 @@ const CASES: &[(&str, &str, &str)] = &[
         "terrain={kind=\"step\", x_m=1.0, height_m=0.05, edge_m=0.0}",
         "terrain.edge_m",
     ),
+    // the course
+    (
+        "course-figure-eight",
+        "course.speed_m_s=0",
+        "course.speed_m_s",
+    ),
+    ("course-figure-eight", "course.laps=0", "course.laps"),
+    (
+        "course-figure-eight",
+        "course.lookahead_min_m=0",
+        "course.lookahead_min_m",
+    ),
+    (
+        "course-figure-eight",
+        "course.max_yaw_rate_deg_s=0",
+        "course.max_yaw_rate_deg_s",
+    ),
+    (
+        "course-figure-eight",
+        "course.waypoints_m=[[0.0, 0.0]]",
+        "course.waypoints_m",
+    ),
+    (
+        "course-figure-eight",
+        "course.circle_radius_m=0.1",
+        "course.circle_radius_m",
+    ),
+    (
+        "course-figure-eight",
+        "course.stanley_gain_per_s=0",
+        "course.stanley_gain_per_s",
+    ),
+    (
+        "course-figure-eight",
+        "course.stanley_softening_m_s=0",
+        "course.stanley_softening_m_s",
+    ),
+    (
+        "course-figure-eight",
+        "course.stanley_heading_time_s=20",
+        "course.stanley_heading_time_s",
+    ),
+    (
+        "course-figure-eight",
+        "course.stanley_offset_m=-0.1",
+        "course.stanley_offset_m",
+    ),
 ];
 
 #[test]
