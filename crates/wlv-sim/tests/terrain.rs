@@ -431,3 +431,39 @@ fn a_bad_patch_is_named_by_its_index_and_field() {
         "{e}"
     );
 }
+
+/// Each range check of a patch, one out-of-range value at a time (the rest valid): refused,
+/// naming `terrain.patch[0].<field>`.
+#[test]
+fn every_patch_range_check_names_its_field() {
+    type Change = fn(&mut wlv_sim::Patch);
+    let cases: [(&str, Change); 14] = [
+        ("origin_m[0]", |p| p.origin_m[0] = f64::NAN),
+        ("origin_m[1]", |p| p.origin_m[1] = 2e4),
+        ("yaw_deg", |p| p.yaw_deg = 400.0),
+        ("width_m", |p| p.width_m = 0.0),
+        ("width_m", |p| p.width_m = 200.0),
+        ("along_m", |p| p.along_m = Some([1.0, 1.0])),
+        ("along_m", |p| p.along_m = Some([0.0, 2000.0])),
+        ("along_m", |p| p.along_m = Some([f64::NAN, 1.0])),
+        ("fade_m", |p| p.fade_m = -0.1),
+        // more than half the 1.2 m width
+        ("fade_m", |p| p.fade_m = 0.7),
+        ("fade_m", |p| p.fade_m = f64::INFINITY),
+        ("friction", |p| p.friction = Some(0.001)),
+        ("friction", |p| p.friction = Some(5.0)),
+        ("kind", |p| p.terrain = Terrain::Composite { patch: vec![] }),
+    ];
+    let base = patch(Terrain::terrain_2(0.0), [0.0, 0.0], 0.0);
+    let ground = |p: wlv_sim::Patch| Terrain::Composite { patch: vec![p] }.validate();
+    assert!(ground(base.clone()).is_ok());
+    for (field, change) in cases {
+        let mut p = base.clone();
+        change(&mut p);
+        let e = ground(p).expect_err(field).to_string();
+        assert!(
+            e.contains(&format!("terrain.patch[0].{field}")),
+            "{field}: {e}"
+        );
+    }
+}
