@@ -101,6 +101,7 @@
 
 mod error;
 pub mod experiment;
+mod mcap_bounds;
 pub mod output;
 pub mod pose;
 pub mod record;

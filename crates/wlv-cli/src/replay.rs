@@ -166,7 +166,15 @@ pub type IoRecord = (u64, [u32; INPUT_WORDS], Vec<u32>);
 /// The controller I/O records of a log, and the run's configuration.
 pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
     let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let summary = mcap::read::Summary::read(&bytes)
+    read_log_bytes(&bytes, path)
+}
+
+/// [`read_log`] of a log already in memory; `path` names it in the errors.
+pub fn read_log_bytes(bytes: &[u8], path: &Path) -> Result<(Vec<IoRecord>, String)> {
+    // before the mcap crate reads anything: it trusts the lengths a file states
+    crate::mcap_bounds::check(bytes)
+        .map_err(|e| anyhow!("{}: damaged MCAP: {e}", path.display()))?;
+    let summary = mcap::read::Summary::read(bytes)
         .map_err(|e| {
             anyhow!(
                 "{}: not a readable MCAP file ({e}); truncated?",
@@ -181,7 +189,7 @@ pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
         })?;
     let mut config = None;
     for idx in &summary.metadata_indexes {
-        let m = mcap::read::metadata(&bytes, idx)
+        let m = mcap::read::metadata(bytes, idx)
             .map_err(|e| anyhow!("{}: metadata: {e}", path.display()))?;
         if m.name == "wlv.run" {
             config = m.metadata.get("config_toml").cloned();
@@ -203,9 +211,8 @@ pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
             path.display()
         );
     }
-    check_chunk_sizes(&bytes).map_err(|e| anyhow!("{}: damaged MCAP: {e}", path.display()))?;
     let mut records = Vec::new();
-    for m in mcap::MessageStream::new(&bytes).map_err(|e| anyhow!("{}: {e}", path.display()))? {
+    for m in mcap::MessageStream::new(bytes).map_err(|e| anyhow!("{}: {e}", path.display()))? {
         let m = m.map_err(|e| anyhow!("{}: damaged message data: {e}", path.display()))?;
         if m.channel.topic != "/controller/io" {
             continue;
@@ -240,79 +247,6 @@ pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
         records.push((m.log_time, input, output));
     }
     Ok((records, config))
-}
-
-/// Walks the file's records as the reader does and checks every chunk before the mcap crate
-/// reads it: its stated uncompressed size within reason (1 GiB, 1000 times the file), its data
-/// decompressing to exactly that size, and its CRC. The crate's reader reserves whatever a
-/// damaged header or damaged compressed data claims, so one flipped bit would abort the process
-/// on allocation (found by tests/bad_input.rs).
-fn check_chunk_sizes(bytes: &[u8]) -> Result<()> {
-    const CHUNK: u8 = 0x06;
-    const FOOTER: u8 = 0x02;
-    let limit = (1u64 << 30).min(1000 * bytes.len() as u64);
-    let u64_at = |at: usize| -> Option<u64> {
-        Some(u64::from_le_bytes(bytes.get(at..at + 8)?.try_into().ok()?))
-    };
-    let u32_at = |at: usize| -> Option<u32> {
-        Some(u32::from_le_bytes(bytes.get(at..at + 4)?.try_into().ok()?))
-    };
-    let cut = |at: usize| anyhow!("the chunk at byte {at} is cut short");
-    // after the 8-byte magic: opcode (1 byte), length (u64), the record
-    let mut at = 8usize;
-    while let (Some(&op), Some(len)) = (bytes.get(at), u64_at(at + 1)) {
-        // the reader goes on past the data end (the summary section) up to the footer
-        if op == FOOTER {
-            return Ok(());
-        }
-        let body = at + 9;
-        let end = usize::try_from(len)
-            .ok()
-            .and_then(|l| body.checked_add(l))
-            .filter(|e| *e <= bytes.len())
-            .ok_or_else(|| anyhow!("a record at byte {at} runs past the end of the file"))?;
-        if op == CHUNK {
-            // start and end times (8 + 8), uncompressed size (8), CRC (4), compression
-            // (a string: u32 length), the records (u64 length)
-            let size = u64_at(body + 16).ok_or_else(|| cut(at))?;
-            if size > limit {
-                bail!("a chunk at byte {at} claims {size} bytes uncompressed");
-            }
-            let crc = u32_at(body + 24).ok_or_else(|| cut(at))?;
-            let name_len = u32_at(body + 28).ok_or_else(|| cut(at))? as usize;
-            let name_at = body + 32;
-            let name = bytes
-                .get(name_at..name_at.saturating_add(name_len))
-                .ok_or_else(|| cut(at))?;
-            let data_at = name_at + name_len;
-            let data_len = u64_at(data_at).ok_or_else(|| cut(at))?;
-            let data = usize::try_from(data_len)
-                .ok()
-                .and_then(|l| bytes.get(data_at + 8..(data_at + 8).checked_add(l)?))
-                .filter(|d| data_at + 8 + d.len() <= end)
-                .ok_or_else(|| cut(at))?;
-            let plain = match name {
-                b"" => data.to_vec(),
-                b"zstd" => zstd::bulk::decompress(data, size as usize)
-                    .map_err(|e| anyhow!("the chunk at byte {at} does not decompress: {e}"))?,
-                other => bail!(
-                    "the chunk at byte {at} uses compression {:?}, which wlv does not write",
-                    String::from_utf8_lossy(other)
-                ),
-            };
-            if plain.len() as u64 != size {
-                bail!(
-                    "the chunk at byte {at} decompresses to {} bytes, not its stated {size}",
-                    plain.len()
-                );
-            }
-            if crc != 0 && crc32fast::hash(&plain) != crc {
-                bail!("the chunk at byte {at} fails its CRC");
-            }
-        }
-        at = end;
-    }
-    Ok(())
 }
 
 /// A firmware trace file: the controller's parameters and the input records.
