@@ -122,7 +122,11 @@ fn damaged_or_foreign_logs_are_exit_2() {
     // no controller I/O recorded
     let o = wlv(&["replay", out.join("attitude.mcap").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("/controller/io"), "{}", text(&o));
+    assert!(
+        text(&o).contains("no /controller/io channel") && text(&o).contains("--log-controller-io"),
+        "{}",
+        text(&o)
+    );
     // truncated
     let bytes = std::fs::read(out.join("attitude.mcap")).unwrap();
     let cut = dir.path().join("cut.mcap");

@@ -439,6 +439,43 @@ mod tests {
     }
 
     #[test]
+    fn the_largest_difference_is_kept_with_its_first_step() {
+        let mut want = [0u32; OUTPUT_WORDS];
+        want[0] = 1f32.to_bits();
+        want[12] = 0b0110;
+        want[18] = 0.5f32.to_bits();
+        let mut c = Comparison::default();
+        // fl_hip_nm wanted 1.0: got 1.5, 3.0, 1.25, 3.0 (the largest, 2.0, first at step 1);
+        // torque_limited wanted 0b0110: got 0b0100 (bit 1 differs, by 2); fl_hip_over_s wanted
+        // 0.5 s: got 0.75 at step 2
+        for (step, hip) in [1.5f32, 3.0, 1.25, 3.0].into_iter().enumerate() {
+            let mut got = want;
+            got[0] = hip.to_bits();
+            got[12] = 0b0100;
+            if step == 2 {
+                got[18] = 0.75f32.to_bits();
+            }
+            c.add(&got, &want);
+        }
+        let d = c.diffs[0];
+        assert_eq!(
+            (d.steps, d.max_abs, d.at_step, d.at_max),
+            (4, 2.0, 1, (1.0, 3.0))
+        );
+        let flags = c.diffs[12];
+        assert_eq!((flags.bits, flags.max_abs, flags.at_step), (0b0010, 2.0, 0));
+        let t = c.table("test");
+        let over = t
+            .lines()
+            .find(|l| l.trim_start().starts_with("fl_hip_over_s"))
+            .unwrap();
+        assert!(
+            over.contains("0.2500 s") && over.contains("2: 0.5000 -> 0.7500"),
+            "{over}"
+        );
+    }
+
+    #[test]
     fn ulps_count_the_floats_between() {
         assert_eq!(ulps(1f32.to_bits(), 1f32.to_bits()), 0);
         assert_eq!(ulps(1f32.to_bits(), 1f32.to_bits() + 1), 1);

@@ -315,7 +315,95 @@ pub fn percentile(values: &mut [f64], q: f64) -> f64 {
 
 #[cfg(test)]
 mod tests {
-    use super::percentile;
+    use super::*;
+    use wlv_sim::Terrain;
+
+    /// Rows 0.1 s apart, every wheel at `x0 + 0.1 i` m.
+    fn driving(x0: f64, n: usize) -> Vec<TraceRow> {
+        (0..n)
+            .map(|i| TraceRow {
+                t_s: i as f64 * 0.1,
+                wheel_x_m: [x0 + i as f64 * 0.1; 4],
+                ..TraceRow::default()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_window_spans_the_wheels_crossing_of_the_feature() {
+        // terrain 2 from x = 1: the feature 1.0..3.0 m; wheels of radius 0.1 m
+        let ground = Terrain::terrain_2(1.0).build().unwrap();
+        assert_eq!(ground.feature_x_range(), Some((1.0, 3.0)));
+        let cfg = SimConfig::default();
+        assert_eq!(cfg.plant.geometry.wheel_radius_m, 0.1);
+        let rows = driving(0.05, 60);
+        let (from, to) = window(&rows, &cfg, &ground, &MetricsWindow::default());
+        // from the first wheel's front touching 1.0 (its centre at 0.95 m, 0.9 s) to the last
+        // wheel's back leaving 3.0 (its centre at 3.15 m, 3.1 s)
+        assert!(
+            (from - 0.9).abs() < 1e-9 && (to - 3.1).abs() < 1e-9,
+            "{from} {to}"
+        );
+        // explicit bounds win; the end never before the start
+        let w = MetricsWindow {
+            from_s: Some(2.0),
+            to_s: Some(1.0),
+            ..MetricsWindow::default()
+        };
+        assert_eq!(window(&rows, &cfg, &ground, &w), (2.0, 2.0));
+        // never past the feature: to the end of the run
+        let short = driving(0.05, 20);
+        assert!((window(&short, &cfg, &ground, &MetricsWindow::default()).1 - 1.9).abs() < 1e-9);
+        assert!(!terrain_crossed(&short, &ground) && terrain_crossed(&rows, &ground));
+    }
+
+    #[test]
+    fn on_flat_ground_the_window_starts_after_settling() {
+        let flat = Terrain::Flat {}.build().unwrap();
+        let cfg = SimConfig::default();
+        let rows = driving(0.0, 50);
+        let default = MetricsWindow::default();
+        assert_eq!(default.settle(), 1.0);
+        let (from, to) = window(&rows, &cfg, &flat, &default);
+        assert!(from == 1.0 && (to - 4.9).abs() < 1e-9, "{from} {to}");
+        let quick = MetricsWindow {
+            settle_s: Some(0.25),
+            ..MetricsWindow::default()
+        };
+        assert_eq!(quick.settle(), 0.25);
+        assert_eq!(window(&rows, &cfg, &flat, &quick).0, 0.25);
+        // a run shorter than the settling: the window is its end
+        let (from, to) = window(&driving(0.0, 5), &cfg, &flat, &default);
+        assert!((from - 0.4).abs() < 1e-9 && from == to);
+    }
+
+    #[test]
+    fn the_lift_offs_and_times_off_the_ground_come_from_the_events() {
+        let ground = Terrain::terrain_2(1.0).build().unwrap();
+        let mut events = EventTracker::default();
+        events.liftoffs = [1, 2, 0, 3];
+        events.airborne_s = [0.1, 0.5, 0.0, 0.2];
+        events.episode_s = [(0.0, 0.05), (0.01, 0.3), (0.0, 0.0), (0.0, 0.1)];
+        let m = metrics(
+            &driving(0.05, 60),
+            &SimConfig::default(),
+            &ground,
+            &MetricsWindow::default(),
+            &events,
+        );
+        assert_eq!(m.liftoffs, 6);
+        assert_eq!(m.max_airborne_s, 0.5);
+        assert_eq!(m.longest_liftoff_s, 0.3);
+        assert!(m.terrain_crossed);
+        let m = metrics(
+            &driving(0.05, 20),
+            &SimConfig::default(),
+            &ground,
+            &MetricsWindow::default(),
+            &events,
+        );
+        assert!(!m.terrain_crossed);
+    }
 
     #[test]
     fn the_nearest_rank_percentile_by_hand() {
