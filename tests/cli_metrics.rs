@@ -17,23 +17,37 @@ fn close(name: &str, got: f64, want: f64) {
 
 #[test]
 fn summary_metrics_match_the_csv() {
+    check_run("terrain-2", "attitude", &[]);
+}
+
+/// A set pitch that is not zero (the pitch test's 10 deg, here with the roll set too), so
+/// that the attitude errors are differences, not the attitude itself.
+#[test]
+fn the_attitude_errors_are_against_the_set_attitude() {
+    check_run(
+        "pitch-test",
+        "default",
+        &["setpoint.roll_deg=[[0.0, 0.0], [3.0, 5.0]]"],
+    );
+}
+
+fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m");
-    let o = wlv(&[
-        "run",
-        "terrain-2",
-        "--variant",
-        "attitude",
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let mut args = vec!["run", scenario, "--out", out.to_str().unwrap(), "--quiet"];
+    if variant != "default" {
+        args.extend(["--variant", variant]);
+    }
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    let o = wlv(&args);
     assert!(o.status.success(), "{}", text(&o));
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     let m = &summary["runs"][0]["metrics"];
     let get = |k: &str| m[k].as_f64().unwrap_or_else(|| panic!("no metric {k}"));
-    let mut r = csv::Reader::from_path(out.join("attitude.csv")).unwrap();
+    let mut r = csv::Reader::from_path(out.join(format!("{variant}.csv"))).unwrap();
     let header: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
     let col: HashMap<&str, usize> = header
         .iter()
@@ -45,7 +59,7 @@ fn summary_metrics_match_the_csv() {
         .map(|rec| rec.unwrap().iter().map(|v| v.parse().unwrap()).collect())
         .collect();
     let (from, to) = (get("window_from_s"), get("window_to_s"));
-    assert!(to > from + 5.0, "the window spans the waves: {from}..{to}");
+    assert!(to > from + 5.0, "the window spans the run: {from}..{to}");
     let inside: Vec<&Vec<f64>> = rows
         .iter()
         .filter(|row| row[col["t_s"]] >= from - 1e-9 && row[col["t_s"]] <= to + 1e-9)
@@ -73,6 +87,16 @@ fn summary_metrics_match_the_csv() {
         r_lo.abs().max(r_hi.abs()),
     );
     close("roll_ptp_deg", get("roll_ptp_deg"), r_hi - r_lo);
+    for (axis, metric) in [
+        ("pitch", "max_pitch_error_deg"),
+        ("roll", "max_roll_error_deg"),
+    ] {
+        let worst = inside
+            .iter()
+            .map(|r| (v(r, &format!("{axis}_deg")) - v(r, &format!("desired_{axis}_deg"))).abs())
+            .fold(0.0, f64::max);
+        close(metric, get(metric), worst);
+    }
     let (z_lo, z_hi) = range("z_m");
     close("height_range_m", get("height_range_m"), z_hi - z_lo);
     let z0 = v(inside[0], "z_m");
