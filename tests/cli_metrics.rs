@@ -119,6 +119,38 @@ fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
         close(p999, get(p999), all[rank - 1]);
         assert!(get(p999) <= get(metric));
     }
+    // the motors' ratings (joints 150 N m peak, 50 continuous; wheels 27 and 9), each row one
+    // log period
+    let period = v(inside[1], "t_s") - v(inside[0], "t_s");
+    let rows_where = |pass: &dyn Fn(f64, f64, f64) -> bool| {
+        inside
+            .iter()
+            .filter(|r| {
+                ["fl", "fr", "rl", "rr"].iter().any(|l| {
+                    ["hip", "knee", "wheel"].iter().any(|j| {
+                        let t = v(r, &format!("{l}_{j}_torque_nm")).abs();
+                        let (peak, cont) = if *j == "wheel" {
+                            (27.0, 9.0)
+                        } else {
+                            (150.0, 50.0)
+                        };
+                        pass(t, peak, cont)
+                    })
+                })
+            })
+            .count() as f64
+            * period
+    };
+    close(
+        "time_over_continuous_torque_s",
+        get("time_over_continuous_torque_s"),
+        rows_where(&|t, _, cont| t > cont),
+    );
+    close(
+        "time_at_peak_torque_s",
+        get("time_at_peak_torque_s"),
+        rows_where(&|t, peak, _| t >= peak * (1.0 - 1e-6)),
+    );
     let (first, last) = (inside[0], inside[inside.len() - 1]);
     close(
         "mean_speed_mps",
