@@ -99,6 +99,8 @@ fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
     }
     let (z_lo, z_hi) = range("z_m");
     close("height_range_m", get("height_range_m"), z_hi - z_lo);
+    let mean_z = inside.iter().map(|r| v(r, "z_m")).sum::<f64>() / inside.len() as f64;
+    close("mean_height_m", get("mean_height_m"), mean_z);
     let z0 = v(inside[0], "z_m");
     close("height_rise_m", get("height_rise_m"), (z_hi - z0).max(0.0));
     for (joint, metric, p999) in [
