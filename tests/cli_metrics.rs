@@ -160,3 +160,152 @@ fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
         (v(last, "x_m") - v(first, "x_m")) / (v(last, "t_s") - v(first, "t_s")),
     );
 }
+
+/// The course metrics (path errors, yaw-rate error, lateral acceleration, the time guidance
+/// finished, odometry's drift at the end) recomputed from the run's `/guidance` messages (the
+/// true and the estimated pose, the yaw rate and its set point, every sample) and the course's
+/// waypoints as the scenario file gives them, by brute force over the segments.
+#[test]
+fn the_course_metrics_match_the_log() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let o = wlv(&[
+        "run",
+        "course-figure-eight",
+        "--variant",
+        "skyhook-robust",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    let m = &summary["runs"][0]["metrics"];
+    let get = |k: &str| m[k].as_f64().unwrap_or_else(|| panic!("no metric {k}"));
+    let scenario: toml::Table = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenarios/course-figure-eight.toml"),
+    )
+    .unwrap()
+    .parse()
+    .unwrap();
+    let waypoints: Vec<[f64; 2]> = scenario["course"]["waypoints_m"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            let p = p.as_array().unwrap();
+            [p[0].as_float().unwrap(), p[1].as_float().unwrap()]
+        })
+        .collect();
+    assert_eq!(scenario["course"]["closed"].as_bool(), Some(true));
+
+    let bytes = std::fs::read(out.join("skyhook-robust.mcap")).unwrap();
+    let guidance: Vec<(f64, serde_json::Value)> = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(Result::unwrap)
+        .filter(|msg| msg.channel.topic == "/guidance")
+        .map(|msg| {
+            (
+                msg.log_time as f64 * 1e-9,
+                serde_json::from_slice(&msg.data).unwrap(),
+            )
+        })
+        .collect();
+    assert!(guidance.len() > 1000, "{} messages", guidance.len());
+    let f = |g: &serde_json::Value, k: &str| g[k].as_f64().unwrap_or_else(|| panic!("no {k}"));
+    let (from, to) = (get("window_from_s"), get("window_to_s"));
+    let inside: Vec<&serde_json::Value> = guidance
+        .iter()
+        .filter(|(t, _)| *t >= from - 1e-9 && *t <= to + 1e-9)
+        .map(|(_, g)| g)
+        .collect();
+    assert!(
+        inside.len() > 1000,
+        "{} samples in the window",
+        inside.len()
+    );
+    let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt();
+
+    let distance: Vec<f64> = inside
+        .iter()
+        .map(|g| distance_to_closed(&waypoints, [f(g, "x_m"), f(g, "y_m")]))
+        .collect();
+    // the course's own projection and this brute force agree to rounding
+    let near = |name: &str, got: f64, want: f64| {
+        assert!(
+            (got - want).abs() < 1e-9,
+            "{name}: summary.json {got} vs recomputed {want}"
+        );
+    };
+    near("path_rms_error_m", get("path_rms_error_m"), rms(&distance));
+    near(
+        "path_max_error_m",
+        get("path_max_error_m"),
+        distance.iter().copied().fold(0.0, f64::max),
+    );
+    // guidance asks for a yaw rate until it is done (the window runs on a second past that)
+    let steering: Vec<&serde_json::Value> = inside
+        .iter()
+        .copied()
+        .filter(|g| !g["done"].as_bool().unwrap())
+        .collect();
+    assert!(
+        steering.len() + 50 < inside.len(),
+        "the window goes past the course's end"
+    );
+    let yaw_errors: Vec<f64> = steering
+        .iter()
+        .map(|g| f(g, "yaw_rate_deg_s") - f(g, "yaw_rate_set_deg_s"))
+        .collect();
+    close(
+        "yaw_rate_rms_error_deg_s",
+        get("yaw_rate_rms_error_deg_s"),
+        rms(&yaw_errors),
+    );
+    let lateral = steering
+        .iter()
+        .map(|g| (f(g, "speed_m_s") * f(g, "yaw_rate_deg_s").to_radians()).abs())
+        .fold(0.0, f64::max);
+    close(
+        "max_lateral_accel_m_s2",
+        get("max_lateral_accel_m_s2"),
+        lateral,
+    );
+    // the lateral acceleration of 3 m loops at 1 m/s, with the yaw loop's wobble on it
+    assert!((0.2..1.5).contains(&lateral), "{lateral} m/s^2");
+    let done = guidance
+        .iter()
+        .find(|(_, g)| g["done"].as_bool().unwrap())
+        .map(|(t, _)| *t)
+        .expect("guidance finishes the figure eight in 45 s");
+    close("course_time_s", get("course_time_s"), done);
+    let (_, last) = guidance.last().unwrap();
+    let heading =
+        (f(last, "estimated_yaw_deg") - f(last, "yaw_deg") + 180.0).rem_euclid(360.0) - 180.0;
+    close("heading_drift_deg", get("heading_drift_deg"), heading);
+    close(
+        "position_drift_m",
+        get("position_drift_m"),
+        (f(last, "estimated_x_m") - f(last, "x_m"))
+            .hypot(f(last, "estimated_y_m") - f(last, "y_m")),
+    );
+    assert!(
+        get("position_drift_m") > 0.0,
+        "odometry drifts, however little"
+    );
+}
+
+/// Distance from a point to the closed polyline through `w`.
+fn distance_to_closed(w: &[[f64; 2]], p: [f64; 2]) -> f64 {
+    (0..w.len())
+        .map(|i| {
+            let (a, b) = (w[i], w[(i + 1) % w.len()]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let s =
+                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+            (p[0] - a[0] - s * dx).hypot(p[1] - a[1] - s * dy)
+        })
+        .fold(f64::MAX, f64::min)
+}
