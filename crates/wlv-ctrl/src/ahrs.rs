@@ -181,6 +181,128 @@ mod tests {
         }
     }
 
+    /// The rotation matrix of a unit quaternion (w, x, y, z), world from body.
+    fn matrix_of(q: [f64; 4]) -> [[f64; 3]; 3] {
+        let [w, x, y, z] = q;
+        [
+            [
+                1.0 - 2.0 * (y * y + z * z),
+                2.0 * (x * y - w * z),
+                2.0 * (x * z + w * y),
+            ],
+            [
+                2.0 * (x * y + w * z),
+                1.0 - 2.0 * (x * x + z * z),
+                2.0 * (y * z - w * x),
+            ],
+            [
+                2.0 * (x * z - w * y),
+                2.0 * (y * z + w * x),
+                1.0 - 2.0 * (x * x + y * y),
+            ],
+        ]
+    }
+
+    fn attitudes() -> impl Iterator<Item = Attitude<f64>> {
+        let angles = [-2.9, -1.2, -0.3, 0.0, 0.4, 1.1, 3.0];
+        let pitches = [-1.4, -0.6, -0.1, 0.0, 0.2, 0.7, 1.5];
+        angles.into_iter().flat_map(move |r| {
+            pitches
+                .into_iter()
+                .flat_map(move |p| angles.into_iter().map(move |y| Attitude::new(r, p, y)))
+        })
+    }
+
+    /// The quaternion of an attitude turns vectors as wlv-kin's rotation matrix of the same
+    /// roll, pitch and yaw does, and the attitude read back from it is the one it was made
+    /// from (yaw included, though the AHRS's own start has yaw 0).
+    #[test]
+    fn the_quaternion_and_the_attitude_agree_both_ways() {
+        for a in attitudes() {
+            let q = AhrsState::from_attitude(a);
+            let norm = q.iter().map(|c| c * c).sum::<f64>();
+            assert!((norm - 1.0).abs() < 1e-12, "{a:?}: |q|^2 = {norm}");
+            let want = a.world_from_body().m;
+            let got = matrix_of(q);
+            for (gr, wr) in got.iter().zip(&want) {
+                for (g, w) in gr.iter().zip(wr) {
+                    assert!((g - w).abs() < 1e-12, "{a:?}: {got:?} vs {want:?}");
+                }
+            }
+            let back = AhrsState {
+                q,
+                ..AhrsState::default()
+            }
+            .attitude();
+            let wrap = |d: f64| {
+                (d + core::f64::consts::PI).rem_euclid(core::f64::consts::TAU)
+                    - core::f64::consts::PI
+            };
+            for (got, want) in [
+                (back.roll_rad, a.roll_rad),
+                (back.pitch_rad, a.pitch_rad),
+                (back.yaw_rad, a.yaw_rad),
+            ] {
+                assert!(wrap(got - want).abs() < 1e-9, "{a:?} came back as {back:?}");
+            }
+        }
+    }
+
+    /// A constant body rate about a fixed axis, integrated with the accelerometer's gains off:
+    /// the quaternion of the rotation by |omega| t about that axis.
+    #[test]
+    fn the_gyro_is_integrated_about_every_axis() {
+        let gains = AhrsGains::<f64> {
+            kp: 0.0,
+            ki: 0.0,
+            ..AhrsGains::default()
+        };
+        let omega = Vec3::new(0.3, -0.5, 0.7);
+        let rate = (omega.x * omega.x + omega.y * omega.y + omega.z * omega.z).sqrt();
+        let mut st = AhrsState::default();
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
+        let (dt, n) = (1e-4, 20_000);
+        for _ in 0..n {
+            gains.update(&mut st, &imu(Attitude::default(), omega), dt);
+        }
+        let angle = rate * dt * f64::from(n);
+        let (s, c) = (angle / 2.0).sin_cos();
+        let want = [
+            c,
+            s * omega.x / rate,
+            s * omega.y / rate,
+            s * omega.z / rate,
+        ];
+        for (g, w) in st.q.iter().zip(want) {
+            assert!((g - w).abs() < 1e-6, "{:?} vs {want:?}", st.q);
+        }
+    }
+
+    #[test]
+    fn every_gain_out_of_range_is_named() {
+        let ok = AhrsGains::<f64>::default();
+        assert_eq!(ok.validate(), Ok(()));
+        let edges = AhrsGains::<f64> {
+            kp: 0.0,
+            ki: 0.0,
+            gate: 1.0,
+        };
+        assert_eq!(edges.validate(), Ok(()), "the closed ends are allowed");
+        for (bad, field) in [
+            (AhrsGains { kp: -0.1, ..ok }, "ahrs.kp"),
+            (AhrsGains { kp: f64::NAN, ..ok }, "ahrs.kp"),
+            (AhrsGains { ki: -1e-3, ..ok }, "ahrs.ki"),
+            (AhrsGains { gate: 0.0, ..ok }, "ahrs.gate"),
+            (AhrsGains { gate: 1.001, ..ok }, "ahrs.gate"),
+            (AhrsGains { gate: -0.5, ..ok }, "ahrs.gate"),
+        ] {
+            match bad.validate() {
+                Err(crate::ParamError::Invalid { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{bad:?}: {other:?}"),
+            }
+        }
+    }
+
     #[test]
     fn it_starts_from_the_accelerometer_and_holds_a_still_tilt() {
         let gains = AhrsGains::<f64>::default();
