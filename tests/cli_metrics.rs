@@ -31,6 +31,13 @@ fn the_attitude_errors_are_against_the_set_attitude() {
     );
 }
 
+/// A course that the tuned attitude loops drive with the wheels at their peak at times when
+/// no joint is (so the wheels' own rating is what counts them), while turning.
+#[test]
+fn the_metrics_of_a_turning_run_match_its_csv() {
+    check_run("course-figure-eight", "attitude-tuned", &[]);
+}
+
 fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m");
