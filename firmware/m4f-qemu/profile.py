@@ -3,7 +3,7 @@
 
     WLV_TRACE=$PWD/trace.bin cargo build --release --bin wlv-m4f-qemu
     python3 profile.py target/thumbv7em-none-eabihf/release/wlv-m4f-qemu STEPS [> profile.txt]
-    FOCUS=sincosf_fast python3 profile.py ELF STEPS   # also: who calls it (inlined chain)
+    FOCUS=sincosf_fast,clamp_to python3 profile.py ELF STEPS   # also: who calls them (inlined chain)
 
 Runs the ELF with QEMU's -d in_asm,exec,nochain, counts each translated block's executions
 (only while inside `control_step`, from its entry until the replay loop runs again) times its
@@ -88,8 +88,8 @@ for name, n in tot.most_common(40):
     print(f"{n/steps:8.1f}  {name[:150]}")
 
 import os
-focus = os.environ.get("FOCUS")
-if focus:
+for focus in filter(None, os.environ.get("FOCUS", "").split(",")):
+    print(f"-- {focus}, by caller:")
     pairs = collections.Counter()
     for a, n in per_addr.items():
         c = chains.get(a, [])

@@ -278,6 +278,129 @@ mod tests {
         }
     }
 
+    /// The Hamilton product p q of quaternions (w, x, y, z).
+    fn product(p: [f64; 4], q: [f64; 4]) -> [f64; 4] {
+        let [a, b, c, d] = p;
+        let [e, f, g, h] = q;
+        [
+            a * e - b * f - c * g - d * h,
+            a * f + b * e + c * h - d * g,
+            a * g - b * h + c * e + d * f,
+            a * h + b * g - c * f + d * e,
+        ]
+    }
+
+    /// One step written out another way: the estimated up in the body frame is the third row
+    /// of the estimate's rotation matrix, the correction the cross product of the measured and
+    /// the estimated up (used only inside the gate), the quaternion advanced by the product
+    /// with (1, omega dt / 2) and normalised.
+    #[test]
+    fn one_step_is_the_filter_written_out() {
+        let gains = AhrsGains::<f64> {
+            kp: 0.7,
+            ki: 0.3,
+            gate: 0.1,
+        };
+        let g = crate::GRAVITY_M_S2;
+        let dt = 0.01;
+        for (start, accel, gyro, used) in [
+            // the accelerometer 5 % over 1 g (inside the gate), leaning another way
+            (
+                Attitude::new(0.2, -0.1, 0.4),
+                Vec3::new(-1.1, 0.9, 1.05 * g),
+                Vec3::new(0.3, -0.2, 0.5),
+                true,
+            ),
+            // 9 % under
+            (
+                Attitude::new(-0.3, 0.25, -1.0),
+                Vec3::new(0.8, -2.0, 0.91 * g),
+                Vec3::new(-0.1, 0.4, 0.0),
+                true,
+            ),
+            // 15 % over and 12 % under: not used
+            (
+                Attitude::new(0.1, 0.1, 0.1),
+                Vec3::new(0.0, 0.0, 1.15 * g),
+                Vec3::new(0.2, 0.0, -0.3),
+                false,
+            ),
+            (
+                Attitude::new(0.1, 0.1, 0.1),
+                Vec3::new(0.5, 0.5, 0.88 * g),
+                Vec3::new(0.2, 0.0, -0.3),
+                false,
+            ),
+        ] {
+            let integral = Vec3::new(0.01, -0.02, 0.03);
+            let q0 = AhrsState::from_attitude(start);
+            let mut st = AhrsState { q: q0, integral };
+            let reading = Imu {
+                angular_velocity_rad_s: gyro,
+                linear_acceleration_m_s2: accel,
+                ..Imu::default()
+            };
+            gains.update(&mut st, &reading, dt);
+
+            let up = matrix_of(q0)[2];
+            let n = (accel.x * accel.x + accel.y * accel.y + accel.z * accel.z).sqrt();
+            let m = [accel.x / n, accel.y / n, accel.z / n];
+            let e = if used {
+                [
+                    m[1] * up[2] - m[2] * up[1],
+                    m[2] * up[0] - m[0] * up[2],
+                    m[0] * up[1] - m[1] * up[0],
+                ]
+            } else {
+                [0.0; 3]
+            };
+            let i1 = [
+                integral.x + gains.ki * e[0] * dt,
+                integral.y + gains.ki * e[1] * dt,
+                integral.z + gains.ki * e[2] * dt,
+            ];
+            let w = [
+                gyro.x + gains.kp * e[0] + i1[0],
+                gyro.y + gains.kp * e[1] + i1[1],
+                gyro.z + gains.kp * e[2] + i1[2],
+            ];
+            let h = dt / 2.0;
+            let q1 = product(q0, [1.0, w[0] * h, w[1] * h, w[2] * h]);
+            let len = q1.iter().map(|c| c * c).sum::<f64>().sqrt();
+            for (got, want) in st.q.iter().zip(q1.map(|c| c / len)) {
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "{start:?}: {:?} vs {q1:?}",
+                    st.q
+                );
+            }
+            for (got, want) in [st.integral.x, st.integral.y, st.integral.z].iter().zip(i1) {
+                assert!((got - want).abs() < 1e-15, "{start:?}: {:?}", st.integral);
+            }
+        }
+    }
+
+    /// A step whose quaternion overflows (a gyro reading near f64's largest value) is not
+    /// taken: the last estimate stays, finite.
+    #[test]
+    fn a_step_that_overflows_keeps_the_last_estimate() {
+        let gains = AhrsGains::<f64>::default();
+        let mut st = AhrsState::default();
+        gains.update(
+            &mut st,
+            &imu(Attitude::new(0.1, 0.0, 0.0), Vec3::zero()),
+            0.001,
+        );
+        let before = st.q;
+        let huge = Vec3::new(f64::MAX, f64::MAX, f64::MAX);
+        let a = gains.update(&mut st, &imu(Attitude::new(0.1, 0.0, 0.0), huge), 0.5);
+        assert_eq!(st.q, before);
+        assert!(
+            a.roll_rad.is_finite() && (a.roll_rad - 0.1).abs() < 1e-9,
+            "{a:?}"
+        );
+    }
+
     #[test]
     fn every_gain_out_of_range_is_named() {
         let ok = AhrsGains::<f64>::default();
