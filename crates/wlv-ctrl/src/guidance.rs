@@ -831,6 +831,40 @@ mod tests {
         assert!((p.cross_track_m(Vec2::new(2.0, -0.25)) + 0.25).abs() < 1e-12);
     }
 
+    /// The accessors, and the direction at every vertex: an open path's ends take their one
+    /// segment's, the others (and every vertex of a closed path) bisect their two segments.
+    #[test]
+    fn counts_and_directions_at_the_vertices() {
+        let (open, closed) = (square(false), square(true));
+        assert_eq!(
+            (open.len(), open.is_empty(), open.is_closed()),
+            (4, false, false)
+        );
+        assert_eq!(
+            (closed.len(), closed.is_closed(), closed.segments()),
+            (4, true, 4)
+        );
+        assert_eq!(open.segments(), 3);
+        let h = core::f64::consts::FRAC_1_SQRT_2;
+        for (path, i, want) in [
+            (&open, 0, [1.0, 0.0]),
+            (&open, 1, [h, h]),
+            (&open, 2, [-h, h]),
+            (&open, 3, [-1.0, 0.0]),
+            (&closed, 0, [h, -h]),
+            (&closed, 3, [-h, -h]),
+            // modulo the count
+            (&closed, 5, [h, h]),
+        ] {
+            let t = path.tangent_at(i);
+            assert!(
+                (t.x - want[0]).abs() < 1e-12 && (t.y - want[1]).abs() < 1e-12,
+                "closed {}: vertex {i}: {t:?}",
+                path.is_closed()
+            );
+        }
+    }
+
     /// Drives a unicycle exactly as guidance asks.
     fn drive(g: &mut Guidance<f64>, mut pose: Pose2<f64>, steps: usize) -> (Pose2<f64>, f64) {
         let dt = 0.01;
