@@ -863,6 +863,9 @@ mod tests {
                 path.is_closed()
             );
         }
+        // a path that doubles back has no direction at the reversal: zero, not NaN
+        let back = Path::new(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0]], false).unwrap();
+        assert_eq!(back.tangent_at(1), Vec2::new(0.0, 0.0));
     }
 
     /// Drives a unicycle exactly as guidance asks.
