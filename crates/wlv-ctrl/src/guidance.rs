@@ -738,8 +738,9 @@ impl<T: Real> Odometry<T> {
     }
 
     /// The body's forward speed from the legs' encoders and the gyro, m/s: per wheel
-    /// `r (wheel + hip + knee + pitch rate) - (its centre's speed relative to the body)`, the
-    /// mean over the four (the left and right differences of a turn cancel).
+    /// `r (wheel + hip + knee + pitch rate) - (its centre's speed relative to the body)`
+    /// (the legs' flexing, and the pitch rate times the centre's height), the mean over the
+    /// four (the left and right differences of a turn cancel).
     pub fn forward_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
         let links = g.links();
         let w_y = s.imu.angular_velocity_rad_s.y;
@@ -750,9 +751,11 @@ impl<T: Real> Odometry<T> {
             let spin = l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + w_y;
             let q = JointAngles::new(l.hip_rad, l.knee_rad);
             let rel = links.wheel_velocity_in_hip(q, JointAngles::new(l.hip_rad_s, l.knee_rad_s));
-            // the wheel centre's height below the body origin turns the pitch rate into speed
+            // the wheel centre's height below the body origin turns the pitch rate into speed:
+            // pitching nose down (+y) swings a centre below the body (z < 0) backwards at
+            // w_y z, which the wheel's spin sees and the body does not
             let centre = g.wheel_in_body(*leg, q);
-            sum += g.wheel_radius_m * spin - rel.x + w_y * centre.z;
+            sum += g.wheel_radius_m * spin - rel.x - w_y * centre.z;
         }
         sum / T::from_f64(4.0)
     }
@@ -866,6 +869,106 @@ mod tests {
         // a path that doubles back has no direction at the reversal: zero, not NaN
         let back = Path::new(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0]], false).unwrap();
         assert_eq!(back.tangent_at(1), Vec2::new(0.0, 0.0));
+    }
+
+    /// The sensor readings of a body moving forward at `v` while pitching at `pitch_rate`, its
+    /// legs flexing at `rates`, every wheel rolling on flat ground without slipping: each
+    /// wheel's spin over the ground is its centre's forward speed in the world over the radius,
+    /// the centre's speed found by differencing the forward kinematics of the posed body.
+    fn rolling(
+        g: &VehicleGeometry<f64>,
+        v: f64,
+        pitch_rate: f64,
+        rates: JointAngles<f64>,
+    ) -> Sensors<f64> {
+        let q0 = LegId::ALL.map(|leg| g.default_angles(leg));
+        let centre_x = |leg: LegId, q: JointAngles<f64>, t: f64| {
+            let r = wlv_kin::Attitude::new(0.0, pitch_rate * t, 0.0).world_from_body();
+            let q = JointAngles::new(
+                q.hip_rad + rates.hip_rad * t,
+                q.knee_rad + rates.knee_rad * t,
+            );
+            v * t + (r * g.wheel_in_body(leg, q)).x
+        };
+        let h = 1e-6;
+        let mut s = Sensors::<f64> {
+            dt_s: 0.001,
+            ..Sensors::default()
+        };
+        s.imu.angular_velocity_rad_s.y = pitch_rate;
+        for ((l, leg), q) in s.legs.iter_mut().zip(LegId::ALL).zip(q0) {
+            let speed = (centre_x(leg, q, h) - centre_x(leg, q, -h)) / (2.0 * h);
+            // the spin over the ground is the sum of the rates down the chain (all about y)
+            let spin = speed / g.wheel_radius_m;
+            *l = crate::LegSensors {
+                hip_rad: q.hip_rad,
+                hip_rad_s: rates.hip_rad,
+                knee_rad: q.knee_rad,
+                knee_rad_s: rates.knee_rad,
+                wheel_rad_s: spin - rates.hip_rad - rates.knee_rad - pitch_rate,
+            };
+        }
+        s
+    }
+
+    #[test]
+    fn odometry_reads_the_body_speed_from_rolling_wheels() {
+        let g = VehicleGeometry::<f64>::default();
+        for (v, pitch_rate, rates) in [
+            (0.8, 0.0, JointAngles::new(0.0, 0.0)),
+            (0.8, 0.0, JointAngles::new(0.4, -0.7)),
+            (-0.5, 0.3, JointAngles::new(0.0, 0.0)),
+            (1.2, -0.6, JointAngles::new(-0.3, 0.5)),
+        ] {
+            let s = rolling(&g, v, pitch_rate, rates);
+            let got = Odometry::forward_speed(&g, &s);
+            assert!(
+                (got - v).abs() < 1e-6,
+                "v {v}, pitch rate {pitch_rate}: {got}"
+            );
+        }
+    }
+
+    /// Dead reckoning along a circle: a forward speed and a yaw rate held give the arc, the
+    /// midpoint rule exact for it; the distance is the arc's length.
+    #[test]
+    fn odometry_integrates_an_arc() {
+        let g = VehicleGeometry::<f64>::default();
+        let (v, yaw_rate) = (0.8, 0.4);
+        let mut s = rolling(&g, v, 0.0, JointAngles::new(0.0, 0.0));
+        s.imu.angular_velocity_rad_s.z = yaw_rate;
+        let start = Pose2 {
+            x_m: 1.0,
+            y_m: -2.0,
+            yaw_rad: 0.3,
+        };
+        let mut odo = Odometry::new(start);
+        let n = 2000;
+        for _ in 0..n {
+            odo.update(&g, &s);
+        }
+        let t = f64::from(n) * s.dt_s;
+        let radius = v / yaw_rate;
+        let yaw = start.yaw_rad + yaw_rate * t;
+        let want_x = start.x_m + radius * (yaw.sin() - start.yaw_rad.sin());
+        let want_y = start.y_m - radius * (yaw.cos() - start.yaw_rad.cos());
+        let p = odo.pose;
+        assert!((p.yaw_rad - yaw).abs() < 1e-9, "{p:?}");
+        assert!(
+            (p.x_m - want_x).abs() < 1e-6 && (p.y_m - want_y).abs() < 1e-6,
+            "{p:?}"
+        );
+        assert!((odo.distance_m - v * t).abs() < 1e-6 && (odo.speed_m_s - v).abs() < 1e-6);
+        // nose down by 0.2 rad: the horizontal part of the speed
+        s.imu.attitude.pitch_rad = 0.2;
+        let before = odo.pose;
+        odo.update(&g, &s);
+        let step = (odo.pose.x_m - before.x_m).hypot(odo.pose.y_m - before.y_m);
+        assert!((step - v * 0.2f64.cos() * s.dt_s).abs() < 1e-9, "{step}");
+        // a reading it cannot use leaves the pose where it was
+        s.dt_s = 0.0;
+        let before = odo.pose;
+        assert_eq!(odo.update(&g, &s), before);
     }
 
     /// Drives a unicycle exactly as guidance asks.
