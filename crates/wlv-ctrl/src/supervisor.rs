@@ -768,5 +768,478 @@ mod tests {
     fn the_median_of_four_is_the_middle_pair() {
         assert_eq!(median4([4.0, 1.0, 3.0, 2.0]), 2.5);
         assert_eq!(median4([10.0, 10.0, 10.0, 90.0]), 10.0);
+        // every order of 1, 2, 3, 4
+        let v = [1.0, 2.0, 3.0, 4.0];
+        for a in 0..4 {
+            for b in 0..4 {
+                for c in 0..4 {
+                    for d in 0..4 {
+                        if [a, b, c, d].iter().fold(0u8, |m, &i| m | 1 << i) != 15 {
+                            continue;
+                        }
+                        assert_eq!(median4([v[a], v[b], v[c], v[d]]), 2.5, "{a}{b}{c}{d}");
+                    }
+                }
+            }
+        }
+    }
+
+    /// A supervisor driving (the stand-up ramp skipped), with the controller it watches.
+    fn driving(p: SupervisorParams<f64>) -> (Supervisor<f64>, Controller<f64>, Sensors<f64>) {
+        let (c, s, _) = standing();
+        let mut sup = Supervisor::new(p);
+        sup.enter(SupervisorState::Drive);
+        (sup, c, s)
+    }
+
+    #[test]
+    fn every_parameter_out_of_range_is_named() {
+        let ok = SupervisorParams::<f64>::default();
+        assert_eq!(ok.validate(), Ok(()));
+        let edges = SupervisorParams::<f64> {
+            blend_s: 0.0,
+            joint_damping_nm_s_per_rad: 0.0,
+            wheel_damping_nm_s_per_rad: 0.0,
+            overload_stop_s: ok.overload_derate_s,
+            derate_factor: 1.0,
+            ..ok
+        };
+        assert_eq!(edges.validate(), Ok(()), "the closed ends are allowed");
+        let field = |bad: SupervisorParams<f64>| match bad.validate() {
+            Err(crate::ParamError::Invalid { field, .. }) => field,
+            other => panic!("{bad:?}: {other:?}"),
+        };
+        for (bad, name) in [
+            (
+                SupervisorParams {
+                    stand_up_s: 0.0,
+                    ..ok
+                },
+                "stand_up_s",
+            ),
+            (
+                SupervisorParams {
+                    sit_down_s: -1.0,
+                    ..ok
+                },
+                "sit_down_s",
+            ),
+            (
+                SupervisorParams {
+                    max_tilt_rad: 0.0,
+                    ..ok
+                },
+                "max_tilt_rad",
+            ),
+            (
+                SupervisorParams {
+                    collapse_m: f64::NAN,
+                    ..ok
+                },
+                "collapse_m",
+            ),
+            (
+                SupervisorParams {
+                    max_wheel_step_nm: 0.0,
+                    ..ok
+                },
+                "max_wheel_step_nm",
+            ),
+            (
+                SupervisorParams {
+                    blend_s: -0.1,
+                    ..ok
+                },
+                "blend_s",
+            ),
+            (
+                SupervisorParams {
+                    wheel_damping_nm_s_per_rad: -1.0,
+                    ..ok
+                },
+                "wheel_damping_nm_s_per_rad",
+            ),
+            (
+                SupervisorParams {
+                    overload_stop_s: 9.9,
+                    ..ok
+                },
+                "overload_stop_s",
+            ),
+            (
+                SupervisorParams {
+                    derate_factor: 0.0,
+                    ..ok
+                },
+                "derate_factor",
+            ),
+            (
+                SupervisorParams {
+                    derate_factor: 1.01,
+                    ..ok
+                },
+                "derate_factor",
+            ),
+        ] {
+            assert_eq!(field(bad).strip_prefix("supervisor.params."), Some(name));
+        }
+    }
+
+    #[test]
+    fn requests_move_between_the_states_they_name_and_no_others() {
+        use SupervisorState as S;
+        let (mut c, s, sp) = standing();
+        let mut sup = Supervisor::new(SupervisorParams::default());
+        let mut go = |sup: &mut Supervisor<f64>, r| sup.step(&mut c, &s, &sp, r).1;
+        // sitting down or a reset from passive: nothing
+        assert_eq!(go(&mut sup, Request::SitDown).state, S::Passive);
+        assert_eq!(go(&mut sup, Request::Reset).state, S::Passive);
+        assert_eq!(go(&mut sup, Request::StandUp).state, S::StandUp);
+        // standing up again while standing up: nothing; sitting down from it: yes
+        let r = go(&mut sup, Request::StandUp);
+        assert!(r.state == S::StandUp && !r.changed);
+        assert_eq!(go(&mut sup, Request::SitDown).state, S::SitDown);
+        let r = go(&mut sup, Request::Stop);
+        assert!(r.state == S::Damping && r.changed && r.fault.is_none());
+        // a stand-up from damping is refused: a reset first
+        assert_eq!(go(&mut sup, Request::StandUp).state, S::Damping);
+        assert_eq!(go(&mut sup, Request::Reset).state, S::Passive);
+        // a fault is latched: a stop leaves it (and its reason), a reset clears both
+        sup.stop(FaultReason::StaleImu);
+        let r = go(&mut sup, Request::Stop);
+        assert_eq!((r.state, r.fault), (S::Fault, Some(FaultReason::StaleImu)));
+        let r = go(&mut sup, Request::Reset);
+        assert_eq!((r.state, r.fault), (S::Passive, None));
+    }
+
+    /// The stand-up's set point: from the height the legs measure to the one asked, along
+    /// 3 x^2 - 2 x^3 of the time, standing still; sitting down likewise to the sitting height.
+    #[test]
+    fn the_ramps_are_smoothsteps_in_the_set_points_reference() {
+        let (c, s, mut sp) = standing();
+        sp.speed_m_s = 0.8;
+        sp.yaw_rate_rad_s = 0.3;
+        sp.yaw_control = true;
+        sp.roll_rad = 0.05;
+        let r = c.params().geometry.wheel_radius_m;
+        let mut sup = Supervisor::new(SupervisorParams::default());
+        sup.enter(SupervisorState::StandUp);
+        let from = sup.current_height(&c, &s, &sp);
+        // the rest posture's stand height (the wheel centres below the hips' plane)
+        let g = &c.params().geometry;
+        let below = -LegId::ALL
+            .iter()
+            .map(|&l| g.wheel_in_body(l, g.default_angles(l)).z)
+            .sum::<f64>()
+            / 4.0;
+        assert!((from - below).abs() < 1e-12, "{from} vs {below}");
+        sup.ramp_from_m = 0.2;
+        for (x, smooth) in [
+            (0.0, 0.0),
+            (0.25, 0.15625),
+            (0.5, 0.5),
+            (1.0, 1.0),
+            (1.5, 1.0),
+        ] {
+            sup.in_state_s = x * sup.params.stand_up_s;
+            let got = sup.ramped(&sp, r);
+            let want = 0.2 + (sp.height_m - 0.2) * smooth;
+            assert!(
+                (got.height_m - want).abs() < 1e-12,
+                "x {x}: {}",
+                got.height_m
+            );
+            assert_eq!(
+                (
+                    got.speed_m_s,
+                    got.yaw_rate_rad_s,
+                    got.yaw_control,
+                    got.wheel_speed_rad_s
+                ),
+                (0.0, 0.0, false, 0.0)
+            );
+            assert_eq!(got.roll_rad, sp.roll_rad, "the rest is the operator's");
+        }
+        // sitting down in the world's reference: the sitting height plus the wheel radius
+        sp.height_reference = crate::HeightReference::World;
+        sup.enter(SupervisorState::SitDown);
+        sup.in_state_s = sup.params.sit_down_s;
+        let want = sup.params.sit_stand_height_m + r;
+        assert!((sup.ramped(&sp, r).height_m - want).abs() < 1e-12);
+        assert!((sup.current_height(&c, &s, &sp) - (from + r)).abs() < 1e-12);
+        // driving: the set point as given
+        sup.enter(SupervisorState::Drive);
+        assert_eq!(sup.ramped(&sp, r), sp);
+    }
+
+    #[test]
+    fn damping_opposes_every_joints_motion_and_ignores_a_nan() {
+        let (_, mut s, _) = standing();
+        let p = SupervisorParams::<f64>::default();
+        let sup = Supervisor::new(p);
+        for (i, l) in s.legs.iter_mut().enumerate() {
+            let k = i as f64 + 1.0;
+            (l.hip_rad_s, l.knee_rad_s, l.wheel_rad_s) = (0.1 * k, -0.2 * k, 3.0 * k);
+        }
+        s.legs[3].knee_rad_s = f64::NAN;
+        let c = sup.damping(&s);
+        for (i, (t, l)) in c.legs.iter().zip(s.legs).enumerate() {
+            assert_eq!(t.hip_nm, -150.0 * l.hip_rad_s, "leg {i}");
+            assert_eq!(t.wheel_nm, -3.0 * l.wheel_rad_s, "leg {i}");
+            if i < 3 {
+                assert_eq!(t.knee_nm, -150.0 * l.knee_rad_s, "leg {i}");
+            }
+        }
+        assert_eq!(c.legs[3].knee_nm, 0.0);
+    }
+
+    #[test]
+    fn a_tilt_or_a_joint_past_its_range_stops_at_once() {
+        let p = SupervisorParams::<f64>::default();
+        let m = p.joint_margin_rad;
+        let cmd = Command::default();
+        let tilt = p.max_tilt_rad;
+        type Bend = fn(&mut Sensors<f64>, f64, f64);
+        let cases: [(Bend, Option<FaultReason>); 6] = [
+            (
+                |s, t, _| s.imu.attitude.pitch_rad = -t - 1e-6,
+                Some(FaultReason::TipOver),
+            ),
+            (|s, t, _| s.imu.attitude.pitch_rad = t - 1e-6, None),
+            (
+                |s, t, _| s.imu.attitude.roll_rad = t + 1e-6,
+                Some(FaultReason::TipOver),
+            ),
+            // RL is a knee (branch with hip and knee domains of its own): its hip just past
+            // either end, its knee likewise
+            (
+                |s, _, m| {
+                    let (lo, _) = LegId::RearLeft.branch().hip_domain::<f64>();
+                    s.legs[2].hip_rad = lo - m - 1e-6;
+                },
+                Some(FaultReason::JointRange(6)),
+            ),
+            (
+                |s, _, m| {
+                    let (_, hi) = LegId::RearLeft.branch().knee_domain::<f64>();
+                    s.legs[2].knee_rad = hi + m + 1e-6;
+                },
+                Some(FaultReason::JointRange(7)),
+            ),
+            (
+                |s, _, m| {
+                    let (lo, _) = LegId::FrontRight.branch().knee_domain::<f64>();
+                    s.legs[1].knee_rad = lo - m + 1e-6;
+                },
+                None,
+            ),
+        ];
+        for (k, (bend, want)) in cases.into_iter().enumerate() {
+            let (mut sup, c, mut s) = driving(p);
+            bend(&mut s, tilt, m);
+            sup.watch(&c, &s, &cmd, 0.001);
+            assert_eq!(sup.fault, want, "case {k}");
+        }
+        // the hips' other ends
+        for (leg, high) in [(0, true), (3, false)] {
+            let (mut sup, c, mut s) = driving(p);
+            let (lo, hi) = LegId::ALL[leg].branch().hip_domain::<f64>();
+            s.legs[leg].hip_rad = if high { hi + m + 1e-6 } else { lo - m - 1e-6 };
+            sup.watch(&c, &s, &cmd, 0.001);
+            assert_eq!(sup.fault, Some(FaultReason::JointRange(3 * leg as u8)));
+        }
+    }
+
+    /// A motor at twice its continuous torque heats 3 units a second: derated after
+    /// `overload_derate_s` (10 s), stopped after `overload_stop_s` (20 s); a wheel by its own
+    /// rating (9 N m), a joint by the joints' (50 N m). Below the rating the heat goes.
+    #[test]
+    fn overload_derates_then_stops_by_each_motors_rating() {
+        let p = SupervisorParams::<f64>::default();
+        let dt = 0.01;
+        for (k, torque) in [(4usize, 100.0), (5, 18.0), (0, -100.0)] {
+            let (mut sup, c, mut s) = driving(p);
+            let mut cmd = Command::default();
+            let (leg, joint) = (k / 3, k % 3);
+            let set = |cmd: &mut Command<f64>, t: f64| match joint {
+                0 => cmd.legs[leg].hip_nm = t,
+                1 => cmd.legs[leg].knee_nm = t,
+                _ => cmd.legs[leg].wheel_nm = t,
+            };
+            // the IMU's noise, so that its reading is not stale
+            let mut watch = |sup: &mut Supervisor<f64>, cmd: &Command<f64>, n: u32| {
+                s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(n % 7);
+                sup.watch(&c, &s, cmd, dt);
+            };
+            set(&mut cmd, torque);
+            let mut steps = 0;
+            while sup.derated == 0 && steps < 5000 {
+                watch(&mut sup, &cmd, steps);
+                steps += 1;
+            }
+            assert!(
+                (999..=1001).contains(&steps),
+                "motor {k}: derated after {steps}"
+            );
+            assert_eq!(sup.derated, 1 << k);
+            assert_eq!(sup.fault, None);
+            while sup.fault.is_none() && steps < 5000 {
+                watch(&mut sup, &cmd, steps);
+                steps += 1;
+            }
+            assert!(
+                (1999..=2001).contains(&steps),
+                "motor {k}: stopped after {steps}"
+            );
+            assert_eq!(sup.fault, Some(FaultReason::Overload(k as u8)));
+            // a cool motor: the heat falls back at 1 unit a second, never below zero
+            let (mut sup, _, _) = driving(p);
+            for n in 0..100 {
+                watch(&mut sup, &cmd, n);
+            }
+            assert!((sup.heat[k] - 3.0).abs() < 1e-9, "{}", sup.heat[k]);
+            set(&mut cmd, 0.0);
+            for n in 0..400 {
+                watch(&mut sup, &cmd, n);
+            }
+            assert_eq!(sup.heat[k], 0.0);
+        }
+    }
+
+    /// A derated motor's torque is scaled by the factor, the others' are not.
+    #[test]
+    fn only_the_derated_motors_are_scaled() {
+        let mut sup = Supervisor::new(SupervisorParams::<f64>::default());
+        sup.derated = 1 << 4 | 1 << 11;
+        let mut c = Command::default();
+        for l in &mut c.legs {
+            (l.hip_nm, l.knee_nm, l.wheel_nm) = (10.0, 10.0, 10.0);
+        }
+        sup.derate(&mut c);
+        for (k, t) in c.torques().iter().enumerate() {
+            let want = if k == 4 || k == 11 { 7.0 } else { 10.0 };
+            assert!((t - want).abs() < 1e-12, "motor {k}: {t}");
+        }
+    }
+
+    #[test]
+    fn a_joint_held_at_its_peak_stops_a_wheel_at_its_peak_does_not() {
+        let p = SupervisorParams::<f64>::default();
+        let dt = 0.01;
+        let (mut sup, c, s) = driving(p);
+        let mut cmd = Command::default();
+        // the FL wheel (2) and the RR knee (10) at their peak; the RR knee with a break
+        cmd.status.torque_limited = 1 << 2 | 1 << 10;
+        for k in 0..150 {
+            let mut this = cmd;
+            if k == 50 {
+                this.status.torque_limited = 1 << 2;
+            }
+            sup.watch(&c, &s, &this, dt);
+            if k < 150 - 1 {
+                assert_eq!(sup.fault, None, "step {k}");
+            }
+        }
+        // 99 periods since the break: one more second's worth and it stops
+        for _ in 0..2 {
+            sup.watch(&c, &s, &cmd, dt);
+        }
+        assert_eq!(sup.fault, Some(FaultReason::Saturated(10)));
+    }
+
+    #[test]
+    fn a_wheel_far_from_the_others_median_for_long_enough_is_spinning() {
+        let p = SupervisorParams::<f64>::default();
+        let dt = 0.01;
+        let (mut sup, c, mut s) = driving(p);
+        let cmd = Command::default();
+        for (l, v) in s.legs.iter_mut().zip([10.0, 12.0, 11.0, 11.5 + 39.0]) {
+            l.wheel_rad_s = v;
+        }
+        // 39 rad/s from the median (11.5): not spinning
+        for _ in 0..100 {
+            sup.watch(&c, &s, &cmd, dt);
+        }
+        assert_eq!(sup.fault, None);
+        s.legs[3].wheel_rad_s = 11.5 + 41.0;
+        for k in 0..29 {
+            sup.watch(&c, &s, &cmd, dt);
+            assert_eq!(sup.fault, None, "step {k}");
+        }
+        for _ in 0..2 {
+            sup.watch(&c, &s, &cmd, dt);
+        }
+        assert_eq!(sup.fault, Some(FaultReason::WheelSpin(3)));
+        // backwards too
+        let (mut sup, c, mut s) = driving(p);
+        s.legs[0].wheel_rad_s = -45.0;
+        for _ in 0..31 {
+            sup.watch(&c, &s, &cmd, dt);
+        }
+        assert_eq!(sup.fault, Some(FaultReason::WheelSpin(0)));
+    }
+
+    /// A leg whose wheel is 0.1 m or more above where the controller wants it for 0.3 s. (In
+    /// `attitude` mode the posture is held relative to the plane of the wheels, so folding one
+    /// leg by `f` asks every leg `f` longer: the folded one is `2 f` short, the others `f`.)
+    #[test]
+    fn a_leg_folded_short_of_its_target_collapses() {
+        let p = SupervisorParams::<f64>::default();
+        let dt = 0.001;
+        let (mut sup, mut c, mut s) = driving(p);
+        let sp = Setpoint::standing(0.335);
+        let mut run = |sup: &mut Supervisor<f64>, s: &mut Sensors<f64>, periods: u32| {
+            for k in 0..periods {
+                s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(k % 7);
+                let cmd = c.step(s, &sp);
+                sup.watch(&c, s, &cmd, dt);
+                if sup.fault.is_some() {
+                    return (k + 1, c.diagnostics().legs);
+                }
+            }
+            (periods, c.diagnostics().legs)
+        };
+        let (_, legs) = run(&mut sup, &mut s, 500);
+        assert_eq!(sup.fault, None, "standing");
+        let d = legs[1];
+        assert!((d.desired_m.y - d.measured_m.y).abs() < 0.02, "{d:?}");
+        // fold FR's knee (negative: more negative folds it) until its wheel is 0.06 m higher
+        let links = Params::<f64>::default().geometry.links();
+        let q = |knee: f64| wlv_kin::JointAngles::new(s.legs[1].hip_rad, knee);
+        let mut knee = s.legs[1].knee_rad;
+        while d.measured_m.y - links.wheel_in_hip(q(knee)).y < 0.06 {
+            knee -= 0.0005;
+        }
+        s.legs[1].knee_rad = knee;
+        let (n, legs) = run(&mut sup, &mut s, 1000);
+        let shorts = legs.map(|d| d.desired_m.y - d.measured_m.y);
+        assert_eq!(sup.fault, Some(FaultReason::LegCollapse(1)), "{shorts:?}");
+        assert!((299..=301).contains(&n), "after {n} periods");
+    }
+
+    /// For `blend_s` after a transition each torque moves at most its step a period; then it
+    /// goes straight to what the state asks.
+    #[test]
+    fn blending_lasts_its_time_and_then_lets_go() {
+        let p = SupervisorParams::<f64>::default();
+        let dt = 0.01;
+        let mut sup = Supervisor::new(p);
+        sup.enter(SupervisorState::Damping);
+        let mut want = Command::default();
+        for l in &mut want.legs {
+            (l.hip_nm, l.knee_nm, l.wheel_nm) = (1000.0, -1000.0, 1000.0);
+        }
+        let periods = (p.blend_s / dt).round() as usize;
+        for k in 1..=periods {
+            let mut c = want;
+            sup.blend(&mut c, dt);
+            let n = k as f64;
+            assert!((c.legs[0].hip_nm - 2.0 * n).abs() < 1e-9, "period {k}");
+            assert!((c.legs[2].knee_nm + 2.0 * n).abs() < 1e-9, "period {k}");
+            assert!((c.legs[3].wheel_nm - 0.5 * n).abs() < 1e-9, "period {k}");
+        }
+        let mut c = want;
+        sup.blend(&mut c, dt);
+        assert_eq!(c, want);
     }
 }
