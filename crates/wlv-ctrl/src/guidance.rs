@@ -285,7 +285,7 @@ pub struct GuidanceParams<T> {
     /// Default 0.3.
     pub stanley_heading_time_s: T,
     /// Stanley's reference point, this far ahead of the body's centre, m (the front axle of a
-    /// car). Default 0.3.
+    /// car). Default 0 (a skid-steered body is best referenced at its centre: docs/steering.md).
     pub stanley_offset_m: T,
 }
 
@@ -971,6 +971,260 @@ mod tests {
         assert_eq!(odo.update(&g, &s), before);
     }
 
+    fn at(x_m: f64, y_m: f64, yaw_rad: f64) -> Pose2<f64> {
+        Pose2 { x_m, y_m, yaw_rad }
+    }
+
+    #[test]
+    fn the_start_faces_along_the_first_segment() {
+        let path = Path::new(&[[1.0, 1.0], [1.0, 3.0], [4.0, 3.0]], false).unwrap();
+        let g = Guidance::new(path, GuidanceParams::default()).unwrap();
+        let p = g.start_pose();
+        assert_eq!((p.x_m, p.y_m), (1.0, 1.0));
+        assert!((p.yaw_rad - core::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        // a lookahead of zero seconds (the minimum distance alone) is allowed
+        let params = GuidanceParams {
+            lookahead_s: 0.0,
+            ..GuidanceParams::default()
+        };
+        assert!(params.validate().is_ok());
+    }
+
+    /// From rest the speed set point rises by `max_accel dt` a step.
+    #[test]
+    fn the_speed_ramps_at_the_acceleration_limit() {
+        let path = Path::new(&[[0.0, 0.0], [50.0, 0.0]], false).unwrap();
+        let mut g = Guidance::new(path, GuidanceParams::default()).unwrap();
+        for k in 1..=10 {
+            let out = g.step(&at(0.0, 0.0, 0.0), 0.01);
+            assert!(
+                (out.speed_m_s - 0.005 * f64::from(k)).abs() < 1e-12,
+                "{out:?}"
+            );
+        }
+    }
+
+    /// The point pursued is the lookahead along the path, round a vertex.
+    #[test]
+    fn the_pursued_point_is_the_lookahead_along_the_path() {
+        let params = GuidanceParams {
+            lookahead_min_m: 0.5,
+            lookahead_s: 0.0,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(square(true), params).unwrap();
+        let out = g.step(&at(3.8, 0.0, 0.0), 0.01);
+        let t = out.target_m;
+        assert!(
+            (t.x - 4.0).abs() < 1e-12 && (t.y - 0.3).abs() < 1e-12,
+            "{t:?}"
+        );
+    }
+
+    /// Approaching a corner and an open path's end the speed never exceeds the braking curve
+    /// `sqrt(v_vertex^2 + 2 a d)` (`d` the distance to the vertex, less the lookahead for a
+    /// corner, which the pursuit turns at once its target passes it), and it follows it: at
+    /// the corner it is within 10 % of `sqrt(a_lat / kappa)`, at the end it stops.
+    #[test]
+    fn the_speed_follows_the_braking_curves_of_a_corner_and_the_end() {
+        let params = GuidanceParams {
+            speed_m_s: 3.0,
+            max_lateral_accel_m_s2: 0.5,
+            max_accel_m_s2: 1.0,
+            lookahead_min_m: 0.4,
+            lookahead_s: 0.0,
+            ..GuidanceParams::default()
+        };
+        let path = Path::new(&[[0.0, 0.0], [12.0, 0.0], [12.0, 12.0]], false).unwrap();
+        let kappa = path.curvature_at(1);
+        let v_corner = (0.5 / kappa).sqrt();
+        let mut g = Guidance::new(path, params).unwrap();
+        let mut pose = g.start_pose();
+        let dt = 0.01;
+        let (mut slowest_near_corner, mut fastest): (f64, f64) = (f64::MAX, 0.0);
+        for _ in 0..20_000 {
+            let out = g.step(&pose, dt);
+            let v = out.speed_m_s;
+            fastest = fastest.max(v);
+            if out.segment == 0 {
+                let d = (12.0 - pose.x_m - 0.4).max(0.0);
+                // (2 cm of slack: the distance is the vehicle's, not its projection's; a step is 1 cm)
+                let bound = (v_corner * v_corner + 2.0 * (d + 0.02)).sqrt();
+                assert!(
+                    v <= bound,
+                    "{v} m/s at {d} m from the corner (bound {bound})"
+                );
+                if d < 0.05 {
+                    slowest_near_corner = slowest_near_corner.min(v);
+                }
+            } else {
+                let d = (12.0 - pose.y_m).max(0.0);
+                assert!(
+                    v <= (2.0 * (d + 0.02)).sqrt(),
+                    "{v} m/s at {d} m from the end"
+                );
+            }
+            if out.done {
+                break;
+            }
+            pose.yaw_rad += out.yaw_rate_rad_s * dt;
+            pose.x_m += v * pose.yaw_rad.cos() * dt;
+            pose.y_m += v * pose.yaw_rad.sin() * dt;
+        }
+        assert!(g.step(&pose, dt).done);
+        assert!(fastest > 2.9, "it reached its cruising speed: {fastest}");
+        assert!(
+            (slowest_near_corner - v_corner).abs() < 0.1 * v_corner,
+            "{slowest_near_corner} m/s at the corner, {v_corner} allowed"
+        );
+    }
+
+    /// A closed path of two laps: no stop at the start after the first, a stop after the
+    /// second.
+    #[test]
+    fn only_the_last_lap_ends_at_rest() {
+        let params = GuidanceParams {
+            laps: 2,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(square(true), params).unwrap();
+        let mut pose = at(0.5, 0.0, 0.0);
+        let dt = 0.01;
+        let mut slowest_in_lap_one_after_start: f64 = f64::MAX;
+        let mut last_lap = 0;
+        let mut before_done = f64::MAX;
+        for _ in 0..100_000 {
+            let out = g.step(&pose, dt);
+            if out.done {
+                break;
+            }
+            before_done = out.speed_m_s;
+            // the first pass over the start, between the last vertex and the first
+            let near_start = pose.x_m.hypot(pose.y_m) < 0.3;
+            if near_start && out.lap <= 1 && g.speed_m_s > 0.0 && last_lap == 0 && out.lap == 1 {
+                slowest_in_lap_one_after_start = slowest_in_lap_one_after_start.min(out.speed_m_s);
+            }
+            last_lap = last_lap.max(out.lap);
+            pose.yaw_rad += out.yaw_rate_rad_s * dt;
+            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
+            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+        }
+        let out = g.step(&pose, dt);
+        assert!(out.done && out.lap == 2, "{out:?}");
+        // it braked for the end (0.3 m/s in the last step: the corner's cut ends the path
+        // short of the braking curve's zero), not from its 1 m/s
+        assert!(before_done < 0.5, "{before_done} m/s before it stopped");
+        // at the start, but for the last corner's cut (the pursuit's 0.5 m lookahead)
+        assert!(
+            pose.x_m.hypot(pose.y_m) < 0.2,
+            "stopped at the start: {pose:?}"
+        );
+        assert!(
+            slowest_in_lap_one_after_start > 0.4,
+            "slowed to {slowest_in_lap_one_after_start} m/s passing the start after lap 1"
+        );
+    }
+
+    /// A path that crosses itself (two 1 m loops, a figure eight): at the crossing the other
+    /// branch is nearer than anything ahead, but it is a loop away along the path, so the
+    /// tracker keeps to its own and the vehicle drives both loops.
+    #[test]
+    fn a_path_that_crosses_itself_is_followed_in_order() {
+        let mut w = [[0.0; 2]; 16];
+        for (i, p) in w.iter_mut().enumerate() {
+            // the right loop anticlockwise from the crossing, then the left loop clockwise
+            let a = core::f64::consts::TAU * (i % 8) as f64 / 8.0;
+            *p = if i < 8 {
+                [1.0 - a.cos(), a.sin()]
+            } else {
+                [-1.0 + a.cos(), a.sin()]
+            };
+        }
+        w[8] = [0.0, -1e-2]; // the crossing once more, not a repeat
+        let params = GuidanceParams {
+            speed_m_s: 0.5,
+            lookahead_min_m: 0.3,
+            lookahead_s: 0.0,
+            max_lateral_accel_m_s2: 2.0,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(Path::new(&w, true).unwrap(), params).unwrap();
+        let mut pose = at(0.0, 0.0, -core::f64::consts::FRAC_PI_2);
+        pose.yaw_rad = 0.0;
+        let (mut x_min, mut x_max) = (0.0f64, 0.0f64);
+        let dt = 0.01;
+        for _ in 0..20_000 {
+            let out = g.step(&pose, dt);
+            if out.done {
+                break;
+            }
+            pose.yaw_rad += out.yaw_rate_rad_s * dt;
+            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
+            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            x_min = x_min.min(pose.x_m);
+            x_max = x_max.max(pose.x_m);
+        }
+        assert!(g.step(&pose, dt).done);
+        assert!(
+            x_max > 1.8 && x_min < -1.8,
+            "loops driven: x {x_min}..{x_max}"
+        );
+    }
+
+    /// Stanley's reference on a closed path's last segment: the first segment once it is
+    /// nearer; on the path with its direction, the yaw rate asked is the speed times the
+    /// path's curvature there, nothing more.
+    #[test]
+    fn stanley_wraps_to_the_first_segment_and_feeds_the_curvature_forward() {
+        let params = GuidanceParams {
+            law: FollowLaw::Stanley,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(square(true), params).unwrap();
+        g.segment = 3;
+        let out = g.step(&at(0.3, 0.05, 0.0), 0.01);
+        let t = out.target_m;
+        assert!((t.x - 0.3).abs() < 1e-12 && t.y.abs() < 1e-12, "{t:?}");
+        assert_eq!(out.segment, 0);
+        // with the reference ahead of the body: the body still on the last segment, its
+        // reference past the corner, nearer the first
+        let mut g = Guidance::new(
+            square(true),
+            GuidanceParams {
+                stanley_offset_m: 0.4,
+                ..params
+            },
+        )
+        .unwrap();
+        g.segment = 3;
+        let out = g.step(&at(0.0, 0.1, -core::f64::consts::FRAC_PI_4), 0.01);
+        let t = out.target_m;
+        let ahead = 0.1 + 0.4 * core::f64::consts::FRAC_1_SQRT_2 - 0.1;
+        assert!((t.x - ahead).abs() < 1e-12 && t.y.abs() < 1e-12, "{t:?}");
+        assert_eq!(out.segment, 3, "the body's own segment is tracked");
+        // a circle's chord, a quarter along, heading along the blended direction there
+        let circle: [[f64; 2]; 16] = core::array::from_fn(|i| {
+            let a = i as f64 * core::f64::consts::TAU / 16.0;
+            [2.0 * a.cos(), 2.0 * a.sin()]
+        });
+        let path = Path::new(&circle, true).unwrap();
+        let (a, b) = path.segment(2);
+        let u = 0.25;
+        let p = a + (b - a).scale(u);
+        let d = path.tangent_at(2).scale(1.0 - u) + path.tangent_at(3).scale(u);
+        let kappa = path.turn_at(2) * (1.0 - u) + path.turn_at(3) * u;
+        let mut g = Guidance::new(path, params).unwrap();
+        g.segment = 2;
+        g.speed_m_s = 0.8;
+        let out = g.step(&at(p.x, p.y, d.y.atan2(d.x)), 0.01);
+        let want = out.speed_m_s * kappa;
+        assert!(
+            (out.yaw_rate_rad_s - want).abs() < 1e-9,
+            "{} rad/s, {want} wanted",
+            out.yaw_rate_rad_s
+        );
+    }
+
     /// Drives a unicycle exactly as guidance asks.
     fn drive(g: &mut Guidance<f64>, mut pose: Pose2<f64>, steps: usize) -> (Pose2<f64>, f64) {
         let dt = 0.01;
@@ -1049,6 +1303,7 @@ mod tests {
         let mut g = Guidance::new(path, GuidanceParams::default()).unwrap();
         let start = g.start_pose();
         let (end, worst) = drive(&mut g, start, 100_000);
+        assert!(g.step(&end, 0.01).done, "guidance says it is done");
         assert!((end.x_m - 5.0).hypot(end.y_m - 5.0) < 0.15, "{end:?}");
         // the corner is cut, by less than the lookahead
         assert!(worst < 0.4, "{worst}");
