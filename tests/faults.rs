@@ -51,6 +51,17 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
         .find(|p| p["variant"] == "skyhook-robust" && p["direction"] == "left")
         .unwrap();
     assert!(left["survived_n"].as_f64().unwrap() >= 300.0, "{left}");
+    // the largest payloads: a bracket each (120 kg / 2^6), and the 20 kg of the target held
+    let payloads = report["payloads"].as_array().unwrap();
+    assert_eq!(payloads.len(), 2);
+    for p in payloads {
+        let (ok, bad) = (
+            p["survived_kg"].as_f64().unwrap(),
+            p["failed_kg"].as_f64().unwrap(),
+        );
+        assert!(ok < bad && bad - ok < 2.0, "{p}");
+        assert!(ok >= 20.0, "{p}");
+    }
 
     let committed: Value = serde_json::from_str(
         &std::fs::read_to_string("../../docs/faults/results.json").expect("committed results"),
@@ -59,6 +70,10 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
     assert_eq!(
         committed["pushes"], report["pushes"],
         "the push limits moved: regenerate docs/faults if a change meant them to, and say why"
+    );
+    assert_eq!(
+        committed["payloads"], report["payloads"],
+        "the payload limits moved: regenerate docs/faults if a change meant them to, and say why"
     );
     let committed: Vec<Value> = committed["cells"].as_array().unwrap().clone();
     assert_eq!(

@@ -147,6 +147,18 @@ pub struct PushLimit {
     pub failed_n: f64,
 }
 
+/// The largest payload put on the body while driving that a controller holds, found by
+/// bisection.
+#[derive(Serialize, Debug, Clone)]
+pub struct PayloadLimit {
+    /// The controller.
+    pub variant: &'static str,
+    /// The largest mass survived, kg.
+    pub survived_kg: f64,
+    /// The smallest mass tried that was not, kg (`PAYLOAD_MAX_KG` if none failed).
+    pub failed_kg: f64,
+}
+
 /// What `wlv faults` found.
 #[derive(Serialize, Debug, Clone)]
 pub struct FaultsReport {
@@ -154,6 +166,8 @@ pub struct FaultsReport {
     pub cells: Vec<Cell>,
     /// The largest pushes survived.
     pub pushes: Vec<PushLimit>,
+    /// The largest payloads held.
+    pub payloads: Vec<PayloadLimit>,
 }
 
 /// The push directions: name and unit force in the world.
@@ -165,6 +179,12 @@ const DIRECTIONS: [(&str, [f64; 3]); 3] = [
 /// The push bisection's range, N, and its steps (1500 / 2^6: 23 N).
 const PUSH_MAX_N: f64 = 1500.0;
 const PUSH_STEPS: usize = 6;
+
+/// The payload bisection's range, kg, and its steps (120 / 2^6: 1.9 kg); where it is put on
+/// the body (as the matrix's 20 kg: 0.2 m ahead of the centre of mass, 0.1 m up).
+const PAYLOAD_MAX_KG: f64 = 120.0;
+const PAYLOAD_STEPS: usize = 6;
+const PAYLOAD_POINT: &str = "[0.2, 0.0, 0.1]";
 
 /// The vehicle's weight, N.
 fn weight_n() -> f64 {
@@ -223,24 +243,49 @@ fn largest_push(
     variant: &'static str,
     (direction, unit): (&'static str, [f64; 3]),
 ) -> Result<PushLimit, Error> {
-    let (mut lo, mut hi) = (0.0, PUSH_MAX_N);
-    for _ in 0..PUSH_STEPS {
-        let f = (lo + hi) / 2.0;
+    let (lo, hi) = bisect(text, variant, PUSH_MAX_N, PUSH_STEPS, |f| {
         let [x, y, z] = unit.map(|u| u * f);
-        let event =
-            format!("{{t_s=6.0, kind=\"push\", force_n=[{x:.1}, {y:.1}, {z:.1}], duration_s=0.2}}");
-        let r = run_one(text, variant, &event)?;
-        if verdict(&r).0 == Verdict::Survived {
-            lo = f;
-        } else {
-            hi = f;
-        }
-    }
+        format!("{{t_s=6.0, kind=\"push\", force_n=[{x:.1}, {y:.1}, {z:.1}], duration_s=0.2}}")
+    })?;
     Ok(PushLimit {
         variant,
         direction,
         survived_n: lo,
         failed_n: hi,
+    })
+}
+
+/// Bisection over `0 .. max` in `steps` halvings of the largest value whose event (made by
+/// `event`) the variant survives: (survived, the smallest value tried that was not).
+fn bisect(
+    text: &str,
+    variant: &str,
+    max: f64,
+    steps: usize,
+    event: impl Fn(f64) -> String,
+) -> Result<(f64, f64), Error> {
+    let (mut lo, mut hi) = (0.0, max);
+    for _ in 0..steps {
+        let x = (lo + hi) / 2.0;
+        let r = run_one(text, variant, &event(x))?;
+        if verdict(&r).0 == Verdict::Survived {
+            lo = x;
+        } else {
+            hi = x;
+        }
+    }
+    Ok((lo, hi))
+}
+
+/// The largest payload held, by bisection over 0 .. `PAYLOAD_MAX_KG`, put on at 6 s.
+fn largest_payload(text: &str, variant: &'static str) -> Result<PayloadLimit, Error> {
+    let (survived_kg, failed_kg) = bisect(text, variant, PAYLOAD_MAX_KG, PAYLOAD_STEPS, |m| {
+        format!("{{t_s=6.0, kind=\"payload\", mass_kg={m:.3}, point_m={PAYLOAD_POINT}}}")
+    })?;
+    Ok(PayloadLimit {
+        variant,
+        survived_kg,
+        failed_kg,
     })
 }
 
@@ -286,15 +331,26 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
             .map(|(v, d)| largest_push(text, v, *d))
             .collect()
     });
+    let payloads: Vec<Result<PayloadLimit, Error>> = pool.install(|| {
+        VARIANTS
+            .par_iter()
+            .map(|v| largest_payload(text, v))
+            .collect()
+    });
     bar.finish_and_clear();
     let pushes: Vec<PushLimit> = pushes.into_iter().collect::<Result<_, _>>()?;
+    let payloads: Vec<PayloadLimit> = payloads.into_iter().collect::<Result<_, _>>()?;
     let mut cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
     // the wall clock's figures change every run: kept out of the committed results
     for c in &mut cells {
         c.run.metrics.wall_time_s = 0.0;
         c.run.metrics.real_time_factor = 0.0;
     }
-    let report = FaultsReport { cells, pushes };
+    let report = FaultsReport {
+        cells,
+        pushes,
+        payloads,
+    };
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::run(anyhow::Error::from(e)))?;
     let json =
         serde_json::to_vec_pretty(&report).map_err(|e| Error::run(anyhow::Error::from(e)))?;
@@ -365,6 +421,21 @@ fn render(report: &FaultsReport) -> String {
             s,
             "| {} | {} | {:.0} N | {:.0} N |",
             p.variant, p.direction, p.survived_n, p.failed_n
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## The largest payload held\n\nA mass put on the body at 6 s while driving, at \
+         {PAYLOAD_POINT} m from the centre of mass (body frame), found by bisection over 0 to \
+         {PAYLOAD_MAX_KG:.0} kg in {PAYLOAD_STEPS} steps (held: survived, as above; the \
+         vehicle weighs {:.1} kg).\n\n| controller | held | not held |\n|---|---|---|",
+        weight_n() / 9.80665
+    );
+    for p in &report.payloads {
+        let _ = writeln!(
+            s,
+            "| {} | {:.1} kg | {:.1} kg |",
+            p.variant, p.survived_kg, p.failed_kg
         );
     }
     s
