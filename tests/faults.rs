@@ -34,8 +34,11 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
     }
     // the push target
     assert_eq!(verdict("push-side", "skyhook-robust"), "survived");
-    // a limp knee: the recommended controller does not fall
-    assert_ne!(verdict("knee-limp", "skyhook-robust"), "fell");
+    // a limp knee: neither controller falls (the supervisor sees the leg astray, or the leg
+    // carries on as a strut)
+    for v in ["attitude-tuned", "skyhook-robust"] {
+        assert_ne!(verdict("knee-limp", v), "fell", "{v}");
+    }
     // the largest pushes: a bracket each, and sideways beyond the 300 N of the target
     let pushes = report["pushes"].as_array().unwrap();
     assert_eq!(pushes.len(), 6);

@@ -87,6 +87,10 @@ pub enum FaultReason {
     /// A hip or knee (motor index) asked its peak torque for `saturated_s` without a break: it
     /// cannot do what the controller needs (a limp or stuck joint, a load beyond the robot).
     Saturated(u8),
+    /// A leg (index) whose wheel was `astray_m` from where the controller wants it, in any
+    /// direction, for `astray_s` while driving: it no longer follows (a limp leg swinging
+    /// free).
+    LegAstray(u8),
 }
 
 /// The supervisor's limits and timings.
@@ -129,6 +133,12 @@ pub struct SupervisorParams<T> {
     /// A hip or knee at its peak torque this long without a break stops the vehicle, s.
     /// Default 1.
     pub saturated_s: T,
+    /// A leg whose wheel is this far from where the controller wants it (in its hip frame, any
+    /// direction) is astray, m. Default 0.15 (a healthy leg on terrain 2 and 3 at 1 m/s stays
+    /// within about 0.05).
+    pub astray_m: T,
+    /// ... for this long, s. Default 0.05.
+    pub astray_s: T,
     /// Damping: joint damping, N m s/rad (within the motor's peak): the body sinks onto its
     /// folded legs at a few cm/s. Default 150.
     pub joint_damping_nm_s_per_rad: T,
@@ -162,6 +172,8 @@ impl<T: Real> Default for SupervisorParams<T> {
             collapse_m: f(0.1),
             collapse_s: f(0.3),
             saturated_s: f(1.0),
+            astray_m: f(0.2),
+            astray_s: f(0.1),
             joint_damping_nm_s_per_rad: f(150.0),
             wheel_damping_nm_s_per_rad: f(3.0),
             max_joint_step_nm: f(2.0),
@@ -194,6 +206,8 @@ impl<T: Real> SupervisorParams<T> {
             ("supervisor.params.collapse_m", self.collapse_m),
             ("supervisor.params.collapse_s", self.collapse_s),
             ("supervisor.params.saturated_s", self.saturated_s),
+            ("supervisor.params.astray_m", self.astray_m),
+            ("supervisor.params.astray_s", self.astray_s),
             (
                 "supervisor.params.max_joint_step_nm",
                 self.max_joint_step_nm,
@@ -266,6 +280,7 @@ pub struct Supervisor<T> {
     heat: [T; 12],
     spin_s: [T; 4],
     collapse_s: [T; 4],
+    astray_s: [T; 4],
     saturated_s: [T; 12],
     derated: u16,
     changed: bool,
@@ -287,6 +302,7 @@ impl<T: Real> Supervisor<T> {
             heat: [T::ZERO; 12],
             spin_s: [T::ZERO; 4],
             collapse_s: [T::ZERO; 4],
+            astray_s: [T::ZERO; 4],
             saturated_s: [T::ZERO; 12],
             derated: 0,
             changed: false,
@@ -537,6 +553,25 @@ impl<T: Real> Supervisor<T> {
             };
             if *t >= p.collapse_s {
                 return self.stop(FaultReason::LegCollapse(i as u8));
+            }
+        }
+        // a leg astray: its wheel far from where the controller wants it, any way (while
+        // driving: the ramps of standing up and sitting down move the targets ahead of the legs)
+        let driving = self.state == SupervisorState::Drive;
+        for (i, (t, d)) in self
+            .astray_s
+            .iter_mut()
+            .zip(controller.diagnostics().legs.iter())
+            .enumerate()
+        {
+            let off = d.desired_m - d.measured_m;
+            *t = if driving && off.dot(off) > p.astray_m * p.astray_m {
+                *t + dt
+            } else {
+                T::ZERO
+            };
+            if *t >= p.astray_s {
+                return self.stop(FaultReason::LegAstray(i as u8));
             }
         }
         // a wheel spinning free: far from the median of the four
@@ -1215,6 +1250,50 @@ mod tests {
         let shorts = legs.map(|d| d.desired_m.y - d.measured_m.y);
         assert_eq!(sup.fault, Some(FaultReason::LegCollapse(1)), "{shorts:?}");
         assert!((299..=301).contains(&n), "after {n} periods");
+    }
+
+    /// A leg whose wheel is `astray_m` from its target in any direction (here mostly
+    /// sideways in its hip frame: swung about the hip, its length unchanged) for `astray_s`.
+    #[test]
+    fn a_leg_swung_away_from_its_target_is_astray() {
+        let p = SupervisorParams::<f64>::default();
+        let dt = 0.001;
+        let sp = Setpoint::standing(0.335);
+        // RR's hip swung by `by` rad: how far its wheel is from the target after a step, and
+        // after how many periods (of at most 250) the supervisor stopped, and why
+        let swing = |by: f64| {
+            let (mut sup, mut c, mut s) = driving(p);
+            for k in 0..200 {
+                s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(k % 7);
+                let cmd = c.step(&s, &sp);
+                sup.watch(&c, &s, &cmd, dt);
+            }
+            assert_eq!(sup.fault, None, "standing");
+            s.legs[3].hip_rad += by;
+            let mut off = 0.0;
+            for k in 0..250 {
+                s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(k % 7);
+                let cmd = c.step(&s, &sp);
+                if k == 0 {
+                    let d = c.diagnostics().legs[3];
+                    off = (d.desired_m - d.measured_m).norm();
+                }
+                sup.watch(&c, &s, &cmd, dt);
+                if sup.fault.is_some() {
+                    return (off, k + 1, sup.fault);
+                }
+            }
+            (off, 250, sup.fault)
+        };
+        let (off, n, fault) = swing(0.75);
+        assert!(off > 0.2, "{off}");
+        assert_eq!(fault, Some(FaultReason::LegAstray(3)), "{off} m");
+        assert!((99..=101).contains(&n), "after {n} periods");
+        // less than 0.2 m away: not astray (in 0.25 s, before the collapse check could see
+        // the wheel a little higher)
+        let (off, _, fault) = swing(0.45);
+        assert!(off > 0.1 && off < 0.2, "{off}");
+        assert_eq!(fault, None, "{off} m");
     }
 
     /// For `blend_s` after a transition each torque moves at most its step a period; then it
