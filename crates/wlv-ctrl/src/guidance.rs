@@ -1023,60 +1023,70 @@ mod tests {
 
     /// Approaching a corner and an open path's end the speed never exceeds the braking curve
     /// `sqrt(v_vertex^2 + 2 a d)` (`d` the distance to the vertex, less the lookahead for a
-    /// corner, which the pursuit turns at once its target passes it), and it follows it: at
-    /// the corner it is within 10 % of `sqrt(a_lat / kappa)`, at the end it stops.
+    /// corner, which the pursuit turns at once its target passes it), and it follows it on
+    /// the way in (within 5 % of it, 1 to 3 m out); at the end it stops.
     #[test]
     fn the_speed_follows_the_braking_curves_of_a_corner_and_the_end() {
-        let params = GuidanceParams {
-            speed_m_s: 3.0,
-            max_lateral_accel_m_s2: 0.5,
-            max_accel_m_s2: 1.0,
-            lookahead_min_m: 0.4,
-            lookahead_s: 0.0,
-            ..GuidanceParams::default()
-        };
-        let path = Path::new(&[[0.0, 0.0], [12.0, 0.0], [12.0, 12.0]], false).unwrap();
-        let kappa = path.curvature_at(1);
-        let v_corner = (0.5 / kappa).sqrt();
-        let mut g = Guidance::new(path, params).unwrap();
-        let mut pose = g.start_pose();
-        let dt = 0.01;
-        let (mut slowest_near_corner, mut fastest): (f64, f64) = (f64::MAX, 0.0);
-        for _ in 0..20_000 {
-            let out = g.step(&pose, dt);
-            let v = out.speed_m_s;
-            fastest = fastest.max(v);
-            if out.segment == 0 {
-                let d = (12.0 - pose.x_m - 0.4).max(0.0);
-                // (2 cm of slack: the distance is the vehicle's, not its projection's; a step is 1 cm)
-                let bound = (v_corner * v_corner + 2.0 * (d + 0.02)).sqrt();
-                assert!(
-                    v <= bound,
-                    "{v} m/s at {d} m from the corner (bound {bound})"
-                );
-                if d < 0.05 {
-                    slowest_near_corner = slowest_near_corner.min(v);
+        // (the gentler braking needs a longer leg to see the corner in time: 5.9 m ahead)
+        for (accel, leg) in [(1.0, 12.0), (0.5, 30.0)] {
+            let params = GuidanceParams {
+                speed_m_s: 3.0,
+                max_lateral_accel_m_s2: 0.5,
+                max_accel_m_s2: accel,
+                lookahead_min_m: 0.4,
+                lookahead_s: 0.0,
+                ..GuidanceParams::default()
+            };
+            // a sharp corner (0.8 m^-1: 0.79 m/s) with a vertex on the straight 1.5 m before
+            // it, so that the corner is the second vertex ahead while the braking for it
+            // begins, 8.8 m before it at 0.5 m/s^2 (the preview must reach it)
+            let path = Path::new(
+                &[[0.0, 0.0], [leg - 1.5, 0.0], [leg, 0.0], [leg, 2.0]],
+                false,
+            )
+            .unwrap();
+            let kappa = path.curvature_at(2);
+            let v_corner = (0.5 / kappa).sqrt();
+            let mut g = Guidance::new(path, params).unwrap();
+            let mut pose = g.start_pose();
+            let dt = 0.01;
+            let (mut closest_to_the_curve, mut fastest): (f64, f64) = (0.0, 0.0);
+            for _ in 0..40_000 {
+                let out = g.step(&pose, dt);
+                let v = out.speed_m_s;
+                fastest = fastest.max(v);
+                // (2 cm of slack: the distance is the vehicle's, not its projection's; a step
+                // is 1 cm at 1 m/s)
+                if out.segment <= 1 {
+                    let d = (leg - pose.x_m - 0.4).max(0.0);
+                    let bound = (v_corner * v_corner + 2.0 * accel * (d + 0.02)).sqrt();
+                    assert!(
+                        v <= bound,
+                        "a {accel}: {v} m/s {d} m from the corner ({bound})"
+                    );
+                    // on the way in, 1 to 3 m out: braking along the curve, not before it
+                    if d > 1.0 && d < 3.0 {
+                        closest_to_the_curve = closest_to_the_curve.max(v / bound);
+                    }
+                } else {
+                    let d = (2.0 - pose.y_m).max(0.0);
+                    let bound = (2.0 * accel * (d + 0.02)).sqrt();
+                    assert!(v <= bound, "a {accel}: {v} m/s at {d} m from the end");
                 }
-            } else {
-                let d = (12.0 - pose.y_m).max(0.0);
-                assert!(
-                    v <= (2.0 * (d + 0.02)).sqrt(),
-                    "{v} m/s at {d} m from the end"
-                );
+                if out.done {
+                    break;
+                }
+                pose.yaw_rad += out.yaw_rate_rad_s * dt;
+                pose.x_m += v * pose.yaw_rad.cos() * dt;
+                pose.y_m += v * pose.yaw_rad.sin() * dt;
             }
-            if out.done {
-                break;
-            }
-            pose.yaw_rad += out.yaw_rate_rad_s * dt;
-            pose.x_m += v * pose.yaw_rad.cos() * dt;
-            pose.y_m += v * pose.yaw_rad.sin() * dt;
+            assert!(g.step(&pose, dt).done);
+            assert!(fastest > 2.9, "it reached its cruising speed: {fastest}");
+            assert!(
+                closest_to_the_curve > 0.95,
+                "a {accel}: braked early, at most {closest_to_the_curve} of the curve's speed"
+            );
         }
-        assert!(g.step(&pose, dt).done);
-        assert!(fastest > 2.9, "it reached its cruising speed: {fastest}");
-        assert!(
-            (slowest_near_corner - v_corner).abs() < 0.1 * v_corner,
-            "{slowest_near_corner} m/s at the corner, {v_corner} allowed"
-        );
     }
 
     /// A closed path of two laps: no stop at the start after the first, a stop after the
@@ -1223,6 +1233,116 @@ mod tests {
             "{} rad/s, {want} wanted",
             out.yaw_rate_rad_s
         );
+    }
+
+    /// Pure pursuit off a straight path: the arc through the pursued point has curvature
+    /// `2 left / (fwd^2 + left^2)` in the body's frame, and the yaw rate is the speed times it;
+    /// the speed is cut toward what that arc allows.
+    #[test]
+    fn pure_pursuit_flies_the_arc_through_its_target() {
+        let params = GuidanceParams {
+            lookahead_min_m: 0.5,
+            lookahead_s: 0.0,
+            max_yaw_rate_rad_s: 3.0,
+            ..GuidanceParams::default()
+        };
+        let path = Path::new(&[[-5.0, 0.0], [20.0, 0.0]], false).unwrap();
+        let mut g = Guidance::new(path, params).unwrap();
+        g.speed_m_s = 1.0;
+        let out = g.step(&at(0.0, 0.3, 0.0), 0.01);
+        let (fwd, left) = (0.5, -0.3);
+        let kappa = 2.0 * left / (fwd * fwd + left * left);
+        // sqrt(1 / 1.76) = 0.75 m/s allowed on that arc: braking at 0.5 m/s^2 from 1.0
+        assert!((out.speed_m_s - 0.995).abs() < 1e-12, "{out:?}");
+        assert!(
+            (out.yaw_rate_rad_s - out.speed_m_s * kappa).abs() < 1e-12,
+            "{out:?}"
+        );
+    }
+
+    /// The square far from the origin (the tracker's distances are lengths of segments, not of
+    /// points) is driven the same.
+    #[test]
+    fn a_path_far_from_the_origin_is_tracked_lap_by_lap() {
+        let far: [[f64; 2]; 4] =
+            [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]].map(|[x, y]| [x + 250.0, y - 120.0]);
+        let params = GuidanceParams {
+            laps: 2,
+            ..GuidanceParams::default()
+        };
+        let mut g = Guidance::new(Path::new(&far, true).unwrap(), params).unwrap();
+        let mut pose = at(250.5, -120.0, 0.0);
+        let dt = 0.01;
+        for _ in 0..100_000 {
+            let out = g.step(&pose, dt);
+            if out.done {
+                break;
+            }
+            pose.yaw_rad += out.yaw_rate_rad_s * dt;
+            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
+            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+        }
+        let out = g.step(&pose, dt);
+        assert!(out.done && out.lap == 2, "{out:?}");
+        assert!((pose.x_m - 250.0).hypot(pose.y_m + 120.0) < 0.2, "{pose:?}");
+    }
+
+    /// Stanley on an open path: the reference moves on to the next segment once it is nearer.
+    #[test]
+    fn stanley_moves_on_along_an_open_path() {
+        let params = GuidanceParams {
+            law: FollowLaw::Stanley,
+            stanley_offset_m: 0.4,
+            ..GuidanceParams::default()
+        };
+        let path = Path::new(&[[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]], false).unwrap();
+        let mut g = Guidance::new(path, params).unwrap();
+        // the body on the first segment, its reference 0.4 m ahead past the corner
+        let out = g.step(&at(3.8, 0.05, core::f64::consts::FRAC_PI_4), 0.01);
+        assert_eq!(out.segment, 0);
+        let r = 0.4 * core::f64::consts::FRAC_1_SQRT_2;
+        let t = out.target_m;
+        assert!(
+            (t.x - 4.0).abs() < 1e-12 && (t.y - (0.05 + r)).abs() < 1e-12,
+            "{t:?}"
+        );
+        // the law on the second segment: its direction and curvature blended a twelfth along,
+        // the reference 0.083 m right of it
+        let p = g.params;
+        let path = g.path();
+        let u = (0.05 + r) / 4.0;
+        let e = -(3.8 + r - 4.0);
+        let d = path.tangent_at(1).scale(1.0 - u) + path.tangent_at(2).scale(u);
+        let (sn, cs) = core::f64::consts::FRAC_PI_4.sin_cos();
+        let psi = (-sn * d.x + cs * d.y).atan2(cs * d.x + sn * d.y);
+        let kappa = path.turn_at(1) * (1.0 - u) + path.turn_at(2) * u;
+        let v = out.speed_m_s;
+        let steer = psi + (-(p.stanley_gain_per_s * e)).atan2(v + p.stanley_softening_m_s);
+        let want = (v * kappa + steer / p.stanley_heading_time_s)
+            .clamp(-p.max_yaw_rate_rad_s, p.max_yaw_rate_rad_s);
+        assert!(
+            (out.yaw_rate_rad_s - want).abs() < 1e-12,
+            "{out:?} vs {want}"
+        );
+    }
+
+    #[test]
+    fn odometry_refuses_a_reading_it_cannot_use() {
+        let g = VehicleGeometry::<f64>::default();
+        let good = rolling(&g, 0.8, 0.0, JointAngles::new(0.0, 0.0));
+        let mut odo = Odometry::new(at(1.0, 2.0, 0.5));
+        odo.update(&g, &good);
+        let before = odo;
+        let mut nan_wheel = good;
+        nan_wheel.legs[2].wheel_rad_s = f64::NAN;
+        let mut nan_gyro = good;
+        nan_gyro.imu.angular_velocity_rad_s.z = f64::INFINITY;
+        let mut nan_dt = good;
+        nan_dt.dt_s = f64::NAN;
+        for (name, s) in [("wheel", nan_wheel), ("gyro", nan_gyro), ("dt", nan_dt)] {
+            assert_eq!(odo.update(&g, &s), before.pose, "{name}");
+            assert_eq!(odo, before, "{name}");
+        }
     }
 
     /// Drives a unicycle exactly as guidance asks.

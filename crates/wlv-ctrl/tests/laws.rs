@@ -558,3 +558,208 @@ fn reset_clears_the_integrators() {
     c.reset();
     assert_eq!(*c.state(), wlv_ctrl::ControllerState::default());
 }
+
+/// Skid steering's wheel targets: with the gyro reading exactly the yaw rate asked, the
+/// differential is the feed-forward alone, `(1 + (ff - 1) share^2) (hip_y + outboard) r_asked`,
+/// `share` the wheelbase left after this step's inset (`inset_rate dt` of it), the left wheels
+/// slowed and the right sped up by it about the forward speed's target.
+#[test]
+fn the_steering_differential_is_its_feed_forward_when_the_yaw_rate_is_met() {
+    let p = Params::<f64>::default();
+    let g = p.geometry;
+    let mut s = at_rest();
+    let yaw_rate = 0.4;
+    s.imu.angular_velocity_rad_s.z = yaw_rate;
+    let sp = Setpoint {
+        speed_m_s: 0.5,
+        yaw_rate_rad_s: yaw_rate,
+        yaw_control: true,
+        ..Setpoint::standing(0.335)
+    };
+    let mut c = Controller::new(p).unwrap();
+    let cmd = c.step(&s, &sp);
+    let st = &p.steering;
+    let inset = st.inset_rate_m_s * s.dt_s;
+    assert!((c.state().turn_inset_m - inset).abs() < 1e-15);
+    let half_base = (g.hip_front_x_m - g.hip_rear_x_m) / 2.0;
+    let share = (half_base - inset) / half_base;
+    let want = (1.0 + (st.feedforward - 1.0) * share * share)
+        * (g.hip_y_m + g.wheel_outboard_m)
+        * yaw_rate;
+    let d = c.diagnostics().wheel_differential_m_s;
+    assert!((d - want).abs() < 1e-12, "{d} vs {want}");
+    // the wheels at rest: each wheel's torque follows its target, the right ones' higher
+    let wheel = |leg: LegId| cmd.legs[leg.index()].wheel_nm;
+    for (left, right) in [
+        (LegId::FrontLeft, LegId::FrontRight),
+        (LegId::RearLeft, LegId::RearRight),
+    ] {
+        assert!(wheel(right) > wheel(left), "{cmd:?}");
+        assert!(wheel(right) + wheel(left) > 0.0, "forward: {cmd:?}");
+    }
+    // the same step without yaw control: no differential, every wheel alike
+    let mut c = Controller::new(p).unwrap();
+    let cmd = c.step(
+        &s,
+        &Setpoint {
+            yaw_control: false,
+            ..sp
+        },
+    );
+    assert_eq!(c.diagnostics().wheel_differential_m_s, 0.0);
+    let w: Vec<f64> = cmd.legs.iter().map(|l| l.wheel_nm).collect();
+    assert!(w.iter().all(|t| *t == w[0] && *t > 0.0), "{w:?}");
+}
+
+/// After a turn the wheels move back out at `inset_rate_m_s`, to zero.
+#[test]
+fn the_turn_inset_returns_to_zero_after_the_turn() {
+    let p = Params::<f64>::default();
+    let mut s = at_rest();
+    s.imu.angular_velocity_rad_s.z = 0.6;
+    let turning = Setpoint {
+        yaw_rate_rad_s: 0.6,
+        yaw_control: true,
+        ..Setpoint::standing(0.335)
+    };
+    let mut c = Controller::new(p).unwrap();
+    for _ in 0..1000 {
+        c.step(&s, &turning);
+    }
+    let full = p.steering.turn_inset_m;
+    assert!(
+        (c.state().turn_inset_m - full).abs() < 1e-12,
+        "{}",
+        c.state().turn_inset_m
+    );
+    s.imu.angular_velocity_rad_s.z = 0.0;
+    let straight = Setpoint {
+        yaw_control: false,
+        ..turning
+    };
+    c.step(&s, &straight);
+    let step = p.steering.inset_rate_m_s * s.dt_s;
+    assert!((c.state().turn_inset_m - (full - step)).abs() < 1e-12);
+    for _ in 0..1000 {
+        c.step(&s, &straight);
+    }
+    assert_eq!(c.state().turn_inset_m, 0.0);
+}
+
+#[test]
+fn every_steering_gain_out_of_range_is_named() {
+    use wlv_ctrl::SteeringGains;
+    let ok = SteeringGains::<f64>::default();
+    let check = |bad: SteeringGains<f64>| match (Params {
+        steering: bad,
+        ..Params::default()
+    })
+    .validate()
+    {
+        Err(ParamError::Invalid { field, .. }) => field,
+        other => panic!("{bad:?}: {other:?}"),
+    };
+    for (bad, field) in [
+        (
+            SteeringGains {
+                kp_m_s_per_rad_s: -0.1,
+                ..ok
+            },
+            "kp_m_s_per_rad_s",
+        ),
+        (
+            SteeringGains {
+                ki_m_s_per_rad: -1.0,
+                ..ok
+            },
+            "ki_m_s_per_rad",
+        ),
+        (
+            SteeringGains {
+                feedforward: -0.1,
+                ..ok
+            },
+            "feedforward",
+        ),
+        (
+            SteeringGains {
+                feedforward: 10.5,
+                ..ok
+            },
+            "feedforward",
+        ),
+        (
+            SteeringGains {
+                max_differential_m_s: 0.0,
+                ..ok
+            },
+            "max_differential_m_s",
+        ),
+        (
+            SteeringGains {
+                max_differential_m_s: 21.0,
+                ..ok
+            },
+            "max_differential_m_s",
+        ),
+        (
+            SteeringGains {
+                turn_inset_m: -0.01,
+                ..ok
+            },
+            "turn_inset_m",
+        ),
+        (
+            SteeringGains {
+                turn_inset_m: 0.31,
+                ..ok
+            },
+            "turn_inset_m",
+        ),
+        (
+            SteeringGains {
+                inset_full_rate_rad_s: 0.0,
+                ..ok
+            },
+            "inset_full_rate_rad_s",
+        ),
+        (
+            SteeringGains {
+                inset_full_rate_rad_s: 11.0,
+                ..ok
+            },
+            "inset_full_rate_rad_s",
+        ),
+        (
+            SteeringGains {
+                inset_rate_m_s: 0.0,
+                ..ok
+            },
+            "inset_rate_m_s",
+        ),
+        (
+            SteeringGains {
+                inset_rate_m_s: 5.5,
+                ..ok
+            },
+            "inset_rate_m_s",
+        ),
+    ] {
+        assert_eq!(check(bad).strip_prefix("steering."), Some(field));
+    }
+    // the closed ends
+    let edges = SteeringGains {
+        feedforward: 10.0,
+        max_differential_m_s: 20.0,
+        turn_inset_m: 0.3,
+        inset_full_rate_rad_s: 10.0,
+        inset_rate_m_s: 5.0,
+        ..ok
+    };
+    assert!(Params {
+        steering: edges,
+        ..Params::default()
+    }
+    .validate()
+    .is_ok());
+}
