@@ -65,6 +65,24 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
     }
     let back: Vec<[u32; INPUT_WORDS]> = trace_records(&bytes).unwrap().collect();
     assert_eq!(back, vec![rec; 3]);
+    // the layout as documented, written word by word (not by `trace_header`): the six header
+    // words (magic, file version, record version, words per record, count, parameter words),
+    // the parameters, then the records
+    let params = wlv_ctrl::trace::encode_params(&Params::default());
+    let mut by_hand: Vec<u32> = vec![
+        u32::from_le_bytes(*b"WLVT"),
+        wlv_ctrl::trace::TRACE_FILE_VERSION,
+        wlv_ctrl::trace::TRACE_VERSION,
+        INPUT_WORDS as u32,
+        3,
+        params.len() as u32,
+    ];
+    by_hand.extend(params);
+    for _ in 0..3 {
+        by_hand.extend(rec);
+    }
+    let by_hand: Vec<u8> = by_hand.iter().flat_map(|w| w.to_le_bytes()).collect();
+    assert_eq!(by_hand, bytes, "the documented layout");
     assert!(
         trace_records(&bytes[..bytes.len() - 1]).is_none(),
         "truncated"
