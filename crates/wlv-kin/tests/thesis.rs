@@ -28,6 +28,26 @@ fn branch() -> impl Strategy<Value = Branch> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(2000))]
 
+    /// The wheel position and Jacobian from one set of sines and cosines are the two
+    /// separate calls' bit for bit, in f64 and f32, anywhere in the joints' plane.
+    #[test]
+    fn wheel_and_jacobian_is_the_two_calls_bit_for_bit(h in -7.0f64..7.0, k in -7.0f64..7.0) {
+        let q = JointAngles::new(h, k);
+        let l = links::<f64>();
+        let (w, j) = l.wheel_and_jacobian(q);
+        prop_assert_eq!((w.x.to_bits(), w.y.to_bits()), {
+            let v = l.wheel_in_hip(q);
+            (v.x.to_bits(), v.y.to_bits())
+        });
+        prop_assert_eq!(j.m.map(|r| r.map(f64::to_bits)), l.jacobian(q).m.map(|r| r.map(f64::to_bits)));
+        let q32 = JointAngles::new(h as f32, k as f32);
+        let l32 = links::<f32>();
+        let (w, j) = l32.wheel_and_jacobian(q32);
+        let v = l32.wheel_in_hip(q32);
+        prop_assert_eq!((w.x.to_bits(), w.y.to_bits()), (v.x.to_bits(), v.y.to_bits()));
+        prop_assert_eq!(j.m.map(|r| r.map(f32::to_bits)), l32.jacobian(q32).m.map(|r| r.map(f32::to_bits)));
+    }
+
     /// FK(IK(p)) = p over the reachable workspace (reachable = the image of the joint domain).
     #[test]
     fn fk_of_ik_is_identity_f64(b in branch(), q in angles_in(Branch::Elbow, 1e-3), qr in angles_in(Branch::Knee, 1e-3)) {
