@@ -211,23 +211,50 @@ fn quantised_encoders_give_speeds_by_differences() {
     let mut rec = VecRecorder::default();
     run(cfg, &mut rec).unwrap();
     let step = q_deg.to_radians() / 0.001;
-    let (mut measured, mut truth) = (0.0, 0.0);
-    for s in rec.samples.iter().skip(5) {
-        let v = f64::from(s.sensors.legs[0].hip_rad_s);
-        let counts = v / step;
+    // the FL hip and knee (joints 0 and 1)
+    for joint in [0, 1] {
+        let (mut measured, mut truth) = (0.0, 0.0);
+        for s in rec.samples.iter().skip(5) {
+            let l = &s.sensors.legs[0];
+            let v = f64::from(if joint == 0 {
+                l.hip_rad_s
+            } else {
+                l.knee_rad_s
+            });
+            let counts = v / step;
+            assert!(
+                (counts - counts.round()).abs() < 1e-3,
+                "joint {joint}: {v} rad/s is {counts} counts"
+            );
+            if s.t_s > 0.5 && s.t_s < 1.0 {
+                measured += v;
+                truth += s.joints[joint].speed_rad_s;
+            }
+        }
+        // the differences sum to the angle moved: their mean is the true mean speed
+        assert!(truth.abs() > 10.0, "joint {joint} hardly moved: {truth}");
         assert!(
-            (counts - counts.round()).abs() < 1e-3,
-            "{v} rad/s is {counts} counts"
+            (measured - truth).abs() < 0.05 * truth.abs(),
+            "joint {joint}: {measured} vs {truth}"
         );
-        if s.t_s > 0.5 && s.t_s < 1.0 {
-            measured += v;
-            truth += s.joints[0].speed_rad_s;
+    }
+}
+
+/// Without an encoder resolution the joints' speeds are the plant's, not differences (a
+/// sample's reading was taken before its step: the previous sample's truth).
+#[test]
+fn ideal_encoders_read_the_true_joint_speeds() {
+    let rec = record(SensorModel::default());
+    let mut moving = 0;
+    for w in rec.samples.windows(2).skip(5) {
+        let (before, s) = (&w[0], &w[1]);
+        for (l, leg) in s.sensors.legs.iter().enumerate() {
+            for (j, v) in [leg.hip_rad_s, leg.knee_rad_s].into_iter().enumerate() {
+                let truth = before.joints[3 * l + j].speed_rad_s as f32;
+                assert_eq!(v, truth, "t {} leg {l} joint {j}", s.t_s);
+                moving += usize::from(truth.abs() > 1e-3);
+            }
         }
     }
-    // the differences sum to the angle moved: their mean is the true mean speed
-    assert!(truth.abs() > 10.0, "the hip hardly moved: {truth}");
-    assert!(
-        (measured - truth).abs() < 0.05 * truth.abs(),
-        "{measured} vs {truth}"
-    );
+    assert!(moving > 100, "the joints hardly moved: {moving}");
 }
