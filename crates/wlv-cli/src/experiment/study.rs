@@ -84,6 +84,7 @@ fn parts() -> Vec<Part> {
         part!("wheelbase", 0.5, 90.0),
         part!("track", 0.5, 0.5),
         part!("mass", 0.5, 90.0),
+        part!("mass-scaled", 0.5, 90.0),
         part!("payload", 0.5, 0.5),
         part!("pitch-pid", 0.5, 90.0),
         part!("vmc", 0.5, 0.5),
