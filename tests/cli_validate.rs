@@ -402,6 +402,37 @@ const CASES: &[(&str, &str, &str)] = &[
         "course.stanley_offset_m=-0.1",
         "course.stanley_offset_m",
     ),
+    // the supervisor's parameters (the day scenario has a supervisor)
+    (
+        "day",
+        "supervisor.params.astray_m=0",
+        "supervisor.params.astray_m",
+    ),
+    (
+        "day",
+        "supervisor.params.astray_s=-0.1",
+        "supervisor.params.astray_s",
+    ),
+    (
+        "day",
+        "supervisor.params.collapse_m=0",
+        "supervisor.params.collapse_m",
+    ),
+    (
+        "day",
+        "supervisor.params.derate_factor=1.5",
+        "supervisor.params.derate_factor",
+    ),
+    (
+        "day",
+        "supervisor.params.overload_stop_s=1",
+        "supervisor.params.overload_stop_s",
+    ),
+    (
+        "day",
+        "supervisor.params.blend_s=-1",
+        "supervisor.params.blend_s",
+    ),
 ];
 
 #[test]

@@ -875,6 +875,20 @@ mod tests {
             ),
             (
                 SupervisorParams {
+                    astray_m: 0.0,
+                    ..ok
+                },
+                "astray_m",
+            ),
+            (
+                SupervisorParams {
+                    astray_s: -0.1,
+                    ..ok
+                },
+                "astray_s",
+            ),
+            (
+                SupervisorParams {
                     max_wheel_step_nm: 0.0,
                     ..ok
                 },

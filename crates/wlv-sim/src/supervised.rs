@@ -33,7 +33,16 @@ impl SupervisorConfig {
             }
             last = *t;
         }
-        self.params.validate().map_err(SimError::controller)
+        // the supervisor's own field names are already the scenario's paths
+        // (`supervisor.params.*`), not under `controller`
+        self.params.validate().map_err(|e| match e {
+            wlv_ctrl::ParamError::Invalid {
+                field,
+                value,
+                allowed,
+            } => SimError::invalid(field.to_string(), f64::from(value), allowed),
+            other => SimError::controller(other),
+        })
     }
 }
 
