@@ -971,6 +971,13 @@ mod tests {
         assert_eq!(odo.update(&g, &s), before);
     }
 
+    /// A unicycle's step as guidance asks: turn, then move along the new heading.
+    fn advance(pose: &mut Pose2<f64>, out: &GuidanceOutput<f64>, dt: f64) {
+        pose.yaw_rad += out.yaw_rate_rad_s * dt;
+        pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
+        pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+    }
+
     fn at(x_m: f64, y_m: f64, yaw_rad: f64) -> Pose2<f64> {
         Pose2 { x_m, y_m, yaw_rad }
     }
@@ -1076,9 +1083,7 @@ mod tests {
                 if out.done {
                     break;
                 }
-                pose.yaw_rad += out.yaw_rate_rad_s * dt;
-                pose.x_m += v * pose.yaw_rad.cos() * dt;
-                pose.y_m += v * pose.yaw_rad.sin() * dt;
+                advance(&mut pose, &out, dt);
             }
             assert!(g.step(&pose, dt).done);
             assert!(fastest > 2.9, "it reached its cruising speed: {fastest}");
@@ -1115,9 +1120,7 @@ mod tests {
                 slowest_in_lap_one_after_start = slowest_in_lap_one_after_start.min(out.speed_m_s);
             }
             last_lap = last_lap.max(out.lap);
-            pose.yaw_rad += out.yaw_rate_rad_s * dt;
-            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
-            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            advance(&mut pose, &out, dt);
         }
         let out = g.step(&pose, dt);
         assert!(out.done && out.lap == 2, "{out:?}");
@@ -1159,8 +1162,7 @@ mod tests {
             ..GuidanceParams::default()
         };
         let mut g = Guidance::new(Path::new(&w, true).unwrap(), params).unwrap();
-        let mut pose = at(0.0, 0.0, -core::f64::consts::FRAC_PI_2);
-        pose.yaw_rad = 0.0;
+        let mut pose = at(0.0, 0.0, 0.0);
         let (mut x_min, mut x_max) = (0.0f64, 0.0f64);
         let dt = 0.01;
         for _ in 0..20_000 {
@@ -1168,9 +1170,7 @@ mod tests {
             if out.done {
                 break;
             }
-            pose.yaw_rad += out.yaw_rate_rad_s * dt;
-            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
-            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            advance(&mut pose, &out, dt);
             x_min = x_min.min(pose.x_m);
             x_max = x_max.max(pose.x_m);
         }
@@ -1278,9 +1278,7 @@ mod tests {
             if out.done {
                 break;
             }
-            pose.yaw_rad += out.yaw_rate_rad_s * dt;
-            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
-            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            advance(&mut pose, &out, dt);
         }
         let out = g.step(&pose, dt);
         assert!(out.done && out.lap == 2, "{out:?}");
@@ -1351,9 +1349,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         for _ in 0..steps {
             let out = g.step(&pose, dt);
-            pose.yaw_rad += out.yaw_rate_rad_s * dt;
-            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
-            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            advance(&mut pose, &out, dt);
             worst = worst.max(g.path().cross_track_m(Vec2::new(pose.x_m, pose.y_m)).abs());
             if out.done {
                 break;
@@ -1482,9 +1478,7 @@ mod tests {
             let out = g.step(&pose, dt);
             // positive: left of the path, where the vehicle started
             e = out.cross_track_m;
-            pose.yaw_rad += out.yaw_rate_rad_s * dt;
-            pose.x_m += out.speed_m_s * pose.yaw_rad.cos() * dt;
-            pose.y_m += out.speed_m_s * pose.yaw_rad.sin() * dt;
+            advance(&mut pose, &out, dt);
             if i > 0 {
                 lowest = lowest.min(pose.y_m);
             }
