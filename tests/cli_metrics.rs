@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{text, wlv};
+use common::{distance_to_closed, text, wlv};
 use std::collections::HashMap;
 
 fn close(name: &str, got: f64, want: f64) {
@@ -302,17 +302,4 @@ fn the_course_metrics_match_the_log() {
         get("position_drift_m") > 0.0,
         "odometry drifts, however little"
     );
-}
-
-/// Distance from a point to the closed polyline through `w`.
-fn distance_to_closed(w: &[[f64; 2]], p: [f64; 2]) -> f64 {
-    (0..w.len())
-        .map(|i| {
-            let (a, b) = (w[i], w[(i + 1) % w.len()]);
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let s =
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-            (p[0] - a[0] - s * dx).hypot(p[1] - a[1] - s * dy)
-        })
-        .fold(f64::MAX, f64::min)
 }

@@ -6,7 +6,7 @@
 
 mod common;
 
-use common::wlv;
+use common::{distance_to_closed, wlv};
 
 use serde_json::Value;
 use std::collections::{BTreeMap, HashMap};
@@ -352,19 +352,6 @@ fn the_foxglove_layout_names_real_topics() {
         }
     }
     assert_eq!(layout["configById"]["3D!main"]["followTf"], "base_link");
-}
-
-/// Distance from a point to the closed polyline, by brute force over its segments.
-fn distance_to_closed(w: &[[f64; 2]], p: [f64; 2]) -> f64 {
-    (0..w.len())
-        .map(|i| {
-            let (a, b) = (w[i], w[(i + 1) % w.len()]);
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let f =
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
-            (p[0] - a[0] - f * dx).hypot(p[1] - a[1] - f * dy)
-        })
-        .fold(f64::MAX, f64::min)
 }
 
 /// The course's line passes through every waypoint; `/guidance`'s true cross-track error is
