@@ -134,10 +134,11 @@ pub struct SupervisorParams<T> {
     /// Default 1.
     pub saturated_s: T,
     /// A leg whose wheel is this far from where the controller wants it (in its hip frame, any
-    /// direction) is astray, m. Default 0.15 (a healthy leg on terrain 2 and 3 at 1 m/s stays
-    /// within about 0.05).
+    /// direction) is astray, m. Default 0.2 (measured with `attitude-tuned` on terrain 2 at
+    /// 1 m/s: a healthy leg strays at most 0.125 m, a 300 N push's over 0.2 m for 20 ms, a
+    /// limp knee's 0.2-0.5 m for 170 ms and more).
     pub astray_m: T,
-    /// ... for this long, s. Default 0.05.
+    /// ... for this long, s. Default 0.1.
     pub astray_s: T,
     /// Damping: joint damping, N m s/rad (within the motor's peak): the body sinks onto its
     /// folded legs at a few cm/s. Default 150.
