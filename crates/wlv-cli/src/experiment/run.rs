@@ -111,7 +111,9 @@ impl RunOptions {
 pub struct RunOutput {
     /// The result.
     pub result: RunResult,
-    /// Every logged sample, reduced for plots.
+    /// Every logged sample, reduced for plots; of a run longer than
+    /// [`crate::record::trace::IN_MEMORY_ROWS`] samples, every k-th (k a power of two; the
+    /// metrics are taken over every sample).
     pub trace: Vec<TraceRow>,
 }
 
@@ -246,7 +248,9 @@ pub fn run_variant_with(
     if let Some(w) = rec.csv.take() {
         w.finish()?;
     }
-    let mut metrics = metrics::metrics(&rec.trace, &cfg, &ground, &run.metrics, &rec.tracker);
+    rec.trace.flush()?;
+    let mut metrics = metrics::metrics(&rec.trace, &cfg, &ground, &run.metrics, &rec.tracker)
+        .map_err(|e| anyhow::anyhow!("cannot read the run's trace back for its metrics: {e}"))?;
     metrics.sim_time_s = summary.sim_time_s;
     metrics.wall_time_s = summary.wall_time_s + drain_s;
     metrics.real_time_factor = summary.sim_time_s / metrics.wall_time_s.max(f64::MIN_POSITIVE);
@@ -255,7 +259,7 @@ pub fn run_variant_with(
         plots::run_plot(
             &dir.join(&png),
             &format!("{} / {}", scenario.name, run.variant),
-            &rec.trace,
+            rec.trace.kept(),
         )?;
         files.push(png);
         if cfg.drives_in_the_plane() {
@@ -265,7 +269,7 @@ pub fn run_variant_with(
                 &dir.join(&png),
                 &format!("{} / {} from above", scenario.name, run.variant),
                 course.as_deref(),
-                &rec.trace,
+                rec.trace.kept(),
             )?;
             files.push(png);
         }
@@ -285,7 +289,7 @@ pub fn run_variant_with(
             metrics,
             files,
         },
-        trace: rec.trace,
+        trace: rec.trace.into_kept(),
     })
 }
 

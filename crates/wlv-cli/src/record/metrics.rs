@@ -1,8 +1,11 @@
 //! The metrics of summary.json, taken over a window of the trace.
 
 use super::events::EventTracker;
-use super::trace::{TraceRow, JOINTS};
+use super::trace::{Rows, TraceRow, JOINTS};
 use serde::{Deserialize, Serialize};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::io;
 use wlv_sim::{Ground, SimConfig};
 
 /// When the metrics are taken.
@@ -116,34 +119,64 @@ pub struct Metrics {
     pub max_lateral_accel_m_s2: Option<f64>,
 }
 
-/// The window: explicit bounds, else the terrain feature crossing, else after settling.
-pub fn window(
-    rows: &[TraceRow],
-    cfg: &SimConfig,
-    ground: &Ground,
-    w: &MetricsWindow,
-) -> (f64, f64) {
-    let end = rows.last().map_or(0.0, |r| r.t_s);
+/// What one pass over the whole run finds: its end, the terrain feature's crossing, the
+/// course's end and the last row.
+struct Scan {
+    end_s: f64,
+    /// When the first wheel reached the feature, s.
+    feature_in_s: Option<f64>,
+    /// When the last wheel left it, s.
+    feature_out_s: Option<f64>,
+    /// Whether every wheel's centre got past the feature's end at some sample.
+    crossed: bool,
+    /// When guidance finished the course, s.
+    course_done_s: Option<f64>,
+    last: Option<TraceRow>,
+}
+
+fn scan(rows: &(impl Rows + ?Sized), cfg: &SimConfig, ground: &Ground) -> io::Result<Scan> {
     let r = cfg.plant.geometry.wheel_radius_m;
-    let feature = if cfg.course.is_some() {
-        // a course goes everywhere: from settling to the end
-        None
-    } else {
-        ground.feature_x_range()
+    let feature = ground.feature_x_range();
+    let mut s = Scan {
+        end_s: 0.0,
+        feature_in_s: None,
+        feature_out_s: None,
+        crossed: feature.is_none(),
+        course_done_s: None,
+        last: None,
     };
-    let (mut from, mut to) = match feature {
-        Some((lo, hi)) => {
-            let first = rows
-                .iter()
-                .find(|row| row.wheel_x_m.iter().any(|&x| x + r >= lo))
-                .map_or(0.0, |row| row.t_s);
-            let last = rows
-                .iter()
-                .find(|row| row.wheel_x_m.iter().all(|&x| x - r > hi))
-                .map_or(end, |row| row.t_s);
-            (first, last)
+    rows.each(&mut |row| {
+        if let Some((lo, hi)) = feature {
+            if s.feature_in_s.is_none() && row.wheel_x_m.iter().any(|&x| x + r >= lo) {
+                s.feature_in_s = Some(row.t_s);
+            }
+            if s.feature_out_s.is_none() && row.wheel_x_m.iter().all(|&x| x - r > hi) {
+                s.feature_out_s = Some(row.t_s);
+            }
+            s.crossed |= row.wheel_x_m.iter().all(|&x| x > hi);
         }
-        None => (w.settle().min(end), end),
+        if s.course_done_s.is_none() && row.course_done {
+            s.course_done_s = Some(row.t_s);
+        }
+        s.end_s = row.t_s;
+        s.last = Some(row.clone());
+    })?;
+    Ok(s)
+}
+
+/// The window of a scan: explicit bounds, else the terrain feature crossing, else after
+/// settling.
+fn window_of(s: &Scan, cfg: &SimConfig, ground: &Ground, w: &MetricsWindow) -> (f64, f64) {
+    let end = s.end_s;
+    // a course goes everywhere: from settling to the end
+    let feature = cfg.course.is_none() && ground.feature_x_range().is_some();
+    let (mut from, mut to) = if feature {
+        (
+            s.feature_in_s.unwrap_or(0.0),
+            s.feature_out_s.unwrap_or(end),
+        )
+    } else {
+        (w.settle().min(end), end)
     };
     if let Some(f) = w.from_s {
         from = f;
@@ -154,76 +187,115 @@ pub fn window(
     (from, to.max(from))
 }
 
-/// The metrics over the window.
+/// The window: explicit bounds, else the terrain feature crossing, else after settling.
+pub fn window(
+    rows: &(impl Rows + ?Sized),
+    cfg: &SimConfig,
+    ground: &Ground,
+    w: &MetricsWindow,
+) -> io::Result<(f64, f64)> {
+    Ok(window_of(&scan(rows, cfg, ground)?, cfg, ground, w))
+}
+
+/// The smallest and largest of what it was given.
+#[derive(Clone, Copy)]
+struct Range {
+    lo: f64,
+    hi: f64,
+}
+
+impl Range {
+    const EMPTY: Range = Range {
+        lo: f64::INFINITY,
+        hi: f64::NEG_INFINITY,
+    };
+
+    fn add(&mut self, v: f64) {
+        self.lo = self.lo.min(v);
+        self.hi = self.hi.max(v);
+    }
+}
+
+/// The `k`-th largest value of a stream, kept in a heap of `k` values: the exact nearest-rank
+/// percentile of [`percentile`] without holding every value.
+struct KthLargest {
+    k: usize,
+    heap: BinaryHeap<Reverse<Total>>,
+}
+
+/// An `f64` ordered by `total_cmp`.
+struct Total(f64);
+
+impl PartialEq for Total {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+
+impl Eq for Total {}
+
+impl PartialOrd for Total {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Total {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
+impl KthLargest {
+    /// For the `q` quantile of `n` values.
+    fn quantile(q: f64, n: usize) -> Self {
+        let rank = ((q * n as f64).ceil().max(1.0) as usize).min(n.max(1));
+        let k = n + 1 - rank.min(n);
+        Self {
+            k,
+            heap: BinaryHeap::with_capacity(k + 1),
+        }
+    }
+
+    fn push(&mut self, v: f64) {
+        self.heap.push(Reverse(Total(v)));
+        if self.heap.len() > self.k {
+            self.heap.pop();
+        }
+    }
+
+    /// The `k`-th largest, 0 for none.
+    fn value(&self) -> f64 {
+        self.heap.peek().map_or(0.0, |v| v.0 .0)
+    }
+}
+
+/// The metrics over the window, in three passes over the rows (the whole run, the window, the
+/// torques' percentiles), so that a trace on file is never all in memory.
 pub fn metrics(
-    rows: &[TraceRow],
+    rows: &(impl Rows + ?Sized),
     cfg: &SimConfig,
     ground: &Ground,
     w: &MetricsWindow,
     events: &EventTracker,
-) -> Metrics {
-    let (from, to) = window(rows, cfg, ground, w);
-    let inside: Vec<&TraceRow> = rows
-        .iter()
-        .filter(|r| r.t_s >= from - 1e-9 && r.t_s <= to + 1e-9)
-        .collect();
+) -> io::Result<Metrics> {
+    let scan = scan(rows, cfg, ground)?;
+    let (from, to) = window_of(&scan, cfg, ground, w);
+    let inside = |r: &TraceRow| r.t_s >= from - 1e-9 && r.t_s <= to + 1e-9;
     let mut m = Metrics {
         window_from_s: from,
         window_to_s: to,
         // a course's terrain is crossed when the course is finished
         terrain_crossed: if cfg.course.is_some() {
-            rows.iter().any(|r| r.course_done)
+            scan.course_done_s.is_some()
         } else {
-            terrain_crossed(rows, ground)
+            scan.crossed
         },
         liftoffs: events.liftoffs.iter().sum(),
         max_airborne_s: events.airborne_s.iter().copied().fold(0.0, f64::max),
         longest_liftoff_s: events.episode_s.iter().map(|e| e.1).fold(0.0, f64::max),
         ..Metrics::default()
     };
-    let (Some(first), Some(last)) = (inside.first(), inside.last()) else {
-        return m;
-    };
-    let fold = |f: &dyn Fn(&TraceRow) -> f64| {
-        inside
-            .iter()
-            .map(|r| f(r))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            })
-    };
-    let (p_lo, p_hi) = fold(&|r| r.pitch_deg);
-    let (r_lo, r_hi) = fold(&|r| r.roll_deg);
-    let (z_lo, z_hi) = fold(&|r| r.z_m);
-    (m.min_stand_height_m, m.max_stand_height_m) = fold(&|r| r.stand_height_m);
-    m.max_abs_pitch_deg = p_lo.abs().max(p_hi.abs());
-    m.pitch_ptp_deg = p_hi - p_lo;
-    m.max_abs_roll_deg = r_lo.abs().max(r_hi.abs());
-    m.roll_ptp_deg = r_hi - r_lo;
-    m.max_pitch_error_deg = fold(&|r| (r.pitch_deg - r.desired_pitch_deg).abs()).1;
-    m.max_roll_error_deg = fold(&|r| (r.roll_deg - r.desired_roll_deg).abs()).1;
-    m.height_range_m = z_hi - z_lo;
-    m.height_rise_m = (z_hi - first.z_m).max(0.0);
-    m.mean_height_m = inside.iter().map(|r| r.z_m).sum::<f64>() / inside.len() as f64;
-    let peak = |j: usize| {
-        inside
-            .iter()
-            .flat_map(|r| (0..4).map(move |l| r.torque_nm[3 * l + j].abs()))
-            .fold(0.0, f64::max)
-    };
-    m.peak_hip_torque_nm = peak(0);
-    m.peak_knee_torque_nm = peak(1);
-    m.peak_wheel_torque_nm = peak(2);
-    let p999 = |j: usize| {
-        let mut v: Vec<f64> = inside
-            .iter()
-            .flat_map(|r| (0..4).map(move |l| r.torque_nm[3 * l + j].abs()))
-            .collect();
-        percentile(&mut v, 0.999)
-    };
-    m.p999_hip_torque_nm = p999(0);
-    m.p999_knee_torque_nm = p999(1);
-    m.p999_wheel_torque_nm = p999(2);
     let cont = |k: usize| {
         if k % 3 == 2 {
             cfg.plant.wheel_motor.continuous_torque_nm
@@ -231,12 +303,6 @@ pub fn metrics(
             cfg.plant.joint_motor.continuous_torque_nm
         }
     };
-    let dt = 1.0 / cfg.log_rate_hz;
-    m.time_over_continuous_torque_s = inside
-        .iter()
-        .filter(|r| (0..JOINTS).any(|k| r.torque_nm[k].abs() > cont(k)))
-        .count() as f64
-        * dt;
     let peak_of = |k: usize| {
         if k % 3 == 2 {
             cfg.plant.wheel_motor.peak_torque_nm
@@ -244,62 +310,122 @@ pub fn metrics(
             cfg.plant.joint_motor.peak_torque_nm
         }
     };
-    m.time_at_peak_torque_s = inside
-        .iter()
-        .filter(|r| (0..JOINTS).any(|k| r.torque_nm[k].abs() >= peak_of(k) * (1.0 - 1e-6)))
-        .count() as f64
-        * dt;
+    let path = cfg.course.as_ref().and_then(|c| c.path().ok());
+    let (mut pitch, mut roll, mut z, mut stand) =
+        (Range::EMPTY, Range::EMPTY, Range::EMPTY, Range::EMPTY);
+    let (mut pitch_error, mut roll_error) = (Range::EMPTY, Range::EMPTY);
+    let mut first: Option<TraceRow> = None;
+    let mut last: Option<TraceRow> = None;
+    let mut n = 0_usize;
+    let mut z_sum = 0.0;
+    let mut peaks = [0.0_f64; 3];
+    let (mut over_continuous, mut at_peak) = (0_usize, 0_usize);
+    let (mut yaw_sq, mut yaw_n, mut lateral) = (0.0, 0_usize, 0.0_f64);
+    let (mut path_sq, mut path_max) = (0.0, 0.0_f64);
+    rows.each(&mut |r| {
+        if !inside(r) {
+            return;
+        }
+        if first.is_none() {
+            first = Some(r.clone());
+        }
+        n += 1;
+        pitch.add(r.pitch_deg);
+        roll.add(r.roll_deg);
+        z.add(r.z_m);
+        stand.add(r.stand_height_m);
+        pitch_error.add((r.pitch_deg - r.desired_pitch_deg).abs());
+        roll_error.add((r.roll_deg - r.desired_roll_deg).abs());
+        z_sum += r.z_m;
+        for (j, p) in peaks.iter_mut().enumerate() {
+            *p = (0..4).fold(*p, |p, l| p.max(r.torque_nm[3 * l + j].abs()));
+        }
+        over_continuous += usize::from((0..JOINTS).any(|k| r.torque_nm[k].abs() > cont(k)));
+        at_peak +=
+            usize::from((0..JOINTS).any(|k| r.torque_nm[k].abs() >= peak_of(k) * (1.0 - 1e-6)));
+        if r.yaw_control {
+            let e = r.yaw_rate_deg_s - r.yaw_rate_set_deg_s;
+            yaw_sq += e * e;
+            yaw_n += 1;
+            lateral = lateral.max((r.horizontal_speed_m_s * r.yaw_rate_deg_s.to_radians()).abs());
+        }
+        if let Some(path) = &path {
+            let e = path
+                .cross_track_m(wlv_ctrl::wlv_kin::Vec2::new(r.x_m, r.y_m))
+                .abs();
+            path_sq += e * e;
+            path_max = path_max.max(e);
+        }
+        last = Some(r.clone());
+    })?;
+    let (Some(first), Some(last)) = (first, last) else {
+        return Ok(m);
+    };
+    m.max_abs_pitch_deg = pitch.lo.abs().max(pitch.hi.abs());
+    m.pitch_ptp_deg = pitch.hi - pitch.lo;
+    m.max_abs_roll_deg = roll.lo.abs().max(roll.hi.abs());
+    m.roll_ptp_deg = roll.hi - roll.lo;
+    (m.min_stand_height_m, m.max_stand_height_m) = (stand.lo, stand.hi);
+    m.max_pitch_error_deg = pitch_error.hi;
+    m.max_roll_error_deg = roll_error.hi;
+    m.height_range_m = z.hi - z.lo;
+    m.height_rise_m = (z.hi - first.z_m).max(0.0);
+    m.mean_height_m = z_sum / n as f64;
+    [
+        m.peak_hip_torque_nm,
+        m.peak_knee_torque_nm,
+        m.peak_wheel_torque_nm,
+    ] = peaks;
+    // the 99.9th percentiles over the four legs' samples: a third pass, now that n is known
+    let mut p999: [KthLargest; 3] = std::array::from_fn(|_| KthLargest::quantile(0.999, 4 * n));
+    rows.each(&mut |r| {
+        if inside(r) {
+            for (j, p) in p999.iter_mut().enumerate() {
+                (0..4).for_each(|l| p.push(r.torque_nm[3 * l + j].abs()));
+            }
+        }
+    })?;
+    [
+        m.p999_hip_torque_nm,
+        m.p999_knee_torque_nm,
+        m.p999_wheel_torque_nm,
+    ] = p999.map(|p| p.value());
+    let dt = 1.0 / cfg.log_rate_hz;
+    m.time_over_continuous_torque_s = over_continuous as f64 * dt;
+    m.time_at_peak_torque_s = at_peak as f64 * dt;
     if last.t_s > first.t_s {
         m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
     }
-    steering_metrics(&mut m, rows, &inside, cfg);
-    m
-}
-
-/// The course and yaw-rate metrics (absent where the run did not steer).
-fn steering_metrics(m: &mut Metrics, rows: &[TraceRow], inside: &[&TraceRow], cfg: &SimConfig) {
-    let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len().max(1) as f64).sqrt();
-    let steering: Vec<&&TraceRow> = inside.iter().filter(|r| r.yaw_control).collect();
-    if !steering.is_empty() {
-        let errors: Vec<f64> = steering
-            .iter()
-            .map(|r| r.yaw_rate_deg_s - r.yaw_rate_set_deg_s)
-            .collect();
-        m.yaw_rate_rms_error_deg_s = Some(rms(&errors));
-        m.max_lateral_accel_m_s2 = Some(
-            steering
-                .iter()
-                .map(|r| (r.horizontal_speed_m_s * r.yaw_rate_deg_s.to_radians()).abs())
-                .fold(0.0, f64::max),
-        );
+    // the course and yaw-rate metrics (absent where the run did not steer)
+    if yaw_n > 0 {
+        m.yaw_rate_rms_error_deg_s = Some((yaw_sq / yaw_n as f64).sqrt());
+        m.max_lateral_accel_m_s2 = Some(lateral);
     }
-    let Some(path) = cfg.course.as_ref().and_then(|c| c.path().ok()) else {
-        return;
-    };
-    let errors: Vec<f64> = inside
-        .iter()
-        .map(|r| {
-            path.cross_track_m(wlv_ctrl::wlv_kin::Vec2::new(r.x_m, r.y_m))
-                .abs()
-        })
-        .collect();
-    m.path_rms_error_m = Some(rms(&errors));
-    m.path_max_error_m = Some(errors.iter().copied().fold(0.0, f64::max));
-    m.course_time_s = rows.iter().find(|r| r.course_done).map(|r| r.t_s);
-    if let Some((last, est)) = rows.last().and_then(|r| r.pose_estimate.map(|e| (r, e))) {
-        let d = (est[2] - last.yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
-        m.heading_drift_deg = Some(d);
-        m.position_drift_m = Some((est[0] - last.x_m).hypot(est[1] - last.y_m));
+    if path.is_some() {
+        m.path_rms_error_m = Some((path_sq / n as f64).sqrt());
+        m.path_max_error_m = Some(path_max);
+        m.course_time_s = scan.course_done_s;
+        if let Some((end, est)) = scan
+            .last
+            .as_ref()
+            .and_then(|r| r.pose_estimate.map(|e| (r, e)))
+        {
+            let d = (est[2] - end.yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
+            m.heading_drift_deg = Some(d);
+            m.position_drift_m = Some((est[0] - end.x_m).hypot(est[1] - end.y_m));
+        }
     }
+    Ok(m)
 }
 
 /// Whether every wheel's contact got past the terrain's feature (its centre, under which it
 /// touches, beyond the feature's end) at some sample; true when the ground has no feature.
-pub fn terrain_crossed(rows: &[TraceRow], ground: &Ground) -> bool {
-    match ground.feature_x_range() {
-        Some((_, hi)) => rows.iter().any(|row| row.wheel_x_m.iter().all(|&x| x > hi)),
-        None => true,
+pub fn terrain_crossed(rows: &(impl Rows + ?Sized), ground: &Ground) -> io::Result<bool> {
+    let mut crossed = ground.feature_x_range().is_none();
+    if let Some((_, hi)) = ground.feature_x_range() {
+        rows.each(&mut |row| crossed |= row.wheel_x_m.iter().all(|&x| x > hi))?;
     }
+    Ok(crossed)
 }
 
 /// The `q` quantile of `values` (nearest rank: the smallest value with at least a fraction `q`
@@ -337,7 +463,7 @@ mod tests {
         let cfg = SimConfig::default();
         assert_eq!(cfg.plant.geometry.wheel_radius_m, 0.1);
         let rows = driving(0.05, 60);
-        let (from, to) = window(&rows, &cfg, &ground, &MetricsWindow::default());
+        let (from, to) = window(&rows, &cfg, &ground, &MetricsWindow::default()).unwrap();
         // from the first wheel's front touching 1.0 (its centre at 0.95 m, 0.9 s) to the last
         // wheel's back leaving 3.0 (its centre at 3.15 m, 3.1 s)
         assert!(
@@ -350,11 +476,20 @@ mod tests {
             to_s: Some(1.0),
             ..MetricsWindow::default()
         };
-        assert_eq!(window(&rows, &cfg, &ground, &w), (2.0, 2.0));
+        assert_eq!(window(&rows, &cfg, &ground, &w).unwrap(), (2.0, 2.0));
         // never past the feature: to the end of the run
         let short = driving(0.05, 20);
-        assert!((window(&short, &cfg, &ground, &MetricsWindow::default()).1 - 1.9).abs() < 1e-9);
-        assert!(!terrain_crossed(&short, &ground) && terrain_crossed(&rows, &ground));
+        assert!(
+            (window(&short, &cfg, &ground, &MetricsWindow::default())
+                .unwrap()
+                .1
+                - 1.9)
+                .abs()
+                < 1e-9
+        );
+        assert!(
+            !terrain_crossed(&short, &ground).unwrap() && terrain_crossed(&rows, &ground).unwrap()
+        );
     }
 
     #[test]
@@ -364,16 +499,16 @@ mod tests {
         let rows = driving(0.0, 50);
         let default = MetricsWindow::default();
         assert_eq!(default.settle(), 1.0);
-        let (from, to) = window(&rows, &cfg, &flat, &default);
+        let (from, to) = window(&rows, &cfg, &flat, &default).unwrap();
         assert!(from == 1.0 && (to - 4.9).abs() < 1e-9, "{from} {to}");
         let quick = MetricsWindow {
             settle_s: Some(0.25),
             ..MetricsWindow::default()
         };
         assert_eq!(quick.settle(), 0.25);
-        assert_eq!(window(&rows, &cfg, &flat, &quick).0, 0.25);
+        assert_eq!(window(&rows, &cfg, &flat, &quick).unwrap().0, 0.25);
         // a run shorter than the settling: the window is its end
-        let (from, to) = window(&driving(0.0, 5), &cfg, &flat, &default);
+        let (from, to) = window(&driving(0.0, 5), &cfg, &flat, &default).unwrap();
         assert!((from - 0.4).abs() < 1e-9 && from == to);
     }
 
@@ -390,7 +525,8 @@ mod tests {
             &ground,
             &MetricsWindow::default(),
             &events,
-        );
+        )
+        .unwrap();
         assert_eq!(m.liftoffs, 6);
         assert_eq!(m.max_airborne_s, 0.5);
         assert_eq!(m.longest_liftoff_s, 0.3);
@@ -401,7 +537,8 @@ mod tests {
             &ground,
             &MetricsWindow::default(),
             &events,
-        );
+        )
+        .unwrap();
         assert!(!m.terrain_crossed);
     }
 
@@ -418,5 +555,74 @@ mod tests {
         let mut spiky: Vec<f64> = vec![10.0; 1999];
         spiky.push(150.0);
         assert_eq!(percentile(&mut spiky, 0.999), 10.0);
+    }
+
+    #[test]
+    fn the_streamed_percentile_is_the_sorted_one() {
+        // a deterministic scramble with ties, a spike and both ends of the ranks
+        let mut x = 12345_u64;
+        for n in [1_usize, 2, 7, 999, 1000, 1001, 4003] {
+            let values: Vec<f64> = (0..n)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    ((x >> 40) % 97) as f64 * 0.5
+                })
+                .collect();
+            for q in [0.0, 0.5, 0.999, 1.0] {
+                let mut k = KthLargest::quantile(q, n);
+                values.iter().for_each(|&v| k.push(v));
+                assert_eq!(k.value(), percentile(&mut values.clone(), q), "n {n} q {q}");
+            }
+        }
+        assert_eq!(KthLargest::quantile(0.999, 0).value(), 0.0);
+    }
+
+    #[test]
+    fn a_trace_on_file_gives_the_metrics_of_the_same_rows_in_memory() {
+        use crate::record::trace::Trace;
+        let ground = Terrain::terrain_2(1.0).build().unwrap();
+        let cfg = SimConfig::default();
+        // rows that vary in every metric's input: attitude, height, torques
+        let rows: Vec<TraceRow> = driving(0.05, 600)
+            .into_iter()
+            .enumerate()
+            .map(|(i, mut r)| {
+                let a = i as f64 * 0.37;
+                r.pitch_deg = a.sin() * 2.0;
+                r.roll_deg = (a * 1.3).cos() - 0.2;
+                r.z_m = 0.4 + 0.01 * (a * 0.7).sin();
+                r.stand_height_m = r.z_m - 0.02;
+                r.x_m = r.wheel_x_m[0];
+                for k in 0..JOINTS {
+                    r.torque_nm[k] =
+                        30.0 * (a + k as f64).sin() + if i == 300 { 120.0 } else { 0.0 };
+                }
+                r
+            })
+            .collect();
+        let mut on_file = Trace::with_capacity(16);
+        rows.iter().for_each(|r| on_file.push(r.clone()).unwrap());
+        on_file.flush().unwrap();
+        assert!(on_file.spilled());
+        let events = EventTracker::default();
+        let crossing = MetricsWindow::default();
+        let a = metrics(&rows, &cfg, &ground, &crossing, &events).unwrap();
+        assert_eq!(
+            a,
+            metrics(&on_file, &cfg, &ground, &crossing, &events).unwrap()
+        );
+        assert!(a.window_from_s > 0.0 && a.window_to_s > a.window_from_s);
+        let wide = MetricsWindow {
+            from_s: Some(2.0),
+            to_s: Some(55.0),
+            ..MetricsWindow::default()
+        };
+        let a = metrics(&rows, &cfg, &ground, &wide, &events).unwrap();
+        assert_eq!(a, metrics(&on_file, &cfg, &ground, &wide, &events).unwrap());
+        // and the metrics are not trivial: a peak and a percentile below it
+        assert!(a.max_abs_pitch_deg > 1.9 && a.peak_hip_torque_nm > 130.0);
+        assert!(a.p999_hip_torque_nm < a.peak_hip_torque_nm && a.p999_hip_torque_nm > 25.0);
     }
 }

@@ -1,6 +1,7 @@
 //! Every recorder of one run at once: MCAP, CSV, the trace and its events, written by a thread
 //! of their own so that the simulation's thread only copies each sample into a bounded queue.
 
+use super::trace::Trace;
 use super::{CsvLog, Event, EventTracker, McapLog, TraceRow};
 use anyhow::{anyhow, Result};
 use indicatif::ProgressBar;
@@ -23,8 +24,9 @@ pub struct RunLogs {
     pub mcap: Option<McapLog>,
     /// The CSV log, if one is written.
     pub csv: Option<CsvLog>,
-    /// Every sample, reduced for plots and metrics.
-    pub trace: Vec<TraceRow>,
+    /// Every sample, reduced for plots and metrics (in bounded memory: a long run's trace
+    /// spills to a temporary file).
+    pub trace: Trace,
     /// Lift-offs and saturations so far.
     pub tracker: EventTracker,
     /// The events so far.
@@ -49,7 +51,7 @@ impl RunLogs {
             setpoint,
             mcap,
             csv,
-            trace: Vec::new(),
+            trace: Trace::new(),
             tracker: EventTracker::default(),
             events: Vec::new(),
             error: None,
@@ -73,7 +75,9 @@ impl RunLogs {
         if let Some(w) = &mut self.csv {
             w.write(s, &sp)?;
         }
-        self.trace.push(TraceRow::of(s, &sp));
+        self.trace
+            .push(TraceRow::of(s, &sp))
+            .map_err(|e| anyhow!("cannot write the run's trace to a temporary file: {e}"))?;
         self.progress.set_position((s.t_s * 1000.0) as u64);
         Ok(())
     }

@@ -125,3 +125,347 @@ impl TraceRow {
         r
     }
 }
+
+/// The `f64` words a [`TraceRow`] is stored as in a spilled trace.
+const ROW_WORDS: usize = 76;
+
+impl TraceRow {
+    /// The row as words (bools as 0 and 1, an absent pose estimate as a 0 flag).
+    fn to_words(&self) -> [f64; ROW_WORDS] {
+        // destructured so that a new field cannot be forgotten here
+        let TraceRow {
+            t_s,
+            x_m,
+            z_m,
+            roll_deg,
+            pitch_deg,
+            stand_height_m,
+            desired_roll_deg,
+            desired_pitch_deg,
+            wheel_x_m,
+            wheel_z_m,
+            torque_nm,
+            commanded_nm,
+            speed_rad_s,
+            desired_height_m,
+            angle_deg,
+            y_m,
+            yaw_deg,
+            yaw_rate_deg_s,
+            yaw_rate_set_deg_s,
+            yaw_control,
+            horizontal_speed_m_s,
+            pose_estimate,
+            course_done,
+        } = self;
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let words = [*t_s, *x_m, *z_m, *roll_deg, *pitch_deg, *stand_height_m]
+            .into_iter()
+            .chain([*desired_roll_deg, *desired_pitch_deg, *desired_height_m])
+            .chain(wheel_x_m.iter().chain(wheel_z_m).copied())
+            .chain(torque_nm.iter().chain(commanded_nm).copied())
+            .chain(speed_rad_s.iter().chain(angle_deg).copied())
+            .chain([*y_m, *yaw_deg, *yaw_rate_deg_s, *yaw_rate_set_deg_s])
+            .chain([
+                flag(*yaw_control),
+                *horizontal_speed_m_s,
+                flag(*course_done),
+            ])
+            .chain([flag(pose_estimate.is_some())])
+            .chain(pose_estimate.unwrap_or([0.0; 3]));
+        let mut out = [0.0; ROW_WORDS];
+        for (o, v) in out.iter_mut().zip(words) {
+            *o = v;
+        }
+        out
+    }
+
+    /// The row of [`TraceRow::to_words`]' words.
+    fn from_words(w: &[f64; ROW_WORDS]) -> Self {
+        let mut it = w.iter().copied();
+        let mut next = || it.next().unwrap_or(0.0);
+        let mut r = TraceRow {
+            t_s: next(),
+            x_m: next(),
+            z_m: next(),
+            roll_deg: next(),
+            pitch_deg: next(),
+            stand_height_m: next(),
+            desired_roll_deg: next(),
+            desired_pitch_deg: next(),
+            desired_height_m: next(),
+            ..TraceRow::default()
+        };
+        let arrays: [&mut [f64]; 6] = [
+            &mut r.wheel_x_m,
+            &mut r.wheel_z_m,
+            &mut r.torque_nm,
+            &mut r.commanded_nm,
+            &mut r.speed_rad_s,
+            &mut r.angle_deg,
+        ];
+        for a in arrays {
+            a.iter_mut().for_each(|v| *v = next());
+        }
+        r.y_m = next();
+        r.yaw_deg = next();
+        r.yaw_rate_deg_s = next();
+        r.yaw_rate_set_deg_s = next();
+        r.yaw_control = next() != 0.0;
+        r.horizontal_speed_m_s = next();
+        r.course_done = next() != 0.0;
+        let has_pose = next() != 0.0;
+        let pose = [next(), next(), next()];
+        r.pose_estimate = has_pose.then_some(pose);
+        r
+    }
+}
+
+/// Anything that can hand over a run's rows in order, as often as asked: the metrics take
+/// several passes.
+pub trait Rows {
+    /// Calls `f` on every row, in order.
+    fn each(&self, f: &mut dyn FnMut(&TraceRow)) -> std::io::Result<()>;
+}
+
+impl Rows for [TraceRow] {
+    fn each(&self, f: &mut dyn FnMut(&TraceRow)) -> std::io::Result<()> {
+        self.iter().for_each(f);
+        Ok(())
+    }
+}
+
+impl Rows for Vec<TraceRow> {
+    fn each(&self, f: &mut dyn FnMut(&TraceRow)) -> std::io::Result<()> {
+        self.as_slice().each(f)
+    }
+}
+
+/// The rows kept in memory before a trace spills to a file: 164 s at the default 100 Hz log
+/// rate, about 10 MB (every run of the reproduction and the study stays in memory).
+pub const IN_MEMORY_ROWS: usize = 1 << 14;
+
+/// A run's trace in bounded memory. Up to [`IN_MEMORY_ROWS`] rows it is a plain vector; past
+/// that every row goes to an anonymous temporary file (deleted when the trace is dropped),
+/// which [`Rows::each`] reads back for the metrics, and memory keeps every `stride`-th row
+/// (a power of two that doubles whenever the kept rows fill up again) for the plots.
+#[derive(Debug, Default)]
+pub struct Trace {
+    kept: Vec<TraceRow>,
+    stride: usize,
+    count: usize,
+    spill: Option<std::io::BufWriter<std::fs::File>>,
+    cap: usize,
+}
+
+impl Trace {
+    /// An empty trace that keeps at most [`IN_MEMORY_ROWS`] rows in memory.
+    pub fn new() -> Self {
+        Self::with_capacity(IN_MEMORY_ROWS)
+    }
+
+    /// An empty trace that keeps at most `cap` (at least 2) rows in memory.
+    pub fn with_capacity(cap: usize) -> Self {
+        Self {
+            stride: 1,
+            cap: cap.max(2),
+            ..Self::default()
+        }
+    }
+
+    /// Appends a row; fails only when the temporary file cannot be written.
+    pub fn push(&mut self, row: TraceRow) -> std::io::Result<()> {
+        use std::io::Write;
+        if self.spill.is_none() && self.kept.len() == self.cap {
+            let mut file = std::io::BufWriter::new(tempfile::tempfile()?);
+            for r in &self.kept {
+                file.write_all(bytes_of(&r.to_words()).as_slice())?;
+            }
+            self.spill = Some(file);
+        }
+        if let Some(file) = &mut self.spill {
+            file.write_all(bytes_of(&row.to_words()).as_slice())?;
+            if self.kept.len() == self.cap {
+                // keep rows 0, 2s, 4s, ...: those at even places of the kept ones
+                let mut i = 0;
+                self.kept.retain(|_| {
+                    i += 1;
+                    i % 2 == 1
+                });
+                self.stride *= 2;
+            }
+        }
+        if self.count % self.stride == 0 {
+            self.kept.push(row);
+        }
+        self.count += 1;
+        Ok(())
+    }
+
+    /// Rows pushed.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Whether no row was pushed.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Whether the rows went to a temporary file (the kept rows are then every
+    /// [`Trace::stride`]-th).
+    pub fn spilled(&self) -> bool {
+        self.spill.is_some()
+    }
+
+    /// 1, or with a spilled trace the spacing of the kept rows.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
+    /// The rows kept in memory: every row, or every `stride`-th of a spilled trace.
+    pub fn kept(&self) -> &[TraceRow] {
+        &self.kept
+    }
+
+    /// The kept rows, for the plots.
+    pub fn into_kept(self) -> Vec<TraceRow> {
+        self.kept
+    }
+
+    /// Writes out what is buffered, so that [`Rows::each`] reads every row.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        use std::io::Write;
+        match &mut self.spill {
+            Some(f) => f.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+fn bytes_of(words: &[f64; ROW_WORDS]) -> [u8; 8 * ROW_WORDS] {
+    let mut b = [0; 8 * ROW_WORDS];
+    for (chunk, w) in b.chunks_exact_mut(8).zip(words) {
+        chunk.copy_from_slice(&w.to_le_bytes());
+    }
+    b
+}
+
+impl Rows for Trace {
+    /// Every row: from memory, or read back from the temporary file (flush it first).
+    fn each(&self, f: &mut dyn FnMut(&TraceRow)) -> std::io::Result<()> {
+        use std::io::{Read, Seek};
+        let Some(spill) = &self.spill else {
+            return self.kept.each(f);
+        };
+        if !spill.buffer().is_empty() {
+            return Err(std::io::Error::other(
+                "the trace's file is read before its last rows were written (flush first)",
+            ));
+        }
+        let mut file = spill.get_ref();
+        file.seek(std::io::SeekFrom::Start(0))?;
+        let mut reader = std::io::BufReader::with_capacity(1 << 16, file);
+        let mut bytes = [0; 8 * ROW_WORDS];
+        let mut words = [0.0; ROW_WORDS];
+        for _ in 0..self.count {
+            reader.read_exact(&mut bytes)?;
+            for (w, chunk) in words.iter_mut().zip(bytes.chunks_exact(8)) {
+                let mut b = [0; 8];
+                b.copy_from_slice(chunk);
+                *w = f64::from_le_bytes(b);
+            }
+            f(&TraceRow::from_words(&words));
+        }
+        // later rows are appended where the writing stopped
+        file.seek(std::io::SeekFrom::End(0))?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A row whose every word differs: `seed + i / 64` for its i-th, bools and the pose
+    /// estimate's presence as given.
+    fn row(seed: f64, flags: bool) -> TraceRow {
+        let mut w = [0.0; ROW_WORDS];
+        for (i, v) in w.iter_mut().enumerate() {
+            *v = seed + i as f64 / 64.0;
+        }
+        let mut r = TraceRow::from_words(&w);
+        r.yaw_control = flags;
+        r.course_done = !flags;
+        r.pose_estimate = flags.then_some([seed, -seed, 0.5]);
+        r
+    }
+
+    fn same(a: &TraceRow, b: &TraceRow) -> bool {
+        a.to_words() == b.to_words() && format!("{a:?}") == format!("{b:?}")
+    }
+
+    #[test]
+    fn a_row_survives_its_words() {
+        for flags in [true, false] {
+            let r = row(3.0, flags);
+            let back = TraceRow::from_words(&r.to_words());
+            assert!(same(&r, &back), "{r:?}\n{back:?}");
+        }
+        // every word is a field: none is left at the default by the decoder
+        let mut r = row(1.0, true);
+        r.course_done = true;
+        let words = r.to_words();
+        assert!(words.iter().all(|&w| w != 0.0), "{words:?}");
+        assert_eq!(r.angle_deg[11], 1.0 + (9 + 8 + 24 + 23) as f64 / 64.0);
+        assert_eq!(r.t_s, 1.0);
+    }
+
+    #[test]
+    fn a_trace_past_its_memory_goes_to_a_file_and_keeps_every_stride_th_row() {
+        let mut t = Trace::with_capacity(8);
+        let rows: Vec<TraceRow> = (0..37).map(|i| row(f64::from(i), i % 3 == 0)).collect();
+        for (i, r) in rows.iter().enumerate() {
+            t.push(r.clone()).unwrap();
+            assert_eq!(t.spilled(), i >= 8, "row {i}");
+            assert!(t.kept().len() <= 8);
+        }
+        assert_eq!(t.len(), 37);
+        // 37 rows in at most 8: every 8th (0, 8, 16, 24, 32)
+        assert_eq!(t.stride(), 8);
+        let kept: Vec<f64> = t.kept().iter().map(|r| r.t_s).collect();
+        assert_eq!(kept, [0.0, 8.0, 16.0, 24.0, 32.0]);
+        // reading before the last rows are written is an error, not a short trace
+        assert!(t.each(&mut |_| {}).is_err());
+        t.flush().unwrap();
+        for _pass in 0..2 {
+            let mut back = Vec::new();
+            t.each(&mut |r| back.push(r.clone())).unwrap();
+            assert_eq!(back.len(), rows.len());
+            assert!(back.iter().zip(&rows).all(|(a, b)| same(a, b)));
+        }
+        // rows pushed after a reading are appended, not written over the first ones
+        t.push(row(99.0, true)).unwrap();
+        t.flush().unwrap();
+        let mut ts = Vec::new();
+        t.each(&mut |r| ts.push(r.t_s)).unwrap();
+        assert_eq!(ts.len(), 38);
+        assert_eq!((ts[0], ts[36], ts[37]), (0.0, 36.0, 99.0));
+    }
+
+    #[test]
+    fn a_short_trace_stays_in_memory_whole() {
+        let mut t = Trace::new();
+        for i in 0..100 {
+            t.push(row(f64::from(i), false)).unwrap();
+        }
+        assert!(!t.spilled() && t.stride() == 1 && t.kept().len() == 100);
+        let mut n = 0;
+        t.each(&mut |r| {
+            assert_eq!(r.t_s, f64::from(n));
+            n += 1;
+        })
+        .unwrap();
+        assert_eq!(n, 100);
+    }
+}

@@ -28,6 +28,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../scenarios/light-robot.toml"),
     ),
     (
+        "long-run",
+        include_str!("../../../../scenarios/long-run.toml"),
+    ),
+    (
         "pitch-test",
         include_str!("../../../../scenarios/pitch-test.toml"),
     ),
