@@ -171,8 +171,11 @@ impl Ground {
     /// ([`MESH_DXY_2D_M`] where the ground varies across)
     /// along x (plus the kinks), in strips across y (see [`Ground::mesh_error_bound_m`]).
     pub fn mesh(&self, x_min: f64, x_max: f64, half_width_m: f64) -> Mesh {
-        let (dx, dy) = match self.detail {
-            Detail::Bumps(_) => MESH_DXY_2D_M,
+        let (dx, dy) = match (&self.terrain, &self.detail) {
+            // nothing to sample: memory stays independent of how far a run drives (at 5 mm,
+            // an hour at 1 m/s took 0.45 GB of mesh)
+            (Terrain::Flat {}, _) => (COARSE_M, MESH_DXY_2D_M.1),
+            (_, Detail::Bumps(_)) => MESH_DXY_2D_M,
             _ => (MESH_DX_M, MESH_DXY_2D_M.1),
         };
         self.mesh_sampled(x_min, x_max, half_width_m, dx, dy)
