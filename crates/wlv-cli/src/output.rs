@@ -30,3 +30,35 @@ pub fn commit(path: &Path) -> Result<()> {
     std::fs::rename(&tmp, path)
         .with_context(|| format!("cannot rename {} to {}", tmp.display(), path.display()))
 }
+
+/// The process's peak resident memory so far, MB (Linux's `VmHWM`; `None` elsewhere).
+pub fn peak_memory_mb() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: f64 = line
+        .trim_start_matches("VmHWM:")
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb / 1000.0)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn the_peak_memory_follows_what_the_process_touched() {
+        let before = super::peak_memory_mb().unwrap();
+        assert!(before > 0.5, "{before}");
+        // 64 MB, every page written
+        let block = vec![1_u8; 64 << 20];
+        let after = super::peak_memory_mb().unwrap();
+        assert!(after - before > 50.0, "{before} -> {after}");
+        assert_eq!(
+            block.iter().map(|&b| usize::from(b)).sum::<usize>(),
+            64 << 20
+        );
+    }
+}

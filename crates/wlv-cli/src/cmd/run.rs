@@ -101,6 +101,9 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             "<variant>.{mcap,csv,png}"
         }
     );
+    if let Some(mb) = wlv_cli::output::peak_memory_mb() {
+        println!("peak memory {mb:.0} MB (the process's resident high-water mark)");
+    }
     if out.interrupted {
         return Err(Failure::check(anyhow::anyhow!(
             "interrupted; the logs written so far are closed and kept"

@@ -22,6 +22,7 @@ pub fn run(args: &ScenariosArgs) -> Result<(), Failure> {
     if args.defaults {
         print!("{}", scenario::defaults_toml());
         print!("{}", scenario::terrain_kinds_toml());
+        print!("{}", scenario::optional_tables_toml());
         return Ok(());
     }
     if let Some(name) = &args.show {

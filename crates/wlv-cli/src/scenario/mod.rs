@@ -124,6 +124,37 @@ pub fn terrain_kinds_toml() -> String {
     out
 }
 
+/// The tables a scenario may add, absent by default (no supervisor, no course, no events), as
+/// commented TOML with every field at its default: what `[supervisor]`, `[course]` and
+/// `[[event]]` hold when a file names them.
+pub fn optional_tables_toml() -> String {
+    #[derive(serde::Serialize)]
+    struct Optional {
+        supervisor: wlv_sim::SupervisorConfig,
+        course: wlv_sim::Course,
+        event: [wlv_sim::Event; 1],
+    }
+    let tables = Optional {
+        supervisor: wlv_sim::SupervisorConfig::default(),
+        course: wlv_sim::Course::default(),
+        event: [wlv_sim::Event::default()],
+    };
+    let mut out = String::from(
+        "\n# The optional tables (none by default), each field at the value it takes when a file\n\
+         # names the table but not the field: the supervisor (`requests = [[0.5, \"stand-up\"]]`),\n\
+         # a course (`waypoints_m` or `circle_radius_m`), events (`kind` push | motor | imu |\n\
+         # payload; `fault` limp | stuck | derate | encoder-loss | freeze | dropout | saturate).\n",
+    );
+    for line in toml::to_string(&tables).unwrap_or_default().lines() {
+        out += &if line.is_empty() {
+            "#\n".to_string()
+        } else {
+            format!("# {line}\n")
+        };
+    }
+    out
+}
+
 /// Loads a scenario: `sets` are `key=value` overrides (TOML values; a bare word is a
 /// string), `only` keeps one variant. `path` may also be the bare name of a bundled scenario.
 pub fn load(path: &Path, sets: &[String], only: Option<&str>) -> Result<Scenario, ScenarioError> {
@@ -745,6 +776,39 @@ mod tests {
                 );
             }
         }
+        let listed = terrain_kinds_toml();
+        assert!(
+            listed.contains("# edge_m = 0.005    # optional"),
+            "{listed}"
+        );
+        assert!(listed.contains("[[terrain.patch]]"), "{listed}");
+    }
+
+    #[test]
+    fn the_optional_tables_listed_are_the_defaults_and_parse_as_a_scenario() {
+        let listed = optional_tables_toml();
+        // uncommented, the listing is a valid file (the course given a waypoint list)
+        let text: String = listed
+            .lines()
+            .skip_while(|l| !l.starts_with("# ["))
+            .filter_map(|l| l.strip_prefix("# "))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let text = text.replace("waypoints_m = []", "waypoints_m = [[0.0, 0.0], [2.0, 0.0]]");
+        let cfg: SimConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let sup = cfg.supervisor.expect("a supervisor table");
+        assert_eq!(sup.params, wlv_ctrl::SupervisorParams::default());
+        assert_eq!(cfg.course.map(|c| c.laps), Some(1));
+        assert_eq!(cfg.event.len(), 1);
+        assert_eq!(cfg.event[0], wlv_sim::Event::default());
+        // every supervisor parameter is named
+        for field in ["max_tilt_rad", "astray_m", "astray_s", "blend_s"] {
+            assert!(listed.contains(field), "{field} missing:\n{listed}");
+        }
+    }
+
+    #[test]
+    fn the_terrain_kinds_listing_names_its_optional_fields() {
         let listed = terrain_kinds_toml();
         assert!(
             listed.contains("# edge_m = 0.005    # optional"),
