@@ -23,6 +23,19 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
     let report: Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("results.json")).unwrap()).unwrap();
     let fresh: Vec<Value> = report["cells"].as_array().unwrap().clone();
+    // a plot for every fault of the matrix, shown in the report
+    let md = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+    let faults: std::collections::BTreeSet<&str> =
+        fresh.iter().map(|c| c["fault"].as_str().unwrap()).collect();
+    assert_eq!(faults.len(), 12);
+    for f in faults {
+        let png = std::fs::read(dir.path().join(format!("{f}.png"))).unwrap();
+        assert!(png.starts_with(b"\x89PNG") && png.len() > 10_000, "{f}.png");
+        assert!(
+            md.contains(&format!("]({f}.png)")),
+            "{f}.png not in REPORT.md"
+        );
+    }
     let verdict = |f: &str, v: &str| cell(&fresh, f, v)["verdict"].as_str().unwrap().to_string();
     for v in ["attitude-tuned", "skyhook-robust"] {
         assert_eq!(verdict("none", v), "survived", "{v}");

@@ -2,7 +2,8 @@
 //! the supervisor, each cell an outcome (survived, safe stop, fell), written as
 //! `docs/faults/REPORT.md` and `results.json`.
 
-use crate::experiment::run::{progress, run_variant, RunOptions, RunResult};
+use crate::experiment::run::{progress, run_variant, RunOptions, RunOutput, RunResult};
+use crate::record::{plots, TraceRow};
 use crate::scenario::{self, bundled};
 use crate::{output, Error};
 use anyhow::anyhow;
@@ -215,8 +216,8 @@ pub fn verdict(r: &RunResult) -> (Verdict, Option<(String, f64)>) {
 }
 
 /// One run of terrain 2's `variant` with the base settings and `event` (an inline table, or
-/// empty); its summary and verdict.
-fn run_one(text: &str, variant: &str, event: &str) -> Result<RunResult, Error> {
+/// empty): its summary and trace.
+fn run_one(text: &str, variant: &str, event: &str) -> Result<RunOutput, Error> {
     let mut sets: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
     if !event.is_empty() {
         sets.push(format!("event=[{event}]"));
@@ -232,9 +233,7 @@ fn run_one(text: &str, variant: &str, event: &str) -> Result<RunResult, Error> {
         .runs
         .first()
         .ok_or_else(|| Error::input(anyhow!("no variant {variant}")))?;
-    Ok(run_variant(&s, run, &RunOptions::default())
-        .map_err(Error::run)?
-        .result)
+    run_variant(&s, run, &RunOptions::default()).map_err(Error::run)
 }
 
 /// The largest 0.2 s push survived, by bisection over 0 .. `PUSH_MAX_N`.
@@ -267,7 +266,7 @@ fn bisect(
     let (mut lo, mut hi) = (0.0, max);
     for _ in 0..steps {
         let x = (lo + hi) / 2.0;
-        let r = run_one(text, variant, &event(x))?;
+        let r = run_one(text, variant, &event(x))?.result;
         if verdict(&r).0 == Verdict::Survived {
             lo = x;
         } else {
@@ -305,19 +304,20 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
         .map_err(|e| Error::run(anyhow!("{e}")))?;
     let bar = progress(opts.quiet, "faults");
     bar.set_length(jobs.len() as u64);
-    let cells: Vec<Result<Cell, Error>> = pool.install(|| {
+    let cells: Vec<Result<(Cell, Vec<TraceRow>), Error>> = pool.install(|| {
         jobs.par_iter()
             .map(|(fault, variant, event)| {
-                let run = run_one(text, variant, event)?;
+                let out = run_one(text, variant, event)?;
                 bar.inc(1);
-                let (verdict, stopped) = verdict(&run);
-                Ok(Cell {
+                let (verdict, stopped) = verdict(&out.result);
+                let cell = Cell {
                     fault,
                     variant,
                     verdict,
                     stopped,
-                    run,
-                })
+                    run: out.result,
+                };
+                Ok((cell, out.trace))
             })
             .collect()
     });
@@ -340,7 +340,11 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
     bar.finish_and_clear();
     let pushes: Vec<PushLimit> = pushes.into_iter().collect::<Result<_, _>>()?;
     let payloads: Vec<PayloadLimit> = payloads.into_iter().collect::<Result<_, _>>()?;
-    let mut cells: Vec<Cell> = cells.into_iter().collect::<Result<_, _>>()?;
+    let (mut cells, traces): (Vec<Cell>, Vec<Vec<TraceRow>>) = cells
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .unzip();
     // the wall clock's figures change every run: kept out of the committed results
     for c in &mut cells {
         c.run.metrics.wall_time_s = 0.0;
@@ -352,6 +356,18 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
         payloads,
     };
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::run(anyhow::Error::from(e)))?;
+    // one plot a fault: both controllers' pitch, roll and height
+    for (fault, what, _) in FAULTS {
+        let runs: Vec<(String, &[TraceRow])> = report
+            .cells
+            .iter()
+            .zip(&traces)
+            .filter(|(c, _)| c.fault == fault)
+            .map(|(c, t)| (c.variant.to_string(), t.as_slice()))
+            .collect();
+        plots::overlay_plot(&opts.out.join(format!("{fault}.png")), what, &runs)
+            .map_err(Error::run)?;
+    }
     let json =
         serde_json::to_vec_pretty(&report).map_err(|e| Error::run(anyhow::Error::from(e)))?;
     output::write_atomic(&opts.out.join("results.json"), &json).map_err(Error::run)?;
@@ -437,6 +453,14 @@ fn render(report: &FaultsReport) -> String {
             "| {} | {:.1} kg | {:.1} kg |",
             p.variant, p.survived_kg, p.failed_kg
         );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Each fault\n\nBoth controllers' pitch, roll and centre-of-mass height against \
+         time; the fault comes at 6 s."
+    );
+    for (fault, what, _) in FAULTS {
+        let _ = writeln!(s, "\n### {what}\n\n![{what}]({fault}.png)");
     }
     s
 }
