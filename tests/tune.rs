@@ -109,6 +109,10 @@ fn tune_rejects_what_it_cannot_tune() {
             vec!["--variant", "skyhook-robust", "--budget", "1"],
             "--budget 1",
         ),
+        (
+            vec!["--variant", "skyhook-robust", "--also", "step-test"],
+            "step-test: field `--variant`: no variant `skyhook-robust`",
+        ),
     ] {
         let mut a = vec!["tune", "light-robot", "--quiet", "--out", dir];
         a.extend(args);
@@ -121,4 +125,62 @@ fn tune_rejects_what_it_cannot_tune() {
         std::fs::read_dir(out.path()).unwrap().next().is_none(),
         "something was written"
     );
+}
+
+/// With `--also`, a candidate is scored in every scenario and costs the worst of them.
+#[test]
+fn tune_over_several_scenarios_scores_each_and_keeps_the_worst() {
+    let out = tempfile::tempdir().unwrap();
+    let dir = out.path().to_str().unwrap();
+    // the same robot at twice the speed on another road
+    let shown = wlv(&["scenarios", "--show", "light-robot"]);
+    assert!(shown.status.success());
+    let text = String::from_utf8_lossy(&shown.stdout)
+        .replace("seed = 1\n", "seed = 2\n")
+        .replace("[[0.3, 0.0], [0.8, 358.1]]", "[[0.3, 0.0], [0.8, 716.2]]");
+    assert!(
+        text.contains("seed = 2") && text.contains("716.2"),
+        "{text}"
+    );
+    let fast = out.path().join("light-robot-fast.toml");
+    std::fs::write(&fast, text).unwrap();
+    let o = wlv(&[
+        "tune",
+        "light-robot",
+        "--variant",
+        "skyhook-robust",
+        "--also",
+        fast.to_str().unwrap(),
+        "--budget",
+        "4",
+        "--jobs",
+        "2",
+        "--quiet",
+        "--out",
+        dir,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = json(&out.path().join("light-robot-tune.json"));
+    assert_eq!(r["also"], serde_json::json!(["light-robot-fast"]));
+    for e in [&r["initial"], &r["best"]] {
+        let scores = e["scenarios"].as_array().unwrap();
+        assert_eq!(scores.len(), 2, "{e}");
+        assert_eq!(scores[0]["scenario"], "light-robot");
+        assert_eq!(scores[1]["scenario"], "light-robot-fast");
+        let costs: Vec<f64> = scores.iter().map(|s| s["cost"].as_f64().unwrap()).collect();
+        // the cost is the worst scenario's; the metrics are the tuned scenario's
+        assert_eq!(e["cost"].as_f64().unwrap(), costs[0].max(costs[1]), "{e}");
+        assert_eq!(
+            scores[0]["max_abs_pitch_deg"], e["max_abs_pitch_deg"],
+            "{e}"
+        );
+        // the two scenarios are different runs
+        assert_ne!(
+            scores[0]["max_abs_pitch_deg"], scores[1]["max_abs_pitch_deg"],
+            "{e}"
+        );
+    }
+    // the tuned file is the tuned scenario's, not the other's
+    let tuned = std::fs::read_to_string(out.path().join("light-robot-tuned.toml")).unwrap();
+    assert!(tuned.contains("358.1") && !tuned.contains("716.2"));
 }

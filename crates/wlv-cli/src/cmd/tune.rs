@@ -20,6 +20,10 @@ pub struct TuneArgs {
     /// into the tuned file's variants).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// A further scenario the same gains must work in (repeatable): it runs its own variant
+    /// of the same name with the same `--set`s, and a candidate's cost is the worst of all.
+    #[arg(long, value_name = "SCENARIO")]
+    also: Vec<PathBuf>,
     /// A gain to tune (repeatable; default: the mode's usual gains, e.g. for `skyhook`
     /// controller.skyhook.kpz, kdz, leg_kdz and controller.vmc.kpx, kdx).
     #[arg(long = "param", value_name = "KEY")]
@@ -64,6 +68,7 @@ pub fn run(args: &TuneArgs) -> Result<(), Failure> {
     let opts = TuneOptions {
         variant: args.variant.clone(),
         sets: args.sets.clone(),
+        also: args.also.clone(),
         params: args.params.clone(),
         objective: args.objective,
         budget: args.budget,
@@ -126,6 +131,21 @@ pub fn run(args: &TuneArgs) -> Result<(), Failure> {
             e.time_at_peak_torque_s,
             e.cost
         );
+    }
+    for (name, e) in [("initial", &report.initial), ("tuned", &report.best)] {
+        for s in &e.scenarios {
+            println!(
+                "{:<10} {:>9} {:>9.3} {:>9.3} {:>7} {:>9} {:>9.3}  {}",
+                name,
+                s.outcome,
+                s.max_abs_pitch_deg,
+                s.max_abs_roll_deg,
+                "",
+                "",
+                s.cost,
+                s.scenario
+            );
+        }
     }
     println!(
         "wrote {} (variants {} and {}) and {}-tune.json in {}",

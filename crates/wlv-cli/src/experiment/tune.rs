@@ -45,6 +45,9 @@ pub struct TuneOptions {
     pub variant: String,
     /// `--set key=value` overrides, applied to every run (and written into the tuned file).
     pub sets: Vec<String>,
+    /// Further scenarios the same gains must work in: each runs its own variant of the same
+    /// name with the same `--set`s, and a candidate's cost is the worst of all its scenarios'.
+    pub also: Vec<PathBuf>,
     /// The gains to tune (dotted keys); empty: the mode's usual gains
     /// ([`default_params`]).
     pub params: Vec<String>,
@@ -121,6 +124,25 @@ pub struct Evaluation {
     pub time_at_peak_torque_s: f64,
     /// Whether every wheel crossed the terrain.
     pub terrain_crossed: bool,
+    /// With `--also`: every scenario's own score, the tuned scenario's first (the cost above
+    /// is the worst of them; the other fields are the tuned scenario's).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub scenarios: Vec<ScenarioScore>,
+}
+
+/// One scenario's score of a candidate.
+#[derive(Clone, Debug, Serialize)]
+pub struct ScenarioScore {
+    /// Scenario name.
+    pub scenario: String,
+    /// Its cost.
+    pub cost: f64,
+    /// "completed" or "failed".
+    pub outcome: &'static str,
+    /// Max |pitch|, deg.
+    pub max_abs_pitch_deg: f64,
+    /// Max |roll|, deg.
+    pub max_abs_roll_deg: f64,
 }
 
 /// One gain: its key, where it started and where it ended.
@@ -160,6 +182,9 @@ pub struct TuneReport {
     pub tuned_variant: String,
     /// The `--set`s.
     pub overrides: Vec<String>,
+    /// The further scenarios scored (`--also`), by name.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub also: Vec<String>,
     /// What was minimised.
     pub objective: Objective,
     /// Cost per lift-off and per second at peak torque, deg; a failed run's base cost.
@@ -222,6 +247,7 @@ fn evaluation(r: &RunResult, gains: Vec<f64>, cost: f64) -> Evaluation {
         liftoffs: m.liftoffs,
         time_at_peak_torque_s: m.time_at_peak_torque_s,
         terrain_crossed: m.terrain_crossed,
+        scenarios: Vec::new(),
     }
 }
 
@@ -250,14 +276,15 @@ fn gains_of(x: &[f64], initial: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-/// Loads the variant with these sets and runs it without files.
+/// Loads the variant with these sets and runs it without files: its result and cost, and
+/// the scenario's name.
 fn score(
     path: &Path,
     variant: &str,
     sets: &[String],
     objective: Objective,
     interrupted: &Arc<AtomicBool>,
-) -> Result<(RunResult, f64)> {
+) -> Result<(RunResult, f64, String)> {
     let s = scenario::load_variants(path, sets, &[variant.to_string()])?;
     let run = s
         .runs
@@ -269,7 +296,38 @@ fn score(
     };
     let r = run_variant(&s, run, &opts)?.result;
     let c = cost(&r, objective, run.config.duration_s);
-    Ok((r, c))
+    Ok((r, c, s.name))
+}
+
+/// A candidate scored in the tuned scenario and in every `--also` one: the tuned scenario's
+/// result, with the worst cost of them all (and each one's score when there are several).
+fn score_all(
+    paths: &[&Path],
+    opts: &TuneOptions,
+    sets: &[String],
+    gains: Vec<f64>,
+) -> Result<(RunResult, Evaluation)> {
+    let mut first: Option<RunResult> = None;
+    let mut worst = f64::NEG_INFINITY;
+    let mut scores = Vec::new();
+    for path in paths {
+        let (r, c, name) = score(path, &opts.variant, sets, opts.objective, &opts.interrupted)?;
+        worst = worst.max(c);
+        scores.push(ScenarioScore {
+            scenario: name,
+            cost: c,
+            outcome: r.outcome,
+            max_abs_pitch_deg: r.metrics.max_abs_pitch_deg,
+            max_abs_roll_deg: r.metrics.max_abs_roll_deg,
+        });
+        first.get_or_insert(r);
+    }
+    let r = first.ok_or_else(|| anyhow!("no scenario to score"))?;
+    let mut e = evaluation(&r, gains, worst);
+    if scores.len() > 1 {
+        e.scenarios = scores;
+    }
+    Ok((r, e))
 }
 
 /// Tunes `path`'s variant; writes `<out>/<scenario>-tuned.toml` and `<out>/<scenario>-tune.json`.
@@ -314,14 +372,10 @@ pub fn tune(
         bail!("--budget {}: allowed 2 or more runs", opts.budget);
     }
 
-    let (r0, c0) = score(
-        path,
-        &opts.variant,
-        &opts.sets,
-        opts.objective,
-        &opts.interrupted,
-    )?;
-    let initial_eval = evaluation(&r0, initial.clone(), c0);
+    let paths: Vec<&Path> = std::iter::once(path)
+        .chain(opts.also.iter().map(PathBuf::as_path))
+        .collect();
+    let (_, initial_eval) = score_all(&paths, opts, &opts.sets, initial.clone())?;
 
     // every run the optimizer makes, for the report and the best's metrics
     let seen: Mutex<Vec<Evaluation>> = Mutex::new(vec![initial_eval.clone()]);
@@ -329,15 +383,9 @@ pub fn tune(
     let objective = |x: &cmaes::DVector<f64>| -> f64 {
         let gains = gains_of(x.as_slice(), &initial);
         let sets = candidate_sets(&opts.sets, &keys, &gains);
-        match score(
-            path,
-            &opts.variant,
-            &sets,
-            opts.objective,
-            &opts.interrupted,
-        ) {
-            Ok((r, c)) => {
-                let e = evaluation(&r, gains, c);
+        match score_all(&paths, opts, &sets, gains) {
+            Ok((_, e)) => {
+                let c = e.cost;
                 seen.lock().unwrap_or_else(|p| p.into_inner()).push(e);
                 c
             }
@@ -427,6 +475,12 @@ pub fn tune(
         variant: opts.variant.clone(),
         tuned_variant,
         overrides: opts.sets.clone(),
+        also: initial_eval
+            .scenarios
+            .iter()
+            .skip(1)
+            .map(|s| s.scenario.clone())
+            .collect(),
         objective: opts.objective,
         penalties: [LIFTOFF_COST_DEG, PEAK_COST_DEG_PER_S, FAILED_COST],
         seed: opts.seed,
