@@ -17,25 +17,22 @@ fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
 
+/// `wlv tune light-robot --variant skyhook-robust` on 2 threads into `dir` with this budget
+/// and further arguments: its report.
+fn tune_light_robot(dir: &std::path::Path, budget: &str, more: &[&str]) -> serde_json::Value {
+    let mut args = vec!["tune", "light-robot", "--variant", "skyhook-robust"];
+    args.extend(["--budget", budget, "--jobs", "2", "--quiet"]);
+    args.extend(more);
+    args.extend(["--out", dir.to_str().unwrap()]);
+    let o = wlv(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    json(&dir.join("light-robot-tune.json"))
+}
+
 #[test]
 fn tune_fixes_the_copied_gains_of_a_lighter_robot() {
     let out = tempfile::tempdir().unwrap();
-    let dir = out.path().to_str().unwrap();
-    let o = wlv(&[
-        "tune",
-        "light-robot",
-        "--variant",
-        "skyhook-robust",
-        "--budget",
-        "24",
-        "--jobs",
-        "2",
-        "--quiet",
-        "--out",
-        dir,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r = json(&out.path().join("light-robot-tune.json"));
+    let r = tune_light_robot(out.path(), "24", &[]);
     let (initial, best) = (&r["initial"], &r["best"]);
     let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
     // the copied gains chatter: wheels leave the road, the knees sit at their peak torque
@@ -131,7 +128,6 @@ fn tune_rejects_what_it_cannot_tune() {
 #[test]
 fn tune_over_several_scenarios_scores_each_and_keeps_the_worst() {
     let out = tempfile::tempdir().unwrap();
-    let dir = out.path().to_str().unwrap();
     // the same robot at twice the speed on another road
     let shown = wlv(&["scenarios", "--show", "light-robot"]);
     assert!(shown.status.success());
@@ -144,23 +140,7 @@ fn tune_over_several_scenarios_scores_each_and_keeps_the_worst() {
     );
     let fast = out.path().join("light-robot-fast.toml");
     std::fs::write(&fast, text).unwrap();
-    let o = wlv(&[
-        "tune",
-        "light-robot",
-        "--variant",
-        "skyhook-robust",
-        "--also",
-        fast.to_str().unwrap(),
-        "--budget",
-        "4",
-        "--jobs",
-        "2",
-        "--quiet",
-        "--out",
-        dir,
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let r = json(&out.path().join("light-robot-tune.json"));
+    let r = tune_light_robot(out.path(), "4", &["--also", fast.to_str().unwrap()]);
     assert_eq!(r["also"], serde_json::json!(["light-robot-fast"]));
     for e in [&r["initial"], &r["best"]] {
         let scores = e["scenarios"].as_array().unwrap();
