@@ -112,8 +112,9 @@ pub struct RunOutput {
     /// The result.
     pub result: RunResult,
     /// Every logged sample, reduced for plots; of a run longer than
-    /// [`crate::record::trace::IN_MEMORY_ROWS`] samples, every k-th (k a power of two; the
-    /// metrics are taken over every sample).
+    /// [`crate::record::trace::IN_MEMORY_ROWS`] samples, an envelope (each field's smallest
+    /// and largest over buckets of samples, see [`crate::record::trace::Trace`]; the metrics
+    /// are taken over every sample).
     pub trace: Vec<TraceRow>,
 }
 

@@ -247,11 +247,16 @@ pub const IN_MEMORY_ROWS: usize = 1 << 14;
 
 /// A run's trace in bounded memory. Up to [`IN_MEMORY_ROWS`] rows it is a plain vector; past
 /// that every row goes to an anonymous temporary file (deleted when the trace is dropped),
-/// which [`Rows::each`] reads back for the metrics, and memory keeps every `stride`-th row
-/// (a power of two that doubles whenever the kept rows fill up again) for the plots.
+/// which [`Rows::each`] reads back for the metrics, and memory keeps an envelope for the plots:
+/// for each bucket of `stride` consecutive rows (a power of two that doubles whenever the
+/// kept rows fill up again) two rows, every field's smallest and its largest over the bucket
+/// (the first with the bucket's first time, the second with its last). A line through them
+/// covers what every row would have drawn, a one-sample spike included.
 #[derive(Debug, Default)]
 pub struct Trace {
     kept: Vec<TraceRow>,
+    /// The bucket being filled (its smallest and largest words, rows in it).
+    open: Option<([f64; ROW_WORDS], [f64; ROW_WORDS], usize)>,
     stride: usize,
     count: usize,
     spill: Option<std::io::BufWriter<std::fs::File>>,
@@ -264,11 +269,11 @@ impl Trace {
         Self::with_capacity(IN_MEMORY_ROWS)
     }
 
-    /// An empty trace that keeps at most `cap` (at least 2) rows in memory.
+    /// An empty trace that keeps at most `cap` (at least 4, rounded up to even) rows in memory.
     pub fn with_capacity(cap: usize) -> Self {
         Self {
             stride: 1,
-            cap: cap.max(2),
+            cap: cap.max(4).next_multiple_of(2),
             ..Self::default()
         }
     }
@@ -276,30 +281,49 @@ impl Trace {
     /// Appends a row; fails only when the temporary file cannot be written.
     pub fn push(&mut self, row: TraceRow) -> std::io::Result<()> {
         use std::io::Write;
-        if self.spill.is_none() && self.kept.len() == self.cap {
+        let words = row.to_words();
+        self.count += 1;
+        if self.spill.is_none() {
+            if self.kept.len() < self.cap {
+                self.kept.push(row);
+                return Ok(());
+            }
+            // the memory is full: every row so far to the file, the kept ones to buckets of 4
             let mut file = std::io::BufWriter::new(tempfile::tempfile()?);
             for r in &self.kept {
                 file.write_all(bytes_of(&r.to_words()).as_slice())?;
             }
             self.spill = Some(file);
+            halve(&mut self.kept);
+            self.stride = 4;
         }
         if let Some(file) = &mut self.spill {
-            file.write_all(bytes_of(&row.to_words()).as_slice())?;
-            if self.kept.len() == self.cap {
-                // keep rows 0, 2s, 4s, ...: those at even places of the kept ones
-                let mut i = 0;
-                self.kept.retain(|_| {
-                    i += 1;
-                    i % 2 == 1
-                });
-                self.stride *= 2;
-            }
+            file.write_all(bytes_of(&words).as_slice())?;
         }
-        if self.count % self.stride == 0 {
-            self.kept.push(row);
+        let (lo, hi, n) = self.open.get_or_insert((words, words, 0));
+        for ((l, h), w) in lo.iter_mut().zip(hi.iter_mut()).zip(&words) {
+            *l = l.min(*w);
+            *h = h.max(*w);
         }
-        self.count += 1;
+        *n += 1;
+        if *n == self.stride {
+            self.close_bucket();
+        }
         Ok(())
+    }
+
+    /// Moves the open bucket into the kept rows, halving them (buckets merged in pairs) when
+    /// they are full.
+    fn close_bucket(&mut self) {
+        let Some((lo, hi, _)) = self.open.take() else {
+            return;
+        };
+        if self.kept.len() + 2 > self.cap {
+            halve(&mut self.kept);
+            self.stride *= 2;
+        }
+        self.kept.push(TraceRow::from_words(&lo));
+        self.kept.push(TraceRow::from_words(&hi));
     }
 
     /// Rows pushed.
@@ -312,35 +336,63 @@ impl Trace {
         self.count == 0
     }
 
-    /// Whether the rows went to a temporary file (the kept rows are then every
-    /// [`Trace::stride`]-th).
+    /// Whether the rows went to a temporary file (the kept rows are then an envelope of
+    /// buckets of [`Trace::stride`] rows).
     pub fn spilled(&self) -> bool {
         self.spill.is_some()
     }
 
-    /// 1, or with a spilled trace the spacing of the kept rows.
+    /// 1, or with a spilled trace the rows in each kept bucket.
     pub fn stride(&self) -> usize {
         self.stride
     }
 
-    /// The rows kept in memory: every row, or every `stride`-th of a spilled trace.
+    /// The rows kept in memory: every row, or a spilled trace's envelope (two rows a bucket;
+    /// the last bucket once [`Trace::flush`] closed it).
     pub fn kept(&self) -> &[TraceRow] {
         &self.kept
     }
 
     /// The kept rows, for the plots.
-    pub fn into_kept(self) -> Vec<TraceRow> {
+    pub fn into_kept(mut self) -> Vec<TraceRow> {
+        self.close_bucket();
         self.kept
     }
 
-    /// Writes out what is buffered, so that [`Rows::each`] reads every row.
+    /// Writes out what is buffered, so that [`Rows::each`] reads every row, and closes the
+    /// last bucket of the envelope.
     pub fn flush(&mut self) -> std::io::Result<()> {
         use std::io::Write;
+        self.close_bucket();
         match &mut self.spill {
             Some(f) => f.flush(),
             None => Ok(()),
         }
     }
+}
+
+/// Every group of four rows (four rows, or two buckets' smallest and largest) as one
+/// bucket's smallest and largest, in place: half the rows, no copy of them.
+fn halve(kept: &mut Vec<TraceRow>) {
+    let buckets = kept.len().div_ceil(4);
+    for i in 0..buckets {
+        let mut lo = [f64::INFINITY; ROW_WORDS];
+        let mut hi = [f64::NEG_INFINITY; ROW_WORDS];
+        for r in kept.iter().skip(4 * i).take(4) {
+            for ((l, h), v) in lo.iter_mut().zip(hi.iter_mut()).zip(&r.to_words()) {
+                *l = l.min(*v);
+                *h = h.max(*v);
+            }
+        }
+        // rows 2i and 2i + 1 were read already (2i + 1 < 4i past the first group)
+        if let Some(r) = kept.get_mut(2 * i) {
+            *r = TraceRow::from_words(&lo);
+        }
+        if let Some(r) = kept.get_mut(2 * i + 1) {
+            *r = TraceRow::from_words(&hi);
+        }
+    }
+    kept.truncate(2 * buckets);
 }
 
 fn bytes_of(words: &[f64; ROW_WORDS]) -> [u8; 8 * ROW_WORDS] {
@@ -422,22 +474,37 @@ mod tests {
     }
 
     #[test]
-    fn a_trace_past_its_memory_goes_to_a_file_and_keeps_every_stride_th_row() {
+    fn a_trace_past_its_memory_goes_to_a_file_and_keeps_an_envelope() {
         let mut t = Trace::with_capacity(8);
-        let rows: Vec<TraceRow> = (0..37).map(|i| row(f64::from(i), i % 3 == 0)).collect();
+        let mut rows: Vec<TraceRow> = (0..37).map(|i| row(f64::from(i), i % 3 == 0)).collect();
+        rows[21].pitch_deg = 1000.0; // a one-sample spike
         for (i, r) in rows.iter().enumerate() {
             t.push(r.clone()).unwrap();
             assert_eq!(t.spilled(), i >= 8, "row {i}");
             assert!(t.kept().len() <= 8);
         }
         assert_eq!(t.len(), 37);
-        // 37 rows in at most 8: every 8th (0, 8, 16, 24, 32)
-        assert_eq!(t.stride(), 8);
-        let kept: Vec<f64> = t.kept().iter().map(|r| r.t_s).collect();
-        assert_eq!(kept, [0.0, 8.0, 16.0, 24.0, 32.0]);
         // reading before the last rows are written is an error, not a short trace
         assert!(t.each(&mut |_| {}).is_err());
         t.flush().unwrap();
+        // the envelope: (smallest, largest) pairs over consecutive buckets covering every row
+        let kept = t.kept();
+        assert!(kept.len() <= 8 && kept.len() % 2 == 0, "{}", kept.len());
+        // 37 rows in 4 buckets: of at most 16 rows
+        assert_eq!(t.stride(), 16);
+        let mut next = 0.0;
+        for pair in kept.chunks(2) {
+            let (lo, hi) = (&pair[0], &pair[1]);
+            assert_eq!(lo.t_s, next, "buckets follow each other");
+            assert!(hi.t_s >= lo.t_s && hi.t_s - lo.t_s < 16.0);
+            assert!(lo.x_m <= hi.x_m && lo.angle_deg[11] <= hi.angle_deg[11]);
+            next = hi.t_s + 1.0;
+        }
+        assert_eq!(next, 37.0, "the last row is in the last bucket");
+        assert!(
+            kept.iter().any(|r| r.pitch_deg == 1000.0),
+            "the spike is kept"
+        );
         for _pass in 0..2 {
             let mut back = Vec::new();
             t.each(&mut |r| back.push(r.clone())).unwrap();
