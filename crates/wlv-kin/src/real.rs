@@ -113,7 +113,7 @@ pub trait Real:
 /// f64 `sin`/`cos` by `crates/wlv-kin/tests/thesis.rs`); beyond that, libm. The same code runs on the
 /// host, so host and MCU still agree bit for bit.
 mod fast_trig {
-    const FOPI: f32 = 1.273_239_5; // 4 / pi
+    pub(super) const FOPI: f32 = 1.273_239_5; // 4 / pi
     const DP1: f32 = 0.785_156_25;
     const DP2: f32 = 2.418_756_5e-4;
     const DP3: f32 = 3.774_895e-8;
@@ -124,9 +124,26 @@ mod fast_trig {
     // `!(a <= b)` is meant: it is true for NaN too
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn sincosf_fast(x: f32) -> (f32, f32) {
+        if x.abs() * FOPI < 1.0 {
+            // octant 0 (|x| < pi/4: a body's tilt, most link angles): the reduction leaves
+            // r = |x| and picks (sin_p, cos_p) with x's sign; the polynomials are odd and even
+            // in r, so evaluating them at x gives the same bits, but for the sign of a zero
+            // (the sine's last sum makes -0 + +0 = +0 of it): a zero is its own sine
+            if x == 0.0 {
+                return (x, 1.0);
+            }
+            return (sin_poly(x), cos_poly(x));
+        }
+        sincosf_reduced(x)
+    }
+
+    /// [`sincosf_fast`] by its general path: the octant reduction.
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
+    pub(super) fn sincosf_reduced(x: f32) -> (f32, f32) {
         if !(x.abs() <= LIMIT) {
             // large or NaN (one comparison for both): the exact (slow) routine
-            return libm::sincosf(x);
+            return sincosf_libm(x);
         }
         // by the sign bit, so that sin(-0) is -0 as libm's
         let (sign_x, ax) = if x.is_sign_negative() {
@@ -143,10 +160,7 @@ mod fast_trig {
         }
         let j = j & 7;
         let r = ((ax - y * DP1) - y * DP2) - y * DP3;
-        let z = r * r;
-        let sin_p = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
-        let cos_p =
-            ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+        let (sin_p, cos_p) = (sin_poly(r), cos_poly(r));
         // octant 0: (sin, cos); 2: (cos, -sin); 4: (-sin, -cos); 6: (-cos, sin)
         let (s, c) = match j {
             0 => (sin_p, cos_p),
@@ -155,6 +169,28 @@ mod fast_trig {
             _ => (-cos_p, sin_p),
         };
         (sign_x * s, c)
+    }
+
+    /// libm's `sincosf`, kept out of line: inlined, its reduction's stack frame (some 700
+    /// bytes and every callee-saved register) would be set up on every call of the fast path.
+    #[cold]
+    #[inline(never)]
+    fn sincosf_libm(x: f32) -> (f32, f32) {
+        libm::sincosf(x)
+    }
+
+    /// sin(r) for |r| <= pi/4 (degree 7, odd in r).
+    #[inline(always)]
+    fn sin_poly(r: f32) -> f32 {
+        let z = r * r;
+        ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r
+    }
+
+    /// cos(r) for |r| <= pi/4 (degree 8, even in r).
+    #[inline(always)]
+    fn cos_poly(r: f32) -> f32 {
+        let z = r * r;
+        ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0
     }
 
     /// sin of `x`.
@@ -203,6 +239,15 @@ mod fast_trig {
         }
     }
 
+    /// Whether `t` is finite and not zero, by one unsigned comparison of its magnitude's bits
+    /// less one: a zero wraps round, and infinity (0x7f80_0000) and NaN lie above the largest
+    /// finite float. (The compiler makes some 16 integer instructions of `t.abs() < inf` and
+    /// `t != 0`.)
+    #[inline(always)]
+    pub(super) fn ordinary(t: f32) -> bool {
+        (t.to_bits() & 0x7fff_ffff).wrapping_sub(1) < 0x7f7f_ffff
+    }
+
     /// atan(x) for |x| <= tan(pi/8) (Cephes' `atanf` polynomial).
     #[inline]
     fn atan_poly(x: f32) -> f32 {
@@ -226,7 +271,7 @@ mod fast_trig {
         let t = y / x;
         // zeros, infinities and NaN (in either) all give a ratio of 0, infinity or NaN; so
         // does an ordinary ratio that underflows or overflows, which libm handles as well
-        if !(t.abs() < f32::INFINITY) || t == 0.0 {
+        if !ordinary(t) {
             return ::libm::atan2f(y, x);
         }
         let (neg, a) = if t < 0.0 { (true, -t) } else { (false, t) };
@@ -339,3 +384,121 @@ impl_real!(
     hypotf_fast
 );
 impl_real!(f64, f64, sin, cos, sincos, atan2, sqrt, acos, fabs, hypot);
+
+#[cfg(test)]
+mod tests {
+    use super::fast_trig::{atan2f_fast, ordinary, sincosf_fast, sincosf_reduced, FOPI};
+    use proptest::prelude::*;
+
+    /// The octant-0 shortcut and the reduction agree bit for bit (the sign of zero too).
+    fn same_bits(x: f32) {
+        let (s, c) = sincosf_fast(x);
+        let (rs, rc) = sincosf_reduced(x);
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (rs.to_bits(), rc.to_bits()),
+            "x = {x:e}"
+        );
+    }
+
+    #[test]
+    fn the_octant_0_shortcut_at_its_edges() {
+        // pi/4 and the floats next to where |x| * 4/pi reaches 1, zeros, tiny and subnormal
+        let edge = 1.0 / FOPI;
+        let mut x = edge;
+        for _ in 0..64 {
+            same_bits(x);
+            same_bits(-x);
+            x = f32::from_bits(x.to_bits() - 1);
+        }
+        let mut x = edge;
+        for _ in 0..64 {
+            same_bits(x);
+            same_bits(-x);
+            x = f32::from_bits(x.to_bits() + 1);
+        }
+        for x in [
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -1e-40,
+            1e-30,
+            core::f32::consts::FRAC_PI_4,
+        ] {
+            same_bits(x);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn the_octant_0_shortcut_is_the_reduction(x in -0.8f32..0.8) {
+            same_bits(x);
+        }
+    }
+
+    #[test]
+    fn ordinary_is_finite_and_not_zero() {
+        let specials = [
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            1e-45,
+            -1e-45,
+            1.0,
+            -2.5,
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7fc0_0001),
+            f32::from_bits(0xff80_0001),
+        ];
+        for t in specials {
+            assert_eq!(
+                ordinary(t),
+                t.is_finite() && t != 0.0,
+                "{t:e} {:#x}",
+                t.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn atan2_of_zeros_infinities_and_nan_is_libm_s() {
+        let v = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            1e-38,
+            3e38,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        for y in v {
+            for x in v {
+                let (a, b) = (atan2f_fast(y, x), libm::atan2f(y, x));
+                if !(y / x).is_finite() || y / x == 0.0 {
+                    assert!(
+                        a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                        "{y} {x}"
+                    );
+                }
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn ordinary_on_any_bits(bits in any::<u32>()) {
+            let t = f32::from_bits(bits);
+            prop_assert_eq!(ordinary(t), t.is_finite() && t != 0.0);
+        }
+    }
+}
