@@ -129,3 +129,53 @@ fn the_urdf_is_the_plant() {
         ),
     }
 }
+
+/// Whether `python3` has the `mujoco` package. `.ci/run` installs it and sets
+/// `WLV_REQUIRE_MUJOCO`, so there a missing package fails the test instead of skipping it.
+fn has_mujoco() -> bool {
+    let ok = std::process::Command::new("python3")
+        .args(["-c", "import mujoco"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ok {
+        assert!(
+            std::env::var_os("WLV_REQUIRE_MUJOCO").is_none(),
+            "WLV_REQUIRE_MUJOCO is set but python3 cannot import mujoco (pip install mujoco)"
+        );
+        eprintln!("skipped: python3 has no `mujoco` package (pip install mujoco)");
+    }
+    ok
+}
+
+/// A second tool that reads URDF builds the vehicle, and `wlv bench --mujoco`'s baseline is
+/// that vehicle: MuJoCo makes 13 bodies and 18 degrees of freedom of the file (the free base,
+/// two joints and a wheel a leg), and under its position servos at the scenario's posture the
+/// base settles where the kinematics puts it (hip height + the wheel centre's depth below the
+/// hip + the wheel's radius; within 10 mm: the servos' sag and the contacts' softness) and
+/// then stays (within 0.1 mm over the timed steps).
+#[test]
+fn mujoco_builds_the_urdf_and_the_vehicle_stands_on_it() {
+    if !has_mujoco() {
+        return;
+    }
+    // a longer calf than the thesis's, so that the height below follows the plant
+    let sets = ["plant.geometry.calf_length_m=0.32".to_string()];
+    let s = wlv_cli::scenario::load(Path::new("step-test"), &sets, None).unwrap();
+    let g = &s.runs[0].config.plant.geometry;
+    let m =
+        wlv_cli::experiment::bench::mujoco_baseline("python3", Path::new("step-test"), &sets, 1)
+            .unwrap();
+    assert_eq!((m.bodies, m.dofs), (13, 18), "{m:?}");
+    assert!(m.steps_per_s > 0.0, "{m:?}");
+    let depth = g.links().wheel_in_hip(g.front_default).y;
+    let want = -g.hip_z_m + depth + g.wheel_radius_m;
+    assert!(
+        (m.base_height_m - want).abs() < 0.010,
+        "settled at {} m, the kinematics says {want} m",
+        m.base_height_m
+    );
+    assert!(
+        (m.final_base_height_m - m.base_height_m).abs() < 1e-4,
+        "{m:?}"
+    );
+}

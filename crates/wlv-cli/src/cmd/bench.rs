@@ -6,7 +6,7 @@ use clap::Args;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use wlv_cli::experiment::bench::{
-    bench, default_targets, read_report, Target, MUJOCO_FLAT_STEPS_PER_S,
+    bench, default_targets, mujoco_baseline, read_report, Target, MUJOCO_FLAT_STEPS_PER_S,
 };
 
 /// Arguments of `wlv bench`.
@@ -28,6 +28,11 @@ pub struct BenchArgs {
     /// An earlier `wlv bench --json`: print each case's ratio to it.
     #[arg(long, value_name = "OLD.json")]
     compare: Option<PathBuf>,
+    /// Also time MuJoCo on the flat-ground scenario's vehicle (its URDF standing on a plane,
+    /// physics only) through this Python with the `mujoco` package, after the cases: the
+    /// flat-ground ratio measured in the same run.
+    #[arg(long, value_name = "PYTHON", num_args = 0..=1, default_missing_value = "python3")]
+    mujoco: Option<String>,
 }
 
 /// Runs `wlv bench`.
@@ -44,7 +49,14 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         }],
         None => default_targets(),
     };
-    let report = bench(&targets, args.repeat)?;
+    let mut report = bench(&targets, args.repeat)?;
+    if let Some(python) = &args.mujoco {
+        let flat = match &args.scenario {
+            Some(s) => s.clone(),
+            None => PathBuf::from("step-test"),
+        };
+        report.mujoco = Some(mujoco_baseline(python, &flat, &[], args.repeat)?);
+    }
     if args.json {
         println!(
             "{}",
@@ -80,14 +92,28 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             c.steps_per_s / base
         );
     }
-    if let Some(flat) = report
-        .cases
-        .iter()
-        .find(|c| c.scenario == "step-test" && c.joints == "multibody" && !c.logs)
-    {
+    let flat = report.cases.iter().find(|c| {
+        c.joints == "multibody" && !c.logs && (args.scenario.is_some() || c.scenario == "step-test")
+    });
+    if let (Some(flat), Some(m)) = (flat, &report.mujoco) {
+        println!(
+            "{} / {}, plant + controller: {:.2} of MuJoCo {} on the same vehicle standing on a \
+             plane, physics only, measured after it: {:.0} steps/s ({} bodies, {} degrees of \
+             freedom, {} contacts)",
+            flat.scenario,
+            flat.variant,
+            flat.steps_per_s / m.steps_per_s,
+            m.mujoco_version,
+            m.steps_per_s,
+            m.bodies,
+            m.dofs,
+            m.contacts
+        );
+    } else if let Some(flat) = flat.filter(|c| c.scenario == "step-test") {
         println!(
             "flat ground, plant + controller: {:.2} of MuJoCo's physics-only {:.0} steps/s \
-             (an independent model, measured on this machine when issue 20 was filed)",
+             (an independent model, measured on this machine when issue 20 was filed; \
+             `--mujoco` measures it in this run)",
             flat.steps_per_s / MUJOCO_FLAT_STEPS_PER_S,
             MUJOCO_FLAT_STEPS_PER_S
         );

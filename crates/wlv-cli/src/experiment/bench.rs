@@ -18,8 +18,36 @@ impl Recorder for Null {
 
 /// MuJoCo's physics-only rate for an independent model of this vehicle on a flat plane (13
 /// bodies, 1 ms step), measured on the project's 2-core machine when issue 20 was filed: the
-/// reference of the flat-ground case. Not measured in this process: compare with care.
+/// reference of the flat-ground case. Not measured in this process: compare with care
+/// (`wlv bench --mujoco` measures [`MujocoBaseline`] in the same run).
 pub const MUJOCO_FLAT_STEPS_PER_S: f64 = 82_600.0;
+
+/// The MuJoCo baseline's script (`assets/mujoco_flat.py`), carried by the binary so that
+/// `wlv bench --mujoco` runs from anywhere.
+pub const MUJOCO_SCRIPT: &str = include_str!("../../assets/mujoco_flat.py");
+
+/// Steps of each timed repetition of the MuJoCo baseline.
+const MUJOCO_STEPS: u32 = 20_000;
+
+/// MuJoCo's physics-only rate for the vehicle of a scenario standing on a plane (its URDF from
+/// `wlv urdf`, a free base, a position servo a joint, 1 ms steps), measured in this run.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+pub struct MujocoBaseline {
+    /// The `mujoco` Python package's version.
+    pub mujoco_version: String,
+    /// `mj_step` steps per wall-clock second (best of the repetitions).
+    pub steps_per_s: f64,
+    /// Bodies of the model MuJoCo built, without the world.
+    pub bodies: u32,
+    /// Its degrees of freedom.
+    pub dofs: u32,
+    /// Contacts at the end (two a wheel: MuJoCo's cylinder on a plane).
+    pub contacts: u32,
+    /// The base's height after the settling second, m.
+    pub base_height_m: f64,
+    /// The base's height at the end, m (it stood still if equal to the first).
+    pub final_base_height_m: f64,
+}
 
 /// One timed case.
 #[derive(Serialize, Deserialize, Debug, Clone)]
@@ -48,6 +76,10 @@ pub struct BenchReport {
     pub repeat: u32,
     /// Every case, in the order timed.
     pub cases: Vec<Case>,
+    /// MuJoCo's rate on the flat-ground scenario's vehicle, measured after the cases (with
+    /// `--mujoco`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mujoco: Option<MujocoBaseline>,
 }
 
 /// A scenario and a variant to time.
@@ -157,7 +189,59 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
     Ok(BenchReport {
         repeat: repeat.max(1),
         cases,
+        mujoco: None,
     })
+}
+
+/// Times MuJoCo on the vehicle of `scenario` with `sets` (its URDF, its standing posture)
+/// through `python` with the `mujoco` package: [`MUJOCO_SCRIPT`] in a temporary directory.
+pub fn mujoco_baseline(
+    python: &str,
+    scenario: &Path,
+    sets: &[String],
+    repeat: u32,
+) -> Result<MujocoBaseline, Error> {
+    let s = scenario::load(scenario, sets, None).map_err(Error::input)?;
+    let run = s
+        .runs
+        .first()
+        .ok_or_else(|| Error::input(anyhow!("{}: no run", s.name)))?;
+    let plant = &run.config.plant;
+    let dir = tempfile::tempdir().map_err(|e| Error::run(anyhow!(e)))?;
+    let (urdf, script) = (
+        dir.path().join("vehicle.urdf"),
+        dir.path().join("mujoco_flat.py"),
+    );
+    std::fs::write(&urdf, crate::urdf::urdf(plant, "wlv")).map_err(|e| Error::run(anyhow!(e)))?;
+    std::fs::write(&script, MUJOCO_SCRIPT).map_err(|e| Error::run(anyhow!(e)))?;
+    let (f, r) = (plant.geometry.front_default, plant.geometry.rear_default);
+    let posture =
+        [f.hip_rad, f.knee_rad, r.hip_rad, r.knee_rad].map(|a| a.to_degrees().to_string());
+    let out = std::process::Command::new(python)
+        .arg(&script)
+        .arg(&urdf)
+        .arg(MUJOCO_STEPS.to_string())
+        .arg(repeat.max(1).to_string())
+        .args(posture)
+        .output()
+        .with_context(|| format!("--mujoco: cannot run `{python}`"))
+        .map_err(Error::input)?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        let hint = if err.contains("No module named") {
+            " (install it: `pip install mujoco`)"
+        } else {
+            ""
+        };
+        return Err(Error::run(anyhow!(
+            "--mujoco: `{python} mujoco_flat.py` failed{hint}: {}",
+            err.trim().lines().last().unwrap_or("no message")
+        )));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    serde_json::from_str(text.trim().lines().last().unwrap_or(""))
+        .with_context(|| format!("--mujoco: unexpected output of the script: {}", text.trim()))
+        .map_err(Error::run)
 }
 
 /// Reads an earlier `wlv bench --json`.
