@@ -234,3 +234,95 @@ fn every_controller_parameter_round_trips_through_a_trace() {
     let back = decode_params(&encode_params(&p)).expect("valid words");
     assert_eq!(serde_json::to_value(back).unwrap(), v);
 }
+
+/// A supervised run (the day: passive, then standing up at 0.5 s) replays exactly with its
+/// supervisor and its operator's requests, and a trace exported from 0 s carries both: the
+/// host runs it to the recorded commands, and without the supervisor (the section cleared) it
+/// would not. A trace that would start after a request is refused, naming it.
+#[test]
+fn a_supervised_run_replays_and_its_trace_carries_the_supervisor() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("day");
+    let o = wlv(&[
+        "run",
+        "day",
+        "--set",
+        "duration_s=1.2",
+        "--set",
+        "metrics.from_s=0",
+        "--set",
+        "metrics.to_s=1.2",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--log-controller-io",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let log = out.join("default.mcap");
+    let o = wlv(&["replay", log.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains("0 output(s) differ"), "{}", text(&o));
+
+    let (records, _) = wlv_cli::replay::read_log(&log).unwrap();
+    let recorded: Vec<String> = records
+        .iter()
+        .map(|(_, _, w)| {
+            w.iter()
+                .map(|w| format!("{w:08x}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .collect();
+    let trace = dir.path().join("day.bin");
+    let o = wlv(&[
+        "replay",
+        log.to_str().unwrap(),
+        "--export-trace",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let commands = |trace: &Path| {
+        let o = wlv(&[
+            "replay",
+            "--trace",
+            trace.to_str().unwrap(),
+            "--print-commands",
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+        String::from_utf8(o.stdout)
+            .unwrap()
+            .lines()
+            .map(|l| l.splitn(3, ' ').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    assert!(
+        commands(&trace) == recorded,
+        "the trace's supervisor is not the run's"
+    );
+    // the stand-up request (1 = stand-up) at the step of 0.5 s
+    let bytes = std::fs::read(&trace).unwrap();
+    let sup = wlv_ctrl::trace::trace_supervisor(&bytes).unwrap().unwrap();
+    assert_eq!(sup.count, 1);
+    assert_eq!(sup.requests[0], (500, wlv_ctrl::Request::StandUp));
+    // the section cleared: the bare controller, other commands
+    let mut bare = bytes.clone();
+    let at = 24 + 4 * wlv_ctrl::trace::PARAM_WORDS;
+    bare[at..at + 4 * wlv_ctrl::trace::SUPERVISOR_WORDS].fill(0);
+    let bare_path = dir.path().join("bare.bin");
+    std::fs::write(&bare_path, &bare).unwrap();
+    assert!(
+        commands(&bare_path) != recorded,
+        "the supervisor changed nothing"
+    );
+
+    let o = wlv(&[
+        "replay",
+        log.to_str().unwrap(),
+        "--export-trace",
+        trace.to_str().unwrap(),
+        "--from-s",
+        "0.6",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("request at 0.5 s"), "{}", text(&o));
+}

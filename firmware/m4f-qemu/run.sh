@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # For each controller the bundled scenarios run (every mode, the inertial estimator, steering on
-# a course): records a trace of a real run, builds the firmware with it, runs it under QEMU
+# a course, the supervisor through a stand-up): records a trace of a real run, builds the firmware with it, runs it under QEMU
 # (Cortex-M4F, mps2-an386), and fails unless every command is bit-identical to the host's and
 # every controller step stays within the instruction budget; then runs the same trace from C
 # through the C ABI (firmware/c-qemu), bit-identical too. First it proves that no panic is
@@ -27,6 +27,8 @@ modes=(
     "position|pitch-test|default|1.5|3.999"
     "steering|course-figure-eight|skyhook-robust|1.5|3.999"
     "ahrs|terrain-2|skyhook-robust|1.5|3.999|controller.attitude_source=\"ahrs\""
+    # the supervisor through a stand-up: the day from rest (passive), standing up at 0.5 s
+    "supervisor|day|default|0|2.499|metrics.to_s=3"
 )
 # modes whose max must meet the instruction target (the README's recommended controller and
 # the thesis's)
@@ -62,8 +64,13 @@ for m in "${modes[@]}"; do
     # bit for bit against the host, on the trace's own controller
     "$wlv" replay --trace "$trace" --compare "$run/fw.out"
 
-    # the same trace from C, through the C ABI (firmware/c-qemu)
-    "$root/firmware/c-qemu/run.sh" "$trace" "$run/c"
+    # the same trace from C, through the C ABI (firmware/c-qemu); the C ABI has no
+    # supervisor, so a supervised trace runs from Rust only
+    if [[ $(awk '$1 == "I" && $2 == "supervised" { print $3 }' "$run/fw.out") == 1 ]]; then
+        echo "c-qemu: skipped: the trace is supervised, and the C ABI has no supervisor"
+    else
+        "$root/firmware/c-qemu/run.sh" "$trace" "$run/c"
+    fi
 
     info() { awk -v k="$1" '$1 == "I" && $2 == k { print $3 }' "$run/fw.out"; }
     steps=$(info steps)

@@ -1,7 +1,10 @@
 //! What the controller's fuzz targets check, shared with `tests/fuzz_corpus.rs`, which runs
 //! every file of their corpora through the same checks in `cargo test`.
 
-use wlv_ctrl::trace::{decode_input, input_is_f32, trace_params, trace_records, INPUT_WORDS};
+use wlv_ctrl::trace::{
+    decode_input, input_is_f32, trace_params, trace_records, trace_supervisor, TraceController,
+    INPUT_WORDS,
+};
 use wlv_ctrl::{AttitudeSource, Controller, Mode, Params};
 
 /// The controller on any input words: the first byte picks the mode and the attitude source,
@@ -45,10 +48,11 @@ pub fn controller(data: &[u8]) {
     }
 }
 
-/// Any bytes as a controller-I/O trace file: its parameters and records are read or refused,
-/// never a panic; parameters it accepts build a controller or are refused by its checks, and
-/// that controller's torques over the trace's records (up to 64) are finite and within the
-/// motor limits those parameters state.
+/// Any bytes as a controller-I/O trace file: its parameters, supervisor section and records are
+/// read or refused, never a panic; parameters it accepts build a controller (under the
+/// supervisor if the trace has one) or are refused by its checks, and that controller's torques
+/// over the trace's records (up to 64) are finite and within the motor limits those parameters
+/// state.
 pub fn trace(data: &[u8]) {
     let records = trace_records(data).map(|r| r.take(64).collect::<Vec<_>>());
     let Some(params) = trace_params(data) else {
@@ -58,7 +62,10 @@ pub fn trace(data: &[u8]) {
         params.joint_motor.peak_torque_nm,
         params.wheel_motor.peak_torque_nm,
     );
-    let Ok(mut c) = Controller::new(params) else {
+    let Some(supervisor) = trace_supervisor(data) else {
+        return;
+    };
+    let Ok(mut c) = TraceController::new(params, supervisor) else {
         return;
     };
     for w in records.unwrap_or_default() {

@@ -7,9 +7,11 @@ use anyhow::{anyhow, bail, Context, Result};
 use std::path::Path;
 use wlv_ctrl::trace::{
     decode_input, encode_output, output_is_f32, trace_header, trace_params, trace_records,
-    INPUT_WORDS, OUTPUT_NAMES, OUTPUT_WORDS,
+    trace_supervisor, TraceController, TraceSupervisor, INPUT_WORDS, MAX_TRACE_REQUESTS,
+    OUTPUT_NAMES, OUTPUT_WORDS,
 };
-use wlv_ctrl::{Controller, Params};
+use wlv_ctrl::Params;
+use wlv_sim::SupervisorConfig;
 
 /// Largest difference per output word.
 #[derive(Default, Clone, Copy, Debug)]
@@ -249,8 +251,16 @@ pub fn read_log_bytes(bytes: &[u8], path: &Path) -> Result<(Vec<IoRecord>, Strin
     Ok((records, config))
 }
 
-/// A firmware trace file: the controller's parameters and the input records.
-pub fn read_trace(trace: &Path) -> Result<(Params<f32>, Vec<[u32; INPUT_WORDS]>)> {
+/// What a trace file holds: the controller's parameters, its supervisor if the run had one,
+/// and the input records.
+pub type Trace = (
+    Params<f32>,
+    Option<TraceSupervisor>,
+    Vec<[u32; INPUT_WORDS]>,
+);
+
+/// A firmware trace file: the controller's parameters, the supervisor and the input records.
+pub fn read_trace(trace: &Path) -> Result<Trace> {
     let bytes = std::fs::read(trace).with_context(|| format!("cannot read {}", trace.display()))?;
     let records: Option<Vec<[u32; INPUT_WORDS]>> = trace_records(&bytes).map(Iterator::collect);
     let not_a_trace = || {
@@ -267,18 +277,29 @@ pub fn read_trace(trace: &Path) -> Result<(Params<f32>, Vec<[u32; INPUT_WORDS]>)
             trace.display()
         )
     })?;
-    Ok((params, records))
+    let supervisor = trace_supervisor(&bytes).ok_or_else(|| {
+        anyhow!(
+            "{}: the supervisor's words hold an unknown flag or request, or too many",
+            trace.display()
+        )
+    })?;
+    Ok((params, supervisor, records))
 }
 
-/// The controller of a trace's parameters.
-fn trace_controller(trace: &Path, params: Params<f32>) -> Result<Controller<f32>> {
-    Controller::new(params).map_err(|e| anyhow!("{}: parameters: {e}", trace.display()))
+/// The controller of a trace's parameters, under its supervisor if it has one.
+fn trace_controller(
+    trace: &Path,
+    params: Params<f32>,
+    supervisor: Option<TraceSupervisor>,
+) -> Result<TraceController> {
+    TraceController::new(params, supervisor)
+        .map_err(|e| anyhow!("{}: parameters: {e}", trace.display()))
 }
 
 /// The host's commands for a trace, in the firmware's `C <step> <words>` format.
 pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
-    let (params, records) = read_trace(trace)?;
-    let mut c = trace_controller(trace, params)?;
+    let (params, supervisor, records) = read_trace(trace)?;
+    let mut c = trace_controller(trace, params, supervisor)?;
     let mut lines = Vec::new();
     for (i, rec) in records.iter().enumerate() {
         let (s, sp) = decode_input(rec);
@@ -294,7 +315,7 @@ pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
 /// The host's controller (of the trace's parameters) on a trace against a firmware's output
 /// (`C <step> <words>` lines).
 pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
-    let (params, records) = read_trace(trace)?;
+    let (params, supervisor, records) = read_trace(trace)?;
     let text =
         std::fs::read_to_string(fw).with_context(|| format!("cannot read {}", fw.display()))?;
     let mut fw_out = Vec::new();
@@ -322,7 +343,7 @@ pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
             records.len()
         );
     }
-    let mut c = trace_controller(trace, params)?;
+    let mut c = trace_controller(trace, params, supervisor)?;
     let mut cmp = Comparison::default();
     for (rec, want) in records.iter().zip(&fw_out) {
         let (s, sp) = decode_input(rec);
@@ -333,27 +354,38 @@ pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
 
 /// Writes the inputs recorded between `from_s` and `to_s` as a firmware trace, with the run's
 /// controller parameters; returns the steps and bytes written.
+///
+/// A supervised run's trace carries its supervisor and the operator's requests at the records
+/// that took them; it must then start before the first request (the supervisor starts
+/// passive, as the run did).
 pub fn export_trace(
     records: &[IoRecord],
     params: &Params<f32>,
+    supervisor: Option<&SupervisorConfig>,
     from_s: f64,
     to_s: f64,
     out: &Path,
 ) -> Result<(usize, usize), Error> {
+    let inside = |t: u64| {
+        let t = t as f64 * 1e-9;
+        t >= from_s - 1e-9 && t <= to_s + 1e-9
+    };
+    let first = records.iter().position(|(t, _, _)| inside(*t));
     let picked: Vec<&[u32; INPUT_WORDS]> = records
         .iter()
-        .filter(|(t, _, _)| {
-            let t = *t as f64 * 1e-9;
-            t >= from_s - 1e-9 && t <= to_s + 1e-9
-        })
+        .filter(|(t, _, _)| inside(*t))
         .map(|(_, i, _)| i)
         .collect();
-    if picked.is_empty() {
+    let (Some(first), false) = (first, picked.is_empty()) else {
         return Err(Error::input(anyhow!(
             "no control steps between {from_s} s and {to_s} s"
         )));
-    }
-    let mut bytes = trace_header(picked.len() as u32, params).to_vec();
+    };
+    let supervisor = match supervisor {
+        Some(config) => Some(trace_requests(records, first, picked.len(), config)?),
+        None => None,
+    };
+    let mut bytes = trace_header(picked.len() as u32, params, supervisor.as_ref()).to_vec();
     for rec in &picked {
         bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
     }
@@ -361,13 +393,62 @@ pub fn export_trace(
     Ok((picked.len(), bytes.len()))
 }
 
+/// The supervisor of a run as a trace carries it: its parameters, and each request at the
+/// index (counted from record `first`, `count` records) of the record whose step took it,
+/// found as the simulation's supervised controller does (a request at `t` goes to the first
+/// step whose time, the sum of the steps' `dt` before it, reaches `t`).
+pub fn trace_requests(
+    records: &[IoRecord],
+    first: usize,
+    count: usize,
+    config: &SupervisorConfig,
+) -> Result<TraceSupervisor, Error> {
+    let mut sup = TraceSupervisor::new(config.params);
+    let (mut next, mut time_s) = (0, 0.0f64);
+    for (k, (_, input, _)) in records.iter().enumerate().take(first + count) {
+        let mut request = None;
+        while let Some((t, r)) = config.requests.get(next) {
+            if *t > time_s + 1e-9 {
+                break;
+            }
+            request = Some((*t, *r));
+            next += 1;
+        }
+        if let Some((t, r)) = request {
+            if k < first {
+                return Err(Error::input(anyhow!(
+                    "the supervisor's request at {t} s comes before the trace's first step: \
+                     start the trace at or before it (--from-s 0)"
+                )));
+            }
+            let at = u32::try_from(k - first).unwrap_or(u32::MAX);
+            if !sup.push(at, r) {
+                return Err(Error::input(anyhow!(
+                    "more than {MAX_TRACE_REQUESTS} supervisor requests in the trace's window"
+                )));
+            }
+        }
+        time_s += f64::from(decode_input(input).0.dt_s);
+    }
+    Ok(sup)
+}
+
 /// The controller parameters of a log's configuration `config`, with `sets` applied (`label`
 /// names it in errors).
 pub fn log_params(config: String, sets: &[String], label: &Path) -> Result<Params<f32>, Error> {
+    Ok(log_controller(config, sets, label)?.0)
+}
+
+/// The controller parameters and the supervisor (if the run had one) of a log's configuration.
+pub fn log_controller(
+    config: String,
+    sets: &[String],
+    label: &Path,
+) -> Result<(Params<f32>, Option<SupervisorConfig>), Error> {
     let s = scenario::from_text(label, config, sets, None).map_err(Error::input)?;
     s.runs
         .first()
-        .map(|r| r.config.controller)
+        .map(|r| (r.config.controller, r.config.supervisor.clone()))
         .ok_or_else(|| Error::input(anyhow!("no run in the log's configuration")))
 }
 
@@ -380,8 +461,13 @@ pub fn replay(
     sets: &[String],
     label: &Path,
 ) -> Result<Comparison, Error> {
-    let params = log_params(config, sets, label)?;
-    let mut c = Controller::new(params).map_err(|e| Error::input(anyhow!("{e}")))?;
+    let (params, supervisor) = log_controller(config, sets, label)?;
+    let supervisor = match &supervisor {
+        Some(config) => Some(trace_requests(records, 0, records.len(), config)?),
+        None => None,
+    };
+    let mut c =
+        TraceController::new(params, supervisor).map_err(|e| Error::input(anyhow!("{e}")))?;
     let mut cmp = Comparison::default();
     for (_, input, want) in records {
         let (s, sp) = decode_input(input);

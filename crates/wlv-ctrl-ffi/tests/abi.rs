@@ -213,7 +213,7 @@ fn traces_are_read_and_foreign_bytes_refused() {
         ..Sensors::default()
     };
     let sp = Setpoint::standing(0.335f32);
-    let mut bytes = wlv_ctrl::trace::trace_header(2, &p).to_vec();
+    let mut bytes = wlv_ctrl::trace::trace_header(2, &p, None).to_vec();
     for _ in 0..2 {
         bytes.extend(
             encode_input(&rest, &sp)

@@ -3,7 +3,10 @@
 //! recorded trace on the MCU, so that all three compare bit for bit. A trace file also carries
 //! the controller's parameters, so that the MCU runs the same controller as the recorded run.
 
-use crate::{Command, HeightReference, Mode, Params, PidConfig, Sensors, Setpoint, VerticalSource};
+use crate::{
+    Command, Controller, HeightReference, Mode, ParamError, Params, PidConfig, Request, Sensors,
+    Setpoint, Supervisor, SupervisorParams, VerticalSource,
+};
 
 /// Words of one input record: the sensors (36) and the set point (8).
 pub const INPUT_WORDS: usize = 44;
@@ -52,13 +55,22 @@ pub const fn output_is_f32(i: usize) -> bool {
 pub const TRACE_MAGIC: [u8; 4] = *b"WLVT";
 /// Layout version of the input and output records (the MCAP's `/controller/io` too).
 pub const TRACE_VERSION: u32 = 2;
-/// Layout version of a trace file: 3 added the parameters, 4 the attitude source and the AHRS.
-pub const TRACE_FILE_VERSION: u32 = 4;
+/// Layout version of a trace file: 3 added the parameters, 4 the attitude source and the AHRS,
+/// 5 the supervisor.
+pub const TRACE_FILE_VERSION: u32 = 5;
 /// Words of the parameters ([`encode_params`]).
 pub const PARAM_WORDS: usize = 75;
+/// Words of the supervisor's parameters.
+pub const SUPERVISOR_PARAM_WORDS: usize = 22;
+/// Most operator requests a trace carries.
+pub const MAX_TRACE_REQUESTS: usize = 16;
+/// Words of a trace's supervisor section: 1 if the run was supervised (else 0 and the rest
+/// zero), its parameters, the request count, then (step, request) pairs.
+pub const SUPERVISOR_WORDS: usize = 2 + SUPERVISOR_PARAM_WORDS + 2 * MAX_TRACE_REQUESTS;
 /// Bytes of a trace file's header: magic, file version, record layout version, words per
-/// record, record count, words of parameters (u32 LE), then the parameters.
-pub const TRACE_HEADER_BYTES: usize = 24 + 4 * PARAM_WORDS;
+/// record, record count, words of parameters (u32 LE), then the parameters and the supervisor
+/// section.
+pub const TRACE_HEADER_BYTES: usize = 24 + 4 * (PARAM_WORDS + SUPERVISOR_WORDS);
 
 /// Whether input word `i` holds an f32 (the others: `has_velocity` 12, `has_height` 14, the
 /// height reference 39 and `yaw_control` 43, as 0 or 1).
@@ -390,8 +402,229 @@ pub fn decode_params(w: &[u32; PARAM_WORDS]) -> Option<Params<f32>> {
     ok.then_some(p)
 }
 
-/// The header of a trace file of `count` input records run with `params`.
-pub fn trace_header(count: u32, params: &Params<f32>) -> [u8; TRACE_HEADER_BYTES] {
+/// A supervised run's supervisor in a trace: its parameters and the operator's requests, each
+/// at the index of the record (from the trace's first) whose step received it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceSupervisor {
+    /// The supervisor's parameters.
+    pub params: SupervisorParams<f32>,
+    /// (record index, request), in index order; the first `count` are used.
+    pub requests: [(u32, Request); MAX_TRACE_REQUESTS],
+    /// Requests used.
+    pub count: usize,
+}
+
+impl TraceSupervisor {
+    /// The supervisor's parameters and no request yet.
+    pub fn new(params: SupervisorParams<f32>) -> Self {
+        Self {
+            params,
+            requests: [(0, Request::None); MAX_TRACE_REQUESTS],
+            count: 0,
+        }
+    }
+
+    /// Adds a request at record `step` (at or after the last one's); false if full or out of
+    /// order.
+    pub fn push(&mut self, step: u32, request: Request) -> bool {
+        let in_order = match self.count.checked_sub(1).and_then(|i| self.requests.get(i)) {
+            Some((last, _)) => step >= *last,
+            None => true,
+        };
+        match self.requests.get_mut(self.count) {
+            Some(slot) if in_order => {
+                *slot = (step, request);
+                self.count += 1;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// The request record `step` receives: the last of those at that index (as the
+    /// simulation's supervised controller takes the last of the requests due at one step), or
+    /// none.
+    pub fn request_at(&self, step: u32) -> Request {
+        let mut out = Request::None;
+        for (at, r) in self.requests.iter().take(self.count) {
+            if *at == step {
+                out = *r;
+            }
+        }
+        out
+    }
+}
+
+/// A request's word.
+const fn request_word(r: Request) -> u32 {
+    match r {
+        Request::None => 0,
+        Request::StandUp => 1,
+        Request::SitDown => 2,
+        Request::Stop => 3,
+        Request::Reset => 4,
+    }
+}
+
+/// Every supervisor parameter, in the order of the words.
+fn supervisor_fields(p: &mut SupervisorParams<f32>, v: &mut impl FnMut(Field<'_>)) {
+    use Field::{F32, U32};
+    for x in [
+        &mut p.stand_up_s,
+        &mut p.sit_down_s,
+        &mut p.sit_stand_height_m,
+        &mut p.max_tilt_rad,
+    ] {
+        v(F32(x));
+    }
+    v(U32(&mut p.stale_imu_steps));
+    v(U32(&mut p.rejected_steps));
+    for x in [
+        &mut p.joint_margin_rad,
+        &mut p.overload_derate_s,
+        &mut p.overload_stop_s,
+        &mut p.derate_factor,
+        &mut p.wheel_spin_rad_s,
+        &mut p.wheel_spin_s,
+        &mut p.collapse_m,
+        &mut p.collapse_s,
+        &mut p.saturated_s,
+        &mut p.astray_m,
+        &mut p.astray_s,
+        &mut p.joint_damping_nm_s_per_rad,
+        &mut p.wheel_damping_nm_s_per_rad,
+        &mut p.max_joint_step_nm,
+        &mut p.max_wheel_step_nm,
+        &mut p.blend_s,
+    ] {
+        v(F32(x));
+    }
+}
+
+/// The supervisor section's words (all zero for an unsupervised run).
+pub fn encode_supervisor(sup: Option<&TraceSupervisor>) -> [u32; SUPERVISOR_WORDS] {
+    let mut w = [0u32; SUPERVISOR_WORDS];
+    let Some(sup) = sup else {
+        return w;
+    };
+    let mut slots = w.iter_mut();
+    let mut put = |v: u32| {
+        if let Some(slot) = slots.next() {
+            *slot = v;
+        }
+    };
+    put(1);
+    let mut copy = sup.params;
+    supervisor_fields(&mut copy, &mut |f| {
+        put(match f {
+            Field::F32(x) => x.to_bits(),
+            Field::U32(u) => *u,
+            _ => 0,
+        })
+    });
+    put(sup.count as u32);
+    for (step, r) in sup.requests {
+        put(step);
+        put(request_word(r));
+    }
+    w
+}
+
+/// The supervisor section back from its words: `Some(None)` for an unsupervised run, `None` if
+/// a word is not valid (a flag, a count or a request out of range, requests out of order).
+pub fn decode_supervisor(w: &[u32; SUPERVISOR_WORDS]) -> Option<Option<TraceSupervisor>> {
+    let mut words = w.iter().copied();
+    let mut next = || words.next().unwrap_or(u32::MAX);
+    match next() {
+        0 => return Some(None),
+        1 => {}
+        _ => return None,
+    }
+    let mut params = SupervisorParams::<f32>::default();
+    supervisor_fields(&mut params, &mut |f| match f {
+        Field::F32(x) => *x = f32::from_bits(next()),
+        Field::U32(u) => *u = next(),
+        _ => {}
+    });
+    let count = next() as usize;
+    if count > MAX_TRACE_REQUESTS {
+        return None;
+    }
+    let mut sup = TraceSupervisor::new(params);
+    for i in 0..MAX_TRACE_REQUESTS {
+        let (step, word) = (next(), next());
+        let request = match word {
+            0 => Request::None,
+            1 => Request::StandUp,
+            2 => Request::SitDown,
+            3 => Request::Stop,
+            4 => Request::Reset,
+            _ => return None,
+        };
+        if i < count && !sup.push(step, request) {
+            return None;
+        }
+    }
+    Some(Some(sup))
+}
+
+/// The controller of a trace, under the trace's supervisor if it has one: what the MCU and
+/// the host both run over a trace's records, one call a record.
+pub struct TraceController {
+    controller: Controller<f32>,
+    supervisor: Option<(Supervisor<f32>, TraceSupervisor)>,
+    step: u32,
+}
+
+impl TraceController {
+    /// The controller of `params` (validated), supervised by `supervisor` (validated).
+    pub fn new(
+        params: Params<f32>,
+        supervisor: Option<TraceSupervisor>,
+    ) -> Result<Self, ParamError<f32>> {
+        if let Some(s) = &supervisor {
+            s.params.validate()?;
+        }
+        Ok(Self {
+            controller: Controller::new(params)?,
+            supervisor: supervisor.map(|s| (Supervisor::new(s.params), s)),
+            step: 0,
+        })
+    }
+
+    /// One record's step: the supervisor's (with the request of this record) or the
+    /// controller's.
+    #[inline]
+    pub fn step(&mut self, sensors: &Sensors<f32>, setpoint: &Setpoint<f32>) -> Command<f32> {
+        let cmd = match &mut self.supervisor {
+            Some((sup, trace)) => {
+                let request = trace.request_at(self.step);
+                sup.step(&mut self.controller, sensors, setpoint, request).0
+            }
+            None => self.controller.step(sensors, setpoint),
+        };
+        self.step = self.step.wrapping_add(1);
+        cmd
+    }
+
+    /// Whether a supervisor runs.
+    pub fn supervised(&self) -> bool {
+        self.supervisor.is_some()
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller<f32> {
+        &self.controller
+    }
+}
+
+/// The header of a trace file of `count` input records run with `params`, supervised by
+/// `supervisor` if the run was.
+pub fn trace_header(
+    count: u32,
+    params: &Params<f32>,
+    supervisor: Option<&TraceSupervisor>,
+) -> [u8; TRACE_HEADER_BYTES] {
     let mut h = [0u8; TRACE_HEADER_BYTES];
     let fields = [
         u32::from_le_bytes(TRACE_MAGIC),
@@ -402,7 +635,8 @@ pub fn trace_header(count: u32, params: &Params<f32>) -> [u8; TRACE_HEADER_BYTES
         PARAM_WORDS as u32,
     ]
     .into_iter()
-    .chain(encode_params(params));
+    .chain(encode_params(params))
+    .chain(encode_supervisor(supervisor));
     for (chunk, v) in h.chunks_exact_mut(4).zip(fields) {
         chunk.copy_from_slice(&v.to_le_bytes());
     }
@@ -445,6 +679,17 @@ pub fn trace_params(bytes: &[u8]) -> Option<Params<f32>> {
     decode_params(&w)
 }
 
+/// A trace file's supervisor section: `Some(None)` for an unsupervised run, `None` if the
+/// bytes are not a trace of this layout or the section's words are not valid.
+pub fn trace_supervisor(bytes: &[u8]) -> Option<Option<TraceSupervisor>> {
+    trace_count(bytes)?;
+    let mut w = [0u32; SUPERVISOR_WORDS];
+    for (i, slot) in w.iter_mut().enumerate() {
+        *slot = word_at(bytes, 6 + PARAM_WORDS + i)?;
+    }
+    decode_supervisor(&w)
+}
+
 /// A trace file's records, or `None` if the bytes are not a trace of this layout.
 pub fn trace_records(bytes: &[u8]) -> Option<impl Iterator<Item = [u32; INPUT_WORDS]> + '_> {
     let count = trace_count(bytes)?;
@@ -470,6 +715,51 @@ mod tests {
         let mut n = 0;
         visit_params(&mut Params::default(), &mut |_| n += 1);
         assert_eq!(n, PARAM_WORDS);
+    }
+
+    #[test]
+    fn every_supervisor_parameter_has_one_word() {
+        let mut n = 0;
+        supervisor_fields(&mut SupervisorParams::default(), &mut |_| n += 1);
+        assert_eq!(n, SUPERVISOR_PARAM_WORDS);
+    }
+
+    #[test]
+    fn the_supervisor_section_round_trips_and_refuses_bad_words() {
+        assert_eq!(decode_supervisor(&encode_supervisor(None)), Some(None));
+        let mut sup = TraceSupervisor::new(SupervisorParams {
+            stand_up_s: 1.5,
+            rejected_steps: 7,
+            blend_s: 0.25,
+            ..SupervisorParams::default()
+        });
+        assert!(sup.push(500, Request::StandUp));
+        assert!(sup.push(500, Request::Stop));
+        assert!(sup.push(900, Request::Reset));
+        assert!(!sup.push(899, Request::SitDown), "out of order accepted");
+        let w = encode_supervisor(Some(&sup));
+        assert_eq!(decode_supervisor(&w), Some(Some(sup)));
+        // the last of the requests at one step wins; none elsewhere
+        assert_eq!(sup.request_at(500), Request::Stop);
+        assert_eq!(sup.request_at(900), Request::Reset);
+        assert_eq!(sup.request_at(501), Request::None);
+        // a bad flag, an oversized count, an unknown request, requests out of order
+        let count_at = 1 + SUPERVISOR_PARAM_WORDS;
+        for (i, bad) in [
+            (0, 2),
+            (count_at, 17),
+            (count_at + 2, 5),
+            (count_at + 3, 400),
+        ] {
+            let mut b = w;
+            b[i] = bad;
+            assert_eq!(decode_supervisor(&b), None, "word {i} = {bad} accepted");
+        }
+        let mut full = TraceSupervisor::new(SupervisorParams::default());
+        for k in 0..MAX_TRACE_REQUESTS as u32 {
+            assert!(full.push(k, Request::None));
+        }
+        assert!(!full.push(100, Request::StandUp), "a 17th request accepted");
     }
 
     #[test]

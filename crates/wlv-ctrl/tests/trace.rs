@@ -59,7 +59,7 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
     );
     let sp = Setpoint::standing(0.335f32);
     let rec = encode_input(&s, &sp);
-    let mut bytes = trace_header(3, &Params::default()).to_vec();
+    let mut bytes = trace_header(3, &Params::default(), None).to_vec();
     for _ in 0..3 {
         bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
     }
@@ -67,7 +67,7 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
     assert_eq!(back, vec![rec; 3]);
     // the layout as documented, written word by word (not by `trace_header`): the six header
     // words (magic, file version, record version, words per record, count, parameter words),
-    // the parameters, then the records
+    // the parameters, the supervisor section (all zero: not supervised), then the records
     let params = wlv_ctrl::trace::encode_params(&Params::default());
     let mut by_hand: Vec<u32> = vec![
         u32::from_le_bytes(*b"WLVT"),
@@ -78,6 +78,7 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
         params.len() as u32,
     ];
     by_hand.extend(params);
+    by_hand.extend([0u32; wlv_ctrl::trace::SUPERVISOR_WORDS]);
     for _ in 0..3 {
         by_hand.extend(rec);
     }
@@ -197,7 +198,7 @@ proptest! {
     fn any_bytes_are_a_trace_or_refused(bytes in prop::collection::vec(any::<u8>(), 0..600), cut in 0usize..400) {
         let _ = wlv_ctrl::trace::trace_params(&bytes);
         if let Some(r) = trace_records(&bytes) { let _ = r.count(); }
-        let mut good = trace_header(1, &Params::default()).to_vec();
+        let mut good = trace_header(1, &Params::default(), None).to_vec();
         good.extend(std::iter::repeat_n(0u8, INPUT_WORDS * 4));
         let cut = cut.min(good.len() - 1);
         prop_assert!(trace_records(&good[..cut]).is_none());

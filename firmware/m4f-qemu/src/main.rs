@@ -16,8 +16,11 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use panic_semihosting as _;
-use wlv_ctrl::trace::{decode_input, encode_output, trace_params, trace_records, OUTPUT_WORDS};
-use wlv_ctrl::Controller;
+use wlv_ctrl::trace::{
+    decode_input, encode_output, trace_params, trace_records, trace_supervisor, TraceController,
+    OUTPUT_WORDS,
+};
+use wlv_ctrl::{Command, Controller, Sensors, Setpoint};
 
 /// The trace, written by `wlv replay LOG --export-trace FILE` (build.rs names the file).
 static TRACE: &[u8] = include_bytes!(env!("WLV_TRACE_PATH"));
@@ -88,23 +91,28 @@ fn main() -> ! {
     let Some(params) = trace_params(TRACE) else {
         fail(&mut out, "the trace's parameters are not valid words");
     };
-    let Ok(mut controller) = Controller::new(params) else {
-        fail(&mut out, "the trace's parameters are out of range");
+    let Some(supervisor) = trace_supervisor(TRACE) else {
+        fail(
+            &mut out,
+            "the trace's supervisor section is not valid words",
+        );
     };
-    let (mut steps, mut total, mut worst) = (0usize, 0u64, 0u32);
+    let supervised = supervisor.is_some();
     // SAFETY: single-threaded, no interrupts touch RESULTS
     let results = unsafe { &mut *core::ptr::addr_of_mut!(RESULTS) };
-    for (slot, rec) in results.iter_mut().zip(records) {
-        let (sensors, setpoint) = decode_input(core::hint::black_box(&rec));
-        let before = cortex_m::peripheral::SYST::get_current();
-        let command = control_step(&mut controller, &sensors, &setpoint);
-        let after = cortex_m::peripheral::SYST::get_current();
-        let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
-        *slot = encode_output(&command);
-        total += u64::from(ticks);
-        worst = worst.max(ticks);
-        steps += 1;
-    }
+    // the bare controller as a firmware would call it, or the trace's controller under its
+    // supervisor (the same TraceController the host replays)
+    let (steps, total, worst) = if supervised {
+        let Ok(mut c) = TraceController::new(params, supervisor) else {
+            fail(&mut out, "the trace's parameters are out of range");
+        };
+        replay(results, records, |s, sp| supervised_step(&mut c, s, sp))
+    } else {
+        let Ok(mut c) = Controller::new(params) else {
+            fail(&mut out, "the trace's parameters are out of range");
+        };
+        replay(results, records, |s, sp| control_step(&mut c, s, sp))
+    };
     // the stack's high-water mark
     let mut a = bottom;
     // SAFETY: reads of the region painted above
@@ -126,6 +134,10 @@ fn main() -> ! {
         let _ = out.write_all(line.buf.get(..line.len).unwrap_or(&[]));
     }
     emit(&mut out, format_args!("I mode {}\n", params.mode.name()));
+    emit(
+        &mut out,
+        format_args!("I supervised {}\n", u8::from(supervised)),
+    );
     emit(&mut out, format_args!("I steps {steps}\n"));
     emit(&mut out, format_args!("I systick_ticks_total {total}\n"));
     emit(&mut out, format_args!("I systick_ticks_max_step {worst}\n"));
@@ -147,14 +159,46 @@ fn main() -> ! {
     }
 }
 
+/// Runs `step` over the records, timing each call by SysTick; the commands go to `results`.
+/// Returns the steps, the ticks in all and the most ticks of one step.
+fn replay(
+    results: &mut [[u32; OUTPUT_WORDS]],
+    records: impl Iterator<Item = [u32; wlv_ctrl::trace::INPUT_WORDS]>,
+    mut step: impl FnMut(&Sensors<f32>, &Setpoint<f32>) -> Command<f32>,
+) -> (usize, u64, u32) {
+    let (mut steps, mut total, mut worst) = (0usize, 0u64, 0u32);
+    for (slot, rec) in results.iter_mut().zip(records) {
+        let (sensors, setpoint) = decode_input(core::hint::black_box(&rec));
+        let before = cortex_m::peripheral::SYST::get_current();
+        let command = step(&sensors, &setpoint);
+        let after = cortex_m::peripheral::SYST::get_current();
+        let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
+        *slot = encode_output(&command);
+        total += u64::from(ticks);
+        worst = worst.max(ticks);
+        steps += 1;
+    }
+    (steps, total, worst)
+}
+
 /// One controller step, kept out of line so that a profile (QEMU's `-d exec`) can tell the
 /// step's instructions from the replay loop's.
 #[inline(never)]
 fn control_step(
     controller: &mut Controller<f32>,
-    sensors: &wlv_ctrl::Sensors<f32>,
-    setpoint: &wlv_ctrl::Setpoint<f32>,
-) -> wlv_ctrl::Command<f32> {
+    sensors: &Sensors<f32>,
+    setpoint: &Setpoint<f32>,
+) -> Command<f32> {
+    controller.step(sensors, setpoint)
+}
+
+/// One step of the controller under its supervisor, with the request of this record.
+#[inline(never)]
+fn supervised_step(
+    controller: &mut TraceController,
+    sensors: &Sensors<f32>,
+    setpoint: &Setpoint<f32>,
+) -> Command<f32> {
     controller.step(sensors, setpoint)
 }
 

@@ -6,7 +6,7 @@ use crate::Failure;
 use anyhow::anyhow;
 use clap::Args;
 use std::path::PathBuf;
-use wlv_cli::replay::{export_trace, host_commands, log_params, parity, read_log, replay};
+use wlv_cli::replay::{export_trace, host_commands, log_controller, parity, read_log, replay};
 
 /// Arguments of `wlv replay`.
 #[derive(Args, Debug)]
@@ -77,8 +77,15 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     }
     let label = log.with_extension("config.toml");
     if let Some(out) = &args.export_trace {
-        let params = log_params(config, &args.sets, &label)?;
-        let (steps, bytes) = export_trace(&records, &params, args.from_s, args.to_s, out)?;
+        let (params, supervisor) = log_controller(config, &args.sets, &label)?;
+        let (steps, bytes) = export_trace(
+            &records,
+            &params,
+            supervisor.as_ref(),
+            args.from_s,
+            args.to_s,
+            out,
+        )?;
         println!(
             "wrote {steps} control steps ({bytes} bytes) to {}",
             out.display()
