@@ -607,11 +607,6 @@ impl TraceController {
         cmd
     }
 
-    /// Whether a supervisor runs.
-    pub fn supervised(&self) -> bool {
-        self.supervisor.is_some()
-    }
-
     /// The controller.
     pub fn controller(&self) -> &Controller<f32> {
         &self.controller
@@ -760,6 +755,61 @@ mod tests {
             assert!(full.push(k, Request::None));
         }
         assert!(!full.push(100, Request::StandUp), "a 17th request accepted");
+    }
+
+    #[test]
+    fn a_full_request_list_round_trips() {
+        let mut full = TraceSupervisor::new(SupervisorParams::default());
+        for k in 0..MAX_TRACE_REQUESTS as u32 {
+            assert!(full.push(k * 3, Request::Stop));
+        }
+        assert_eq!(
+            decode_supervisor(&encode_supervisor(Some(&full))),
+            Some(Some(full))
+        );
+    }
+
+    /// The trace's controller is the bare controller without a supervisor, and under one it is
+    /// that supervisor's step with each record's request (a stand-up at record 3).
+    #[test]
+    fn the_trace_controller_is_the_controller_or_the_supervisor() {
+        let params = Params::<f32>::default();
+        let s = crate::sensors_at_rest(
+            &[wlv_kin::JointAngles::new(2.6, -2.1); 4],
+            wlv_kin::Attitude::default(),
+            0.001f32,
+        );
+        let sp = Setpoint::standing(0.335f32);
+        let mut bare = TraceController::new(params, None).unwrap();
+        let mut plain = Controller::new(params).unwrap();
+        for _ in 0..5 {
+            assert_eq!(bare.step(&s, &sp), plain.step(&s, &sp));
+        }
+        assert_eq!(bare.controller().state(), plain.state());
+
+        let mut sup = TraceSupervisor::new(SupervisorParams::default());
+        assert!(sup.push(3, Request::StandUp));
+        let mut traced = TraceController::new(params, Some(sup)).unwrap();
+        let mut by_hand = Supervisor::new(SupervisorParams::default());
+        let mut inner = Controller::new(params).unwrap();
+        let mut differs_from_bare = false;
+        let mut bare = Controller::new(params).unwrap();
+        for k in 0..20 {
+            let request = if k == 3 {
+                Request::StandUp
+            } else {
+                Request::None
+            };
+            let want = by_hand.step(&mut inner, &s, &sp, request).0;
+            let got = traced.step(&s, &sp);
+            assert_eq!(got, want, "record {k}");
+            differs_from_bare |= got != bare.step(&s, &sp);
+        }
+        assert!(differs_from_bare, "the supervisor changed nothing");
+        // invalid supervisor parameters are refused
+        let mut bad = TraceSupervisor::new(SupervisorParams::default());
+        bad.params.stand_up_s = -1.0;
+        assert!(TraceController::new(params, Some(bad)).is_err());
     }
 
     #[test]
