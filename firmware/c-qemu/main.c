@@ -70,6 +70,7 @@ static void flush(void) {
 static uint32_t results[MAX_STEPS][30];
 
 static WlvController ctrl;
+static WlvSupervisor sup;
 
 int main(void) {
     const size_t bytes = (size_t)(wlv_trace_end - wlv_trace);
@@ -85,6 +86,15 @@ int main(void) {
         put("\n");
         quit(0);
     }
+    /* a supervised run's trace: its supervisor, and each record's operator request */
+    int rc_sup = wlv_trace_supervisor_init(&sup, wlv_trace, bytes, &err);
+    if (rc_sup != WLV_OK && rc_sup != WLV_NO_SUPERVISOR) {
+        put("E the trace's supervisor is refused: ");
+        put((const char *)err.message);
+        put("\n");
+        quit(0);
+    }
+    const int supervised = rc_sup == WLV_OK;
     SYST_RVR = 0x00FFFFFFu;
     SYST_CVR = 0;
     SYST_CSR = 0x5; /* core clock, enabled */
@@ -94,11 +104,14 @@ int main(void) {
     WlvSetpoint sp;
     while (steps < MAX_STEPS && wlv_trace_record(wlv_trace, bytes, steps, &s, &sp) == WLV_OK) {
         WlvCommand cmd;
+        uint32_t request = WLV_REQUEST_NONE;
+        if (supervised) wlv_trace_request(wlv_trace, bytes, steps, &request);
         uint32_t before = SYST_CVR;
-        int rc = wlv_controller_step(&ctrl, &s, &sp, &cmd);
+        int rc = supervised ? wlv_supervisor_step(&sup, &ctrl, &s, &sp, request, &cmd)
+                            : wlv_controller_step(&ctrl, &s, &sp, &cmd);
         uint32_t ticks = (before - SYST_CVR) & 0x00FFFFFFu;
         if (rc < 0) {
-            put("E wlv_controller_step failed\n");
+            put("E the controller's step failed\n");
             quit(0);
         }
         __builtin_memcpy(results[steps], &cmd, sizeof cmd);

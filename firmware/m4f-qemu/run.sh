@@ -64,13 +64,9 @@ for m in "${modes[@]}"; do
     # bit for bit against the host, on the trace's own controller
     "$wlv" replay --trace "$trace" --compare "$run/fw.out"
 
-    # the same trace from C, through the C ABI (firmware/c-qemu); the C ABI has no
-    # supervisor, so a supervised trace runs from Rust only
-    if [[ $(awk '$1 == "I" && $2 == "supervised" { print $3 }' "$run/fw.out") == 1 ]]; then
-        echo "c-qemu: skipped: the trace is supervised, and the C ABI has no supervisor"
-    else
-        "$root/firmware/c-qemu/run.sh" "$trace" "$run/c"
-    fi
+    # the same trace from C, through the C ABI (firmware/c-qemu; a supervised trace through
+    # its supervisor functions)
+    "$root/firmware/c-qemu/run.sh" "$trace" "$run/c"
 
     info() { awk -v k="$1" '$1 == "I" && $2 == k { print $3 }' "$run/fw.out"; }
     steps=$(info steps)

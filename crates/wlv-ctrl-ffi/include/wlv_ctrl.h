@@ -50,8 +50,29 @@
 // `WlvParams::mode`: legs held against an inertial reference (the recommended mode).
 #define WLV_MODE_SKYHOOK 5
 
+// `wlv_trace_supervisor_init`: the trace's run was not supervised.
+#define WLV_NO_SUPERVISOR 2
+
+// An operator's request to the supervisor: nothing new.
+#define WLV_REQUEST_NONE 0
+
+// Stand up (from passive).
+#define WLV_REQUEST_STAND_UP 1
+
+// Sit down (from drive or standing up).
+#define WLV_REQUEST_SIT_DOWN 2
+
+// Emergency stop: damping, from anywhere.
+#define WLV_REQUEST_STOP 3
+
+// Out of damping or a fault, to passive.
+#define WLV_REQUEST_RESET 4
+
 // 8-byte words of a controller's storage (2 KiB).
 #define WLV_CONTROLLER_WORDS 256
+
+// 8-byte words of a supervisor's storage (1 KiB).
+#define WLV_SUPERVISOR_WORDS 128
 
 // A PID's gains and limits.
 typedef struct {
@@ -315,6 +336,15 @@ typedef struct {
   float time_over_continuous_s[12];
 } WlvCommand;
 
+// Storage for one supervisor (wlv-ctrl's: start-up, shut-down, fault checks), statically
+// allocatable by C; opaque like [`WlvController`].
+typedef struct {
+  // The supervisor (parameters, state), opaque.
+  uint64_t storage[WLV_SUPERVISOR_WORDS];
+  // Set by the init functions.
+  uint32_t initialised;
+} WlvSupervisor;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -368,6 +398,47 @@ int32_t wlv_trace_record(const uint8_t *bytes,
                          uint32_t index,
                          WlvSensors *sensors,
                          WlvSetpoint *setpoint);
+
+// Puts a passive supervisor with the default limits and timings into `sup`.
+//
+// # Safety
+// `sup` NULL or valid for writes.
+int32_t wlv_supervisor_init_default(WlvSupervisor *sup);
+
+// Puts the supervisor of a trace file's run (passive) into `sup`. Returns `WLV_OK`,
+// `WLV_NO_SUPERVISOR` if the run was not supervised, `WLV_ERR_NOT_A_TRACE`, or
+// `WLV_ERR_PARAMS` (then `err`, may be NULL, says why).
+//
+// # Safety
+// `sup` NULL or valid for writes; `bytes` NULL or valid for `len` bytes; `err` NULL or
+// valid for writes.
+int32_t wlv_trace_supervisor_init(WlvSupervisor *sup,
+                                  const uint8_t *bytes,
+                                  size_t len,
+                                  WlvError *err);
+
+// The operator's request that record `index` of a trace file received (`WLV_REQUEST_*`;
+// `WLV_REQUEST_NONE` if none, or if the run was not supervised).
+//
+// # Safety
+// `bytes` NULL or valid for `len` bytes; `out` NULL or valid for writes.
+int32_t wlv_trace_request(const uint8_t *bytes, size_t len, uint32_t index, uint32_t *out);
+
+// One control step under the supervisor: the operator's `request` (`WLV_REQUEST_*`), the
+// sensors and the set point in, the motors' command out (the supervisor's: passive, the
+// stand-up and sit-down ramps, drive, damping, fault). Returns `WLV_OK`,
+// `WLV_INPUT_REJECTED`, or an error (then `out` is untouched; an unknown request is
+// `WLV_ERR_PARAM_WORDS`).
+//
+// # Safety
+// Each pointer NULL or valid (`out` for writes); `sup` and `ctrl` not used by another call
+// at the same time.
+int32_t wlv_supervisor_step(WlvSupervisor *sup,
+                            WlvController *ctrl,
+                            const WlvSensors *sensors,
+                            const WlvSetpoint *setpoint,
+                            uint32_t request,
+                            WlvCommand *out);
 
 #ifdef __cplusplus
 }  // extern "C"

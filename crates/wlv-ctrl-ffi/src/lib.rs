@@ -34,12 +34,13 @@
 
 use core::mem::{align_of, size_of};
 use wlv_ctrl::trace::{
-    decode_params, encode_params, trace_params, trace_records, INPUT_WORDS, OUTPUT_WORDS,
-    PARAM_WORDS,
+    decode_params, encode_params, request_from_word, trace_params, trace_records, trace_supervisor,
+    INPUT_WORDS, OUTPUT_WORDS, PARAM_WORDS,
 };
 use wlv_ctrl::wlv_kin::{Attitude, KinError};
 use wlv_ctrl::{
     Command, Controller, HeightReference, LegSensors, ParamError, Params, Sensors, Setpoint,
+    Supervisor, SupervisorParams,
 };
 
 /// Success.
@@ -73,8 +74,24 @@ pub const WLV_MODE_ATTITUDE: u32 = 4;
 /// `WlvParams::mode`: legs held against an inertial reference (the recommended mode).
 pub const WLV_MODE_SKYHOOK: u32 = 5;
 
+/// `wlv_trace_supervisor_init`: the trace's run was not supervised.
+pub const WLV_NO_SUPERVISOR: i32 = 2;
+
+/// An operator's request to the supervisor: nothing new.
+pub const WLV_REQUEST_NONE: u32 = 0;
+/// Stand up (from passive).
+pub const WLV_REQUEST_STAND_UP: u32 = 1;
+/// Sit down (from drive or standing up).
+pub const WLV_REQUEST_SIT_DOWN: u32 = 2;
+/// Emergency stop: damping, from anywhere.
+pub const WLV_REQUEST_STOP: u32 = 3;
+/// Out of damping or a fault, to passive.
+pub const WLV_REQUEST_RESET: u32 = 4;
+
 /// 8-byte words of a controller's storage (2 KiB).
 pub const WLV_CONTROLLER_WORDS: usize = 256;
+/// 8-byte words of a supervisor's storage (1 KiB).
+pub const WLV_SUPERVISOR_WORDS: usize = 128;
 
 /// One IMU reading, in the body frame (x forward, y left, z up).
 #[repr(C)]
@@ -358,6 +375,21 @@ pub struct WlvController {
     /// Set by `wlv_controller_init`.
     pub initialised: u32,
 }
+
+/// Storage for one supervisor (wlv-ctrl's: start-up, shut-down, fault checks), statically
+/// allocatable by C; opaque like [`WlvController`].
+#[repr(C)]
+pub struct WlvSupervisor {
+    /// The supervisor (parameters, state), opaque.
+    pub storage: [u64; WLV_SUPERVISOR_WORDS],
+    /// Set by the init functions.
+    pub initialised: u32,
+}
+
+// The storage holds a supervisor.
+const _: () = assert!(
+    size_of::<Supervisor<f32>>() <= 8 * WLV_SUPERVISOR_WORDS && align_of::<Supervisor<f32>>() <= 8
+);
 
 // The storage holds a controller.
 const _: () = assert!(
@@ -731,4 +763,148 @@ fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
     }
     // SAFETY: never linked, never called
     unsafe { wlv_ctrl_panic_is_unreachable() }
+}
+
+/// Puts a passive supervisor with `params` into `sup`.
+fn supervisor_into(
+    sup: &mut WlvSupervisor,
+    params: SupervisorParams<f32>,
+    err: *mut WlvError,
+) -> i32 {
+    sup.initialised = 0;
+    if let Err(e) = params.validate() {
+        report(err, &describe(&e));
+        return WLV_ERR_PARAMS;
+    }
+    // SAFETY: the storage is large and aligned enough (asserted above) and owned by `sup`; a
+    // supervisor is plain data (no Drop), so overwriting one is fine.
+    unsafe {
+        core::ptr::write(
+            sup.storage.as_mut_ptr().cast::<Supervisor<f32>>(),
+            Supervisor::new(params),
+        )
+    };
+    sup.initialised = INITIALISED;
+    WLV_OK
+}
+
+/// Puts a passive supervisor with the default limits and timings into `sup`.
+///
+/// # Safety
+/// `sup` NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn wlv_supervisor_init_default(sup: *mut WlvSupervisor) -> i32 {
+    // SAFETY: the caller's promise
+    match unsafe { sup.as_mut() } {
+        Some(sup) => supervisor_into(sup, SupervisorParams::default(), core::ptr::null_mut()),
+        None => WLV_ERR_NULL,
+    }
+}
+
+/// Puts the supervisor of a trace file's run (passive) into `sup`. Returns `WLV_OK`,
+/// `WLV_NO_SUPERVISOR` if the run was not supervised, `WLV_ERR_NOT_A_TRACE`, or
+/// `WLV_ERR_PARAMS` (then `err`, may be NULL, says why).
+///
+/// # Safety
+/// `sup` NULL or valid for writes; `bytes` NULL or valid for `len` bytes; `err` NULL or
+/// valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn wlv_trace_supervisor_init(
+    sup: *mut WlvSupervisor,
+    bytes: *const u8,
+    len: usize,
+    err: *mut WlvError,
+) -> i32 {
+    // SAFETY: the caller's promise
+    let (Some(sup), Some(b)) = (unsafe { sup.as_mut() }, unsafe { trace_bytes(bytes, len) }) else {
+        return WLV_ERR_NULL;
+    };
+    sup.initialised = 0;
+    if trace_records(b).is_none() {
+        return WLV_ERR_NOT_A_TRACE;
+    }
+    match trace_supervisor(b) {
+        Some(Some(t)) => supervisor_into(sup, t.params, err),
+        Some(None) => WLV_NO_SUPERVISOR,
+        None => WLV_ERR_NOT_A_TRACE,
+    }
+}
+
+/// The operator's request that record `index` of a trace file received (`WLV_REQUEST_*`;
+/// `WLV_REQUEST_NONE` if none, or if the run was not supervised).
+///
+/// # Safety
+/// `bytes` NULL or valid for `len` bytes; `out` NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn wlv_trace_request(
+    bytes: *const u8,
+    len: usize,
+    index: u32,
+    out: *mut u32,
+) -> i32 {
+    // SAFETY: the caller's promise
+    let (Some(b), Some(out)) = (unsafe { trace_bytes(bytes, len) }, unsafe { out.as_mut() }) else {
+        return WLV_ERR_NULL;
+    };
+    match (trace_records(b).map(Iterator::count), trace_supervisor(b)) {
+        (Some(n), Some(sup)) if (index as usize) < n => {
+            *out = sup.map_or(WLV_REQUEST_NONE, |s| {
+                wlv_ctrl::trace::request_word(s.request_at(index))
+            });
+            WLV_OK
+        }
+        (Some(_), Some(_)) => WLV_ERR_INDEX,
+        _ => WLV_ERR_NOT_A_TRACE,
+    }
+}
+
+/// One control step under the supervisor: the operator's `request` (`WLV_REQUEST_*`), the
+/// sensors and the set point in, the motors' command out (the supervisor's: passive, the
+/// stand-up and sit-down ramps, drive, damping, fault). Returns `WLV_OK`,
+/// `WLV_INPUT_REJECTED`, or an error (then `out` is untouched; an unknown request is
+/// `WLV_ERR_PARAM_WORDS`).
+///
+/// # Safety
+/// Each pointer NULL or valid (`out` for writes); `sup` and `ctrl` not used by another call
+/// at the same time.
+#[no_mangle]
+pub unsafe extern "C" fn wlv_supervisor_step(
+    sup: *mut WlvSupervisor,
+    ctrl: *mut WlvController,
+    sensors: *const WlvSensors,
+    setpoint: *const WlvSetpoint,
+    request: u32,
+    out: *mut WlvCommand,
+) -> i32 {
+    // SAFETY: the caller's promise: NULL or valid
+    let Some(sup) = (unsafe { sup.as_mut() }) else {
+        return WLV_ERR_NULL;
+    };
+    if sup.initialised != INITIALISED {
+        return WLV_ERR_NOT_INITIALISED;
+    }
+    // SAFETY: written by an init function (the marker says so)
+    let supervisor = unsafe { &mut *sup.storage.as_mut_ptr().cast::<Supervisor<f32>>() };
+    let c = match controller(ctrl) {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    // SAFETY: the caller's promise
+    let (Some(s), Some(sp), Some(out)) = (
+        unsafe { sensors.as_ref() },
+        unsafe { setpoint.as_ref() },
+        unsafe { out.as_mut() },
+    ) else {
+        return WLV_ERR_NULL;
+    };
+    let Some(request) = request_from_word(request) else {
+        return WLV_ERR_PARAM_WORDS;
+    };
+    let (cmd, _) = supervisor.step(c, &s.to_sensors(), &sp.to_setpoint(), request);
+    *out = WlvCommand::from_command(&cmd);
+    if cmd.status.input_rejected {
+        WLV_INPUT_REJECTED
+    } else {
+        WLV_OK
+    }
 }

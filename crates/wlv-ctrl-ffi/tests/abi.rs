@@ -245,3 +245,143 @@ fn traces_are_read_and_foreign_bytes_refused() {
         assert_eq!(wlv_trace_params(null(), 0, &mut got), WLV_ERR_NULL);
     }
 }
+
+/// The supervisor through the C ABI: a supervised trace's supervisor and requests, each step
+/// the same command as `wlv_ctrl::trace::TraceController` gives (a stand-up requested at
+/// record 2), and the documented refusals.
+#[test]
+fn the_supervisor_answers_as_the_trace_controller_and_refuses_as_documented() {
+    use wlv_ctrl::trace::{trace_header, TraceController, TraceSupervisor};
+    use wlv_ctrl::{Request, SupervisorParams};
+    let p = Params::<f32>::default();
+    let rest = wlv_ctrl::sensors_at_rest(
+        &[wlv_ctrl::wlv_kin::JointAngles::new(2.6, -2.1); 4],
+        wlv_ctrl::wlv_kin::Attitude::default(),
+        0.001f32,
+    );
+    let sp = Setpoint::standing(0.335f32);
+    let mut sup = TraceSupervisor::new(SupervisorParams {
+        stand_up_s: 0.01,
+        ..SupervisorParams::default()
+    });
+    assert!(sup.push(2, Request::StandUp));
+    let n = 30;
+    let mut bytes = trace_header(n, &p, Some(&sup)).to_vec();
+    for _ in 0..n {
+        bytes.extend(
+            encode_input(&rest, &sp)
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        );
+    }
+    let mut host = TraceController::new(p, Some(sup)).unwrap();
+    let new_sup = || {
+        Box::new(WlvSupervisor {
+            storage: [0; WLV_SUPERVISOR_WORDS],
+            initialised: 0,
+        })
+    };
+    unsafe {
+        let mut c = controller();
+        let wp = WlvParams::from_params(&p);
+        assert_eq!(wlv_controller_init(&mut *c, &wp, null_mut()), WLV_OK);
+        let mut s = new_sup();
+        assert_eq!(
+            wlv_trace_supervisor_init(&mut *s, bytes.as_ptr(), bytes.len(), null_mut()),
+            WLV_OK
+        );
+        let mut differs_from_bare = false;
+        let mut bare = Controller::new(p).unwrap();
+        for i in 0..n {
+            let mut req = u32::MAX;
+            assert_eq!(
+                wlv_trace_request(bytes.as_ptr(), bytes.len(), i, &mut req),
+                WLV_OK
+            );
+            assert_eq!(
+                req,
+                if i == 2 {
+                    WLV_REQUEST_STAND_UP
+                } else {
+                    WLV_REQUEST_NONE
+                }
+            );
+            let (mut ws, mut wsp) = (WlvSensors::default(), WlvSetpoint::default());
+            assert_eq!(
+                wlv_trace_record(bytes.as_ptr(), bytes.len(), i, &mut ws, &mut wsp),
+                WLV_OK
+            );
+            let mut cmd = WlvCommand::default();
+            let rc = wlv_supervisor_step(&mut *s, &mut *c, &ws, &wsp, req, &mut cmd);
+            assert_eq!(rc, WLV_OK, "record {i}");
+            let want = host.step(&rest, &sp);
+            assert_eq!(cmd, WlvCommand::from_command(&want), "record {i}");
+            differs_from_bare |= encode_output(&want) != encode_output(&bare.step(&rest, &sp));
+        }
+        assert!(differs_from_bare, "the supervisor changed nothing");
+        let mut req = 0;
+        assert_eq!(
+            wlv_trace_request(bytes.as_ptr(), bytes.len(), n, &mut req),
+            WLV_ERR_INDEX
+        );
+        // refusals: an unknown request, an uninitialised supervisor, NULLs
+        let (ws, wsp) = (WlvSensors::default(), WlvSetpoint::default());
+        let mut cmd = WlvCommand::default();
+        assert_eq!(
+            wlv_supervisor_step(&mut *s, &mut *c, &ws, &wsp, 5, &mut cmd),
+            WLV_ERR_PARAM_WORDS
+        );
+        let mut fresh = new_sup();
+        assert_eq!(
+            wlv_supervisor_step(&mut *fresh, &mut *c, &ws, &wsp, 0, &mut cmd),
+            WLV_ERR_NOT_INITIALISED
+        );
+        assert_eq!(
+            wlv_supervisor_step(null_mut(), &mut *c, &ws, &wsp, 0, &mut cmd),
+            WLV_ERR_NULL
+        );
+        assert_eq!(wlv_supervisor_init_default(&mut *fresh), WLV_OK);
+        assert_eq!(wlv_supervisor_init_default(null_mut()), WLV_ERR_NULL);
+        // a trace of an unsupervised run, and bytes that are not a trace
+        let plain = {
+            let mut b = trace_header(1, &p, None).to_vec();
+            b.extend(
+                encode_input(&rest, &sp)
+                    .iter()
+                    .flat_map(|w| w.to_le_bytes()),
+            );
+            b
+        };
+        let mut other = new_sup();
+        assert_eq!(
+            wlv_trace_supervisor_init(&mut *other, plain.as_ptr(), plain.len(), null_mut()),
+            WLV_NO_SUPERVISOR
+        );
+        assert_eq!(other.initialised, 0);
+        assert_eq!(
+            wlv_trace_request(plain.as_ptr(), plain.len(), 0, &mut req),
+            WLV_OK
+        );
+        assert_eq!(req, WLV_REQUEST_NONE);
+        assert_eq!(
+            wlv_trace_supervisor_init(&mut *other, plain.as_ptr(), plain.len() - 1, null_mut()),
+            WLV_ERR_NOT_A_TRACE
+        );
+        // parameters out of range: refused with the field's name
+        let mut bad = sup;
+        bad.params.stand_up_s = -1.0;
+        let mut b = trace_header(1, &p, Some(&bad)).to_vec();
+        b.extend(
+            encode_input(&rest, &sp)
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        );
+        let mut err = WlvError { message: [0; 128] };
+        assert_eq!(
+            wlv_trace_supervisor_init(&mut *other, b.as_ptr(), b.len(), &mut err),
+            WLV_ERR_PARAMS
+        );
+        let msg = String::from_utf8_lossy(&err.message);
+        assert!(msg.contains("stand_up_s"), "{msg}");
+    }
+}

@@ -455,8 +455,8 @@ impl TraceSupervisor {
     }
 }
 
-/// A request's word.
-const fn request_word(r: Request) -> u32 {
+/// A request as its word (the trace's and the C ABI's `WLV_REQUEST_*`).
+pub const fn request_word(r: Request) -> u32 {
     match r {
         Request::None => 0,
         Request::StandUp => 1,
@@ -464,6 +464,18 @@ const fn request_word(r: Request) -> u32 {
         Request::Stop => 3,
         Request::Reset => 4,
     }
+}
+
+/// The request of a word, or `None` if it is not one.
+pub const fn request_from_word(w: u32) -> Option<Request> {
+    Some(match w {
+        0 => Request::None,
+        1 => Request::StandUp,
+        2 => Request::SitDown,
+        3 => Request::Stop,
+        4 => Request::Reset,
+        _ => return None,
+    })
 }
 
 /// Every supervisor parameter, in the order of the words.
@@ -553,14 +565,7 @@ pub fn decode_supervisor(w: &[u32; SUPERVISOR_WORDS]) -> Option<Option<TraceSupe
     let mut sup = TraceSupervisor::new(params);
     for i in 0..MAX_TRACE_REQUESTS {
         let (step, word) = (next(), next());
-        let request = match word {
-            0 => Request::None,
-            1 => Request::StandUp,
-            2 => Request::SitDown,
-            3 => Request::Stop,
-            4 => Request::Reset,
-            _ => return None,
-        };
+        let request = request_from_word(word)?;
         if i < count && !sup.push(step, request) {
             return None;
         }
@@ -755,6 +760,34 @@ mod tests {
             assert!(full.push(k, Request::None));
         }
         assert!(!full.push(100, Request::StandUp), "a 17th request accepted");
+    }
+
+    /// The section's size as documented (a flag, 22 parameters, a count, 16 pairs), filled to its
+    /// last word by a full list, and read back from a whole trace file's bytes.
+    #[test]
+    fn the_supervisor_section_sits_after_the_parameters() {
+        assert_eq!(SUPERVISOR_WORDS, 56);
+        assert_eq!(TRACE_HEADER_BYTES, 24 + 4 * (75 + 56));
+        let mut sup = TraceSupervisor::new(SupervisorParams {
+            stand_up_s: 1.25,
+            ..SupervisorParams::default()
+        });
+        for k in 0..MAX_TRACE_REQUESTS as u32 {
+            assert!(sup.push(10 + k, Request::SitDown));
+        }
+        let w = encode_supervisor(Some(&sup));
+        assert_eq!((w[SUPERVISOR_WORDS - 2], w[SUPERVISOR_WORDS - 1]), (25, 2));
+        let params = Params::<f32> {
+            ik_margin_rad: 0.03,
+            ..Params::default()
+        };
+        let mut bytes = trace_header(1, &params, Some(&sup)).to_vec();
+        bytes.extend([0u8; 4 * INPUT_WORDS]);
+        assert_eq!(trace_supervisor(&bytes), Some(Some(sup)));
+        assert_eq!(trace_params(&bytes), Some(params));
+        assert_eq!(trace_records(&bytes).map(Iterator::count), Some(1));
+        let bare = trace_header(1, &params, None);
+        assert_eq!(trace_supervisor(&bare), Some(None));
     }
 
     #[test]
