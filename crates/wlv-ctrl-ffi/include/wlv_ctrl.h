@@ -345,6 +345,56 @@ typedef struct {
   uint32_t initialised;
 } WlvSupervisor;
 
+// The supervisor's limits and timings (the Rust docs of `wlv_ctrl::SupervisorParams` give each
+// field's meaning, default and range). Fill it with `wlv_supervisor_params_default`, change
+// what differs, hand it to `wlv_supervisor_init`.
+typedef struct {
+  // Stand-up: the height ramp's time, s.
+  float stand_up_s;
+  // Sit-down: the height ramp's time, s.
+  float sit_down_s;
+  // The stand height asked at the end of sitting down, m.
+  float sit_stand_height_m;
+  // Tip-over: the largest |roll| or |pitch|, rad.
+  float max_tilt_rad;
+  // Control periods of an unchanged IMU reading that make it stale.
+  uint32_t stale_imu_steps;
+  // Control periods of rejected input before the fault.
+  uint32_t rejected_steps;
+  // How far past its domain a joint may go, rad.
+  float joint_margin_rad;
+  // A motor's heat budget at which it is derated, s at twice the continuous torque.
+  float overload_derate_s;
+  // ... and at which the vehicle stops.
+  float overload_stop_s;
+  // A derated motor's torque factor.
+  float derate_factor;
+  // A wheel this far from the others' median speed is spinning free, rad/s.
+  float wheel_spin_rad_s;
+  // ... for this long, s.
+  float wheel_spin_s;
+  // A leg this much shorter than asked is collapsing, m.
+  float collapse_m;
+  // ... for this long, s.
+  float collapse_s;
+  // A hip or knee at its peak torque this long stops the vehicle, s.
+  float saturated_s;
+  // A wheel this far from where the controller wants it is astray, m.
+  float astray_m;
+  // ... for this long, s.
+  float astray_s;
+  // Damping: joint damping, N m s/rad.
+  float joint_damping_nm_s_per_rad;
+  // Damping: wheel brake, N m s/rad.
+  float wheel_damping_nm_s_per_rad;
+  // After a transition, the largest change of a hip or knee torque per period, N m.
+  float max_joint_step_nm;
+  // ... of a wheel torque, N m.
+  float max_wheel_step_nm;
+  // How long after a transition the steps are limited, s.
+  float blend_s;
+} WlvSupervisorParams;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -404,6 +454,21 @@ int32_t wlv_trace_record(const uint8_t *bytes,
 // # Safety
 // `sup` NULL or valid for writes.
 int32_t wlv_supervisor_init_default(WlvSupervisor *sup);
+
+// Fills `out` with the supervisor's defaults.
+//
+// # Safety
+// `out` NULL or valid for writes.
+int32_t wlv_supervisor_params_default(WlvSupervisorParams *out);
+
+// Checks the parameters and puts a passive supervisor with them into `sup`. On
+// `WLV_ERR_PARAMS`, `err` (may be NULL) names the field and its range, and `sup` is left
+// uninitialised.
+//
+// # Safety
+// `sup` NULL or valid for writes; `params` NULL or valid for reads; `err` NULL or valid for
+// writes.
+int32_t wlv_supervisor_init(WlvSupervisor *sup, const WlvSupervisorParams *params, WlvError *err);
 
 // Puts the supervisor of a trace file's run (passive) into `sup`. Returns `WLV_OK`,
 // `WLV_NO_SUPERVISOR` if the run was not supervised, `WLV_ERR_NOT_A_TRACE`, or

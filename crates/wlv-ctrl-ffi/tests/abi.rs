@@ -385,3 +385,75 @@ fn the_supervisor_answers_as_the_trace_controller_and_refuses_as_documented() {
         assert!(msg.contains("stand_up_s"), "{msg}");
     }
 }
+
+/// The supervisor's parameters from C: the struct's names sit on the Rust fields, the defaults
+/// are the Rust defaults, `wlv_supervisor_init` takes them (a changed stand-up time changes the
+/// commands) and refuses one out of range naming it.
+#[test]
+fn supervisor_parameters_from_c() {
+    use wlv_ctrl::{Request, Supervisor, SupervisorParams};
+    unsafe {
+        let mut p = WlvSupervisorParams::default();
+        assert_eq!(wlv_supervisor_params_default(&mut p), WLV_OK);
+        assert_eq!(p.to_params(), SupervisorParams::default());
+        assert_eq!(wlv_supervisor_params_default(null_mut()), WLV_ERR_NULL);
+        p.stand_up_s = 0.05;
+        p.rejected_steps = 7;
+        p.blend_s = 0.125;
+        let r = p.to_params();
+        assert_eq!(
+            (r.stand_up_s, r.rejected_steps, r.blend_s),
+            (0.05, 7, 0.125)
+        );
+        assert_eq!(WlvSupervisorParams::from_params(&r), p);
+
+        let params = Params::<f32>::default();
+        let rest = wlv_ctrl::sensors_at_rest(
+            &[wlv_ctrl::wlv_kin::JointAngles::new(2.6, -2.1); 4],
+            wlv_ctrl::wlv_kin::Attitude::default(),
+            0.001f32,
+        );
+        let sp = Setpoint::standing(0.335f32);
+        let mut c = controller();
+        let wp = WlvParams::from_params(&params);
+        assert_eq!(wlv_controller_init(&mut *c, &wp, null_mut()), WLV_OK);
+        let mut s = Box::new(WlvSupervisor {
+            storage: [0; WLV_SUPERVISOR_WORDS],
+            initialised: 0,
+        });
+        assert_eq!(wlv_supervisor_init(&mut *s, &p, null_mut()), WLV_OK);
+        let mut host = Supervisor::new(r);
+        let mut inner = Controller::new(params).unwrap();
+        let (ws, wsp) = from_input_words(encode_input(&rest, &sp));
+        for k in 0..40 {
+            let req = if k == 1 {
+                WLV_REQUEST_STAND_UP
+            } else {
+                WLV_REQUEST_NONE
+            };
+            let mut cmd = WlvCommand::default();
+            assert_eq!(
+                wlv_supervisor_step(&mut *s, &mut *c, &ws, &wsp, req, &mut cmd),
+                WLV_OK
+            );
+            let request = if k == 1 {
+                Request::StandUp
+            } else {
+                Request::None
+            };
+            let want = host.step(&mut inner, &rest, &sp, request).0;
+            assert_eq!(cmd, WlvCommand::from_command(&want), "step {k}");
+        }
+        // out of range: refused, naming the field
+        p.stand_up_s = -1.0;
+        let mut err = WlvError { message: [0; 128] };
+        assert_eq!(wlv_supervisor_init(&mut *s, &p, &mut err), WLV_ERR_PARAMS);
+        assert_eq!(s.initialised, 0);
+        let msg = String::from_utf8_lossy(&err.message);
+        assert!(msg.contains("stand_up_s"), "{msg}");
+        assert_eq!(
+            wlv_supervisor_init(&mut *s, null(), null_mut()),
+            WLV_ERR_NULL
+        );
+    }
+}

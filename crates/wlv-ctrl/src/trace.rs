@@ -513,6 +513,40 @@ fn supervisor_fields(p: &mut SupervisorParams<f32>, v: &mut impl FnMut(Field<'_>
     }
 }
 
+/// The supervisor's parameters as words (f32 as their bits, the step counts as integers).
+pub fn encode_supervisor_params(p: &SupervisorParams<f32>) -> [u32; SUPERVISOR_PARAM_WORDS] {
+    let mut w = [0u32; SUPERVISOR_PARAM_WORDS];
+    let mut slots = w.iter_mut();
+    let mut copy = *p;
+    supervisor_fields(&mut copy, &mut |f| {
+        let word = match f {
+            Field::F32(x) => x.to_bits(),
+            Field::U32(u) => *u,
+            _ => 0,
+        };
+        if let Some(slot) = slots.next() {
+            *slot = word;
+        }
+    });
+    w
+}
+
+/// The supervisor's parameters back from their words (any words are some parameters; they
+/// are not validated: [`SupervisorParams::validate`] does that).
+pub fn decode_supervisor_params(w: &[u32; SUPERVISOR_PARAM_WORDS]) -> SupervisorParams<f32> {
+    let mut p = SupervisorParams::<f32>::default();
+    let mut words = w.iter().copied();
+    supervisor_fields(&mut p, &mut |f| {
+        let word = words.next().unwrap_or(0);
+        match f {
+            Field::F32(x) => *x = f32::from_bits(word),
+            Field::U32(u) => *u = word,
+            _ => {}
+        }
+    });
+    p
+}
+
 /// The supervisor section's words (all zero for an unsupervised run).
 pub fn encode_supervisor(sup: Option<&TraceSupervisor>) -> [u32; SUPERVISOR_WORDS] {
     let mut w = [0u32; SUPERVISOR_WORDS];
@@ -526,14 +560,9 @@ pub fn encode_supervisor(sup: Option<&TraceSupervisor>) -> [u32; SUPERVISOR_WORD
         }
     };
     put(1);
-    let mut copy = sup.params;
-    supervisor_fields(&mut copy, &mut |f| {
-        put(match f {
-            Field::F32(x) => x.to_bits(),
-            Field::U32(u) => *u,
-            _ => 0,
-        })
-    });
+    for v in encode_supervisor_params(&sup.params) {
+        put(v);
+    }
     put(sup.count as u32);
     for (step, r) in sup.requests {
         put(step);
@@ -552,12 +581,11 @@ pub fn decode_supervisor(w: &[u32; SUPERVISOR_WORDS]) -> Option<Option<TraceSupe
         1 => {}
         _ => return None,
     }
-    let mut params = SupervisorParams::<f32>::default();
-    supervisor_fields(&mut params, &mut |f| match f {
-        Field::F32(x) => *x = f32::from_bits(next()),
-        Field::U32(u) => *u = next(),
-        _ => {}
-    });
+    let mut pw = [0u32; SUPERVISOR_PARAM_WORDS];
+    for slot in &mut pw {
+        *slot = next();
+    }
+    let params = decode_supervisor_params(&pw);
     let count = next() as usize;
     if count > MAX_TRACE_REQUESTS {
         return None;
