@@ -67,7 +67,7 @@ impl<T: Real> AhrsGains<T> {
 /// The AHRS's state: the attitude as a unit quaternion (w, x, y, z), world from body, and the
 /// integral (the gyro bias estimate), rad/s.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AhrsState<T> {
+pub struct AhrsState<T: Real> {
     /// The quaternion, (w, x, y, z); all zero before the first step.
     pub q: [T; 4],
     /// The integral term, rad/s, body frame.
@@ -222,10 +222,11 @@ mod tests {
             let q = AhrsState::from_attitude(a);
             let norm = q.iter().map(|c| c * c).sum::<f64>();
             assert!((norm - 1.0).abs() < 1e-12, "{a:?}: |q|^2 = {norm}");
-            let want = a.world_from_body().m;
+            let want = a.world_from_body();
             let got = matrix_of(q);
-            for (gr, wr) in got.iter().zip(&want) {
-                for (g, w) in gr.iter().zip(wr) {
+            for (r, gr) in got.iter().enumerate() {
+                for (c, g) in gr.iter().enumerate() {
+                    let w = want[(r, c)];
                     assert!((g - w).abs() < 1e-12, "{a:?}: {got:?} vs {want:?}");
                 }
             }
@@ -260,7 +261,7 @@ mod tests {
         let omega = Vec3::new(0.3, -0.5, 0.7);
         let rate = (omega.x * omega.x + omega.y * omega.y + omega.z * omega.z).sqrt();
         let mut st = AhrsState::default();
-        gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zeros()), 0.001);
         let (dt, n) = (1e-4, 20_000);
         for _ in 0..n {
             gains.update(&mut st, &imu(Attitude::default(), omega), dt);
@@ -388,7 +389,7 @@ mod tests {
         let mut st = AhrsState::default();
         gains.update(
             &mut st,
-            &imu(Attitude::new(0.1, 0.0, 0.0), Vec3::zero()),
+            &imu(Attitude::new(0.1, 0.0, 0.0), Vec3::zeros()),
             0.001,
         );
         let before = st.q;
@@ -432,7 +433,7 @@ mod tests {
         let mut st = AhrsState::default();
         let tilt = Attitude::new(0.1, -0.05, 0.0);
         for _ in 0..1000 {
-            gains.update(&mut st, &imu(tilt, Vec3::zero()), 0.001);
+            gains.update(&mut st, &imu(tilt, Vec3::zeros()), 0.001);
         }
         let a = st.attitude();
         assert!(
@@ -449,7 +450,7 @@ mod tests {
         };
         let mut st = AhrsState::default();
         // start level, then roll at 0.5 rad/s for 0.4 s: the gyro's integral, 0.2 rad
-        gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zeros()), 0.001);
         for k in 0..400 {
             let att = Attitude::new(0.5 * f64::from(k + 1) * 0.001, 0.0, 0.0);
             gains.update(&mut st, &imu(att, Vec3::new(0.5, 0.0, 0.0)), 0.001);
@@ -464,7 +465,7 @@ mod tests {
         for _ in 0..10_000 {
             gains.update(
                 &mut st,
-                &imu(Attitude::new(0.2, 0.0, 0.0), Vec3::zero()),
+                &imu(Attitude::new(0.2, 0.0, 0.0), Vec3::zeros()),
                 0.001,
             );
         }
@@ -493,10 +494,10 @@ mod tests {
     fn a_large_specific_force_is_not_trusted() {
         let gains = AhrsGains::<f64>::default();
         let mut st = AhrsState::default();
-        gains.update(&mut st, &imu(Attitude::default(), Vec3::zero()), 0.001);
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zeros()), 0.001);
         // braking at 3 m/s^2: the accelerometer leans 17 deg, its magnitude 4.6 % over 1 g
         // (inside the gate) ... and at 6 m/s^2, 18 % over (outside): not used
-        let mut hard = imu(Attitude::default(), Vec3::zero());
+        let mut hard = imu(Attitude::default(), Vec3::zeros());
         hard.linear_acceleration_m_s2.x = 6.0;
         for _ in 0..1000 {
             gains.update(&mut st, &hard, 0.001);

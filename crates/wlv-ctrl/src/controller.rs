@@ -10,7 +10,7 @@ use wlv_kin::{
 
 /// What the controller computed for one leg in its last step (for logging and plots).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LegDiagnostics<T> {
+pub struct LegDiagnostics<T: Real> {
     /// Desired wheel centre in the hip frame (x forward, y down): the virtual spring's set
     /// point, after clamping to the reachable workspace, m.
     pub desired_m: Vec2<T>,
@@ -26,7 +26,7 @@ pub struct LegDiagnostics<T> {
 
 /// What the controller computed in its last step besides the torques.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Diagnostics<T> {
+pub struct Diagnostics<T: Real> {
     /// The posture handed to the leg-vector calculator: the set posture, or in
     /// [`Mode::Attitude`] the virtual desired posture (6.2).
     pub virtual_posture: Posture<T>,
@@ -54,7 +54,7 @@ pub struct Diagnostics<T> {
 
 /// The controller's mutable state.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ControllerState<T> {
+pub struct ControllerState<T: Real> {
     /// Pitch PID state.
     pub pitch: PidState<T>,
     /// Roll PID state.
@@ -101,7 +101,7 @@ pub struct ControllerState<T> {
 /// # Ok::<(), wlv_ctrl::ParamError<f32>>(())
 /// ```
 #[derive(Clone, Debug)]
-pub struct Controller<T> {
+pub struct Controller<T: Real> {
     params: Params<T>,
     state: ControllerState<T>,
     derived: Derived<T>,
@@ -112,7 +112,7 @@ pub struct Controller<T> {
 
 /// One step's view of the controller: what it reads, what it changes (the diagnostics are
 /// borrowed beside it).
-struct Step<'a, T> {
+struct Step<'a, T: Real> {
     p: &'a Params<T>,
     dv: &'a Derived<T>,
     st: &'a mut ControllerState<T>,
@@ -553,7 +553,7 @@ impl<T: Real> Step<'_, T> {
                 links.wheel_in_hip(g.default_angles(leg)),
             ),
         };
-        let velocity = jacobian.mul_vec(Vec2::new(qdi.hip_rad, qdi.knee_rad));
+        let velocity = jacobian * Vec2::new(qdi.hip_rad, qdi.knee_rad);
         d.desired_m = target;
         d.measured_m = measured;
         d.desired_angles = q_des;

@@ -6,7 +6,7 @@
 
 use crate::steering::world_yaw_rate;
 use crate::Sensors;
-use wlv_kin::{JointAngles, LegId, Real, Vec2, VehicleGeometry};
+use wlv_kin::{JointAngles, LegId, Real, Vec2, VectorExt, VehicleGeometry};
 
 /// The most waypoints a [`Path`] holds.
 pub const MAX_WAYPOINTS: usize = 64;
@@ -161,7 +161,7 @@ impl<T: Real> Path<T> {
         let unit = |d: Vec2<T>| {
             let l = d.norm();
             if l > T::ZERO {
-                d.scale(T::ONE / l)
+                d * (T::ONE / l)
             } else {
                 d
             }
@@ -192,13 +192,13 @@ impl<T: Real> Path<T> {
     pub fn project(&self, i: usize, p: Vec2<T>) -> (T, Vec2<T>, T) {
         let (a, b) = self.segment(i);
         let d = b - a;
-        let l2 = d.dot(d);
+        let l2 = d.dot(&d);
         let t = if l2 > T::ZERO {
-            ((p - a).dot(d) / l2).clamp_to(T::ZERO, T::ONE)
+            ((p - a).dot(&d) / l2).clamp_to(T::ZERO, T::ONE)
         } else {
             T::ZERO
         };
-        let q = a + d.scale(t);
+        let q = a + d * t;
         let l = l2.sqrt();
         let side = if l > T::ZERO {
             (d.x * (p.y - a.y) - d.y * (p.x - a.x)) / l
@@ -394,7 +394,7 @@ impl<T: Real> GuidanceParams<T> {
 
 /// What guidance asks for in one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct GuidanceOutput<T> {
+pub struct GuidanceOutput<T: Real> {
     /// Forward speed, m/s.
     pub speed_m_s: T,
     /// Yaw rate, rad/s.
@@ -515,7 +515,7 @@ impl<T: Real> Guidance<T> {
                 } else {
                     T::ONE
                 };
-                return a + (b - a).scale(u);
+                return a + (b - a) * u;
             }
             left -= rest;
             t = T::ZERO;
@@ -661,7 +661,7 @@ impl<T: Real> Guidance<T> {
     fn stanley_reference(&self, pose: &Pose2<T>) -> (usize, Vec2<T>, T, T) {
         let (s, c) = pose.yaw_rad.sin_cos();
         let reference =
-            Vec2::new(pose.x_m, pose.y_m) + Vec2::new(c, s).scale(self.params.stanley_offset_m);
+            Vec2::new(pose.x_m, pose.y_m) + Vec2::new(c, s) * self.params.stanley_offset_m;
         let n = self.path.segments();
         let (mut seg, mut best) = (self.segment, self.path.project(self.segment, reference));
         let next = self.segment + 1;
@@ -683,8 +683,7 @@ impl<T: Real> Guidance<T> {
         let (seg, point, u, e) = self.stanley_reference(pose);
         // the path's direction there, blended between its vertices' (a polyline's own heading
         // jumps at each vertex), in the body's frame: the heading error without wrapping
-        let d =
-            self.path.tangent_at(seg).scale(T::ONE - u) + self.path.tangent_at(seg + 1).scale(u);
+        let d = self.path.tangent_at(seg) * (T::ONE - u) + self.path.tangent_at(seg + 1) * u;
         let (s, c) = pose.yaw_rad.sin_cos();
         let (fwd, left) = (c * d.x + s * d.y, -s * d.x + c * d.y);
         let psi = left.atan2(fwd);
@@ -1220,8 +1219,8 @@ mod tests {
         let path = Path::new(&circle, true).unwrap();
         let (a, b) = path.segment(2);
         let u = 0.25;
-        let p = a + (b - a).scale(u);
-        let d = path.tangent_at(2).scale(1.0 - u) + path.tangent_at(3).scale(u);
+        let p = a + (b - a) * u;
+        let d = path.tangent_at(2) * (1.0 - u) + path.tangent_at(3) * u;
         let kappa = path.turn_at(2) * (1.0 - u) + path.turn_at(3) * u;
         let mut g = Guidance::new(path, params).unwrap();
         g.segment = 2;
@@ -1310,7 +1309,7 @@ mod tests {
         let path = g.path();
         let u = (0.05 + r) / 4.0;
         let e = -(3.8 + r - 4.0);
-        let d = path.tangent_at(1).scale(1.0 - u) + path.tangent_at(2).scale(u);
+        let d = path.tangent_at(1) * (1.0 - u) + path.tangent_at(2) * u;
         let (sn, cs) = core::f64::consts::FRAC_PI_4.sin_cos();
         let psi = (-sn * d.x + cs * d.y).atan2(cs * d.x + sn * d.y);
         let kappa = path.turn_at(1) * (1.0 - u) + path.turn_at(2) * u;

@@ -6,7 +6,7 @@ use wlv_kin::{Attitude, LegId, Real, Vec3};
 /// The inertial measurement unit, mounted on the body at its centre of mass.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Imu<T> {
+pub struct Imu<T: Real> {
     /// Roll, pitch, yaw of the body (`world_from_body = Rz Ry Rx`), rad.
     pub attitude: Attitude<T>,
     /// Angular velocity in the body frame, rad/s.
@@ -29,7 +29,7 @@ pub struct Imu<T> {
 /// `wlv_kin::JointAngles`), and the wheel's speed relative to the calf.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct LegSensors<T> {
+pub struct LegSensors<T: Real> {
     /// Hip angle t1, rad.
     pub hip_rad: T,
     /// Hip speed, rad/s.
@@ -45,7 +45,7 @@ pub struct LegSensors<T> {
 /// Everything the controller reads in one step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Sensors<T> {
+pub struct Sensors<T: Real> {
     /// The IMU.
     pub imu: Imu<T>,
     /// The encoders, FL, FR, RL, RR.

@@ -265,7 +265,7 @@ pub struct SupervisorReport<T> {
 
 /// The supervisor around a [`Controller`].
 #[derive(Clone, Copy, Debug)]
-pub struct Supervisor<T> {
+pub struct Supervisor<T: Real> {
     params: SupervisorParams<T>,
     state: SupervisorState,
     in_state_s: T,
@@ -566,7 +566,7 @@ impl<T: Real> Supervisor<T> {
             .enumerate()
         {
             let off = d.desired_m - d.measured_m;
-            *t = if driving && off.dot(off) > p.astray_m * p.astray_m {
+            *t = if driving && off.dot(&off) > p.astray_m * p.astray_m {
                 *t + dt
             } else {
                 T::ZERO

@@ -38,9 +38,7 @@ pub(crate) fn forward_force<T: Real>(
 /// frame's (x, down)), with the leg's Jacobian at its measured angles.
 #[inline]
 pub(crate) fn joint_torques<T: Real>(jacobian: &Mat2<T>, force_z_up: Vec2<T>) -> (T, T) {
-    let tau = jacobian
-        .transpose()
-        .mul_vec(Vec2::new(force_z_up.x, -force_z_up.y));
+    let tau = jacobian.transpose() * Vec2::new(force_z_up.x, -force_z_up.y);
     (tau.x, tau.y)
 }
 

@@ -71,15 +71,15 @@ impl Plant {
                 .ik_geometric(leg.branch(), p)
                 .expect("the plant's legs stay in reach");
             // wheel velocity relative to the hip, in the (rotating) body frame
-            let v_hip = v_com + w.cross(r * o);
+            let v_hip = v_com + w.cross(&(r * o));
             let w_body = rt * w;
-            let vb = rt * (-v_hip) - w_body.cross(b);
+            let vb = rt * (-v_hip) - w_body.cross(&b);
             let j = g.links().jacobian(q);
-            let det = j.det();
+            let det = j.determinant();
             let (vx, vy) = (vb.x, -vb.z);
             let q_dot = JointAngles::new(
-                (j.m[1][1] * vx - j.m[0][1] * vy) / det,
-                (-j.m[1][0] * vx + j.m[0][0] * vy) / det,
+                (j.m22 * vx - j.m12 * vy) / det,
+                (-j.m21 * vx + j.m11 * vy) / det,
             );
             LegState {
                 q,
@@ -116,17 +116,17 @@ impl Plant {
             let j = self.geometry.links().jacobian(st.q);
             // F = J^-T tau: solve J^T F = tau
             let jt = j.transpose();
-            let det = jt.det();
+            let det = jt.determinant();
             let f_hip = Vec2::new(
-                (jt.m[1][1] * hip - jt.m[0][1] * knee) / det,
-                (-jt.m[1][0] * hip + jt.m[0][0] * knee) / det,
+                (jt.m22 * hip - jt.m12 * knee) / det,
+                (-jt.m21 * hip + jt.m11 * knee) / det,
             );
             // the leg pushes the ground with F; the ground pushes back on the body
             let f_body = Vec3::new(f_hip.x, 0.0, -f_hip.y);
             let reaction = r * (-f_body);
             fx += reaction.x;
             fz += reaction.z;
-            my += st.r_world.cross(reaction).y;
+            my += st.r_world.cross(&reaction).y;
             normal[i] = reaction.z;
         }
         // semi-implicit Euler

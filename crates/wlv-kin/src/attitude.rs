@@ -60,10 +60,16 @@ impl<T: Real> Attitude<T> {
         } else {
             self.yaw_rad.sin_cos()
         };
-        Mat3::from_rows(
-            [cy * cp, -sy * cr + cy * sp * sr, sy * sr + cy * sp * cr],
-            [sy * cp, cy * cr + sy * sp * sr, -cy * sr + sy * sp * cr],
-            [-sp, cp * sr, cp * cr],
+        Mat3::new(
+            cy * cp,
+            -sy * cr + cy * sp * sr,
+            sy * sr + cy * sp * cr,
+            sy * cp,
+            cy * cr + sy * sp * sr,
+            -cy * sr + sy * sp * cr,
+            -sp,
+            cp * sr,
+            cp * cr,
         )
     }
 
@@ -74,21 +80,20 @@ impl<T: Real> Attitude<T> {
     /// is set to 0 and roll carries the whole rotation about the vertical; the matrix is still
     /// reproduced exactly. Input that is not finite gives non-finite angles.
     pub fn from_world_from_body(m: Mat3<T>) -> Self {
-        let [r0, r1, r2] = m.m;
-        let cp = r0[0].hypot(r1[0]);
-        let pitch = (-r2[0]).atan2(cp);
+        let cp = m.m11.hypot(m.m21);
+        let pitch = (-m.m31).atan2(cp);
         // Below this, yaw and roll are no longer separable in the given precision.
         let gimbal = cp < T::from_f64(16.0) * T::EPSILON;
         if gimbal {
             // R = [[0, sin(r - y*s), ..], [0, cos(r - y*s), ..], ..] with s = sign(pitch).
             let roll = if pitch > T::ZERO {
-                r0[1].atan2(r1[1])
+                m.m12.atan2(m.m22)
             } else {
-                (-r0[1]).atan2(r1[1])
+                (-m.m12).atan2(m.m22)
             };
             Self::new(roll, pitch, T::ZERO)
         } else {
-            Self::new(r2[1].atan2(r2[2]), pitch, r1[0].atan2(r0[0]))
+            Self::new(m.m32.atan2(m.m33), pitch, m.m21.atan2(m.m11))
         }
     }
 }

@@ -52,10 +52,7 @@ impl<T: Real> LegLinks<T> {
         let (s12, c12) = (q.hip_rad + q.knee_rad).sin_cos();
         let (l1, l2) = (self.thigh_m, self.calf_m);
         let wheel = Vec2::new(l1 * c1 + l2 * c12, l1 * s1 + l2 * s12);
-        let jacobian = Mat2::from_rows(
-            [-l1 * s1 - l2 * s12, -l2 * s12],
-            [l1 * c1 + l2 * c12, l2 * c12],
-        );
+        let jacobian = Mat2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12);
         (wheel, jacobian)
     }
 

@@ -6,7 +6,7 @@
 //! signed knee angle t2 of the FK (Eq 3-13) both read `t1 = atan2(y, x) - atan2(l2 sin t2,
 //! l1 + l2 cos t2)`, which is what is implemented (and what Table 5-2 confirms).
 
-use crate::{Branch, Joint, JointAngles, KinError, LegLinks, Real, Vec2};
+use crate::{Branch, Joint, JointAngles, KinError, LegLinks, Real, Vec2, VectorExt};
 
 /// The knee angle magnitude and its sine/cosine from the distance to the target (Eq 3-2, 3-3):
 /// checks reach and finiteness first.
@@ -365,7 +365,7 @@ impl<T: Real> IkLimits<T> {
 
 /// The answer of [`LegLinks::reach_clamped_within`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClampedReach<T> {
+pub struct ClampedReach<T: Real> {
     /// The wheel centre the clamped IK reaches, in the hip frame, m.
     pub reached_m: Vec2<T>,
     /// True if the target had to be moved.
@@ -374,7 +374,7 @@ pub struct ClampedReach<T> {
 
 /// The answer of [`LegLinks::ik_clamped`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ClampedIk<T> {
+pub struct ClampedIk<T: Real> {
     /// Joint angles inside the domain.
     pub angles: JointAngles<T>,
     /// The wheel centre those angles reach, in the hip frame, m.

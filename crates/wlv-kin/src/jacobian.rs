@@ -18,10 +18,7 @@ impl<T: Real> LegLinks<T> {
         let (s1, c1) = q.hip_rad.sin_cos();
         let (s12, c12) = (q.hip_rad + q.knee_rad).sin_cos();
         let (l1, l2) = (self.thigh_m, self.calf_m);
-        Mat2::from_rows(
-            [-l1 * s1 - l2 * s12, -l2 * s12],
-            [l1 * c1 + l2 * c12, l2 * c12],
-        )
+        Mat2::new(-l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12)
     }
 
     /// Joint torques `tau = J^T F` (Eq 4-10) that make the leg push with `force_n` at the wheel
@@ -39,7 +36,7 @@ impl<T: Real> LegLinks<T> {
     /// ```
     #[inline]
     pub fn joint_torques(self, q: JointAngles<T>, force_n: Vec2<T>) -> JointTorques<T> {
-        let t = self.jacobian(q).transpose().mul_vec(force_n);
+        let t = self.jacobian(q).transpose() * force_n;
         JointTorques {
             hip_nm: t.x,
             knee_nm: t.y,
@@ -57,8 +54,7 @@ impl<T: Real> LegLinks<T> {
     /// Wheel-centre velocity in the hip frame from joint rates: `J q'`.
     #[inline]
     pub fn wheel_velocity_in_hip(self, q: JointAngles<T>, q_dot: JointAngles<T>) -> Vec2<T> {
-        self.jacobian(q)
-            .mul_vec(Vec2::new(q_dot.hip_rad, q_dot.knee_rad))
+        self.jacobian(q) * Vec2::new(q_dot.hip_rad, q_dot.knee_rad)
     }
 }
 

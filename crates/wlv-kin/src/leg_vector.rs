@@ -1,7 +1,10 @@
 //! The leg-vector calculator (thesis 2.5, Eq 2-4 to 2-8): from a desired posture to the desired
 //! wheel centre of each leg in its hip frame.
 
-use crate::{Attitude, JointAngles, KinError, LegId, Mat3, Real, Vec2, Vec3, VehicleGeometry};
+use crate::{
+    Attitude, JointAngles, KinError, LegId, Mat3, MatrixExt, Real, Vec2, Vec3, VectorExt,
+    VehicleGeometry,
+};
 
 /// A posture of the body relative to the ground under it: roll, pitch and stand height (the
 /// height of the centre of mass above the plane through the wheel centres).
@@ -35,7 +38,7 @@ impl<T: Real> Posture<T> {
 
 /// The desired wheel centre of one leg, from [`VehicleGeometry::leg_vectors`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LegVector<T> {
+pub struct LegVector<T: Real> {
     /// In the hip frame (x forward, y down), m: what the leg's two joints can produce.
     pub in_hip_m: Vec2<T>,
     /// How far the wheel ends up from its nominal point along the world's y (positive to the
@@ -101,7 +104,7 @@ impl<T: Real> VehicleGeometry<T> {
         for (slot, leg) in out.iter_mut().zip(LegId::ALL) {
             let ob = match wheel_points.get(leg.index()) {
                 Some(p) => Vec3::new(p.x, p.y, T::ZERO),
-                None => Vec3::zero(),
+                None => Vec3::zeros(),
             };
             if !ob.is_finite() {
                 return Err(KinError::NonFinite {
@@ -118,8 +121,8 @@ impl<T: Real> VehicleGeometry<T> {
             // only atan(sin r) of the roll asked (9.85 deg of 10). Instead solve for the point
             // of the leg's plane (body y = 0 from A) with the world x and z of `ab`:
             // [R00 R02; R20 R22] (x, z) = (ab_x, ab_z), det = cos(roll).
-            let m = &world_from_body.m;
-            let (r00, r02, r20, r22) = (m[0][0], m[0][2], m[2][0], m[2][2]);
+            let m = &world_from_body;
+            let (r00, r02, r20, r22) = (m.m11, m.m13, m.m31, m.m33);
             let det = r00 * r22 - r02 * r20;
             let (x, z) = if det.abs() > T::from_f64(1e-9) {
                 (
@@ -130,7 +133,7 @@ impl<T: Real> VehicleGeometry<T> {
                 let ab_body = body_from_world * ab_world;
                 (ab_body.x, ab_body.z)
             };
-            let reached_y = m[1][0] * x + m[1][2] * z;
+            let reached_y = m.m21 * x + m.m23 * z;
             *slot = LegVector {
                 in_hip_m: Vec2::new(x, -z),
                 sideways_m: reached_y - ab_world.y,

@@ -39,7 +39,6 @@ mod jacobian;
 mod leg;
 mod leg_vector;
 mod linalg;
-#[cfg(feature = "nalgebra")]
 pub mod nalgebra;
 mod real;
 
@@ -51,5 +50,5 @@ pub use ik::{ClampedIk, ClampedReach, IkLimits};
 pub use jacobian::JointTorques;
 pub use leg::{Branch, Joint, JointAngles, LegId};
 pub use leg_vector::{LegVector, Posture};
-pub use linalg::{Mat2, Mat3, Vec2, Vec3};
+pub use linalg::{Mat2, Mat3, MatrixExt, Vec2, Vec3, VectorExt};
 pub use real::Real;

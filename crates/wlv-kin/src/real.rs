@@ -4,11 +4,18 @@
 //! f32 build gives the same bits on x86_64 and on a Cortex-M4F (see `docs/embedded.md`).
 
 use core::fmt::{Debug, Display};
-use core::ops::{Add, AddAssign, Div, Mul, MulAssign, Neg, Sub, SubAssign};
+use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// A real number: implemented for `f32` (the robot's MCU) and `f64` (the simulation).
+///
+/// It is a `nalgebra::Scalar` with `Zero`, `One` and the four operations, so nalgebra's
+/// vectors and matrices of it add, multiply and transpose; it is not a simba `ComplexField`, so
+/// its square root and trigonometry are always wlv-kin's own (see [`VectorExt`](crate::VectorExt)).
 pub trait Real:
     Copy
+    + nalgebra::Scalar
+    + num_traits::Zero
+    + num_traits::One
     + PartialOrd
     + Default
     + Debug
@@ -21,6 +28,7 @@ pub trait Real:
     + AddAssign
     + SubAssign
     + MulAssign
+    + DivAssign
     + Send
     + Sync
     + 'static

@@ -1,115 +1,141 @@
-//! The small vectors and matrices against their component formulas, written out here.
+//! The vectors and matrices (nalgebra's) against their component formulas, written out here:
+//! the sums and products bit for bit (the firmware's bit-identity to the host rests on them
+//! being the plain formulas, in this order), and what wlv-kin adds (length, finiteness,
+//! determinant) in code generic over `Real`, as the controller calls them.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::needless_range_loop)]
 
 use proptest::prelude::*;
-use wlv_kin::{Mat2, Mat3, Vec2, Vec3};
+use wlv_kin::{Mat2, Mat3, MatrixExt, Real, Vec2, Vec3, VectorExt};
 
 fn v3() -> impl Strategy<Value = Vec3<f64>> {
     (-10.0f64..10.0, -10.0f64..10.0, -10.0f64..10.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))
 }
 
 fn m3() -> impl Strategy<Value = Mat3<f64>> {
-    prop::array::uniform9(-5.0f64..5.0)
-        .prop_map(|a| Mat3::from_rows([a[0], a[1], a[2]], [a[3], a[4], a[5]], [a[6], a[7], a[8]]))
+    prop::array::uniform9(-5.0f64..5.0).prop_map(|a| Mat3::from_row_slice(&a))
 }
 
 fn near(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
 }
 
+/// Element (r, c) of a matrix given by rows, by the public fields.
+fn rows(m: &Mat3<f64>) -> [[f64; 3]; 3] {
+    [
+        [m.m11, m.m12, m.m13],
+        [m.m21, m.m22, m.m23],
+        [m.m31, m.m32, m.m33],
+    ]
+}
+
+// As the controller calls them: generic over `Real`, so wlv-kin's own (`VectorExt`).
+fn length<T: Real, V: VectorExt<T>>(v: &V) -> T {
+    v.norm()
+}
+fn finite<T: Real, V: VectorExt<T>>(v: &V) -> bool {
+    v.is_finite()
+}
+fn finite_matrix<T: Real, M: MatrixExt<T>>(m: &M) -> bool {
+    m.is_finite()
+}
+fn det<T: Real, M: MatrixExt<T>>(m: &M) -> T {
+    m.determinant()
+}
+
 proptest! {
     #[test]
     fn vec3_operations(a in v3(), b in v3(), s in -5.0f64..5.0) {
-        prop_assert!(near(a.dot(b), a.x * b.x + a.y * b.y + a.z * b.z));
-        prop_assert!(near(a.norm(), (a.x * a.x + a.y * a.y + a.z * a.z).sqrt()));
-        let c = a.cross(b);
-        prop_assert!(near(c.x, a.y * b.z - a.z * b.y));
-        prop_assert!(near(c.y, a.z * b.x - a.x * b.z));
-        prop_assert!(near(c.z, a.x * b.y - a.y * b.x));
-        let k = a.scale(s);
-        prop_assert!(near(k.x, a.x * s) && near(k.y, a.y * s) && near(k.z, a.z * s));
+        prop_assert_eq!(a.dot(&b), a.x * b.x + a.y * b.y + a.z * b.z);
+        prop_assert_eq!(length(&a), (a.x * a.x + a.y * a.y + a.z * a.z).sqrt());
+        let c = a.cross(&b);
+        prop_assert_eq!(c.x, a.y * b.z - a.z * b.y);
+        prop_assert_eq!(c.y, a.z * b.x - a.x * b.z);
+        prop_assert_eq!(c.z, a.x * b.y - a.y * b.x);
+        let k = a * s;
+        prop_assert!(k.x == a.x * s && k.y == a.y * s && k.z == a.z * s);
         let (p, m, n) = (a + b, a - b, -a);
-        prop_assert!(near(p.x, a.x + b.x) && near(p.y, a.y + b.y) && near(p.z, a.z + b.z));
-        prop_assert!(near(m.x, a.x - b.x) && near(m.y, a.y - b.y) && near(m.z, a.z - b.z));
+        prop_assert!(p.x == a.x + b.x && p.y == a.y + b.y && p.z == a.z + b.z);
+        prop_assert!(m.x == a.x - b.x && m.y == a.y - b.y && m.z == a.z - b.z);
         prop_assert!(n.x == -a.x && n.y == -a.y && n.z == -a.z);
     }
 
     #[test]
     fn vec2_operations(ax in -10.0f64..10.0, ay in -10.0f64..10.0, bx in -10.0f64..10.0, by in -10.0f64..10.0, s in -5.0f64..5.0) {
         let (a, b) = (Vec2::new(ax, ay), Vec2::new(bx, by));
-        prop_assert!(near(a.dot(b), ax * bx + ay * by));
-        prop_assert!(near(a.norm(), ax.hypot(ay)));
-        let k = a.scale(s);
-        prop_assert!(near(k.x, ax * s) && near(k.y, ay * s));
+        prop_assert_eq!(a.dot(&b), ax * bx + ay * by);
+        // wlv-kin's length of a 2-vector is `hypot` (the IK's), not nalgebra's sqrt(x^2 + y^2)
+        prop_assert_eq!(length(&a), Real::hypot(ax, ay));
+        prop_assert!(near(length(&a), a.norm()));
+        let k = a * s;
+        prop_assert!(k.x == ax * s && k.y == ay * s);
         let (p, m) = (a + b, a - b);
-        prop_assert!(near(p.x, ax + bx) && near(p.y, ay + by) && near(m.x, ax - bx) && near(m.y, ay - by));
-        let n = -a;
-        prop_assert!(n.x == -ax && n.y == -ay);
+        prop_assert!(p.x == ax + bx && p.y == ay + by && m.x == ax - bx && m.y == ay - by);
     }
 
     #[test]
     fn mat3_operations(m in m3(), o in m3(), v in v3()) {
-        let r = m.m;
-        let mv = m.mul_vec(v);
+        let r = rows(&m);
+        let mv = m * v;
         let want = [
             r[0][0] * v.x + r[0][1] * v.y + r[0][2] * v.z,
             r[1][0] * v.x + r[1][1] * v.y + r[1][2] * v.z,
             r[2][0] * v.x + r[2][1] * v.y + r[2][2] * v.z,
         ];
-        prop_assert!(near(mv.x, want[0]) && near(mv.y, want[1]) && near(mv.z, want[2]));
-        prop_assert_eq!(m * v, mv);
-        let t = m.transpose();
-        let p = m.mul_mat(o);
+        prop_assert_eq!((mv.x, mv.y, mv.z), (want[0], want[1], want[2]));
+        let (t, p, ro) = (rows(&m.transpose()), rows(&(m * o)), rows(&o));
         for i in 0..3 {
             for j in 0..3 {
-                prop_assert_eq!(t.m[i][j], r[j][i]);
-                let e = r[i][0] * o.m[0][j] + r[i][1] * o.m[1][j] + r[i][2] * o.m[2][j];
-                prop_assert!(near(p.m[i][j], e));
+                prop_assert_eq!(t[i][j], r[j][i]);
+                let e = r[i][0] * ro[0][j] + r[i][1] * ro[1][j] + r[i][2] * ro[2][j];
+                prop_assert_eq!(p[i][j], e);
             }
-            let c = m.column(i);
-            prop_assert_eq!((c.x, c.y, c.z), (r[0][i], r[1][i], r[2][i]));
         }
-        prop_assert_eq!(m * o, p);
-        prop_assert_eq!(Mat3::identity().mul_mat(m), m);
+        prop_assert_eq!(Mat3::<f64>::identity() * m, m);
+        let d = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
+            - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
+            + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
+        prop_assert_eq!(det(&m), d);
+        prop_assert!(near(det(&m), m.determinant()));
     }
 
     #[test]
     fn mat2_operations(a in prop::array::uniform4(-5.0f64..5.0), vx in -5.0f64..5.0, vy in -5.0f64..5.0) {
-        let m = Mat2::from_rows([a[0], a[1]], [a[2], a[3]]);
-        prop_assert!(near(m.det(), a[0] * a[3] - a[1] * a[2]));
+        let m = Mat2::new(a[0], a[1], a[2], a[3]);
+        prop_assert_eq!(det(&m), a[0] * a[3] - a[1] * a[2]);
         let t = m.transpose();
-        prop_assert_eq!(t.m, [[a[0], a[2]], [a[1], a[3]]]);
-        let v = m.mul_vec(Vec2::new(vx, vy));
-        prop_assert!(near(v.x, a[0] * vx + a[1] * vy) && near(v.y, a[2] * vx + a[3] * vy));
+        prop_assert_eq!((t.m11, t.m12, t.m21, t.m22), (a[0], a[2], a[1], a[3]));
+        let v = m * Vec2::new(vx, vy);
+        prop_assert_eq!((v.x, v.y), (a[0] * vx + a[1] * vy, a[2] * vx + a[3] * vy));
     }
 }
 
 #[test]
-fn identity_zero_and_finiteness() {
-    let i = Mat3::<f64>::identity();
-    assert_eq!(i.m, [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
-    let z = Vec3::<f64>::zero();
-    assert_eq!((z.x, z.y, z.z), (0.0, 0.0, 0.0));
-    // past the last column, the last (no panic path)
-    let c = i.column(3);
-    assert_eq!((c.x, c.y, c.z), (0.0, 0.0, 1.0));
-    assert!(Vec3::new(1.0f64, 2.0, 3.0).is_finite());
+fn finiteness() {
+    assert!(finite(&Vec3::new(1.0f64, 2.0, 3.0)));
     for k in 0..3 {
         let mut a = [1.0f64, 2.0, 3.0];
         a[k] = f64::NAN;
-        assert!(!Vec3::new(a[0], a[1], a[2]).is_finite(), "component {k}");
+        assert!(!finite(&Vec3::new(a[0], a[1], a[2])), "component {k}");
     }
-    assert!(Vec2::new(1.0f64, 2.0).is_finite());
-    assert!(!Vec2::new(f64::INFINITY, 2.0).is_finite());
-    assert!(!Vec2::new(1.0, f64::NAN).is_finite());
+    assert!(finite(&Vec2::new(1.0f64, 2.0)));
+    assert!(!finite(&Vec2::new(f64::INFINITY, 2.0)));
+    assert!(!finite(&Vec2::new(1.0, f64::NAN)));
     // every element of a matrix counts, NaN and both infinities alike
-    assert!(i.is_finite());
+    let i = Mat3::<f64>::identity();
+    assert!(finite_matrix(&i));
+    let j = Mat2::<f64>::identity();
+    assert!(finite_matrix(&j));
     for k in 0..9 {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let mut m = i;
-            m.m[k / 3][k % 3] = bad;
-            assert!(!m.is_finite(), "element {k} = {bad}");
+            m[k] = bad;
+            assert!(!finite_matrix(&m), "element {k} = {bad}");
+            if k < 4 {
+                let mut m = j;
+                m[k] = bad;
+                assert!(!finite_matrix(&m), "2x2 element {k} = {bad}");
+            }
         }
     }
 }
@@ -125,10 +151,10 @@ fn a_non_finite_rotation_is_refused() {
         pitch_rad: 0.0,
         stand_height_m: 0.335,
     };
-    let points = [Vec3::zero(); 4];
+    let points = [Vec3::zeros(); 4];
     let mut r = Mat3::identity();
     assert!(g.leg_vectors_rotated(posture, &r, &points).is_ok());
-    r.m[1][2] = f64::NAN;
+    r.m23 = f64::NAN;
     assert!(g.leg_vectors_rotated(posture, &r, &points).is_err());
 }
 

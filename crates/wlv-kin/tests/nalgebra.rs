@@ -1,62 +1,49 @@
-//! wlv-kin's types against nalgebra's (feature `nalgebra`): exact round trips, the attitude
-//! convention against nalgebra's own roll-pitch-yaw, and the products against nalgebra's.
+//! wlv-kin on nalgebra: its vectors and matrices are nalgebra's, its lengths and determinants
+//! (its own square root, for the MCU) against nalgebra's, the attitude convention against
+//! nalgebra's own roll-pitch-yaw, and the joint angles' conversion.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use nalgebra::{Matrix2, Matrix3, Rotation3, UnitQuaternion, Vector2, Vector3};
 use proptest::prelude::*;
-use wlv_kin::{Attitude, JointAngles, Mat2, Mat3, Vec2, Vec3};
+use wlv_kin::{Attitude, JointAngles, Mat3, MatrixExt, Real, Vec2, Vec3, VectorExt};
 
 fn finite() -> impl Strategy<Value = f64> {
     -1e3..1e3f64
 }
 
 fn mat3() -> impl Strategy<Value = Mat3<f64>> {
-    proptest::array::uniform3(proptest::array::uniform3(finite())).prop_map(|m| Mat3 { m })
+    proptest::array::uniform9(finite()).prop_map(|m| Mat3::from_row_slice(&m))
+}
+
+/// What generic code (the controller's) gets for `norm`: wlv-kin's.
+fn generic_norm<T: Real, V: VectorExt<T>>(v: &V) -> T {
+    v.norm()
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(500))]
 
-    /// Every conversion and its way back give the same numbers, bit for bit, in the right
-    /// places (rows are rows).
+    /// A 3-vector's length through `Real::sqrt` is nalgebra's to the bit; a 2-vector's
+    /// (`hypot`) within one rounding; determinants to rounding; the joint angles' round trip
+    /// is exact.
     #[test]
-    fn round_trips_are_exact(a in finite(), b in finite(), c in finite(), m in mat3()) {
-        let v2 = Vec2::new(a, b);
-        let n2: Vector2<f64> = v2.into();
-        prop_assert_eq!((n2.x, n2.y), (a, b));
-        prop_assert_eq!(Vec2::from(n2), v2);
+    fn lengths_and_determinants_are_nalgebras(a in finite(), b in finite(), c in finite(), m in mat3()) {
         let v3 = Vec3::new(a, b, c);
-        let n3: Vector3<f64> = v3.into();
-        prop_assert_eq!((n3.x, n3.y, n3.z), (a, b, c));
-        prop_assert_eq!(Vec3::from(n3), v3);
+        prop_assert_eq!(generic_norm(&v3).to_bits(), v3.norm().to_bits());
+        let v2 = Vec2::new(a, b);
+        let theirs = Vector2::new(a, b).norm();
+        prop_assert!((generic_norm(&v2) - theirs).abs() <= 2.0 * f64::EPSILON * theirs);
+        let m2 = Matrix2::new(a, b, c, -a);
+        prop_assert!((MatrixExt::determinant(&m2) - m2.determinant()).abs() <= 1e-12 * (1.0 + a * a + (b * c).abs()));
+        let theirs = Matrix3::determinant(&m);
+        let scale = m.iter().fold(1.0f64, |s, x| s.max(x.abs()));
+        prop_assert!((MatrixExt::determinant(&m) - theirs).abs() <= 1e-12 * scale.powi(3), "{m}");
+        prop_assert!(MatrixExt::is_finite(&m) && VectorExt::is_finite(&v3) && VectorExt::is_finite(&v2));
         let q = JointAngles::new(a, b);
         let nq: Vector2<f64> = q.into();
+        prop_assert_eq!((nq.x, nq.y), (a, b));
         prop_assert_eq!(JointAngles::from(nq), q);
-        let m2 = Mat2::from_rows([a, b], [c, -a]);
-        let n: Matrix2<f64> = m2.into();
-        prop_assert_eq!((n[(0, 1)], n[(1, 0)]), (b, c));
-        prop_assert_eq!(Mat2::from(n), m2);
-        let n: Matrix3<f64> = m.into();
-        for r in 0..3 {
-            for k in 0..3 {
-                prop_assert_eq!(n[(r, k)], m.m[r][k]);
-            }
-        }
-        prop_assert_eq!(Mat3::from(n), m);
-    }
-
-    /// Matrix times vector and matrix times matrix agree with nalgebra's to rounding (the
-    /// same sums, possibly in another order).
-    #[test]
-    fn products_agree_with_nalgebra(m in mat3(), o in mat3(), x in finite(), y in finite(), z in finite()) {
-        let v = Vec3::new(x, y, z);
-        let ours = Vector3::from(m * v);
-        let theirs = Matrix3::from(m) * Vector3::from(v);
-        prop_assert!((ours - theirs).norm() <= 1e-9 * (1.0 + theirs.norm()), "{ours} vs {theirs}");
-        let ours = Matrix3::from(m * o);
-        let theirs = Matrix3::from(m) * Matrix3::from(o);
-        prop_assert!((ours - theirs).norm() <= 1e-9 * (1.0 + theirs.norm()), "{ours} vs {theirs}");
     }
 
     /// Eq 2-6's roll-pitch-yaw is nalgebra's `from_euler_angles` (Rz Ry Rx), and the attitude
@@ -81,13 +68,23 @@ proptest! {
     }
 }
 
-/// The same conversions in f32, the controller's type.
+/// The same conversions in f32, the controller's type; a NaN anywhere is not finite.
 #[test]
 fn f32_converts_too() {
     let a = Attitude::new(0.1f32, 0.2, -0.3);
     let r: Rotation3<f32> = a.into();
     let theirs = Rotation3::from_euler_angles(0.1f32, 0.2, -0.3);
     assert!((r.matrix() - theirs.matrix()).norm() < 1e-6);
-    let v: Vector3<f32> = Vec3::new(1.0f32, 2.0, 3.0).into();
-    assert_eq!(v, Vector3::new(1.0, 2.0, 3.0));
+    for i in 0..9 {
+        let mut m = Matrix3::<f32>::identity();
+        m[i] = f32::NAN;
+        assert!(!MatrixExt::is_finite(&m), "{i}");
+    }
+    for i in 0..3 {
+        let mut v = Vector3::<f32>::zeros();
+        v[i] = f32::INFINITY;
+        assert!(!VectorExt::is_finite(&v), "{i}");
+    }
+    assert!(!VectorExt::is_finite(&Vector2::new(0.0f32, f32::NAN)));
+    assert!(!VectorExt::is_finite(&Vector2::new(f32::NAN, 0.0)));
 }

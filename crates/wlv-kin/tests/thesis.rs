@@ -39,13 +39,13 @@ proptest! {
             let v = l.wheel_in_hip(q);
             (v.x.to_bits(), v.y.to_bits())
         });
-        prop_assert_eq!(j.m.map(|r| r.map(f64::to_bits)), l.jacobian(q).m.map(|r| r.map(f64::to_bits)));
+        prop_assert_eq!(j.data.0.map(|r| r.map(f64::to_bits)), l.jacobian(q).data.0.map(|r| r.map(f64::to_bits)));
         let q32 = JointAngles::new(h as f32, k as f32);
         let l32 = links::<f32>();
         let (w, j) = l32.wheel_and_jacobian(q32);
         let v = l32.wheel_in_hip(q32);
         prop_assert_eq!((w.x.to_bits(), w.y.to_bits()), (v.x.to_bits(), v.y.to_bits()));
-        prop_assert_eq!(j.m.map(|r| r.map(f32::to_bits)), l32.jacobian(q32).m.map(|r| r.map(f32::to_bits)));
+        prop_assert_eq!(j.data.0.map(|r| r.map(f32::to_bits)), l32.jacobian(q32).data.0.map(|r| r.map(f32::to_bits)));
     }
 
     /// FK(IK(p)) = p over the reachable workspace (reachable = the image of the joint domain).
@@ -113,8 +113,8 @@ proptest! {
         let dk = (l.wheel_in_hip(JointAngles::new(h, k + d)) - l.wheel_in_hip(JointAngles::new(h, k - d))).scale(0.5 / d);
         // Truncation error of central differences ~ l d^2 / 6, rounding ~ eps / d.
         let tol = 1e-8;
-        prop_assert!((j.m[0][0] - dh.x).abs() < tol && (j.m[1][0] - dh.y).abs() < tol, "{j:?} vs {dh:?}");
-        prop_assert!((j.m[0][1] - dk.x).abs() < tol && (j.m[1][1] - dk.y).abs() < tol, "{j:?} vs {dk:?}");
+        prop_assert!((j.m11 - dh.x).abs() < tol && (j.m21 - dh.y).abs() < tol, "{j:?} vs {dh:?}");
+        prop_assert!((j.m12 - dk.x).abs() < tol && (j.m22 - dk.y).abs() < tol, "{j:?} vs {dk:?}");
     }
 
     /// J^T F does the virtual work: tau . dq = F . dp for a small joint motion.
@@ -126,7 +126,7 @@ proptest! {
         let dq = JointAngles::new(1e-7, -2e-7);
         let dp = l.wheel_in_hip(JointAngles::new(q.hip_rad + dq.hip_rad, q.knee_rad + dq.knee_rad)) - l.wheel_in_hip(q);
         let work_joint = tau.hip_nm * dq.hip_rad + tau.knee_nm * dq.knee_rad;
-        prop_assert!((work_joint - f.dot(dp)).abs() < 1e-9 * (1.0 + f.norm()));
+        prop_assert!((work_joint - f.dot(&dp)).abs() < 1e-9 * (1.0 + f.norm()));
     }
 
     /// Placing the body at (pitch, height) with the joint angles from IK puts every wheel
@@ -183,7 +183,7 @@ proptest! {
         prop_assert_eq!(back.yaw_rad, 0.0);
         let m2 = back.world_from_body();
         for i in 0..3 { for k in 0..3 {
-            prop_assert!((m.m[i][k] - m2.m[i][k]).abs() < 1e-7, "{m:?} vs {m2:?}");
+            prop_assert!((m[(i, k)] - m2[(i, k)]).abs() < 1e-7, "{m:?} vs {m2:?}");
         }}
     }
 
@@ -504,7 +504,10 @@ fn singularity_margin_is_zero_straight_and_one_at_right_angle() {
     );
     // det J = l1 l2 sin t2.
     let q = JointAngles::new(2.6, -2.1);
-    assert!((l.jacobian(q).det() - 0.29 * 0.28 * (-2.1f64).sin()).abs() < 1e-15);
+    assert!(
+        (wlv_kin::MatrixExt::determinant(&l.jacobian(q)) - 0.29 * 0.28 * (-2.1f64).sin()).abs()
+            < 1e-15
+    );
 }
 
 /// Signed zeros: the f32 sine keeps the zero's sign as libm's does, and the rotation's shortcut
@@ -534,13 +537,13 @@ fn zero_angles_keep_their_sign_and_the_rotation_its_bits() {
             for y in [0.0, -0.0, 0.3] {
                 let a32 = Attitude::new(r as f32, p as f32, y as f32);
                 assert_eq!(
-                    bits32(a32.world_from_body().m),
+                    bits32(a32.world_from_body().transpose().data.0),
                     bits32(general(a32)),
                     "{a32:?}"
                 );
                 let a64 = Attitude::new(r, p, y);
                 assert_eq!(
-                    bits64(a64.world_from_body().m),
+                    bits64(a64.world_from_body().transpose().data.0),
                     bits64(general(a64)),
                     "{a64:?}"
                 );

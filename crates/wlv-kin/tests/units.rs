@@ -24,25 +24,13 @@ fn an_attitude_is_finite_only_when_all_three_angles_are() {
 }
 
 fn rx(a: f64) -> Mat3<f64> {
-    Mat3::from_rows(
-        [1.0, 0.0, 0.0],
-        [0.0, a.cos(), -a.sin()],
-        [0.0, a.sin(), a.cos()],
-    )
+    Mat3::new(1.0, 0.0, 0.0, 0.0, a.cos(), -a.sin(), 0.0, a.sin(), a.cos())
 }
 fn ry(a: f64) -> Mat3<f64> {
-    Mat3::from_rows(
-        [a.cos(), 0.0, a.sin()],
-        [0.0, 1.0, 0.0],
-        [-a.sin(), 0.0, a.cos()],
-    )
+    Mat3::new(a.cos(), 0.0, a.sin(), 0.0, 1.0, 0.0, -a.sin(), 0.0, a.cos())
 }
 fn rz(a: f64) -> Mat3<f64> {
-    Mat3::from_rows(
-        [a.cos(), -a.sin(), 0.0],
-        [a.sin(), a.cos(), 0.0],
-        [0.0, 0.0, 1.0],
-    )
+    Mat3::new(a.cos(), -a.sin(), 0.0, a.sin(), a.cos(), 0.0, 0.0, 0.0, 1.0)
 }
 
 proptest! {
@@ -51,7 +39,7 @@ proptest! {
     fn world_from_body_is_rz_ry_rx(r in -3.0f64..3.0, p in -1.5f64..1.5, y in -3.0f64..3.0) {
         let m = Attitude::new(r, p, y).world_from_body();
         let want = rz(y) * ry(p) * rx(r);
-        for (a, b) in m.m.iter().flatten().zip(want.m.iter().flatten()) {
+        for (a, b) in m.iter().zip(want.iter()) {
             prop_assert!((a - b).abs() < 1e-12, "{m:?} vs {want:?}");
         }
         let back = Attitude::from_world_from_body(m);

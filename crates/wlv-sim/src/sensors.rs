@@ -146,14 +146,12 @@ impl SensorPipeline {
         noisy(&mut w.y, gn, gb[1].to_radians());
         noisy(&mut w.z, gn, gb[2].to_radians());
         let f = &mut s.imu.linear_acceleration_m_s2;
-        for (c, b) in [&mut f.x, &mut f.y, &mut f.z]
-            .into_iter()
-            .zip(m.accel_bias_m_s2)
-        {
+        // (x, y, z in turn)
+        for (c, b) in f.iter_mut().zip(m.accel_bias_m_s2) {
             noisy(c, m.accel_noise_m_s2, b);
         }
         let v = &mut s.imu.velocity_m_s;
-        for c in [&mut v.x, &mut v.y, &mut v.z] {
+        for c in v.iter_mut() {
             noisy(c, m.velocity_noise_m_s, 0.0);
         }
         let (en, q) = (

@@ -64,8 +64,8 @@ fn a_tyre_cambered_5_deg_carries_its_load_at_its_lower_edge() {
             assert!(f.z > 50.0, "wheel {i} carries {} N", f.z);
             // from the mid-plane along the axle; rolled left side up, the right (-y) edges are
             // lower
-            let lateral = (p - c).dot(a);
-            let arm = (p - c).cross(f).dot(Vec3::new(1.0, 0.0, 0.0));
+            let lateral = (p - c).dot(&a);
+            let arm = (p - c).cross(&f).dot(&Vec3::new(1.0, 0.0, 0.0));
             total += arm;
             // the lower shoulder's lowest point lies (R - crown) sin g - (w/2 - crown) cos g
             // across from the centre (negative: toward -y)

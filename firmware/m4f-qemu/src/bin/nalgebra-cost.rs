@@ -91,7 +91,7 @@ fn main() -> ! {
         &mut out,
         "matrix_times_matrix",
         |t| {
-            let o = Mat3::from_rows([t, 0.1, 0.2], [0.3, t, 0.4], [0.5, 0.6, t]);
+            let o = Mat3::new(t, 0.1, 0.2, 0.3, t, 0.4, 0.5, 0.6, t);
             let r = m * o;
             bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
         },
