@@ -1,5 +1,7 @@
-//! What nalgebra would cost inside the controller on the MCU (feature `nalgebra`; not part of
-//! run.sh): instructions of wlv-kin's own small-type operations against nalgebra's for the same
+//! Why wlv-kin's `Real` is not a simba `ComplexField` (feature `nalgebra`; not part of run.sh):
+//! wlv-kin's vectors and matrices are nalgebra's, and their arithmetic is nalgebra's; their
+//! lengths and the rotation of an attitude go through wlv-kin's own square root and
+//! trigonometry. This measures both against nalgebra's own (simba's, over libm) for the same
 //! job, in f32, each repeated over inputs the compiler cannot see, and whether the results are
 //! the same bits.
 //!
@@ -18,9 +20,9 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
-use nalgebra::{Matrix3, Rotation3, Vector2, Vector3};
+use nalgebra::{Rotation3, Vector2, Vector3};
 use panic_semihosting as _;
-use wlv_kin::{Attitude, Mat3, Vec2, Vec3};
+use wlv_kin::{Attitude, Mat3, Real, Vec2, Vec3, VectorExt};
 
 const REPS: u32 = 1000;
 
@@ -73,51 +75,32 @@ fn main() -> ! {
     p.SYST.clear_current();
     p.SYST.enable_counter();
 
-    let m = black_box(Attitude::new(0.1f32, -0.2, 0.3).world_from_body());
-    let n: Matrix3<f32> = m.into();
-    row(
-        &mut out,
-        "matrix_times_vector",
-        |t| {
-            let v = m * Vec3::new(t, 0.2, -t);
-            bits3([v.x, v.y, v.z])
-        },
-        |t| {
-            let v = n * Vector3::new(t, 0.2, -t);
-            bits3([v.x, v.y, v.z])
-        },
-    );
-    row(
-        &mut out,
-        "matrix_times_matrix",
-        |t| {
-            let o = Mat3::new(t, 0.1, 0.2, 0.3, t, 0.4, 0.5, 0.6, t);
-            let r = m * o;
-            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
-        },
-        |t| {
-            let o = Matrix3::new(t, 0.1, 0.2, 0.3, t, 0.4, 0.5, 0.6, t);
-            let r = Mat3::from(n * o);
-            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
-        },
-    );
+    // the same nalgebra vector, its length two ways: wlv-kin's (generic code, as the controller
+    // calls it) and simba's `ComplexField::norm` (concrete f32)
+    fn ours<T: Real, V: VectorExt<T>>(v: &V) -> T {
+        v.norm()
+    }
     row(
         &mut out,
         "vector2_norm",
-        |t| Vec2::new(0.3 + t, 0.2).norm().to_bits(),
+        |t| ours(&Vec2::new(0.3 + t, 0.2)).to_bits(),
         |t| Vector2::new(0.3 + t, 0.2).norm().to_bits(),
     );
     row(
         &mut out,
+        "vector3_norm",
+        |t| ours(&Vec3::new(0.3 + t, 0.2, -t)).to_bits(),
+        |t| Vector3::new(0.3 + t, 0.2, -t).norm().to_bits(),
+    );
+    let bits = |r: Mat3<f32>| {
+        let c = r.data.0;
+        bits3(c[0]) ^ bits3(c[1]).rotate_left(3) ^ bits3(c[2]).rotate_left(7)
+    };
+    row(
+        &mut out,
         "rotation_from_roll_pitch_yaw",
-        |t| {
-            let r = Attitude::new(t, 0.2, 0.0).world_from_body();
-            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
-        },
-        |t| {
-            let r = Mat3::from(Rotation3::from_euler_angles(t, 0.2, 0.0).into_inner());
-            bits3(r.m[0]) ^ bits3(r.m[1]) ^ bits3(r.m[2])
-        },
+        |t| bits(Attitude::new(t, 0.2, 0.0).world_from_body()),
+        |t| bits(Rotation3::from_euler_angles(t, 0.2, 0.0).into_inner()),
     );
     debug::exit(debug::EXIT_SUCCESS);
     loop {
