@@ -126,6 +126,12 @@ fn finiteness() {
     assert!(finite_matrix(&i));
     let j = Mat2::<f64>::identity();
     assert!(finite_matrix(&j));
+    // finite and nowhere zero (`x * 0` must stay a product for every element)
+    assert!(finite_matrix(&Mat2::new(1.5f64, -2.0, 3.0, 4.0)));
+    assert!(finite_matrix(&Mat3::from_fn(
+        |r, c| 1.0 + (3 * r + c) as f64
+    )));
+    assert!(finite(&Vec2::new(-1.5f64, 2.5)) && finite(&Vec3::new(-1.5f64, 2.5, 7.0)));
     for k in 0..9 {
         for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let mut m = i;
