@@ -38,8 +38,9 @@ fn mean_yaw_rate(r: &VecRecorder, from: f64, to: f64) -> f64 {
     d / (to - from)
 }
 
-/// Turning on the spot at 45 deg/s, left and right: from 1.5 s (after the ramp's overshoot)
-/// every half second's mean rate is within 10 %, and the wheel torques are what the skid-steer
+/// Turning on the spot at 45 deg/s, left and right, asked from 0.3 s and ramped to 0.6 s (as
+/// `turn-in-place`): from 1 s (the target) every half second's mean rate is within 10 %,
+/// and the wheel torques are what the skid-steer
 /// resistance asks (docs/steering.md: `mu N cos(atan(b / a)) r`, with the wheels where the legs
 /// hold them: pulled in by the turn's inset) within 20 %.
 #[test]
@@ -47,12 +48,13 @@ fn turning_on_the_spot_turns_at_the_asked_rate_either_way() {
     for sign in [1.0, -1.0] {
         let mut c = skyhook_robust();
         c.duration_s = 4.0;
-        c.setpoint.yaw_rate_deg_s = Signal(vec![[0.5, 0.0], [1.0, 45.0 * sign]]);
+        c.setpoint.yaw_rate_deg_s = Signal(vec![[0.3, 0.0], [0.6, 45.0 * sign]]);
         let mut r = VecRecorder::default();
         let summary = run(c, &mut r).unwrap();
         assert_eq!(summary.outcome, Outcome::Completed);
-        for k in 0..5 {
-            let from = 1.5 + 0.5 * f64::from(k);
+        // every window that starts on a tenth of a second, 1.0 - 1.5 s to 3.5 - 4.0 s
+        for k in 0..=25 {
+            let from = 1.0 + 0.1 * f64::from(k);
             let rate = mean_yaw_rate(&r, from, from + 0.5);
             assert!(
                 (rate - 45.0 * sign).abs() < 4.5,
