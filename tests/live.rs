@@ -32,6 +32,8 @@ fn listen(addr: &str, deadline: Instant) -> Received {
         "foxglove.sdk.v1"
     );
     let mut topics: HashMap<u32, String> = HashMap::new();
+    let mut sub_of: HashMap<u64, u32> = HashMap::new();
+    let mut resubscribed = 0;
     let mut next_id = 1u32;
     let mut got = Vec::new();
     while Instant::now() < deadline {
@@ -56,10 +58,34 @@ fn listen(addr: &str, deadline: Instant) -> Received {
                         topics.insert(next_id, ch["topic"].as_str().unwrap().to_string());
                         assert_eq!(ch["encoding"], "json", "{ch}");
                         assert_eq!(ch["schemaEncoding"], "jsonschema", "{ch}");
-                        subs.push(serde_json::json!({"id": next_id, "channelId": ch["id"]}));
+                        let channel = ch["id"].as_u64().unwrap();
+                        sub_of.insert(channel, next_id);
+                        subs.push(serde_json::json!({"id": next_id, "channelId": channel}));
                         next_id += 1;
                     }
                     let sub = serde_json::json!({"op": "subscribe", "subscriptions": subs});
+                    ws.send(Message::Text(sub.to_string().into())).unwrap();
+                }
+                // The SDK (foxglove 0.30.3, `ConnectedClient::advertise_channels`) queues a
+                // channel's advertisement before it records the channel as advertised: a
+                // subscription that overtakes the record is refused with this status (seen in
+                // CI twice: every topic came but /tf, then but /scene). A client subscribes
+                // again, as the advertisement stands.
+                let refused = v["op"] == "status"
+                    && v["message"]
+                        .as_str()
+                        .is_some_and(|m| m.starts_with("Unknown channel ID: "));
+                if v["op"] == "status" && !refused {
+                    eprintln!("live view status: {t}");
+                }
+                if refused {
+                    let m = v["message"].as_str().unwrap();
+                    let channel: u64 = m["Unknown channel ID: ".len()..].trim().parse().unwrap();
+                    let id = sub_of[&channel];
+                    resubscribed += 1;
+                    std::thread::sleep(Duration::from_millis(10));
+                    let sub = serde_json::json!({"op": "subscribe",
+                        "subscriptions": [{"id": id, "channelId": channel}]});
                     ws.send(Message::Text(sub.to_string().into())).unwrap();
                 }
             }
@@ -75,6 +101,9 @@ fn listen(addr: &str, deadline: Instant) -> Received {
             Message::Close(_) => break,
             _ => {}
         }
+    }
+    if resubscribed > 0 {
+        eprintln!("{resubscribed} subscription(s) refused as unknown, then made again");
     }
     got
 }
@@ -121,15 +150,7 @@ fn live_run() -> (Received, tempfile::TempDir) {
 
 #[test]
 fn a_client_of_a_live_run_gets_the_mcap_messages() {
-    // One run in CI (session 14, 1 of 3 runs that day; 0 of 4 reruns) got every topic but /tf:
-    // a race between the client's connection and the first /tf message, not yet found (the
-    // closing note of session 14 says so). Such a run is run once more, and reported; the
-    // second must pass.
-    let (mut got, mut out) = live_run();
-    if !got.iter().any(|(t, _, _)| t == "/tf") {
-        eprintln!("no /tf in a live run: run again (a known race, see the comment)");
-        (got, out) = live_run();
-    }
+    let (got, out) = live_run();
 
     let topics: HashSet<&str> = got.iter().map(|(t, _, _)| t.as_str()).collect();
     for t in [
