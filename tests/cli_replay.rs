@@ -29,6 +29,23 @@ fn record(out: &Path, io: bool) {
     assert!(o.status.success(), "{}", text(&o));
 }
 
+/// The commands `wlv replay --trace TRACE --print-commands` computes, one line a step, without
+/// the step's index and time.
+fn trace_commands(trace: &Path) -> Vec<String> {
+    let o = wlv(&[
+        "replay",
+        "--trace",
+        trace.to_str().unwrap(),
+        "--print-commands",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    String::from_utf8(o.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.splitn(3, ' ').nth(2).unwrap().to_string())
+        .collect()
+}
+
 #[test]
 fn replay_is_exact_and_catches_a_changed_controller() {
     let dir = tempfile::tempdir().unwrap();
@@ -183,18 +200,7 @@ fn an_exported_trace_carries_the_runs_controller() {
         args.extend_from_slice(sets);
         let o = wlv(&args);
         assert!(o.status.success(), "{}", text(&o));
-        let o = wlv(&[
-            "replay",
-            "--trace",
-            trace.to_str().unwrap(),
-            "--print-commands",
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
-        String::from_utf8(o.stdout)
-            .unwrap()
-            .lines()
-            .map(|l| l.splitn(3, ' ').nth(2).unwrap().to_string())
-            .collect::<Vec<_>>()
+        trace_commands(&trace)
     };
     let same = commands(&[]);
     assert_eq!(same.len(), recorded.len());
@@ -281,20 +287,7 @@ fn a_supervised_run_replays_and_its_trace_carries_the_supervisor() {
         trace.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let commands = |trace: &Path| {
-        let o = wlv(&[
-            "replay",
-            "--trace",
-            trace.to_str().unwrap(),
-            "--print-commands",
-        ]);
-        assert!(o.status.success(), "{}", text(&o));
-        String::from_utf8(o.stdout)
-            .unwrap()
-            .lines()
-            .map(|l| l.splitn(3, ' ').nth(2).unwrap().to_string())
-            .collect::<Vec<_>>()
-    };
+    let commands = trace_commands;
     assert!(
         commands(&trace) == recorded,
         "the trace's supervisor is not the run's"
