@@ -1,12 +1,12 @@
 //! Guidance: follow a polyline path (pure pursuit or Stanley) at a speed that slows for
-//! curvature, and the pose it needs from dead reckoning (wheel speeds and the gyro), as the robot
-//! would have.
+//! curvature, and the pose it needs from dead reckoning (wheel speeds, the gyro and the
+//! accelerometer), as the robot would have.
 //!
 //! Fixed capacity ([`MAX_WAYPOINTS`]), no allocation, no panics, f32 and f64.
 
 use crate::steering::world_yaw_rate;
 use crate::Sensors;
-use wlv_kin::{JointAngles, LegId, Real, Vec2, VectorExt, VehicleGeometry};
+use wlv_kin::{JointAngles, LegId, Real, Vec2, Vec3, VectorExt, VehicleGeometry};
 
 /// The most waypoints a [`Path`] holds.
 pub const MAX_WAYPOINTS: usize = 64;
@@ -713,26 +713,127 @@ impl<T: Real> Guidance<T> {
     }
 }
 
-/// Dead reckoning: the forward speed from the wheels (each wheel's spin over the ground, less
-/// its centre's motion relative to the body), the heading from the gyro. It drifts: wheels slip
-/// (always, when skid steering), the gyro has a bias.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// How far the dead reckoning trusts each of its sources: the noise figures of its Kalman
+/// filter on the body's horizontal velocity and the accelerometer's bias. Continuous-time
+/// figures, so that they hold at any control rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OdometryTuning<T> {
+    /// Use the accelerometer. Off, the speed is the wheels' alone and the body is taken not to
+    /// move sideways: the dead reckoning of wlv 0.1.
+    pub inertial: bool,
+    /// The accelerometer's white noise, with what the attitude's error leaks of gravity and
+    /// the vibration the control rate aliases, (m/s^2)/sqrt(Hz). Default 0.01.
+    pub accel_noise: T,
+    /// How fast the accelerometer's bias wanders, (m/s^2)/sqrt(s). Default 0.001.
+    pub bias_walk: T,
+    /// The bias expected at start, m/s^2 (one standard deviation). Default 0.05.
+    pub initial_bias_m_s2: T,
+    /// The wheels' speed error driving straight, m/s (one standard deviation, correlated over
+    /// `error_time_s`). Default 0.05.
+    pub wheel_error_m_s: T,
+    /// How much that error grows with the lateral acceleration, m/s per m/s^2 (= s): skid
+    /// steering slips every wheel in a turn, by 3 - 25 % on this vehicle. Default 2.0 (in a turn
+    /// the accelerometer's centripetal reading, `yaw rate x speed`, gives the speed instead).
+    pub wheel_error_per_lateral_s: T,
+    /// The body's sideways speed driving straight, m/s: taken as zero, within this. Default
+    /// 0.02.
+    pub lateral_error_m_s: T,
+    /// How much that grows with the lateral acceleration, s (a skid-steered body's pivot moves
+    /// off its middle in a turn). Default 0.2.
+    pub lateral_error_per_lateral_s: T,
+    /// How long the wheels' and the sideways errors stay alike, s. Default 1.0.
+    pub error_time_s: T,
+    /// The lateral acceleration at which the bias learns at half its rate, m/s^2: the bias is
+    /// learnt driving straight, where the wheels and the zero sideways speed hold. Default 0.05.
+    pub bias_learning_lateral_m_s2: T,
+    /// Wheels whose speed differs from the filter's by more than this (mean over 0.1 s) slip
+    /// and are not used, for at most a second at a time, m/s. Default 0.2.
+    pub slip_gate_m_s: T,
+}
+
+impl<T: Real> Default for OdometryTuning<T> {
+    fn default() -> Self {
+        let f = T::from_f64;
+        Self {
+            inertial: true,
+            accel_noise: f(0.01),
+            bias_walk: f(0.001),
+            initial_bias_m_s2: f(0.05),
+            wheel_error_m_s: f(0.05),
+            wheel_error_per_lateral_s: f(2.0),
+            lateral_error_m_s: f(0.02),
+            lateral_error_per_lateral_s: f(0.2),
+            error_time_s: f(1.0),
+            bias_learning_lateral_m_s2: f(0.05),
+            slip_gate_m_s: f(0.2),
+        }
+    }
+}
+
+/// The wheels' speed disagreeing with the filter is averaged over this, s.
+const SLIP_MEAN_S: f64 = 0.1;
+/// The longest the wheels are left out in a row, s.
+const SLIP_MAX_S: f64 = 1.0;
+
+/// Dead reckoning, as the robot has it: the heading from the gyro; the horizontal velocity
+/// from a Kalman filter that integrates the accelerometer (gravity removed with the attitude)
+/// and corrects it with the wheels' speed over the ground and a zero sideways speed, learning
+/// the accelerometer's bias where those hold (driving straight). In a turn, where skid
+/// steering slips the wheels, the accelerometer's centripetal reading carries the speed; on
+/// rough ground each wheel's speed is taken along the slope its centre climbs, so bumps do not
+/// lengthen the path. It drifts: wheels slip, the gyro and the accelerometer have biases.
+///
+/// The filter's state is `[forward speed, sideways speed, bias x, bias y]` in the heading's
+/// frame (level, x along the heading): `u' = a_x - b_x + r v`, `v' = a_y - b_y - r u` with `r`
+/// the yaw rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Odometry<T> {
     /// The pose estimate.
     pub pose: Pose2<T>,
     /// Distance driven, m.
     pub distance_m: T,
-    /// The last forward speed estimate, m/s.
+    /// The last forward speed estimate (over the ground, horizontal), m/s.
     pub speed_m_s: T,
+    /// The last sideways speed estimate (left positive), m/s.
+    pub lateral_speed_m_s: T,
+    /// The accelerometer's bias estimate along the heading and to its left, m/s^2.
+    pub accel_bias_m_s2: [T; 2],
+    /// Whether the last step left the wheels out (their speed differed from the filter's).
+    pub wheels_slipping: bool,
+    /// The filter's noise figures.
+    pub tuning: OdometryTuning<T>,
+    covariance: [[T; 4]; 4],
+    slip_mean_m_s: T,
+    slip_s: T,
 }
 
 impl<T: Real> Odometry<T> {
-    /// Dead reckoning from a known pose.
+    /// Dead reckoning from a known pose, standing still, with the default tuning.
     pub fn new(start: Pose2<T>) -> Self {
+        Self::with_tuning(start, OdometryTuning::default())
+    }
+
+    /// Dead reckoning from a known pose, standing still.
+    pub fn with_tuning(start: Pose2<T>, tuning: OdometryTuning<T>) -> Self {
+        let mut covariance = [[T::ZERO; 4]; 4];
+        // standing still, known to 0.1 m/s (the start's speed is zero)
+        let speed = T::from_f64(0.01);
+        let bias = tuning.initial_bias_m_s2 * tuning.initial_bias_m_s2;
+        covariance[0][0] = speed;
+        covariance[1][1] = speed;
+        covariance[2][2] = bias;
+        covariance[3][3] = bias;
         Self {
             pose: start,
             distance_m: T::ZERO,
             speed_m_s: T::ZERO,
+            lateral_speed_m_s: T::ZERO,
+            accel_bias_m_s2: [T::ZERO; 2],
+            wheels_slipping: false,
+            tuning,
+            covariance,
+            slip_mean_m_s: T::ZERO,
+            slip_s: T::ZERO,
         }
     }
 
@@ -741,41 +842,198 @@ impl<T: Real> Odometry<T> {
     /// (the legs' flexing, and the pitch rate times the centre's height), the mean over the
     /// four (the left and right differences of a turn cancel).
     pub fn forward_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
+        Self::wheel_speed(g, s, false)
+    }
+
+    /// As [`Odometry::forward_speed`], with each wheel's rolling speed `s` taken along the
+    /// slope its centre climbs: its horizontal part `sqrt(s^2 - w^2)`, where `w` is the
+    /// centre's vertical speed relative to the body (the legs' flexing and the body's rates,
+    /// levelled with the attitude; the body's own vertical speed is small beside it under an
+    /// attitude loop). Over terrain 2's waves (slopes up to 32 deg) the plain sum overstates the
+    /// distance by about 9 %.
+    pub fn ground_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
+        Self::wheel_speed(g, s, true)
+    }
+
+    fn wheel_speed(g: &VehicleGeometry<T>, s: &Sensors<T>, along_slope: bool) -> T {
         let links = g.links();
-        let w_y = s.imu.angular_velocity_rad_s.y;
+        let w = s.imu.angular_velocity_rad_s;
+        let (sr, cr) = s.imu.attitude.roll_rad.sin_cos();
+        let (sp, cp) = s.imu.attitude.pitch_rad.sin_cos();
         let mut sum = T::ZERO;
         for (leg, l) in LegId::ALL.iter().zip(s.legs.iter()) {
             // a rotation about the body's +y turns the hip frame's x toward its y (down): the
             // wheel's spin over the ground is the sum of the rates down the chain
-            let spin = l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + w_y;
+            let spin = l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + w.y;
             let q = JointAngles::new(l.hip_rad, l.knee_rad);
             let rel = links.wheel_velocity_in_hip(q, JointAngles::new(l.hip_rad_s, l.knee_rad_s));
             // the wheel centre's height below the body origin turns the pitch rate into speed:
             // pitching nose down (+y) swings a centre below the body (z < 0) backwards at
             // w_y z, which the wheel's spin sees and the body does not
             let centre = g.wheel_in_body(*leg, q);
-            sum += g.wheel_radius_m * spin - rel.x - w_y * centre.z;
+            let mut rolling = g.wheel_radius_m * spin;
+            if along_slope {
+                // the centre's velocity relative to the body origin, body frame (the hip
+                // frame's y is down), then its vertical part in the level frame
+                let c = Vec3::new(rel.x, T::ZERO, -rel.y) + w.cross(&centre);
+                let up = -sp * c.x + cp * sr * c.y + cp * cr * c.z;
+                let level = rolling * rolling - up * up;
+                let level = if level > T::ZERO {
+                    level.sqrt()
+                } else {
+                    T::ZERO
+                };
+                rolling = if rolling < T::ZERO { -level } else { level };
+            }
+            sum += rolling - rel.x - w.y * centre.z;
         }
         sum / T::from_f64(4.0)
     }
 
-    /// One step: advance the pose by the forward speed along the heading (midpoint rule).
+    /// One step: the velocity filter, then the pose advanced by the velocity along the heading
+    /// (midpoint rule). A reading with a value that is not finite, or `dt_s <= 0`, changes
+    /// nothing.
     pub fn update(&mut self, g: &VehicleGeometry<T>, s: &Sensors<T>) -> Pose2<T> {
-        let v = Self::forward_speed(g, s);
+        let inertial = self.tuning.inertial;
+        let v = Self::wheel_speed(g, s, inertial);
         let yaw_rate = world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
         let dt = s.dt_s;
-        if !(v.is_finite() && yaw_rate.is_finite() && dt.is_finite() && dt > T::ZERO) {
+        let accel_ok = !inertial || s.imu.linear_acceleration_m_s2.is_finite();
+        if !(v.is_finite() && yaw_rate.is_finite() && dt.is_finite() && dt > T::ZERO && accel_ok) {
             return self.pose;
         }
         let horizontal = v * s.imu.attitude.pitch_rad.cos();
+        let (forward, sideways) = if inertial {
+            self.filter(s, horizontal, yaw_rate, dt)
+        } else {
+            (horizontal, T::ZERO)
+        };
         let mid = self.pose.yaw_rad + yaw_rate * dt * T::HALF;
         let (sn, cs) = mid.sin_cos();
-        self.pose.x_m += horizontal * cs * dt;
-        self.pose.y_m += horizontal * sn * dt;
+        self.pose.x_m += (forward * cs - sideways * sn) * dt;
+        self.pose.y_m += (forward * sn + sideways * cs) * dt;
         self.pose.yaw_rad += yaw_rate * dt;
-        self.distance_m += horizontal.abs() * dt;
-        self.speed_m_s = v;
+        self.distance_m += Vec2::new(forward, sideways).norm() * dt;
+        self.speed_m_s = forward;
+        self.lateral_speed_m_s = sideways;
         self.pose
+    }
+
+    /// The Kalman filter's step: predict with the accelerometer, correct with the wheels'
+    /// horizontal speed and a zero sideways speed. Returns the forward and sideways speed.
+    fn filter(&mut self, s: &Sensors<T>, wheels_m_s: T, yaw_rate: T, dt: T) -> (T, T) {
+        let t = self.tuning;
+        // the specific force in the level frame (Ry(pitch) Rx(roll) f): gravity is all on z
+        let f = s.imu.linear_acceleration_m_s2;
+        let (sr, cr) = s.imu.attitude.roll_rad.sin_cos();
+        let (sp, cp) = s.imu.attitude.pitch_rad.sin_cos();
+        let ay = cr * f.y - sr * f.z;
+        let ax = cp * f.x + sp * (sr * f.y + cr * f.z);
+        let (u, v) = (self.speed_m_s, self.lateral_speed_m_s);
+        let [bx, by] = self.accel_bias_m_s2;
+        let mut x = [
+            u + (ax - bx + yaw_rate * v) * dt,
+            v + (ay - by - yaw_rate * u) * dt,
+            bx,
+            by,
+        ];
+        self.predict_covariance(yaw_rate, dt);
+        let lateral = (yaw_rate * u).abs();
+        // the errors are correlated over error_time_s: per reading their variance is
+        // sigma^2 tau / dt
+        let per_reading = t.error_time_s / dt;
+        let wheel_sigma = t.wheel_error_m_s + t.wheel_error_per_lateral_s * lateral;
+        let side_sigma = t.lateral_error_m_s + t.lateral_error_per_lateral_s * lateral;
+        let share = lateral / t.bias_learning_lateral_m_s2;
+        let learn = T::ONE / (T::ONE + share * share);
+        // the wheels, unless they have been disagreeing with the filter
+        let innovation = wheels_m_s - x[0];
+        let mean_rate = (dt / T::from_f64(SLIP_MEAN_S)).clamp_to(T::ZERO, T::ONE);
+        self.slip_mean_m_s += (innovation - self.slip_mean_m_s) * mean_rate;
+        self.wheels_slipping =
+            self.slip_mean_m_s.abs() > t.slip_gate_m_s && self.slip_s < T::from_f64(SLIP_MAX_S);
+        if self.wheels_slipping {
+            self.slip_s += dt;
+        } else {
+            self.slip_s = T::ZERO;
+            self.correct::<0>(
+                &mut x,
+                wheels_m_s,
+                wheel_sigma * wheel_sigma * per_reading,
+                learn,
+            );
+        }
+        self.correct::<1>(
+            &mut x,
+            T::ZERO,
+            side_sigma * side_sigma * per_reading,
+            learn,
+        );
+        self.accel_bias_m_s2 = [x[2], x[3]];
+        (x[0], x[1])
+    }
+
+    /// `P = F P F^T + Q` for `F = I + dt A`, `A` the state's rates' Jacobian.
+    fn predict_covariance(&mut self, yaw_rate: T, dt: T) {
+        let p = &self.covariance;
+        let (a, b) = (dt * yaw_rate, dt);
+        // F's rows: [1, a, -b, 0], [-a, 1, 0, -b], [0, 0, 1, 0], [0, 0, 0, 1]
+        let mut fp = [[T::ZERO; 4]; 4];
+        for j in 0..4 {
+            fp[0][j] = p[0][j] + a * p[1][j] - b * p[2][j];
+            fp[1][j] = -a * p[0][j] + p[1][j] - b * p[3][j];
+            fp[2][j] = p[2][j];
+            fp[3][j] = p[3][j];
+        }
+        let mut next = [[T::ZERO; 4]; 4];
+        for (row, out) in fp.iter().zip(next.iter_mut()) {
+            out[0] = row[0] + a * row[1] - b * row[2];
+            out[1] = -a * row[0] + row[1] - b * row[3];
+            out[2] = row[2];
+            out[3] = row[3];
+        }
+        let t = &self.tuning;
+        let q_accel = t.accel_noise * t.accel_noise * dt;
+        let q_bias = t.bias_walk * t.bias_walk * dt;
+        next[0][0] += q_accel;
+        next[1][1] += q_accel;
+        next[2][2] += q_bias;
+        next[3][3] += q_bias;
+        self.covariance = next;
+    }
+
+    /// A scalar measurement `z` of state `K` with variance `r`; the biases take `learn` of
+    /// their gain (Joseph form, which stays right for a gain that is not the optimal one).
+    fn correct<const K: usize>(&mut self, x: &mut [T; 4], z: T, r: T, learn: T) {
+        let p = self.covariance;
+        let s = p[K][K] + r;
+        if s.partial_cmp(&T::ZERO) != Some(core::cmp::Ordering::Greater) {
+            return;
+        }
+        let mut gain = [p[0][K] / s, p[1][K] / s, p[2][K] / s, p[3][K] / s];
+        gain[2] *= learn;
+        gain[3] *= learn;
+        let innovation = z - x[K];
+        for (xi, g) in x.iter_mut().zip(gain) {
+            *xi += g * innovation;
+        }
+        // (I - K H) P (I - K H)^T + K r K^T, H picking state K: with M = (I - K H) P,
+        // the product is M - M[., K] K^T + K K^T r (symmetric: taken from the upper triangle)
+        let mut m = p;
+        for (row, g) in m.iter_mut().zip(gain) {
+            for (e, pk) in row.iter_mut().zip(p[K]) {
+                *e -= g * pk;
+            }
+        }
+        let mut next = m;
+        for i in 0..4 {
+            for j in i..4 {
+                let e = m[i][j] - m[i][K] * gain[j] + gain[i] * gain[j] * r;
+                next[i][j] = e;
+                next[j][i] = e;
+            }
+        }
+        self.covariance = next;
     }
 }
 

@@ -10,10 +10,13 @@ use wlv_ctrl::guidance::{FollowLaw, Guidance, GuidanceParams, Path, Pose2, MAX_W
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum Localization {
-    /// Dead reckoning from the wheel encoders and the gyro (`wlv_ctrl::guidance::Odometry`),
-    /// as the robot has it.
+    /// Dead reckoning from the wheel encoders, the gyro and the accelerometer
+    /// (`wlv_ctrl::guidance::Odometry`), as the robot has it.
     #[default]
     Odometry,
+    /// Dead reckoning from the wheel encoders and the gyro only (wlv 0.1's: no accelerometer,
+    /// no sideways speed, the wheels' rolling taken as level).
+    WheelOdometry,
     /// The simulation's true pose (the robot would need motion capture or a GNSS/RTK fix).
     Truth,
 }

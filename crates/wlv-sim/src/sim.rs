@@ -11,7 +11,7 @@ use crate::{
 };
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
-use wlv_ctrl::guidance::{Guidance, GuidanceOutput, Odometry, Pose2};
+use wlv_ctrl::guidance::{Guidance, GuidanceOutput, Odometry, OdometryTuning, Pose2};
 use wlv_ctrl::{Command, Controller, Params, Sensors};
 use wlv_kin::{Attitude, LegId, Vec3};
 
@@ -429,11 +429,21 @@ impl Simulation {
             None => None,
         };
         let start = config.start_pose();
-        let odometry = Odometry::new(Pose2 {
-            x_m: start.x_m as f32,
-            y_m: start.y_m as f32,
-            yaw_rad: start.yaw_rad as f32,
-        });
+        let wheels_only = config
+            .course
+            .as_ref()
+            .is_some_and(|c| c.localization == Localization::WheelOdometry);
+        let odometry = Odometry::with_tuning(
+            Pose2 {
+                x_m: start.x_m as f32,
+                y_m: start.y_m as f32,
+                yaw_rad: start.yaw_rad as f32,
+            },
+            OdometryTuning {
+                inertial: !wheels_only,
+                ..OdometryTuning::default()
+            },
+        );
         let mut sim = Self {
             config,
             ground,
@@ -693,7 +703,7 @@ impl Simulation {
     fn guidance_pose(&self) -> Option<Pose2<f32>> {
         let course = self.config.course.as_ref()?;
         Some(match course.localization {
-            Localization::Odometry => self.odometry.pose,
+            Localization::Odometry | Localization::WheelOdometry => self.odometry.pose,
             Localization::Truth => {
                 let b = self.body()?;
                 let (yaw, _, _) = b.rotation().normalize().to_euler(EulerRot::ZYX);
