@@ -878,10 +878,11 @@ impl<T: Real> Odometry<T> {
                 let c = Vec3::new(rel.x, T::ZERO, -rel.y) + w.cross(&centre);
                 let up = -sp * c.x + cp * sr * c.y + cp * cr * c.z;
                 let level = rolling * rolling - up * up;
-                let level = if level > T::ZERO {
-                    level.sqrt()
-                } else {
+                // (a NaN stays one, for update to refuse)
+                let level = if level < T::ZERO {
                     T::ZERO
+                } else {
+                    level.sqrt()
                 };
                 rolling = if rolling < T::ZERO { -level } else { level };
             }
@@ -1187,45 +1188,210 @@ mod tests {
     }
 
     /// Dead reckoning along a circle: a forward speed and a yaw rate held give the arc, the
-    /// midpoint rule exact for it; the distance is the arc's length.
+    /// midpoint rule exact for it; the distance is the arc's length. With the wheels alone and
+    /// with the filter, given an accelerometer reading the arc's centripetal acceleration.
     #[test]
     fn odometry_integrates_an_arc() {
         let g = VehicleGeometry::<f64>::default();
         let (v, yaw_rate) = (0.8, 0.4);
         let mut s = rolling(&g, v, 0.0, JointAngles::new(0.0, 0.0));
         s.imu.angular_velocity_rad_s.z = yaw_rate;
+        s.imu.linear_acceleration_m_s2 = Vec3::new(0.0, yaw_rate * v, 9.81);
         let start = Pose2 {
             x_m: 1.0,
             y_m: -2.0,
             yaw_rad: 0.3,
         };
-        let mut odo = Odometry::new(start);
-        let n = 2000;
+        for inertial in [false, true] {
+            let tuning = OdometryTuning {
+                inertial,
+                ..OdometryTuning::default()
+            };
+            let mut odo = Odometry::with_tuning(start, tuning);
+            // at speed from the start (the filter starts standing still)
+            odo.speed_m_s = v;
+            let n = 2000;
+            for _ in 0..n {
+                odo.update(&g, &s);
+            }
+            let t = f64::from(n) * s.dt_s;
+            let radius = v / yaw_rate;
+            let yaw = start.yaw_rad + yaw_rate * t;
+            let want_x = start.x_m + radius * (yaw.sin() - start.yaw_rad.sin());
+            let want_y = start.y_m - radius * (yaw.cos() - start.yaw_rad.cos());
+            let p = odo.pose;
+            assert!((p.yaw_rad - yaw).abs() < 1e-9, "{inertial}: {p:?}");
+            assert!(
+                (p.x_m - want_x).abs() < 1e-6 && (p.y_m - want_y).abs() < 1e-6,
+                "{inertial}: {p:?}"
+            );
+            assert!((odo.distance_m - v * t).abs() < 1e-6 && (odo.speed_m_s - v).abs() < 1e-6);
+            assert!(odo.lateral_speed_m_s.abs() < 1e-9, "{odo:?}");
+            // a reading it cannot use leaves the pose where it was
+            let mut stopped = s;
+            stopped.dt_s = 0.0;
+            let before = odo.pose;
+            assert_eq!(odo.update(&g, &stopped), before);
+            if !inertial {
+                // nose down by 0.2 rad: the horizontal part of the speed
+                s.imu.attitude.pitch_rad = 0.2;
+                let before = odo.pose;
+                odo.update(&g, &s);
+                let step = (odo.pose.x_m - before.x_m).hypot(odo.pose.y_m - before.y_m);
+                assert!((step - v * 0.2f64.cos() * s.dt_s).abs() < 1e-9, "{step}");
+                s.imu.attitude.pitch_rad = 0.0;
+            }
+        }
+    }
+
+    /// Sensors of a level body driving forward at `v` while its wheel centres climb (or drop)
+    /// at `climb` m/s relative to it: the legs flex so that each centre keeps the body's pace
+    /// along x, and each wheel rolls its centre's whole path `hypot(v, climb)`.
+    fn climbing(g: &VehicleGeometry<f64>, v: f64, climb: f64) -> Sensors<f64> {
+        let mut s = Sensors::<f64> {
+            dt_s: 0.001,
+            ..Sensors::default()
+        };
+        s.imu.linear_acceleration_m_s2.z = 9.81;
+        let links = g.links();
+        for (l, leg) in s.legs.iter_mut().zip(LegId::ALL) {
+            let q = g.default_angles(leg);
+            // in the hip frame (x forward, y down): no x motion, up at `climb`
+            let rates = links.jacobian(q).try_inverse().unwrap() * Vec2::new(0.0, -climb);
+            let spin = v.hypot(climb) / g.wheel_radius_m;
+            *l = crate::LegSensors {
+                hip_rad: q.hip_rad,
+                hip_rad_s: rates.x,
+                knee_rad: q.knee_rad,
+                knee_rad_s: rates.y,
+                wheel_rad_s: spin - rates.x - rates.y,
+            };
+        }
+        s
+    }
+
+    /// Over a bump each wheel rolls a longer path than the body drives: the plain sum reads
+    /// `hypot(v, climb)`, the slope-aware one `v`, climbing or dropping.
+    #[test]
+    fn the_ground_speed_takes_each_wheel_along_its_slope() {
+        let g = VehicleGeometry::<f64>::default();
+        for (v, climb) in [(1.0, 0.0), (1.0, 0.5), (1.0, -0.6), (0.4, 0.2)] {
+            let s = climbing(&g, v, climb);
+            let plain = Odometry::forward_speed(&g, &s);
+            let along = Odometry::ground_speed(&g, &s);
+            assert!(
+                (plain - v.hypot(climb)).abs() < 1e-9,
+                "{v} {climb}: {plain}"
+            );
+            assert!((along - v).abs() < 1e-9, "{v} {climb}: {along}");
+        }
+        // rolling backwards over the same slope
+        let mut s = climbing(&g, 1.0, 0.5);
+        for l in &mut s.legs {
+            l.wheel_rad_s = -(1.0f64.hypot(0.5) / g.wheel_radius_m) - l.hip_rad_s - l.knee_rad_s;
+        }
+        assert!((Odometry::ground_speed(&g, &s) + 1.0).abs() < 1e-9);
+    }
+
+    /// Runs the filter for `seconds` on one reading, the body truly at `(u, 0)` with yaw rate
+    /// `r`; the accelerometer reads the true centripetal acceleration plus `bias`, the wheels
+    /// `wheels` m/s.
+    fn dead_reckon(
+        odo: &mut Odometry<f64>,
+        u: f64,
+        r: f64,
+        wheels: f64,
+        bias: [f64; 2],
+        seconds: f64,
+    ) {
+        let g = VehicleGeometry::<f64>::default();
+        let mut s = rolling(&g, wheels, 0.0, JointAngles::new(0.0, 0.0));
+        s.imu.angular_velocity_rad_s.z = r;
+        s.imu.linear_acceleration_m_s2 = Vec3::new(bias[0], r * u + bias[1], 9.81);
+        let n = (seconds / s.dt_s).round() as usize;
         for _ in 0..n {
             odo.update(&g, &s);
         }
-        let t = f64::from(n) * s.dt_s;
-        let radius = v / yaw_rate;
-        let yaw = start.yaw_rad + yaw_rate * t;
-        let want_x = start.x_m + radius * (yaw.sin() - start.yaw_rad.sin());
-        let want_y = start.y_m - radius * (yaw.cos() - start.yaw_rad.cos());
-        let p = odo.pose;
-        assert!((p.yaw_rad - yaw).abs() < 1e-9, "{p:?}");
-        assert!(
-            (p.x_m - want_x).abs() < 1e-6 && (p.y_m - want_y).abs() < 1e-6,
-            "{p:?}"
+    }
+
+    /// A skid-steered turn slips the wheels (here they read 20 % slow): the accelerometer's
+    /// centripetal reading, 0.5 m/s^2 at 1 m/s and 0.5 rad/s, gives the speed instead. The
+    /// wheels alone keep the error.
+    #[test]
+    fn in_a_turn_the_centripetal_acceleration_gives_the_speed() {
+        let mut odo = Odometry::new(at(0.0, 0.0, 0.0));
+        odo.speed_m_s = 1.0;
+        dead_reckon(&mut odo, 1.0, 0.5, 0.8, [0.0; 2], 10.0);
+        assert!((odo.speed_m_s - 1.0).abs() < 0.03, "{odo:?}");
+        assert!(odo.lateral_speed_m_s.abs() < 0.03, "{odo:?}");
+        let mut wheels = Odometry::with_tuning(
+            at(0.0, 0.0, 0.0),
+            OdometryTuning {
+                inertial: false,
+                ..OdometryTuning::default()
+            },
         );
-        assert!((odo.distance_m - v * t).abs() < 1e-6 && (odo.speed_m_s - v).abs() < 1e-6);
-        // nose down by 0.2 rad: the horizontal part of the speed
-        s.imu.attitude.pitch_rad = 0.2;
-        let before = odo.pose;
-        odo.update(&g, &s);
-        let step = (odo.pose.x_m - before.x_m).hypot(odo.pose.y_m - before.y_m);
-        assert!((step - v * 0.2f64.cos() * s.dt_s).abs() < 1e-9, "{step}");
-        // a reading it cannot use leaves the pose where it was
-        s.dt_s = 0.0;
-        let before = odo.pose;
-        assert_eq!(odo.update(&g, &s), before);
+        dead_reckon(&mut wheels, 1.0, 0.5, 0.8, [0.0; 2], 1.0);
+        assert!((wheels.speed_m_s - 0.8).abs() < 1e-9, "{wheels:?}");
+    }
+
+    /// Driving straight on true wheels, the filter learns the accelerometer's bias (within 10 %
+    /// in 30 s), and the pose keeps within 1 % of the 30 m driven (what it drifts while
+    /// learning); with the bias's learning off, the same bias carries the pose sideways.
+    #[test]
+    fn driving_straight_the_accelerometer_bias_is_learnt() {
+        let bias = [0.05, -0.05];
+        let mut odo = Odometry::new(at(0.0, 0.0, 0.0));
+        odo.speed_m_s = 1.0;
+        dead_reckon(&mut odo, 1.0, 0.0, 1.0, bias, 30.0);
+        let b = odo.accel_bias_m_s2;
+        assert!(
+            (b[0] - bias[0]).abs() < 0.005 && (b[1] - bias[1]).abs() < 0.005,
+            "{odo:?}"
+        );
+        assert!(
+            (odo.pose.x_m - 30.0).abs() < 0.2 && odo.pose.y_m.abs() < 0.1,
+            "{odo:?}"
+        );
+        let mut blind = Odometry::with_tuning(
+            at(0.0, 0.0, 0.0),
+            OdometryTuning {
+                initial_bias_m_s2: 0.0,
+                bias_walk: 0.0,
+                ..OdometryTuning::default()
+            },
+        );
+        blind.speed_m_s = 1.0;
+        dead_reckon(&mut blind, 1.0, 0.0, 1.0, bias, 30.0);
+        assert!(blind.pose.y_m < -0.3, "{blind:?}");
+    }
+
+    /// Wheels spinning on ice (reading 2 m/s while the body keeps 1 m/s) are left out: the
+    /// speed holds within 5 %, the flag is up while they spin and down once they grip again.
+    #[test]
+    fn spinning_wheels_are_left_out() {
+        let mut odo = Odometry::new(at(0.0, 0.0, 0.0));
+        odo.speed_m_s = 1.0;
+        dead_reckon(&mut odo, 1.0, 0.0, 1.0, [0.0; 2], 5.0);
+        assert!(!odo.wheels_slipping);
+        dead_reckon(&mut odo, 1.0, 0.0, 2.0, [0.0; 2], 0.5);
+        assert!(odo.wheels_slipping, "{odo:?}");
+        assert!((odo.speed_m_s - 1.0).abs() < 0.05, "{odo:?}");
+        dead_reckon(&mut odo, 1.0, 0.0, 1.0, [0.0; 2], 0.5);
+        assert!(!odo.wheels_slipping, "{odo:?}");
+        assert!((odo.speed_m_s - 1.0).abs() < 0.05, "{odo:?}");
+        // without the gate the spin pulls the speed up
+        let mut open = Odometry::with_tuning(
+            at(0.0, 0.0, 0.0),
+            OdometryTuning {
+                slip_gate_m_s: 1e9,
+                ..OdometryTuning::default()
+            },
+        );
+        open.speed_m_s = 1.0;
+        dead_reckon(&mut open, 1.0, 0.0, 1.0, [0.0; 2], 5.0);
+        dead_reckon(&mut open, 1.0, 0.0, 2.0, [0.0; 2], 0.5);
+        assert!(open.speed_m_s > 1.1, "{open:?}");
     }
 
     /// A unicycle's step as guidance asks: turn, then move along the new heading.
