@@ -172,9 +172,9 @@ fn skyhook_on_a_slope_needs_the_on_board_estimator() {
 /// The figure eight (two 3 m loops at 1.0 m/s) with `skyhook-robust` guided on the true pose:
 /// within 0.05 m of the course (RMS), the body within 0.5 deg, no motor held at its peak (at
 /// most two 10 ms samples: the wheels touch their peak in the fastest part of the turn, and
-/// rounding-level changes to the controller move that touch between 0 and 0.01 s). On
-/// odometry, as the bundled scenario drives it, the error is the dead reckoning's drift
-/// (docs/steering.md): only a gross bound here.
+/// rounding-level changes to the controller move that touch between 0 and 0.01 s). The same on
+/// odometry, as the bundled scenario drives it (wheels, gyro and accelerometer: the dead
+/// reckoning drifts 0.04 m over the 38 m, docs/steering.md).
 #[test]
 fn the_figure_eight_is_followed_within_five_centimetres_and_half_a_degree() {
     let truth = run_with(
@@ -191,12 +191,17 @@ fn the_figure_eight_is_followed_within_five_centimetres_and_half_a_degree() {
     assert!(m["time_at_peak_torque_s"].as_f64().unwrap() <= 0.02, "{m}");
     let odometry = run_with("course-figure-eight", &["skyhook-robust"], &[]);
     let m = &odometry[0]["metrics"];
+    assert_eq!(odometry[0]["outcome"], "completed");
     assert!(m["course_time_s"].is_number(), "course not finished: {m}");
-    assert!(m["path_rms_error_m"].as_f64().unwrap() <= 0.3, "{m}");
+    assert!(m["path_rms_error_m"].as_f64().unwrap() <= 0.05, "{m}");
+    assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 0.5, "{m}");
+    assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 0.5, "{m}");
+    assert!(m["time_at_peak_torque_s"].as_f64().unwrap() <= 0.02, "{m}");
 }
 
 /// The rough course (terrain 2 and 3, obstacles, a class D road, a cross slope, ice, 2 m
-/// turns): both variants finish it; `skyhook-robust` keeps the body within 1 deg.
+/// turns): both variants finish it; `skyhook-robust`, on its own dead reckoning, keeps within
+/// 0.10 m of the course (RMS) and the body within 1 deg.
 #[test]
 fn the_rough_course_is_finished_level_within_a_degree() {
     let runs = run_with("course-rough", &["skyhook-robust", "attitude-tuned"], &[]);
@@ -205,6 +210,7 @@ fn the_rough_course_is_finished_level_within_a_degree() {
         assert!(r["metrics"]["course_time_s"].is_number(), "{r}");
     }
     let m = &runs[0]["metrics"];
+    assert!(m["path_rms_error_m"].as_f64().unwrap() <= 0.10, "{m}");
     assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 1.0, "{m}");
     assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 1.0, "{m}");
 }
