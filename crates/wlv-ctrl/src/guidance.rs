@@ -749,7 +749,14 @@ pub struct OdometryTuning<T> {
     /// Wheels whose speed differs from the filter's by more than this (mean over 0.1 s) slip
     /// and are not used, for at most a second at a time, m/s. Default 0.2.
     pub slip_gate_m_s: T,
+    /// Standing still (the wheels' speed and the yaw rate both below `STANDSTILL`), the body's
+    /// speed is zero within this (correlated over `error_time_s`), m/s: a robot that stands a second or two before
+    /// it drives learns its accelerometer's bias there. Default 0.005.
+    pub standstill_error_m_s: T,
 }
+
+/// Below this wheel speed (m/s) and yaw rate (rad/s) the body stands still.
+const STANDSTILL: f64 = 0.005;
 
 impl<T: Real> Default for OdometryTuning<T> {
     fn default() -> Self {
@@ -766,6 +773,7 @@ impl<T: Real> Default for OdometryTuning<T> {
             error_time_s: f(1.0),
             bias_learning_lateral_m_s2: f(0.05),
             slip_gate_m_s: f(0.2),
+            standstill_error_m_s: f(0.005),
         }
     }
 }
@@ -947,6 +955,20 @@ impl<T: Real> Odometry<T> {
         let side_sigma = t.lateral_error_m_s + t.lateral_error_per_lateral_s * lateral;
         let share = lateral / t.bias_learning_lateral_m_s2;
         let learn = T::ONE / (T::ONE + share * share);
+        let still = T::from_f64(STANDSTILL);
+        if wheels_m_s.abs() < still && yaw_rate.abs() < still {
+            // standing: both speeds are zero, and what the accelerometer reads is its bias
+            // (correlated as the other errors are, so that a settling body's swings average
+            // out of the bias rather than into it)
+            let r = t.standstill_error_m_s * t.standstill_error_m_s * per_reading;
+            self.slip_mean_m_s = T::ZERO;
+            self.slip_s = T::ZERO;
+            self.wheels_slipping = false;
+            self.correct::<0>(&mut x, T::ZERO, r, T::ONE);
+            self.correct::<1>(&mut x, T::ZERO, r, T::ONE);
+            self.accel_bias_m_s2 = [x[2], x[3]];
+            return (x[0], x[1]);
+        }
         // the wheels, unless they have been disagreeing with the filter
         let innovation = wheels_m_s - x[0];
         let mean_rate = (dt / T::from_f64(SLIP_MEAN_S)).clamp_to(T::ZERO, T::ONE);
@@ -1364,6 +1386,33 @@ mod tests {
         blind.speed_m_s = 1.0;
         dead_reckon(&mut blind, 1.0, 0.0, 1.0, bias, 30.0);
         assert!(blind.pose.y_m < -0.3, "{blind:?}");
+    }
+
+    /// Standing still, the accelerometer reads its bias alone: learnt within 10 % in 3 s, and
+    /// the pose stays put; with the standstill's measurement off, the bias is not learnt.
+    #[test]
+    fn standing_still_the_bias_is_learnt() {
+        let bias = [0.05, -0.05];
+        let mut odo = Odometry::new(at(1.0, 2.0, 0.0));
+        dead_reckon(&mut odo, 0.0, 0.0, 0.0, bias, 3.0);
+        let b = odo.accel_bias_m_s2;
+        assert!(
+            (b[0] - bias[0]).abs() < 0.005 && (b[1] - bias[1]).abs() < 0.005,
+            "{odo:?}"
+        );
+        assert!(
+            (odo.pose.x_m - 1.0).hypot(odo.pose.y_m - 2.0) < 0.01,
+            "{odo:?}"
+        );
+        let mut blind = Odometry::with_tuning(
+            at(1.0, 2.0, 0.0),
+            OdometryTuning {
+                standstill_error_m_s: 1e3,
+                ..OdometryTuning::default()
+            },
+        );
+        dead_reckon(&mut blind, 0.0, 0.0, 0.0, bias, 3.0);
+        assert!(blind.accel_bias_m_s2[0].abs() < 0.01, "{blind:?}");
     }
 
     /// Wheels spinning on ice (reading 2 m/s while the body keeps 1 m/s) are left out: the

@@ -59,6 +59,9 @@ pub struct Course {
     pub stanley_heading_time_s: f64,
     /// Stanley's reference point ahead of the body's centre, m. Default 0.3.
     pub stanley_offset_m: f64,
+    /// The vehicle stands this long before guidance drives it, s (0 to 600). Default 0. A
+    /// robot with an uncalibrated accelerometer learns its bias standing (docs/steering.md).
+    pub start_s: f64,
 }
 
 impl Default for Course {
@@ -81,6 +84,7 @@ impl Default for Course {
             stanley_softening_m_s: g.stanley_softening_m_s,
             stanley_heading_time_s: g.stanley_heading_time_s,
             stanley_offset_m: g.stanley_offset_m,
+            start_s: 0.0,
         }
     }
 }
@@ -205,6 +209,13 @@ impl Course {
                 "course.circle_radius_m",
                 r,
                 "0 when waypoints_m is given (one or the other: set waypoints_m = [] for a circle)",
+            ));
+        }
+        if !(0.0..=600.0).contains(&self.start_s) {
+            return Err(SimError::invalid(
+                "course.start_s",
+                self.start_s,
+                "0..600 s",
             ));
         }
         for (i, w) in self.waypoints_m.iter().enumerate() {

@@ -688,6 +688,14 @@ impl Simulation {
             .odometry
             .update(&self.config.controller.geometry, &self.sensors);
         let pose = self.guidance_pose().unwrap_or(estimate);
+        if self
+            .config
+            .course
+            .as_ref()
+            .is_some_and(|c| self.time_s < c.start_s)
+        {
+            return;
+        }
         let dt = self.config.control_dt_s as f32;
         let Some(out) = self.guidance.as_mut().map(|g| g.step(&pose, dt)) else {
             return;

@@ -231,3 +231,44 @@ fn a_circle_course_is_a_circle_through_the_origin() {
         assert!(e.contains("course.circle_radius_m"), "{e}");
     }
 }
+
+/// `course.start_s`: the vehicle stands until then (guidance asks nothing), and its dead
+/// reckoning learns the accelerometer's bias standing (the filter's bias is in the heading's
+/// level frame, the body's at yaw 0); out of range is an error naming the field.
+#[test]
+fn a_course_waits_for_its_start_and_the_standing_robot_learns_its_bias() {
+    let mut c = skyhook_robust();
+    c.duration_s = 5.0;
+    c.sensors.accel_bias_m_s2 = [0.05, -0.05, 0.0];
+    c.course = Some(Course {
+        waypoints_m: vec![[0.0, 0.0], [5.0, 0.0]],
+        start_s: 3.0,
+        ..Course::default()
+    });
+    let mut sim = Simulation::new(c.clone()).unwrap();
+    while sim.time_s() < 2.99 {
+        assert!(sim.step());
+    }
+    let s = sim.sample();
+    assert!(s.guidance.is_none(), "guidance ran before its start");
+    assert!(s.position_m.x.abs() < 0.01, "{:?}", s.position_m);
+    let b = sim.odometry().accel_bias_m_s2;
+    assert!(
+        (b[0] - 0.05).abs() < 0.01 && (b[1] + 0.05).abs() < 0.01,
+        "bias learnt {b:?}"
+    );
+    while sim.time_s() < 5.0 {
+        assert!(sim.step());
+    }
+    assert!(
+        sim.sample().position_m.x > 0.2,
+        "{:?}",
+        sim.sample().position_m
+    );
+    for bad in [-1.0, 601.0, f64::NAN] {
+        let mut c = c.clone();
+        c.course.as_mut().unwrap().start_s = bad;
+        let e = Simulation::new(c).err().expect("accepted").to_string();
+        assert!(e.contains("course.start_s"), "{e}");
+    }
+}
