@@ -6,7 +6,7 @@
 
 use crate::steering::world_yaw_rate;
 use crate::Sensors;
-use wlv_kin::{JointAngles, LegId, Real, Vec2, Vec3, VectorExt, VehicleGeometry};
+use wlv_kin::{JointAngles, LegId, Mat3, Real, Vec2, Vec3, VectorExt, VehicleGeometry};
 
 /// The most waypoints a [`Path`] holds.
 pub const MAX_WAYPOINTS: usize = 64;
@@ -866,8 +866,11 @@ impl<T: Real> Odometry<T> {
     fn wheel_speed(g: &VehicleGeometry<T>, s: &Sensors<T>, along_slope: bool) -> T {
         let links = g.links();
         let w = s.imu.angular_velocity_rad_s;
-        let (sr, cr) = s.imu.attitude.roll_rad.sin_cos();
-        let (sp, cp) = s.imu.attitude.pitch_rad.sin_cos();
+        let world_from_body = if along_slope {
+            s.imu.attitude.world_from_body()
+        } else {
+            Mat3::identity()
+        };
         let mut sum = T::ZERO;
         for (leg, l) in LegId::ALL.iter().zip(s.legs.iter()) {
             // a rotation about the body's +y turns the hip frame's x toward its y (down): the
@@ -884,7 +887,7 @@ impl<T: Real> Odometry<T> {
                 // the centre's velocity relative to the body origin, body frame (the hip
                 // frame's y is down), then its vertical part in the level frame
                 let c = Vec3::new(rel.x, T::ZERO, -rel.y) + w.cross(&centre);
-                let up = -sp * c.x + cp * sr * c.y + cp * cr * c.z;
+                let up = (world_from_body * c).z;
                 let level = rolling * rolling - up * up;
                 // (a NaN stays one, for update to refuse)
                 let level = if level < T::ZERO {
@@ -1307,6 +1310,51 @@ mod tests {
             );
             assert!((along - v).abs() < 1e-9, "{v} {climb}: {along}");
         }
+        // pitching as well (the centres' velocity then has the body's rate in it): each wheel
+        // rolls its centre's whole path, the body's speed is the same
+        for (w_y, attitude) in [
+            (0.3, wlv_kin::Attitude::new(0.0, 0.0, 0.0)),
+            (-0.4, wlv_kin::Attitude::new(0.0, 0.0, 1.0)),
+        ] {
+            let mut s = climbing(&g, 1.0, 0.5);
+            s.imu.attitude = attitude;
+            s.imu.angular_velocity_rad_s.y = w_y;
+            let w = s.imu.angular_velocity_rad_s;
+            for (l, leg) in s.legs.iter_mut().zip(LegId::ALL) {
+                let q = JointAngles::new(l.hip_rad, l.knee_rad);
+                let rel = g
+                    .links()
+                    .wheel_velocity_in_hip(q, JointAngles::new(l.hip_rad_s, l.knee_rad_s));
+                let c = Vec3::new(rel.x, 0.0, -rel.y) + w.cross(&g.wheel_in_body(leg, q));
+                let spin = (1.0 + c.x).hypot(c.z) / g.wheel_radius_m;
+                l.wheel_rad_s = spin - l.hip_rad_s - l.knee_rad_s - w_y;
+            }
+            let along = Odometry::ground_speed(&g, &s);
+            assert!((along - 1.0).abs() < 1e-9, "{w_y}: {along}");
+        }
+        // a tilted body: the centres' vertical speed is the world's, not the body's z
+        let mut s = climbing(&g, 1.0, 0.0);
+        s.imu.attitude = wlv_kin::Attitude::new(0.2, -0.3, 0.0);
+        for (l, leg) in s.legs.iter_mut().zip(LegId::ALL) {
+            let q = JointAngles::new(l.hip_rad, l.knee_rad);
+            // the centre moves along the body's z at 0.5 m/s (the legs shorten)
+            let rates = g.links().jacobian(q).try_inverse().unwrap() * Vec2::new(0.0, -0.5);
+            let up = (s.imu.attitude.world_from_body() * Vec3::new(0.0, 0.0, 0.5)).z;
+            let spin = 1.2f64.hypot(up) / g.wheel_radius_m;
+            l.hip_rad_s = rates.x;
+            l.knee_rad_s = rates.y;
+            l.wheel_rad_s = spin - rates.x - rates.y;
+            let _ = leg;
+        }
+        let along = Odometry::ground_speed(&g, &s);
+        assert!((along - 1.2).abs() < 1e-9, "tilted: {along}");
+        // a wheel whose centre climbs faster than it rolls (lifted, the leg folding): no speed,
+        // and not a NaN
+        let mut s = climbing(&g, 0.0, 0.5);
+        for l in &mut s.legs {
+            l.wheel_rad_s = -l.hip_rad_s - l.knee_rad_s;
+        }
+        assert_eq!(Odometry::ground_speed(&g, &s), 0.0);
         // rolling backwards over the same slope
         let mut s = climbing(&g, 1.0, 0.5);
         for l in &mut s.legs {
@@ -1809,7 +1857,17 @@ mod tests {
         nan_gyro.imu.angular_velocity_rad_s.z = f64::INFINITY;
         let mut nan_dt = good;
         nan_dt.dt_s = f64::NAN;
-        for (name, s) in [("wheel", nan_wheel), ("gyro", nan_gyro), ("dt", nan_dt)] {
+        let mut zero_dt = good;
+        zero_dt.dt_s = 0.0;
+        let mut nan_accel = good;
+        nan_accel.imu.linear_acceleration_m_s2.y = f64::NAN;
+        for (name, s) in [
+            ("wheel", nan_wheel),
+            ("gyro", nan_gyro),
+            ("dt", nan_dt),
+            ("zero dt", zero_dt),
+            ("accelerometer", nan_accel),
+        ] {
             assert_eq!(odo.update(&g, &s), before.pose, "{name}");
             assert_eq!(odo, before, "{name}");
         }
