@@ -272,3 +272,37 @@ fn a_course_waits_for_its_start_and_the_standing_robot_learns_its_bias() {
         assert!(e.contains("course.start_s"), "{e}");
     }
 }
+
+/// The step target: at 0.5 m/s on flat ground, yaw-rate steps 0 -> 30 -> -30 -> 0 deg/s
+/// (and mirrored), each held 3 s: from 0.5 s after each step on, the rate (over 0.1 s, from the
+/// heading) stays within 10 % of 30 deg/s of the step's value. It failed (49 deg/s at 0.45 s)
+/// before the yaw loop's PI acted on a reference model of the set rate.
+#[test]
+fn yaw_rate_steps_settle_within_ten_percent_in_half_a_second() {
+    for sign in [1.0, -1.0] {
+        let mut c = skyhook_robust();
+        c.duration_s = 12.0;
+        c.setpoint.speed_m_s = Signal(vec![[0.0, 0.0], [1.0, 0.5]]);
+        let steps = [(3.0, 30.0 * sign), (6.0, -30.0 * sign), (9.0, 0.0)];
+        let mut rate = vec![[0.0, 0.0]];
+        let mut before = 0.0;
+        for (t, to) in steps {
+            rate.push([t, before]);
+            rate.push([t + 0.001, to]);
+            before = to;
+        }
+        c.setpoint.yaw_rate_deg_s = Signal(rate);
+        let mut r = VecRecorder::default();
+        assert_eq!(run(c, &mut r).unwrap().outcome, Outcome::Completed);
+        for (t, want) in steps {
+            for k in 0..50 {
+                let at = t + 0.5 + 0.05 * f64::from(k);
+                let got = mean_yaw_rate(&r, at - 0.05, at + 0.05);
+                assert!(
+                    (got - want).abs() <= 3.0,
+                    "stepped to {want} deg/s at {t} s: {got:.1} at {at:.2} s"
+                );
+            }
+        }
+    }
+}
