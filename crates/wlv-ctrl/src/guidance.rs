@@ -747,7 +747,8 @@ pub struct OdometryTuning<T> {
     /// learnt driving straight, where the wheels and the zero sideways speed hold. Default 0.05.
     pub bias_learning_lateral_m_s2: T,
     /// Wheels whose speed differs from the filter's by more than this (mean over 0.1 s) slip
-    /// and are not used, for at most a second at a time, m/s. Default 0.2.
+    /// and are not used, for a second at most: then they are taken back until the mean has
+    /// built up again, m/s. Default 0.2.
     pub slip_gate_m_s: T,
     /// Standing still (the wheels' speed and the yaw rate both below `STANDSTILL`), the body's
     /// speed is zero within this (correlated over `error_time_s`), m/s: a robot that stands a second or two before
@@ -775,6 +776,18 @@ impl<T: Real> Default for OdometryTuning<T> {
             slip_gate_m_s: f(0.2),
             standstill_error_m_s: f(0.005),
         }
+    }
+}
+
+impl<T: Real> OdometryTuning<T> {
+    /// At yaw rate `r` and forward speed `u`: the wheels' and the sideways speed's errors, m/s,
+    /// and the share of its gain the bias takes, all from the lateral acceleration `|r u|`.
+    pub fn in_a_turn(&self, r: T, u: T) -> (T, T, T) {
+        let lateral = (r * u).abs();
+        let wheel = self.wheel_error_m_s + self.wheel_error_per_lateral_s * lateral;
+        let side = self.lateral_error_m_s + self.lateral_error_per_lateral_s * lateral;
+        let share = lateral / self.bias_learning_lateral_m_s2;
+        (wheel, side, T::ONE / (T::ONE + share * share))
     }
 }
 
@@ -950,14 +963,10 @@ impl<T: Real> Odometry<T> {
             by,
         ];
         self.predict_covariance(yaw_rate, dt);
-        let lateral = (yaw_rate * u).abs();
+        let (wheel_sigma, side_sigma, learn) = t.in_a_turn(yaw_rate, u);
         // the errors are correlated over error_time_s: per reading their variance is
         // sigma^2 tau / dt
         let per_reading = t.error_time_s / dt;
-        let wheel_sigma = t.wheel_error_m_s + t.wheel_error_per_lateral_s * lateral;
-        let side_sigma = t.lateral_error_m_s + t.lateral_error_per_lateral_s * lateral;
-        let share = lateral / t.bias_learning_lateral_m_s2;
-        let learn = T::ONE / (T::ONE + share * share);
         let still = T::from_f64(STANDSTILL);
         if wheels_m_s.abs() < still && yaw_rate.abs() < still {
             // standing: both speeds are zero, and what the accelerometer reads is its bias
@@ -976,8 +985,13 @@ impl<T: Real> Odometry<T> {
         let innovation = wheels_m_s - x[0];
         let mean_rate = (dt / T::from_f64(SLIP_MEAN_S)).clamp_to(T::ZERO, T::ONE);
         self.slip_mean_m_s += (innovation - self.slip_mean_m_s) * mean_rate;
-        self.wheels_slipping =
-            self.slip_mean_m_s.abs() > t.slip_gate_m_s && self.slip_s < T::from_f64(SLIP_MAX_S);
+        self.wheels_slipping = self.slip_mean_m_s.abs() > t.slip_gate_m_s;
+        if self.wheels_slipping && self.slip_s >= T::from_f64(SLIP_MAX_S) {
+            // a second out: take them back, until the disagreement builds up again (if it is
+            // the filter that is wrong, the wheels pull it back meanwhile)
+            self.slip_mean_m_s = T::ZERO;
+            self.wheels_slipping = false;
+        }
         if self.wheels_slipping {
             self.slip_s += dt;
         } else {
@@ -1463,6 +1477,67 @@ mod tests {
         assert!(blind.accel_bias_m_s2[0].abs() < 0.01, "{blind:?}");
     }
 
+    /// The noise model: straight, the figures as given and the whole bias gain; in a turn at
+    /// 0.8 m/s and 0.5 rad/s (0.4 m/s^2) the errors grow by `per_lateral * 0.4` and the bias
+    /// takes `1 / (1 + (0.4 / 0.05)^2)` of its gain.
+    #[test]
+    fn the_noise_grows_with_the_lateral_acceleration() {
+        let t = OdometryTuning::<f64>::default();
+        assert_eq!(t.in_a_turn(0.0, 1.0), (0.05, 0.02, 1.0));
+        let (wheel, side, learn) = t.in_a_turn(-0.5, 0.8);
+        assert!((wheel - (0.05 + 2.0 * 0.4)).abs() < 1e-12, "{wheel}");
+        assert!((side - (0.02 + 0.2 * 0.4)).abs() < 1e-12, "{side}");
+        assert!((learn - 1.0 / 65.0).abs() < 1e-12, "{learn}");
+    }
+
+    /// A tilted body (a cross slope and a grade) driving straight: the accelerometer reads
+    /// gravity in the body's frame, and the filter, levelling it with the attitude, sees no
+    /// horizontal acceleration: no bias learnt, the speed held.
+    #[test]
+    fn gravity_is_levelled_out_of_the_accelerometer() {
+        let g = VehicleGeometry::<f64>::default();
+        let attitude = wlv_kin::Attitude::new(0.2, -0.15, 0.4);
+        let mut s = rolling(&g, 1.0 / 0.15f64.cos(), 0.0, JointAngles::new(0.0, 0.0));
+        s.imu.attitude = attitude;
+        s.imu.linear_acceleration_m_s2 =
+            attitude.world_from_body().transpose() * Vec3::new(0.0, 0.0, 9.81);
+        let mut odo = Odometry::new(at(0.0, 0.0, 0.4));
+        odo.speed_m_s = 1.0;
+        for _ in 0..5000 {
+            odo.update(&g, &s);
+        }
+        let b = odo.accel_bias_m_s2;
+        assert!(b[0].abs() < 1e-6 && b[1].abs() < 1e-6, "{odo:?}");
+        assert!((odo.speed_m_s - 1.0).abs() < 1e-6, "{odo:?}");
+        assert!(odo.lateral_speed_m_s.abs() < 1e-6, "{odo:?}");
+    }
+
+    /// A sideways push (2 m/s^2 to the left for 0.1 s) while driving at heading 0.3 rad: the
+    /// pose moves to the heading's left, not along it.
+    #[test]
+    fn a_sideways_speed_moves_the_pose_to_the_heading_s_side() {
+        let heading = 0.3f64;
+        let mut pushed = Odometry::new(at(0.0, 0.0, heading));
+        let mut calm = pushed;
+        pushed.speed_m_s = 1.0;
+        calm.speed_m_s = 1.0;
+        dead_reckon(&mut pushed, 1.0, 0.0, 1.0, [0.0, 2.0], 0.1);
+        dead_reckon(&mut calm, 1.0, 0.0, 1.0, [0.0, 0.0], 0.1);
+        dead_reckon(&mut pushed, 1.0, 0.0, 1.0, [0.0; 2], 1.0);
+        dead_reckon(&mut calm, 1.0, 0.0, 1.0, [0.0; 2], 1.0);
+        let (dx, dy) = (
+            pushed.pose.x_m - calm.pose.x_m,
+            pushed.pose.y_m - calm.pose.y_m,
+        );
+        let side = -heading.sin() * dx + heading.cos() * dy;
+        let along = heading.cos() * dx + heading.sin() * dy;
+        assert!(side > 0.01, "{dx} {dy}");
+        assert!(
+            along.abs() < 1e-3 * side,
+            "{along} along, {side} to the side"
+        );
+    }
+
     /// Wheels spinning on ice (reading 2 m/s while the body keeps 1 m/s) are left out: the
     /// speed holds within 5 %, the flag is up while they spin and down once they grip again.
     #[test]
@@ -1471,12 +1546,34 @@ mod tests {
         odo.speed_m_s = 1.0;
         dead_reckon(&mut odo, 1.0, 0.0, 1.0, [0.0; 2], 5.0);
         assert!(!odo.wheels_slipping);
-        dead_reckon(&mut odo, 1.0, 0.0, 2.0, [0.0; 2], 0.5);
+        // the disagreement is the innovation's mean over 0.1 s: 1 - 1/e of the 1 m/s after it
+        dead_reckon(&mut odo, 1.0, 0.0, 2.0, [0.0; 2], 0.1);
+        assert!(
+            odo.slip_mean_m_s > 0.55 && odo.slip_mean_m_s < 0.7,
+            "{odo:?}"
+        );
+        dead_reckon(&mut odo, 1.0, 0.0, 2.0, [0.0; 2], 0.4);
         assert!(odo.wheels_slipping, "{odo:?}");
         assert!((odo.speed_m_s - 1.0).abs() < 0.05, "{odo:?}");
         dead_reckon(&mut odo, 1.0, 0.0, 1.0, [0.0; 2], 0.5);
         assert!(!odo.wheels_slipping, "{odo:?}");
         assert!((odo.speed_m_s - 1.0).abs() < 0.05, "{odo:?}");
+        // spinning on, the wheels are taken back after each second left out, until their
+        // disagreement has built up again
+        let g = VehicleGeometry::<f64>::default();
+        let mut spin = rolling(&g, 2.0, 0.0, JointAngles::new(0.0, 0.0));
+        spin.imu.linear_acceleration_m_s2.z = 9.81;
+        let mut taken = [0usize; 3];
+        for k in 0..3000 {
+            odo.update(&g, &spin);
+            if !odo.wheels_slipping {
+                if let Some(n) = taken.get_mut(k / 1000) {
+                    *n += 1;
+                }
+            }
+        }
+        // the first 0.1 s before the gate closes, then a few readings each second
+        assert!(taken.iter().all(|&n| (1..=40).contains(&n)), "{taken:?}");
         // without the gate the spin pulls the speed up
         let mut open = Odometry::with_tuning(
             at(0.0, 0.0, 0.0),
