@@ -174,7 +174,7 @@ fn skyhook_on_a_slope_needs_the_on_board_estimator() {
 /// most two 10 ms samples: the wheels touch their peak in the fastest part of the turn, and
 /// rounding-level changes to the controller move that touch between 0 and 0.01 s). The same on
 /// odometry, as the bundled scenario drives it (wheels, gyro and accelerometer: the dead
-/// reckoning drifts 0.043 m over the 38 m, docs/steering.md).
+/// reckoning drifts 0.05 m over the 38 m, docs/steering.md).
 #[test]
 fn the_figure_eight_is_followed_within_five_centimetres_and_half_a_degree() {
     let truth = run_with(

@@ -67,9 +67,6 @@ pub struct ControllerState<T: Real> {
     pub wheel_speed_target_rad_s: T,
     /// The steering's yaw-rate integral, m/s of wheel speed difference.
     pub yaw_integral_m_s: T,
-    /// The yaw-rate loop's reference: the set rate filtered (`steering::YAW_REFERENCE_TIME_S`),
-    /// rad/s.
-    pub yaw_reference_rad_s: T,
     /// The wheels' inset in a turn, m (`SteeringGains::turn_inset_m`).
     pub turn_inset_m: T,
     /// Skyhook integrators of each hip's tilt error, N (up on the hip).
@@ -474,7 +471,6 @@ impl<T: Real> Step<'_, T> {
         if !sp.yaw_control {
             // the thesis's drive: one target, and nothing of the steering's to pay for
             st.yaw_integral_m_s = T::ZERO;
-            st.yaw_reference_rad_s = T::ZERO;
             return [base; 4];
         }
         let yaw_rate = steering::world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
@@ -488,7 +484,6 @@ impl<T: Real> Step<'_, T> {
         };
         let d = p.steering.differential(
             &mut st.yaw_integral_m_s,
-            &mut st.yaw_reference_rad_s,
             sp,
             yaw_rate,
             g.hip_y_m + g.wheel_outboard_m,

@@ -148,9 +148,10 @@ pub struct SkyhookGains<T> {
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct SteeringGains<T> {
-    /// Proportional gain, m/s of difference per rad/s of yaw-rate error. Default 0.5.
+    /// Proportional gain, m/s of difference per rad/s of yaw-rate error. Default 1.5.
     pub kp_m_s_per_rad_s: T,
-    /// Integral gain, m/s per rad. Default 60.
+    /// Integral gain, m/s per rad (at full wheelbase: see `SteeringGains::differential`).
+    /// Default 50.
     pub ki_m_s_per_rad: T,
     /// The feed-forward difference per yaw rate, in half tracks: 1 is the rolling
     /// difference of wheels that do not slip; turning on the spot the wheels must slip, and the
@@ -174,8 +175,8 @@ impl<T: Real> Default for SteeringGains<T> {
     fn default() -> Self {
         let f = T::from_f64;
         Self {
-            kp_m_s_per_rad_s: f(0.5),
-            ki_m_s_per_rad: f(60.0),
+            kp_m_s_per_rad_s: f(1.5),
+            ki_m_s_per_rad: f(50.0),
             feedforward: f(3.6),
             max_differential_m_s: f(1.5),
             turn_inset_m: f(0.15),

@@ -20,31 +20,28 @@ pub fn world_yaw_rate<T: Real>(attitude: &Attitude<T>, body_rate_rad_s: &Vec3<T>
     (s * body_rate_rad_s.y + c * body_rate_rad_s.z) / cp
 }
 
-/// The yaw-rate loop's reference model, s: the PI corrects the error against the set rate
-/// filtered to first order over this time, while the feed-forward takes the set rate itself.
-/// A step of the set rate then asks the PI for no more than the plant can follow, and its
-/// integral does not wind up while the turn gets going (a step of 30 deg/s at 0.5 m/s overshot
-/// to 49 deg/s without it; docs/steering.md).
-pub const YAW_REFERENCE_TIME_S: f64 = 0.15;
-
 impl<T: Real> SteeringGains<T> {
     /// The ground-speed difference each side's wheels get, m/s: the right side `+d`, the left
     /// `-d` (turning left is positive yaw). `half_track_m` is the wheels' distance from the
-    /// centre plane. `*reference_rad_s` follows the set rate ([`YAW_REFERENCE_TIME_S`]); the PI
-    /// acts on it less the measured rate. The integral is frozen while `saturated` (a wheel
-    /// motor at its torque-speed line: more difference would not turn faster) and held within
-    /// `max_differential_m_s`; without `yaw_control` the difference, the integral and the
-    /// reference are zero.
+    /// centre plane. `d = feed-forward + kp e + g I`, `e` the set yaw rate less the measured.
     ///
     /// `wheelbase_share` is the wheels' half wheelbase now over the hips' (below 1 while the
     /// legs pull the wheels in): the slip part of the feed-forward, `a^2 / b^2`, scales with
-    /// its square.
+    /// its square, and so does the integral's output: `g` is the feed-forward's factor
+    /// `1 + (feedforward - 1) share^2` over its value at full wheelbase. The integral `I` holds
+    /// the slip the feed-forward does not model, in full-wheelbase terms, so that when the
+    /// inset shortens the wheelbase (and the skid's resistance falls) what it learnt falls with
+    /// it instead of overshooting the turn.
+    ///
+    /// The integral is frozen while `saturated` (a wheel motor at its torque-speed line: more
+    /// difference would not turn faster) and while the difference is at its
+    /// `max_differential_m_s` clamp and the error pushes it further; it is held within the
+    /// clamp. Without `yaw_control` the difference and the integral are zero.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn differential(
         &self,
         integral_m_s: &mut T,
-        reference_rad_s: &mut T,
         sp: &Setpoint<T>,
         yaw_rate_rad_s: T,
         half_track_m: T,
@@ -54,20 +51,26 @@ impl<T: Real> SteeringGains<T> {
     ) -> T {
         if !sp.yaw_control {
             *integral_m_s = T::ZERO;
-            *reference_rad_s = T::ZERO;
             return T::ZERO;
         }
-        let follow = (dt / T::from_f64(YAW_REFERENCE_TIME_S)).clamp_to(T::ZERO, T::ONE);
-        *reference_rad_s += (sp.yaw_rate_rad_s - *reference_rad_s) * follow;
         let limit = self.max_differential_m_s;
-        let error = *reference_rad_s - yaw_rate_rad_s;
-        if !saturated {
-            *integral_m_s =
-                (*integral_m_s + self.ki_m_s_per_rad * error * dt).clamp_to(-limit, limit);
-        }
+        let error = sp.yaw_rate_rad_s - yaw_rate_rad_s;
         let slip = (self.feedforward - T::ONE) * wheelbase_share * wheelbase_share;
         let feedforward = (T::ONE + slip) * half_track_m * sp.yaw_rate_rad_s;
-        (feedforward + self.kp_m_s_per_rad_s * error + *integral_m_s).clamp_to(-limit, limit)
+        // the factor over its value at full wheelbase (`feedforward` itself)
+        let scale = if self.feedforward > T::ZERO {
+            (T::ONE + slip) / self.feedforward
+        } else {
+            T::ONE
+        };
+        let proportional = feedforward + self.kp_m_s_per_rad_s * error;
+        let out = proportional + *integral_m_s * scale;
+        let deeper = (out >= limit && error > T::ZERO) || (out <= -limit && error < T::ZERO);
+        if !saturated && !deeper && scale > T::ZERO {
+            *integral_m_s =
+                (*integral_m_s + self.ki_m_s_per_rad * error * dt / scale).clamp_to(-limit, limit);
+        }
+        (proportional + *integral_m_s * scale).clamp_to(-limit, limit)
     }
 
     /// The wheels' inset towards the body's middle, m, moved from `*inset_m` towards
@@ -126,53 +129,53 @@ mod tests {
     #[test]
     fn feed_forward_plus_pi_and_the_integral_frozen_when_saturated() {
         let g = gains();
-        // the reference already at the set rate
-        let (mut i, mut r) = (0.0, 1.0);
+        let mut i = 0.0;
         // asked 1 rad/s, turning at 0.6: 1.5 * 0.2 * 1 + 0.5 * 0.4 + 2 * 0.4 * 0.01
-        let d = g.differential(&mut i, &mut r, &turning(1.0), 0.6, 0.2, 1.0, false, 0.01);
+        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, 1.0, false, 0.01);
         assert!((i - 0.008).abs() < 1e-12);
         assert!((d - (0.3 + 0.2 + 0.008)).abs() < 1e-12);
-        let d = g.differential(&mut i, &mut r, &turning(1.0), 0.6, 0.2, 1.0, true, 0.01);
+        let d = g.differential(&mut i, &turning(1.0), 0.6, 0.2, 1.0, true, 0.01);
         assert!((i - 0.008).abs() < 1e-12);
         assert!((d - 0.508).abs() < 1e-12);
         // the wheels pulled in to half the wheelbase: a quarter of the slip part
         let mut j = 0.0;
-        let d = g.differential(&mut j, &mut r, &turning(1.0), 1.0, 0.2, 0.5, false, 0.01);
+        let d = g.differential(&mut j, &turning(1.0), 1.0, 0.2, 0.5, false, 0.01);
         assert!((d - (1.0 + 0.5 * 0.25) * 0.2).abs() < 1e-12, "{d}");
-        // held within the limit
-        let (mut i, mut r) = (0.0, 10.0);
+        // held within the limit, and the integral not driven further into it
+        let mut i = 0.0;
         assert_eq!(
-            g.differential(&mut i, &mut r, &turning(10.0), 0.0, 0.2, 1.0, false, 1.0),
+            g.differential(&mut i, &turning(10.0), 0.0, 0.2, 1.0, false, 1.0),
             1.0
         );
-        assert_eq!(i, 1.0);
+        assert_eq!(i, 0.0);
+        // at the limit, an error the other way still integrates (within the limit)
+        g.differential(&mut i, &turning(10.0), 12.0, 0.2, 1.0, false, 1.0);
+        assert_eq!(i, -1.0);
         // turning right is the other sign
-        let (mut i, mut r) = (0.0, -1.0);
-        assert!(g.differential(&mut i, &mut r, &turning(-1.0), 0.0, 0.2, 1.0, false, 0.01) < 0.0);
+        let mut i = 0.0;
+        assert!(g.differential(&mut i, &turning(-1.0), 0.0, 0.2, 1.0, false, 0.01) < 0.0);
     }
 
-    /// A step of the set rate: the feed-forward takes it at once, the PI the reference, which
-    /// follows to first order over `YAW_REFERENCE_TIME_S` (63 % in one time constant).
+    /// The wheels pulled in to half the wheelbase: the feed-forward's factor is
+    /// `1 + 0.5 * 0.25` = 1.125 of its 1.5 at full wheelbase, and the integral's output is
+    /// scaled by the same 0.75 (what it learnt at full wheelbase falls with the resistance);
+    /// it integrates by `ki e dt / 0.75`, so that its output's rate is the plain `ki e`.
     #[test]
-    fn the_pi_follows_a_reference_model_of_the_set_rate() {
+    fn the_integral_scales_with_the_wheelbase() {
         let g = gains();
-        let (mut i, mut r) = (0.0, 0.0);
-        let dt = 0.001;
-        let d = g.differential(&mut i, &mut r, &turning(1.0), 0.0, 0.2, 1.0, false, dt);
-        let first = dt / YAW_REFERENCE_TIME_S;
-        assert!((r - first).abs() < 1e-12, "{r}");
-        assert!(
-            (d - (0.3 + 0.5 * first + 2.0 * first * dt)).abs() < 1e-12,
-            "{d}"
-        );
-        let steps = (YAW_REFERENCE_TIME_S / dt).round() as usize - 1;
-        for _ in 0..steps {
-            g.differential(&mut i, &mut r, &turning(1.0), 0.0, 0.2, 1.0, true, dt);
-        }
-        assert!((r - (1.0 - (-1.0f64).exp())).abs() < 2e-3, "{r}");
-        // a step longer than the time constant takes the set rate at once
-        g.differential(&mut i, &mut r, &turning(-0.5), 0.0, 0.2, 1.0, true, 1.0);
-        assert_eq!(r, -0.5);
+        let mut i = 0.3;
+        let d = g.differential(&mut i, &turning(1.0), 1.0, 0.2, 0.5, true, 0.01);
+        assert!((d - (1.125 * 0.2 + 0.3 * 0.75)).abs() < 1e-12, "{d}");
+        g.differential(&mut i, &turning(1.0), 0.9, 0.2, 0.5, false, 0.01);
+        assert!((i - (0.3 + 2.0 * 0.1 * 0.01 / 0.75)).abs() < 1e-12, "{i}");
+        // without a feed-forward the integral is not scaled
+        let plain = SteeringGains {
+            feedforward: 0.0,
+            ..g
+        };
+        let mut i = 0.3;
+        let d = plain.differential(&mut i, &turning(1.0), 1.0, 0.2, 0.5, true, 0.01);
+        assert!((d - ((1.0 - 0.25) * 0.2 + 0.3)).abs() < 1e-12, "{d}");
     }
 
     #[test]
@@ -201,15 +204,12 @@ mod tests {
     #[test]
     fn without_yaw_control_there_is_no_difference_and_no_memory() {
         let g = gains();
-        let (mut i, mut r) = (0.3, 0.4);
+        let mut i = 0.3;
         let sp = Setpoint {
             yaw_control: false,
             ..turning(1.0)
         };
-        assert_eq!(
-            g.differential(&mut i, &mut r, &sp, 0.0, 0.2, 1.0, false, 0.01),
-            0.0
-        );
-        assert_eq!((i, r), (0.0, 0.0));
+        assert_eq!(g.differential(&mut i, &sp, 0.0, 0.2, 1.0, false, 0.01), 0.0);
+        assert_eq!(i, 0.0);
     }
 }
