@@ -1538,6 +1538,111 @@ mod tests {
         );
     }
 
+    fn mul4(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+        let mut c = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                for k in 0..4 {
+                    c[i][j] += a[i][k] * b[k][j];
+                }
+            }
+        }
+        c
+    }
+
+    fn transpose4(a: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+        let mut t = [[0.0; 4]; 4];
+        for i in 0..4 {
+            for j in 0..4 {
+                t[j][i] = a[i][j];
+            }
+        }
+        t
+    }
+
+    fn close4(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> bool {
+        (0..4).all(|i| (0..4).all(|j| (a[i][j] - b[i][j]).abs() < 1e-12))
+    }
+
+    /// The filter's covariance algebra against the textbook's, written out with full 4 x 4
+    /// products: the prediction `F P F^T + Q` and each scalar update in Joseph form
+    /// `(I - K H) P (I - K H)^T + K r K^T`, with the biases' gain scaled by `learn`.
+    #[test]
+    fn the_covariance_is_the_kalman_filter_s() {
+        let tuning = OdometryTuning {
+            accel_noise: 0.3,
+            bias_walk: 0.2,
+            ..OdometryTuning::default()
+        };
+        let mut odo = Odometry::with_tuning(at(0.0, 0.0, 0.0), tuning);
+        // a full, symmetric positive-definite covariance (L L^T)
+        let l = [
+            [0.5, 0.0, 0.0, 0.0],
+            [0.1, 0.4, 0.0, 0.0],
+            [-0.2, 0.05, 0.3, 0.0],
+            [0.15, -0.1, 0.02, 0.25],
+        ];
+        let p0 = mul4(&l, &transpose4(&l));
+        odo.covariance = p0;
+        let (r, dt) = (0.7, 0.1);
+        let mut f = [[0.0; 4]; 4];
+        for (i, row) in f.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        f[0][1] = dt * r;
+        f[0][2] = -dt;
+        f[1][0] = -dt * r;
+        f[1][3] = -dt;
+        let mut want = mul4(&mul4(&f, &p0), &transpose4(&f));
+        for (k, q) in [(0, 0.3), (1, 0.3), (2, 0.2), (3, 0.2)] {
+            want[k][k] += q * q * dt;
+        }
+        odo.predict_covariance(r, dt);
+        assert!(
+            close4(&odo.covariance, &want),
+            "{:?}\n{want:?}",
+            odo.covariance
+        );
+        // a measurement of each speed, the biases taking 0.3 of their gain
+        let mut x = [1.0, 0.2, 0.01, -0.02];
+        for (k, z, var) in [(0usize, 1.3, 0.05), (1, 0.0, 0.02)] {
+            let p = want;
+            let s = p[k][k] + var;
+            let mut gain: [f64; 4] = core::array::from_fn(|i| p[i][k] / s);
+            gain[2] *= 0.3;
+            gain[3] *= 0.3;
+            let mut want_x = x;
+            for i in 0..4 {
+                want_x[i] += gain[i] * (z - x[k]);
+            }
+            let mut ikh = [[0.0; 4]; 4];
+            for i in 0..4 {
+                ikh[i][i] = 1.0;
+                ikh[i][k] -= gain[i];
+            }
+            want = mul4(&mul4(&ikh, &p), &transpose4(&ikh));
+            for i in 0..4 {
+                for j in 0..4 {
+                    want[i][j] += gain[i] * gain[j] * var;
+                }
+            }
+            if k == 0 {
+                odo.correct::<0>(&mut x, z, var, 0.3);
+            } else {
+                odo.correct::<1>(&mut x, z, var, 0.3);
+            }
+            assert!(
+                (0..4).all(|i| (x[i] - want_x[i]).abs() < 1e-12),
+                "{x:?} {want_x:?}"
+            );
+            assert!(
+                close4(&odo.covariance, &want),
+                "{:?}\n{want:?}",
+                odo.covariance
+            );
+        }
+    }
+
     /// Wheels spinning on ice (reading 2 m/s while the body keeps 1 m/s) are left out: the
     /// speed holds within 5 %, the flag is up while they spin and down once they grip again.
     #[test]
