@@ -362,7 +362,11 @@ const CASES: &[(&str, &str, &str)] = &[
         "course.speed_m_s",
     ),
     ("course-figure-eight", "course.laps=0", "course.laps"),
-    ("course-figure-eight", "course.start_s=-1.0", "course.start_s"),
+    (
+        "course-figure-eight",
+        "course.start_s=-1.0",
+        "course.start_s",
+    ),
     (
         "course-figure-eight",
         "course.localization=\"gps\"",
