@@ -374,6 +374,16 @@ const CASES: &[(&str, &str, &str)] = &[
     ),
     (
         "course-figure-eight",
+        "course.odometry.error_time_s=0",
+        "course.odometry.error_time_s",
+    ),
+    (
+        "course-figure-eight",
+        "course.odometry.accel_noise=-0.01",
+        "course.odometry.accel_noise",
+    ),
+    (
+        "course-figure-eight",
         "course.lookahead_min_m=0",
         "course.lookahead_min_m",
     ),

@@ -3,7 +3,9 @@
 
 use crate::SimError;
 use std::borrow::Cow;
-use wlv_ctrl::guidance::{FollowLaw, Guidance, GuidanceParams, Path, Pose2, MAX_WAYPOINTS};
+use wlv_ctrl::guidance::{
+    FollowLaw, Guidance, GuidanceParams, OdometryTuning, Path, Pose2, MAX_WAYPOINTS,
+};
 
 /// Where guidance's pose comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -62,6 +64,137 @@ pub struct Course {
     /// The vehicle stands this long before guidance drives it, s (0 to 600). Default 0. A
     /// robot with an uncalibrated accelerometer learns its bias standing (docs/steering.md).
     pub start_s: f64,
+    /// The dead reckoning's noise figures (`localization = "odometry"`).
+    pub odometry: OdometryNoise,
+}
+
+/// The dead reckoning's noise figures, `[course.odometry]`: those of
+/// `wlv_ctrl::guidance::OdometryTuning` (each field's meaning and default are there), for the
+/// IMU and wheels of your robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
+pub struct OdometryNoise {
+    /// The accelerometer's white noise, (m/s^2)/sqrt(Hz).
+    pub accel_noise: f64,
+    /// How fast the accelerometer's bias wanders, (m/s^2)/sqrt(s).
+    pub bias_walk: f64,
+    /// The bias expected at start, m/s^2.
+    pub initial_bias_m_s2: f64,
+    /// The wheels' speed error driving straight, m/s.
+    pub wheel_error_m_s: f64,
+    /// Its growth with the lateral acceleration, s.
+    pub wheel_error_per_lateral_s: f64,
+    /// The sideways speed's error driving straight, m/s.
+    pub lateral_error_m_s: f64,
+    /// Its growth with the lateral acceleration, s.
+    pub lateral_error_per_lateral_s: f64,
+    /// How long those errors stay alike, s.
+    pub error_time_s: f64,
+    /// The lateral acceleration at which the bias learns at half its rate, m/s^2.
+    pub bias_learning_lateral_m_s2: f64,
+    /// The wheels' disagreement at which they are left out, m/s.
+    pub slip_gate_m_s: f64,
+    /// Standing still, the speed's error, m/s.
+    pub standstill_error_m_s: f64,
+}
+
+impl Default for OdometryNoise {
+    fn default() -> Self {
+        let t = OdometryTuning::<f64>::default();
+        Self {
+            accel_noise: t.accel_noise,
+            bias_walk: t.bias_walk,
+            initial_bias_m_s2: t.initial_bias_m_s2,
+            wheel_error_m_s: t.wheel_error_m_s,
+            wheel_error_per_lateral_s: t.wheel_error_per_lateral_s,
+            lateral_error_m_s: t.lateral_error_m_s,
+            lateral_error_per_lateral_s: t.lateral_error_per_lateral_s,
+            error_time_s: t.error_time_s,
+            bias_learning_lateral_m_s2: t.bias_learning_lateral_m_s2,
+            slip_gate_m_s: t.slip_gate_m_s,
+            standstill_error_m_s: t.standstill_error_m_s,
+        }
+    }
+}
+
+impl OdometryNoise {
+    /// Checks every figure: finite, within a physical range (the time and the learning
+    /// threshold above zero).
+    pub fn validate(&self) -> Result<(), SimError> {
+        let positive = [
+            ("course.odometry.error_time_s", self.error_time_s, 100.0),
+            (
+                "course.odometry.bias_learning_lateral_m_s2",
+                self.bias_learning_lateral_m_s2,
+                100.0,
+            ),
+            ("course.odometry.slip_gate_m_s", self.slip_gate_m_s, 1e3),
+        ];
+        for (field, v, max) in positive {
+            if !(v > 0.0 && v <= max) {
+                return Err(SimError::invalid(field, v, format!("above 0, up to {max}")));
+            }
+        }
+        let non_negative = [
+            ("course.odometry.accel_noise", self.accel_noise, 100.0),
+            ("course.odometry.bias_walk", self.bias_walk, 100.0),
+            (
+                "course.odometry.initial_bias_m_s2",
+                self.initial_bias_m_s2,
+                100.0,
+            ),
+            (
+                "course.odometry.wheel_error_m_s",
+                self.wheel_error_m_s,
+                100.0,
+            ),
+            (
+                "course.odometry.wheel_error_per_lateral_s",
+                self.wheel_error_per_lateral_s,
+                100.0,
+            ),
+            (
+                "course.odometry.lateral_error_m_s",
+                self.lateral_error_m_s,
+                100.0,
+            ),
+            (
+                "course.odometry.lateral_error_per_lateral_s",
+                self.lateral_error_per_lateral_s,
+                100.0,
+            ),
+            (
+                "course.odometry.standstill_error_m_s",
+                self.standstill_error_m_s,
+                100.0,
+            ),
+        ];
+        for (field, v, max) in non_negative {
+            if !(0.0..=max).contains(&v) {
+                return Err(SimError::invalid(field, v, format!("0 up to {max}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The controller's tuning (f32), with the accelerometer or without.
+    pub fn tuning(&self, inertial: bool) -> OdometryTuning<f32> {
+        OdometryTuning {
+            inertial,
+            accel_noise: self.accel_noise as f32,
+            bias_walk: self.bias_walk as f32,
+            initial_bias_m_s2: self.initial_bias_m_s2 as f32,
+            wheel_error_m_s: self.wheel_error_m_s as f32,
+            wheel_error_per_lateral_s: self.wheel_error_per_lateral_s as f32,
+            lateral_error_m_s: self.lateral_error_m_s as f32,
+            lateral_error_per_lateral_s: self.lateral_error_per_lateral_s as f32,
+            error_time_s: self.error_time_s as f32,
+            bias_learning_lateral_m_s2: self.bias_learning_lateral_m_s2 as f32,
+            slip_gate_m_s: self.slip_gate_m_s as f32,
+            standstill_error_m_s: self.standstill_error_m_s as f32,
+        }
+    }
 }
 
 impl Default for Course {
@@ -85,6 +218,7 @@ impl Default for Course {
             stanley_heading_time_s: g.stanley_heading_time_s,
             stanley_offset_m: g.stanley_offset_m,
             start_s: 0.0,
+            odometry: OdometryNoise::default(),
         }
     }
 }
@@ -211,6 +345,7 @@ impl Course {
                 "0 when waypoints_m is given (one or the other: set waypoints_m = [] for a circle)",
             ));
         }
+        self.odometry.validate()?;
         if !(0.0..=600.0).contains(&self.start_s) {
             return Err(SimError::invalid(
                 "course.start_s",

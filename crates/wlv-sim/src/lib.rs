@@ -26,7 +26,7 @@ mod tyre;
 
 pub use assemble::{JointModel, Region, StartPosture};
 pub use controller::VehicleController;
-pub use course::{Course, Localization, CIRCLE_POINTS};
+pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};
 pub use model::Plant;

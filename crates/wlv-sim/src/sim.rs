@@ -429,20 +429,19 @@ impl Simulation {
             None => None,
         };
         let start = config.start_pose();
-        let wheels_only = config
-            .course
-            .as_ref()
-            .is_some_and(|c| c.localization == Localization::WheelOdometry);
+        let tuning = match &config.course {
+            Some(c) => c
+                .odometry
+                .tuning(c.localization != Localization::WheelOdometry),
+            None => OdometryTuning::default(),
+        };
         let odometry = Odometry::with_tuning(
             Pose2 {
                 x_m: start.x_m as f32,
                 y_m: start.y_m as f32,
                 yaw_rad: start.yaw_rad as f32,
             },
-            OdometryTuning {
-                inertial: !wheels_only,
-                ..OdometryTuning::default()
-            },
+            tuning,
         );
         let mut sim = Self {
             config,
