@@ -1643,6 +1643,21 @@ mod tests {
         }
     }
 
+    /// Standing, a settling jolt (1 m/s^2 for 0.2 s, the body swinging on its legs while the
+    /// wheels stay put) does not become the bias: the standstill's error is correlated, so
+    /// the jolt averages out over the seconds standing rather than into the bias at once
+    /// (measured 0.015 m/s^2 off after 3 s; taken as white, the jolt's 1 m/s^2 is learnt at
+    /// once and 0.06 is left).
+    #[test]
+    fn a_jolt_while_standing_is_not_taken_for_the_bias() {
+        let bias = [0.05, -0.05];
+        let mut odo = Odometry::new(at(0.0, 0.0, 0.0));
+        dead_reckon(&mut odo, 0.0, 0.0, 0.0, [bias[0] + 1.0, bias[1]], 0.2);
+        dead_reckon(&mut odo, 0.0, 0.0, 0.0, bias, 3.0);
+        let b = odo.accel_bias_m_s2;
+        assert!((b[0] - bias[0]).abs() < 0.03, "{odo:?}");
+    }
+
     /// Wheels spinning on ice (reading 2 m/s while the body keeps 1 m/s) are left out: the
     /// speed holds within 5 %, the flag is up while they spin and down once they grip again.
     #[test]
