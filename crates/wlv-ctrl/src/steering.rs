@@ -66,7 +66,8 @@ impl<T: Real> SteeringGains<T> {
         let proportional = feedforward + self.kp_m_s_per_rad_s * error;
         let out = proportional + *integral_m_s * scale;
         let deeper = (out >= limit && error > T::ZERO) || (out <= -limit && error < T::ZERO);
-        if !saturated && !deeper && scale > T::ZERO {
+        // (scale > 0: 1 + slip >= min(feedforward, 1) for any share in 0..1)
+        if !saturated && !deeper {
             *integral_m_s =
                 (*integral_m_s + self.ki_m_s_per_rad * error * dt / scale).clamp_to(-limit, limit);
         }
@@ -168,6 +169,11 @@ mod tests {
         assert!((d - (1.125 * 0.2 + 0.3 * 0.75)).abs() < 1e-12, "{d}");
         g.differential(&mut i, &turning(1.0), 0.9, 0.2, 0.5, false, 0.01);
         assert!((i - (0.3 + 2.0 * 0.1 * 0.01 / 0.75)).abs() < 1e-12, "{i}");
+        // the clamp is judged on the scaled output: 0.225 + 0.1 + 0.7 * 0.75 = 0.85 integrates
+        // (0.7 / 0.75 would put it beyond the clamp)
+        let mut i = 0.7;
+        g.differential(&mut i, &turning(1.0), 0.8, 0.2, 0.5, false, 0.01);
+        assert!((i - (0.7 + 2.0 * 0.2 * 0.01 / 0.75)).abs() < 1e-12, "{i}");
         // without a feed-forward the integral is not scaled
         let plain = SteeringGains {
             feedforward: 0.0,
@@ -176,6 +182,34 @@ mod tests {
         let mut i = 0.3;
         let d = plain.differential(&mut i, &turning(1.0), 1.0, 0.2, 0.5, true, 0.01);
         assert!((d - ((1.0 - 0.25) * 0.2 + 0.3)).abs() < 1e-12, "{d}");
+    }
+
+    /// The integral is frozen only while the difference is at its clamp and the error pushes
+    /// further: at the clamp (because of what the integral holds) it stays; within the clamp
+    /// it follows either sign of the error; at the negative clamp, likewise mirrored.
+    #[test]
+    fn the_integral_stops_only_at_the_clamp_pushed_further() {
+        let g = gains();
+        // 1.5 * 0.2 * 1 + 0.5 * 0.2 = 0.4, with the integral's 0.9: 1.3, beyond the 1.0 clamp
+        let mut i = 0.9;
+        assert_eq!(
+            g.differential(&mut i, &turning(1.0), 0.8, 0.2, 1.0, false, 0.01),
+            1.0
+        );
+        assert_eq!(i, 0.9);
+        // within the clamp, turning too fast: the integral falls
+        let mut i = 0.1;
+        g.differential(&mut i, &turning(1.0), 1.2, 0.2, 1.0, false, 0.01);
+        assert!((i - (0.1 - 2.0 * 0.2 * 0.01)).abs() < 1e-12, "{i}");
+        // at the negative clamp turning right too slowly: frozen; the other way: it integrates
+        let mut i = 0.0;
+        assert_eq!(
+            g.differential(&mut i, &turning(-10.0), 0.0, 0.2, 1.0, false, 0.01),
+            -1.0
+        );
+        assert_eq!(i, 0.0);
+        g.differential(&mut i, &turning(-10.0), -12.0, 0.2, 1.0, false, 0.01);
+        assert!((i - 2.0 * 2.0 * 0.01).abs() < 1e-12, "{i}");
     }
 
     #[test]
