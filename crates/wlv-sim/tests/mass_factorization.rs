@@ -1,0 +1,201 @@
+//! The vendored rapier's arithmetic for the multibody's mass matrices (vendor/README.md) against
+//! the published crate's: the factorization by the legs' blocks (`rapier3d::dynamics::LegBlocks`)
+//! against nalgebra's dense LU on random matrices with a legged tree's pattern, and the same run
+//! of terrain 2 with each. (Its own test binary: the switches are for the whole process.)
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rapier3d::dynamics::{
+    set_fused_mass_matrix, set_leg_block_factorization, LegBlocks, MassFactorization,
+};
+use rapier3d::na::{DMatrix, DVector};
+use wlv_ctrl::{Mode, Params};
+use wlv_sim::{run, Signal, SimConfig, Terrain, VecRecorder};
+
+/// A free body (6 degrees of freedom in a chain) and four legs of three, the legs' degrees of
+/// freedom interleaved (leg `l`'s are `6 + l`, `10 + l`, `14 + l`) to show the order is free.
+fn legged_tree() -> Vec<usize> {
+    let mut parent = vec![usize::MAX, 0, 1, 2, 3, 4];
+    parent.extend([5, 5, 5, 5, 6, 7, 8, 9, 10, 11, 12, 13]);
+    parent
+}
+
+fn ancestors(parent: &[usize], mut k: usize) -> Vec<usize> {
+    let mut out = vec![k];
+    while parent[k] != usize::MAX {
+        k = parent[k];
+        out.push(k);
+    }
+    out
+}
+
+/// `Σ Jᵀ M J` over the links, with random 6 x n Jacobians on each one's ancestors and a
+/// random non-symmetric part like the gyroscopic term's.
+fn tree_matrix(parent: &[usize], seed: u64, skew: f64) -> DMatrix<f64> {
+    let n = parent.len();
+    let mut state = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut rand = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut a = DMatrix::zeros(n, n);
+    for k in 0..n {
+        let mut j = DMatrix::zeros(6, n);
+        for c in ancestors(parent, k) {
+            for r in 0..6 {
+                j[(r, c)] = rand();
+            }
+        }
+        let mut m = DMatrix::<f64>::identity(6, 6) * (1.0 + rand().abs());
+        for r in 0..6 {
+            for c in 0..6 {
+                m[(r, c)] += skew * rand();
+            }
+        }
+        a += j.transpose() * m * j;
+    }
+    a + DMatrix::identity(n, n) * 1e-3
+}
+
+/// Solves of legged-tree matrices, symmetric and not, in rapier's f32: as close to the f64
+/// solution as the dense LU's; trees of another shape are left to the dense LU.
+#[test]
+fn the_leg_blocks_solve_as_the_dense_lu_does() {
+    let parent = legged_tree();
+    let mut worst = (0.0f64, 0.0f64);
+    for seed in 0..50 {
+        for skew in [0.0, 0.05] {
+            let a = tree_matrix(&parent, seed, skew);
+            let b = DVector::from_fn(parent.len(), |i, _| (i as f64 * 0.37 + seed as f64).sin());
+            let exact = a.clone().lu().solve(&b).unwrap();
+            let (a32, b32) = (a.map(|x| x as f32), b.map(|x| x as f32));
+            let dense = a32.clone().lu().solve(&b32).unwrap();
+            let legs = MassFactorization::Legs(LegBlocks::new(&a32, &parent).unwrap());
+            let mut x = b32.clone();
+            assert!(legs.solve_mut(&mut x));
+            let err = |v: &DVector<f32>| (v.map(f64::from) - &exact).norm() / exact.norm();
+            let (e_legs, e_dense) = (err(&x), err(&dense));
+            worst = (worst.0.max(e_legs), worst.1.max(e_dense));
+            assert!(
+                e_legs < 1e-4 && e_legs < 10.0 * e_dense + 1e-6,
+                "seed {seed}, skew {skew}: relative error {e_legs:e} (dense LU {e_dense:e})"
+            );
+        }
+    }
+    eprintln!(
+        "relative errors against f64, worst: legs {:e}, dense {:e}",
+        worst.0, worst.1
+    );
+    let a = tree_matrix(&parent, 2, 0.0).map(|x| x as f32);
+    // a leg of two, a leg hanging from the body's first degree of freedom, a branching leg
+    for (k, p) in [(17, 5), (6, 0), (14, 6)] {
+        let mut bad = parent.clone();
+        bad[k] = p;
+        assert!(LegBlocks::new(&a, &bad).is_none(), "{k} <- {p}");
+    }
+}
+
+/// 2 s of terrain 2 under the thesis's attitude controller, with the published crate's
+/// arithmetic for the mass matrices and with each of the vendored ones (the fused pass over the
+/// links, the legs' blocks, both): the same motion, to far below anything a test or a plot
+/// resolves. The trajectories part only by rounding (rapier computes in f32), which a contact
+/// event can amplify for a sample or two (a wheel's impulse, and the torques answering it, a
+/// step earlier or later), so the torques are compared by each joint's peak and RMS over the
+/// run, the motion sample by sample.
+#[test]
+fn terrain_2_runs_the_same_with_each_arithmetic() {
+    // `shift`: the vehicle and the terrain moved together along x, the same physics in other
+    // floating-point numbers
+    let config = |shift: f64| {
+        let mut c = SimConfig {
+            controller: Params {
+                mode: Mode::Attitude,
+                ..Params::default()
+            },
+            terrain: Terrain::terrain_2(0.5 + shift),
+            duration_s: 2.0,
+            ..SimConfig::default()
+        };
+        c.start_x_m += shift;
+        c.setpoint.wheel_speed_deg_s = Signal::constant(180.0);
+        c
+    };
+    let run_with = |fused: bool, legs: bool, shift: f64| {
+        set_fused_mass_matrix(fused);
+        set_leg_block_factorization(legs);
+        let mut r = VecRecorder::default();
+        run(config(shift), &mut r).unwrap();
+        for s in &mut r.samples {
+            s.position_m.x -= shift;
+        }
+        r.samples
+    };
+    let published = run_with(false, false, 0.0);
+    assert!(
+        published.last().unwrap().position_m.x > 0.5,
+        "the vehicle drove"
+    );
+    let torque_stats = |samples: &[wlv_sim::Sample]| {
+        let mut peak = [0.0f64; 12];
+        let mut sum_sq = [0.0f64; 12];
+        for s in samples {
+            for (k, j) in s.joints.iter().enumerate() {
+                peak[k] = peak[k].max(j.applied_nm.abs());
+                sum_sq[k] += j.applied_nm * j.applied_nm;
+            }
+        }
+        let rms = sum_sq.map(|x| (x / samples.len() as f64).sqrt());
+        (peak, rms)
+    };
+    let (peak0, rms0) = torque_stats(&published);
+    // [m, rad, torque peaks, torque RMS], the worst over the run, each torque relative to the
+    // joint's own peak (the wheels' torques are small)
+    let divergence = |other: &[wlv_sim::Sample]| {
+        assert_eq!(published.len(), other.len());
+        let mut worst = [0.0f64; 4];
+        for (d, t) in published.iter().zip(other) {
+            worst[0] = worst[0].max((d.position_m - t.position_m).norm());
+            worst[1] = worst[1]
+                .max((d.attitude.pitch_rad - t.attitude.pitch_rad).abs())
+                .max((d.attitude.roll_rad - t.attitude.roll_rad).abs());
+        }
+        let (peak, rms) = torque_stats(other);
+        for k in 0..12 {
+            let scale = peak0[k].max(1e-3);
+            worst[2] = worst[2].max((peak[k] - peak0[k]).abs() / scale);
+            worst[3] = worst[3].max((rms[k] - rms0[k]).abs() / scale);
+        }
+        worst
+    };
+    // What rounding alone does: the published arithmetic on the same physics shifted by a few
+    // micrometres. Measured: either about 7e-7 m or, when a contact event falls a step the other
+    // way, about 7e-6 m, 3e-6 rad and 1 % of a torque's peak.
+    let mut envelope = [0.0f64; 4];
+    for shift in [1e-6, 2e-6, 5e-6, 1e-4] {
+        let d = divergence(&run_with(false, false, shift));
+        eprintln!("published, shifted {shift:e} m: {d:?}");
+        for k in 0..4 {
+            envelope[k] = envelope[k].max(d[k]);
+        }
+    }
+    assert!(
+        envelope[0] < 2e-5 && envelope[1] < 1e-5,
+        "rounding alone moved the run by {envelope:?}"
+    );
+    for (fused, legs) in [(true, false), (false, true), (true, true)] {
+        let d = divergence(&run_with(fused, legs, 0.0));
+        eprintln!("fused {fused}, legs {legs}: {d:?}");
+        for k in 0..4 {
+            assert!(
+                d[k] <= 2.0 * envelope[k] + 1e-9,
+                "fused {fused}, legs {legs}: {d:?} against rounding's {envelope:?}"
+            );
+        }
+    }
+    set_fused_mass_matrix(true);
+    set_leg_block_factorization(true);
+}
