@@ -12,6 +12,9 @@ use rapier3d::na::{DMatrix, DVector};
 use wlv_ctrl::{Mode, Params};
 use wlv_sim::{run, Signal, SimConfig, Terrain, VecRecorder};
 
+/// The switches are the process's: the tests that turn them take this first.
+static SWITCHES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// A free body (6 degrees of freedom in a chain) and four legs of three, the legs' degrees of
 /// freedom interleaved (leg `l`'s are `6 + l`, `10 + l`, `14 + l`) to show the order is free.
 fn legged_tree() -> Vec<usize> {
@@ -108,6 +111,7 @@ fn the_leg_blocks_solve_as_the_dense_lu_does() {
 /// run, the motion sample by sample.
 #[test]
 fn terrain_2_runs_the_same_with_each_arithmetic() {
+    let _switches = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
     // `shift`: the vehicle and the terrain moved together along x, the same physics in other
     // floating-point numbers
     let config = |shift: f64| {
@@ -198,4 +202,85 @@ fn terrain_2_runs_the_same_with_each_arithmetic() {
     }
     set_fused_mass_matrix(true);
     set_leg_block_factorization(true);
+}
+
+/// A free body spinning with a chain of eight links hanging from it, joints about changing
+/// axes: a tree the legs' blocks refuse (the dense LU solves it) and whose deepest links have
+/// more degrees of freedom in their support (up to 14) than the fused pass gathers (12), so
+/// both of its paths run. 0.5 s with the published arithmetic and with the fused pass: the
+/// links' positions agree to rounding (no contact here to amplify it).
+#[test]
+fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
+    let _switches = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
+    use rapier3d::prelude::*;
+    let run_chain = |fused: bool| {
+        set_fused_mass_matrix(fused);
+        let mut world = PhysicsWorld {
+            gravity: Vector::ZERO,
+            ..PhysicsWorld::default()
+        };
+        world.integration_parameters.dt = 1e-3;
+        let root = world.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .angvel(Vector::new(3.0, -2.0, 5.0))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    5.0,
+                    Vector::new(0.2, 0.3, 0.4),
+                ))
+                .build(),
+        );
+        let mut parent = root;
+        let mut links = Vec::new();
+        let mut last = None;
+        let axes = [Vector::X, Vector::Y, Vector::Z, Vector::new(0.6, 0.8, 0.0)];
+        for k in 0..8 {
+            let at = Vector::new(0.1 * (k + 1) as Real, 0.02 * k as Real, 0.0);
+            let child = world.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .translation(at)
+                    .additional_mass_properties(MassProperties::new(
+                        Vector::new(0.05, 0.0, 0.0),
+                        0.5 + 0.1 * k as Real,
+                        Vector::new(0.001, 0.002, 0.003),
+                    ))
+                    .build(),
+            );
+            let joint = RevoluteJointBuilder::new(axes[k % axes.len()])
+                .local_anchor1(Vector::new(0.1, 0.02, 0.0))
+                .local_anchor2(Vector::ZERO);
+            last = Some(world
+                .multibody_joints
+                .insert(parent, child, joint, true)
+                .expect("a tree"));
+            links.push(child);
+            parent = child;
+        }
+        // the base tumbling and every joint turning: gyroscopic and Coriolis terms throughout
+        let (multibody, _) = world.multibody_joints.get_mut(last.unwrap()).expect("the chain");
+        let mut v = multibody.generalized_velocity_mut();
+        for k in 0..v.len() {
+            v[k] = 2.0 * ((k as Real) * 1.7).sin();
+        }
+        for _ in 0..500 {
+            world.step();
+        }
+        links
+            .iter()
+            .map(|&h| world.bodies[h].translation())
+            .collect::<Vec<_>>()
+    };
+    let published = run_chain(false);
+    let fused = run_chain(true);
+    // the tip against the base's link: the chain changed its shape
+    let moved = ((published[7] - published[0]) - Vector::new(0.7, 0.14, 0.0)).length();
+    assert!(moved > 0.05, "the chain moved: {moved} m");
+    let worst = published
+        .iter()
+        .zip(&fused)
+        .map(|(p, f)| (*p - *f).length())
+        .fold(0.0, Real::max);
+    eprintln!("long chain, published vs fused: {worst:e} m after 0.5 s (the tip moved {moved} m)");
+    assert!(worst < 1e-4, "{worst:e} m");
+    set_fused_mass_matrix(true);
 }
