@@ -110,8 +110,9 @@ fn runs_that_read_ground_truth_are_flagged() {
     }
 }
 
-/// `wlv bench` times each case of a scenario (both joint models, bare and logged), writes JSON
-/// that `--compare` reads back, and names a case missing from the old run.
+/// `wlv bench` times each case of a scenario (both joint models, bare and logged, the multibody
+/// also with rapier's published mass-matrix arithmetic), writes JSON that `--compare` reads
+/// back, and names a case missing from the old run.
 #[test]
 fn bench_json_and_compare() {
     let dir = tempfile::tempdir().unwrap();
@@ -126,24 +127,27 @@ fn bench_json_and_compare() {
     assert!(o.status.success(), "{}", text(&o));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let cases = report["cases"].as_array().unwrap();
-    let kinds: Vec<(String, bool)> = cases
+    let kinds: Vec<(String, bool, bool)> = cases
         .iter()
         .map(|c| {
             (
                 c["joints"].as_str().unwrap().to_string(),
+                c["published_arithmetic"].as_bool().unwrap(),
                 c["logs"].as_bool().unwrap(),
             )
         })
         .collect();
+    // (joints, rapier's published mass-matrix arithmetic, logs)
     let want = [
-        ("multibody", false),
-        ("multibody", true),
-        ("impulse", false),
-        ("impulse", true),
+        ("multibody", false, false),
+        ("multibody", true, false),
+        ("multibody", false, true),
+        ("impulse", false, false),
+        ("impulse", false, true),
     ];
     assert_eq!(kinds.len(), want.len(), "{kinds:?}");
     for (k, w) in kinds.iter().zip(want) {
-        assert_eq!((k.0.as_str(), k.1), w);
+        assert_eq!((k.0.as_str(), k.1, k.2), w);
     }
     for c in cases {
         let sps = c["steps_per_s"].as_f64().unwrap();
@@ -152,7 +156,7 @@ fn bench_json_and_compare() {
     }
     // drop one case from the old run: the comparison says so, the others get a ratio
     let mut old = report.clone();
-    old["cases"].as_array_mut().unwrap().remove(3);
+    old["cases"].as_array_mut().unwrap().remove(4);
     let old_path = dir.path().join("old.json");
     std::fs::write(&old_path, old.to_string()).unwrap();
     let o = wlv(&[
@@ -166,8 +170,10 @@ fn bench_json_and_compare() {
     ]);
     let out = text(&o);
     assert!(o.status.success(), "{out}");
-    assert_eq!(out.matches("x the old run").count(), 3, "{out}");
+    assert_eq!(out.matches("x the old run").count(), 4, "{out}");
     assert_eq!(out.matches("(not in the old run)").count(), 1, "{out}");
+    // the vendored arithmetic's ratio to the published one, measured in this run
+    assert_eq!(out.matches("mass-matrix arithmetic").count(), 1, "{out}");
     // not a bench report: a clear error naming the file
     let o = wlv(&["bench", "--scenario", sc, "--compare", sc]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));

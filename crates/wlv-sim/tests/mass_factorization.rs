@@ -249,15 +249,20 @@ fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
             let joint = RevoluteJointBuilder::new(axes[k % axes.len()])
                 .local_anchor1(Vector::new(0.1, 0.02, 0.0))
                 .local_anchor2(Vector::ZERO);
-            last = Some(world
-                .multibody_joints
-                .insert(parent, child, joint, true)
-                .expect("a tree"));
+            last = Some(
+                world
+                    .multibody_joints
+                    .insert(parent, child, joint, true)
+                    .expect("a tree"),
+            );
             links.push(child);
             parent = child;
         }
         // the base tumbling and every joint turning: gyroscopic and Coriolis terms throughout
-        let (multibody, _) = world.multibody_joints.get_mut(last.unwrap()).expect("the chain");
+        let (multibody, _) = world
+            .multibody_joints
+            .get_mut(last.unwrap())
+            .expect("the chain");
         let mut v = multibody.generalized_velocity_mut();
         for k in 0..v.len() {
             v[k] = 2.0 * ((k as Real) * 1.7).sin();

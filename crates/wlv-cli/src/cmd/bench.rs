@@ -72,6 +72,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         "best of {} (1 ms steps; the first case of each scenario is its ratios' base):",
         report.repeat
     );
+    let width = report.cases.iter().map(|c| c.name.len()).max().unwrap_or(0);
     let mut base = 1.0;
     let mut scenario = "";
     for c in &report.cases {
@@ -85,15 +86,36 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             None => String::new(),
         };
         println!(
-            "  {:<60} {:>7.0} steps/s  RTF {:>5.1}  ({:.2}){vs_old}",
+            "  {:<width$} {:>7.0} steps/s  RTF {:>5.1}  ({:.2}){vs_old}",
             c.name,
             c.steps_per_s,
             c.real_time_factor,
             c.steps_per_s / base
         );
     }
+    for p in report.cases.iter().filter(|c| c.published_arithmetic) {
+        let vendored = report.cases.iter().find(|c| {
+            c.scenario == p.scenario
+                && c.joints == p.joints
+                && c.logs == p.logs
+                && !c.published_arithmetic
+        });
+        if let Some(v) = vendored {
+            println!(
+                "{} / {}, {}: the vendored rapier's mass-matrix arithmetic {:.2}x the published \
+                 one's steps/s (alternating in this run)",
+                p.scenario,
+                p.variant,
+                p.joints,
+                v.steps_per_s / p.steps_per_s
+            );
+        }
+    }
     let flat = report.cases.iter().find(|c| {
-        c.joints == "multibody" && !c.logs && (args.scenario.is_some() || c.scenario == "step-test")
+        c.joints == "multibody"
+            && !c.logs
+            && !c.published_arithmetic
+            && (args.scenario.is_some() || c.scenario == "step-test")
     });
     if let (Some(flat), Some(m)) = (flat, &report.mujoco) {
         println!(

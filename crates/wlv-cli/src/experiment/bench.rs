@@ -60,6 +60,11 @@ pub struct Case {
     pub variant: String,
     /// `multibody` or `impulse`.
     pub joints: String,
+    /// Whether the multibody's mass matrices used rapier's published arithmetic instead of the
+    /// vendored one (`wlv_sim::use_published_mass_arithmetic`): the same-run baseline of the
+    /// vendored crate's speed-up. False in files of wlv 0.1.
+    #[serde(default)]
+    pub published_arithmetic: bool,
     /// Whether the MCAP, CSV and trace were written (the plots, drawn after the loop, are not
     /// timed).
     pub logs: bool,
@@ -154,34 +159,54 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                 JointModel::Multibody => "multibody",
                 JointModel::Impulse => "impulse",
             };
+            // the multibody's bare loop is timed with rapier's published arithmetic too,
+            // alternating with the vendored one so that both see the same machine
+            let published = if model == JointModel::Multibody {
+                &[false, true][..]
+            } else {
+                &[false][..]
+            };
             for logs in [false, true] {
-                let mut best: f64 = 0.0;
+                let arithmetics = if logs { &[false][..] } else { published };
+                let mut best = [0.0f64; 2];
                 for _ in 0..repeat.max(1) {
-                    let rtf = if logs {
-                        let out = run_variant(&s, &this, &RunOptions::into_dir(&dir))
-                            .map_err(Error::run)?;
-                        out.result.metrics.real_time_factor
-                    } else {
-                        wlv_sim::run(this.config.clone(), &mut Null)
-                            .map_err(Error::run)?
-                            .real_time_factor
-                    };
-                    best = best.max(rtf);
+                    for &p in arithmetics {
+                        wlv_sim::use_published_mass_arithmetic(p);
+                        let rtf = if logs {
+                            run_variant(&s, &this, &RunOptions::into_dir(&dir))
+                                .map(|out| out.result.metrics.real_time_factor)
+                                .map_err(Error::run)
+                        } else {
+                            wlv_sim::run(this.config.clone(), &mut Null)
+                                .map(|out| out.real_time_factor)
+                                .map_err(Error::run)
+                        };
+                        wlv_sim::use_published_mass_arithmetic(false);
+                        best[usize::from(p)] = best[usize::from(p)].max(rtf?);
+                    }
                 }
                 let what = if logs {
                     "+ MCAP, CSV, trace"
                 } else {
                     "plant + controller"
                 };
-                cases.push(Case {
-                    name: format!("{} / {}, {joints}: {what}", s.name, run.variant),
-                    scenario: s.name.clone(),
-                    variant: run.variant.clone(),
-                    joints: joints.into(),
-                    logs,
-                    steps_per_s: best / this.config.physics_dt_s,
-                    real_time_factor: best,
-                });
+                for &p in arithmetics {
+                    let label = if p {
+                        format!("{joints} (rapier's published arithmetic)")
+                    } else {
+                        joints.to_string()
+                    };
+                    cases.push(Case {
+                        name: format!("{} / {}, {label}: {what}", s.name, run.variant),
+                        scenario: s.name.clone(),
+                        variant: run.variant.clone(),
+                        joints: joints.into(),
+                        published_arithmetic: p,
+                        logs,
+                        steps_per_s: best[usize::from(p)] / this.config.physics_dt_s,
+                        real_time_factor: best[usize::from(p)],
+                    });
+                }
             }
         }
     }
