@@ -215,58 +215,7 @@ fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
     use rapier3d::prelude::*;
     let run_chain = |fused: bool| {
         set_fused_mass_matrix(fused);
-        let mut world = PhysicsWorld {
-            gravity: Vector::ZERO,
-            ..PhysicsWorld::default()
-        };
-        world.integration_parameters.dt = 1e-3;
-        let root = world.bodies.insert(
-            RigidBodyBuilder::dynamic()
-                .angvel(Vector::new(3.0, -2.0, 5.0))
-                .additional_mass_properties(MassProperties::new(
-                    Vector::ZERO,
-                    5.0,
-                    Vector::new(0.2, 0.3, 0.4),
-                ))
-                .build(),
-        );
-        let mut parent = root;
-        let mut links = Vec::new();
-        let mut last = None;
-        let axes = [Vector::X, Vector::Y, Vector::Z, Vector::new(0.6, 0.8, 0.0)];
-        for k in 0..8 {
-            let at = Vector::new(0.1 * (k + 1) as Real, 0.02 * k as Real, 0.0);
-            let child = world.bodies.insert(
-                RigidBodyBuilder::dynamic()
-                    .translation(at)
-                    .additional_mass_properties(MassProperties::new(
-                        Vector::new(0.05, 0.0, 0.0),
-                        0.5 + 0.1 * k as Real,
-                        Vector::new(0.001, 0.002, 0.003),
-                    ))
-                    .build(),
-            );
-            let joint = RevoluteJointBuilder::new(axes[k % axes.len()])
-                .local_anchor1(Vector::new(0.1, 0.02, 0.0))
-                .local_anchor2(Vector::ZERO);
-            last = Some(
-                world
-                    .multibody_joints
-                    .insert(parent, child, joint, true)
-                    .expect("a tree"),
-            );
-            links.push(child);
-            parent = child;
-        }
-        // the base tumbling and every joint turning: gyroscopic and Coriolis terms throughout
-        let (multibody, _) = world
-            .multibody_joints
-            .get_mut(last.unwrap())
-            .expect("the chain");
-        let mut v = multibody.generalized_velocity_mut();
-        for k in 0..v.len() {
-            v[k] = 2.0 * ((k as Real) * 1.7).sin();
-        }
+        let (mut world, _, links) = spinning_chain();
         for _ in 0..500 {
             world.step();
         }
@@ -288,4 +237,141 @@ fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
     eprintln!("long chain, published vs fused: {worst:e} m after 0.5 s (the tip moved {moved} m)");
     assert!(worst < 1e-4, "{worst:e} m");
     set_fused_mass_matrix(true);
+}
+
+/// A free body spinning, with a chain of eight links whose joints turn about changing axes and
+/// all move, no gravity and no contact: the world, the chain's multibody joint and the links.
+fn spinning_chain() -> (
+    rapier3d::prelude::PhysicsWorld,
+    rapier3d::prelude::MultibodyJointHandle,
+    Vec<rapier3d::prelude::RigidBodyHandle>,
+) {
+    use rapier3d::prelude::*;
+    let mut world = PhysicsWorld {
+        gravity: Vector::ZERO,
+        ..PhysicsWorld::default()
+    };
+    world.integration_parameters.dt = 1e-3;
+    let root = world.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .angvel(Vector::new(3.0, -2.0, 5.0))
+            .additional_mass_properties(MassProperties::new(
+                Vector::ZERO,
+                5.0,
+                Vector::new(0.2, 0.3, 0.4),
+            ))
+            .build(),
+    );
+    let mut parent = root;
+    let mut links = Vec::new();
+    let mut last = None;
+    let axes = [Vector::X, Vector::Y, Vector::Z, Vector::new(0.6, 0.8, 0.0)];
+    for k in 0..8 {
+        let at = Vector::new(0.1 * (k + 1) as Real, 0.02 * k as Real, 0.0);
+        let child = world.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .translation(at)
+                .additional_mass_properties(MassProperties::new(
+                    Vector::new(0.05, 0.0, 0.0),
+                    0.5 + 0.1 * k as Real,
+                    Vector::new(0.001, 0.002, 0.003),
+                ))
+                .build(),
+        );
+        let joint = RevoluteJointBuilder::new(axes[k % axes.len()])
+            .local_anchor1(Vector::new(0.1, 0.02, 0.0))
+            .local_anchor2(Vector::ZERO);
+        last = Some(
+            world
+                .multibody_joints
+                .insert(parent, child, joint, true)
+                .expect("a tree"),
+        );
+        links.push(child);
+        parent = child;
+    }
+    let last = last.expect("eight joints");
+    // the base tumbling and every joint turning: gyroscopic and Coriolis terms throughout
+    let (multibody, _) = world.multibody_joints.get_mut(last).expect("the chain");
+    let mut v = multibody.generalized_velocity_mut();
+    for k in 0..v.len() {
+        v[k] = 2.0 * ((k as Real) * 1.7).sin();
+    }
+    (world, last, links)
+}
+
+/// The vendored forward kinematics keeps its last result while its inputs have the same bits:
+/// a run repeated gives the same poses; a joint turned between two runs moves the links after
+/// it as rapier's own single-branch kinematics (which keeps nothing) computes them; the free
+/// base slid along x moves them all by as much; and so do the base turned, by a displacement or
+/// by its rigid body's pose read back (which changes only the root joint's rotation).
+#[test]
+fn forward_kinematics_follows_every_change_of_its_inputs() {
+    use rapier3d::prelude::Rotation;
+    let (mut world, handle, _) = spinning_chain();
+    for _ in 0..20 {
+        world.step();
+    }
+    let (multibody, _) = world.multibody_joints.get_mut(handle).expect("the chain");
+    let tip = multibody.num_links() - 1;
+    let branch = multibody.kinematic_branch(tip);
+    multibody.forward_kinematics(&world.bodies, false);
+    let before = *multibody.link(tip).expect("the tip").local_to_world();
+    multibody.forward_kinematics(&world.bodies, false);
+    assert_eq!(
+        before,
+        *multibody.link(tip).expect("the tip").local_to_world()
+    );
+    // turn the chain's fourth joint by 0.3 rad (the free base takes the first six)
+    let mut displacement = vec![0.0; multibody.ndofs()];
+    displacement[6 + 3] = 0.3;
+    multibody.apply_displacements(&displacement);
+    multibody.forward_kinematics(&world.bodies, false);
+    let after = *multibody.link(tip).expect("the tip").local_to_world();
+    let reference = multibody.forward_kinematics_single_branch(&world.bodies, &branch, None, None);
+    let moved = (after.translation - before.translation).length();
+    let off = (after.translation - reference.translation).length();
+    eprintln!("the tip moved {moved} m; against the single-branch kinematics {off:e} m");
+    assert!(moved > 0.01, "the displacement moved the tip: {moved} m");
+    assert!(
+        off < 1e-6,
+        "{off:e} m from rapier's single-branch kinematics"
+    );
+    // slide the free base 5 cm along x: a translation coordinate, no joint's rotation changes
+    let mut displacement = vec![0.0; multibody.ndofs()];
+    displacement[0] = 0.05;
+    multibody.apply_displacements(&displacement);
+    multibody.forward_kinematics(&world.bodies, false);
+    let slid = *multibody.link(tip).expect("the tip").local_to_world();
+    let shift = slid.translation - after.translation;
+    eprintln!("after the slide the tip moved by {shift:?}");
+    assert!(
+        (shift - rapier3d::prelude::Vector::new(0.05, 0.0, 0.0)).length() < 1e-5,
+        "the tip moved by {shift:?}"
+    );
+    // turn the free base by 0.2 rad about x: its joint's rotation
+    let mut displacement = vec![0.0; multibody.ndofs()];
+    displacement[3] = 0.2;
+    multibody.apply_displacements(&displacement);
+    multibody.forward_kinematics(&world.bodies, false);
+    let turned = *multibody.link(tip).expect("the tip").local_to_world();
+    let reference = multibody.forward_kinematics_single_branch(&world.bodies, &branch, None, None);
+    let moved = (turned.translation - slid.translation).length();
+    let off = (turned.translation - reference.translation).length();
+    eprintln!("the turn moved the tip {moved} m; against the single-branch kinematics {off:e} m");
+    assert!(moved > 0.01 && off < 1e-6, "{moved} m, {off:e} m");
+    // take the base's pose from its rigid body, then turn that body and read its pose back
+    // again: the second time only the root joint's rotation changes
+    multibody.forward_kinematics(&world.bodies, true);
+    let synced = *multibody.link(tip).expect("the tip").local_to_world();
+    let root = multibody.link(0).expect("the root").rigid_body_handle();
+    let rotation = world.bodies[root].rotation() * Rotation::from_rotation_z(0.2);
+    world.bodies[root].set_rotation(rotation, true);
+    multibody.forward_kinematics(&world.bodies, true);
+    let read = *multibody.link(tip).expect("the tip").local_to_world();
+    let reference = multibody.forward_kinematics_single_branch(&world.bodies, &branch, None, None);
+    let moved = (read.translation - synced.translation).length();
+    let off = (read.translation - reference.translation).length();
+    eprintln!("the body's turn moved the tip {moved} m; against the single branch {off:e} m");
+    assert!(moved > 0.01 && off < 1e-6, "{moved} m, {off:e} m");
 }
