@@ -307,7 +307,7 @@ fn spinning_chain() -> (
 /// by its rigid body's pose read back (which changes only the root joint's rotation).
 #[test]
 fn forward_kinematics_follows_every_change_of_its_inputs() {
-    use rapier3d::prelude::Rotation;
+    use rapier3d::prelude::{Pose, Rotation};
     let (mut world, handle, _) = spinning_chain();
     for _ in 0..20 {
         world.step();
@@ -322,44 +322,37 @@ fn forward_kinematics_follows_every_change_of_its_inputs() {
         before,
         *multibody.link(tip).expect("the tip").local_to_world()
     );
-    // turn the chain's fourth joint by 0.3 rad (the free base takes the first six)
-    let mut displacement = vec![0.0; multibody.ndofs()];
-    displacement[6 + 3] = 0.3;
-    multibody.apply_displacements(&displacement);
-    multibody.forward_kinematics(&world.bodies, false);
-    let after = *multibody.link(tip).expect("the tip").local_to_world();
-    let reference = multibody.forward_kinematics_single_branch(&world.bodies, &branch, None, None);
-    let moved = (after.translation - before.translation).length();
-    let off = (after.translation - reference.translation).length();
-    eprintln!("the tip moved {moved} m; against the single-branch kinematics {off:e} m");
-    assert!(moved > 0.01, "the displacement moved the tip: {moved} m");
-    assert!(
-        off < 1e-6,
-        "{off:e} m from rapier's single-branch kinematics"
-    );
-    // slide the free base 5 cm along x: a translation coordinate, no joint's rotation changes
-    let mut displacement = vec![0.0; multibody.ndofs()];
-    displacement[0] = 0.05;
-    multibody.apply_displacements(&displacement);
-    multibody.forward_kinematics(&world.bodies, false);
-    let slid = *multibody.link(tip).expect("the tip").local_to_world();
+    let bodies = &world.bodies;
+    // move degree of freedom `dof` by `amount`, run the kinematics: the tip's new pose
+    let displaced = |multibody: &mut rapier3d::dynamics::Multibody, dof: usize, amount| {
+        let mut displacement = vec![0.0; multibody.ndofs()];
+        displacement[dof] = amount;
+        multibody.apply_displacements(&displacement);
+        multibody.forward_kinematics(bodies, false);
+        *multibody.link(tip).expect("the tip").local_to_world()
+    };
+    // how far the tip moved from `from`, and how far it is from the single-branch kinematics
+    let judged = |multibody: &rapier3d::dynamics::Multibody, from: &Pose, what: &str| {
+        let now = multibody.link(tip).expect("the tip").local_to_world();
+        let reference = multibody.forward_kinematics_single_branch(bodies, &branch, None, None);
+        let moved = (now.translation - from.translation).length();
+        let off = (now.translation - reference.translation).length();
+        eprintln!("{what} moved the tip {moved} m; against the single-branch kinematics {off:e} m");
+        assert!(moved > 0.01 && off < 1e-6, "{what}: {moved} m, {off:e} m");
+    };
+    // the chain's fourth joint turned by 0.3 rad (the free base takes the first six)
+    let after = displaced(multibody, 6 + 3, 0.3);
+    judged(multibody, &before, "the joint's turn");
+    // the free base slid 5 cm along x: a translation coordinate, no joint's rotation changes
+    let slid = displaced(multibody, 0, 0.05);
     let shift = slid.translation - after.translation;
-    eprintln!("after the slide the tip moved by {shift:?}");
     assert!(
         (shift - rapier3d::prelude::Vector::new(0.05, 0.0, 0.0)).length() < 1e-5,
-        "the tip moved by {shift:?}"
+        "the slide moved the tip by {shift:?}"
     );
-    // turn the free base by 0.2 rad about x: its joint's rotation
-    let mut displacement = vec![0.0; multibody.ndofs()];
-    displacement[3] = 0.2;
-    multibody.apply_displacements(&displacement);
-    multibody.forward_kinematics(&world.bodies, false);
-    let turned = *multibody.link(tip).expect("the tip").local_to_world();
-    let reference = multibody.forward_kinematics_single_branch(&world.bodies, &branch, None, None);
-    let moved = (turned.translation - slid.translation).length();
-    let off = (turned.translation - reference.translation).length();
-    eprintln!("the turn moved the tip {moved} m; against the single-branch kinematics {off:e} m");
-    assert!(moved > 0.01 && off < 1e-6, "{moved} m, {off:e} m");
+    // the free base turned by 0.2 rad about x: its joint's rotation
+    displaced(multibody, 3, 0.2);
+    judged(multibody, &slid, "the base's turn");
     // take the base's pose from its rigid body, then turn that body and read its pose back
     // again: the second time only the root joint's rotation changes
     multibody.forward_kinematics(&world.bodies, true);
@@ -368,10 +361,14 @@ fn forward_kinematics_follows_every_change_of_its_inputs() {
     let rotation = world.bodies[root].rotation() * Rotation::from_rotation_z(0.2);
     world.bodies[root].set_rotation(rotation, true);
     multibody.forward_kinematics(&world.bodies, true);
-    let read = *multibody.link(tip).expect("the tip").local_to_world();
-    let reference = multibody.forward_kinematics_single_branch(&world.bodies, &branch, None, None);
-    let moved = (read.translation - synced.translation).length();
-    let off = (read.translation - reference.translation).length();
+    let bodies = &world.bodies;
+    let now = multibody.link(tip).expect("the tip").local_to_world();
+    let reference = multibody.forward_kinematics_single_branch(bodies, &branch, None, None);
+    let moved = (now.translation - synced.translation).length();
+    let off = (now.translation - reference.translation).length();
     eprintln!("the body's turn moved the tip {moved} m; against the single branch {off:e} m");
-    assert!(moved > 0.01 && off < 1e-6, "{moved} m, {off:e} m");
+    assert!(
+        moved > 0.01 && off < 1e-6,
+        "the body's turn: {moved} m, {off:e} m"
+    );
 }
