@@ -26,6 +26,22 @@ pub enum JointModel {
     Impulse,
 }
 
+/// How the multibody's velocity-product forces (gyroscopic and Coriolis) enter a step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum VelocityTerms {
+    /// rapier's: the accelerations solve with the mass matrix plus `dt` times the forces'
+    /// derivative with respect to the velocities (each link's Coriolis Jacobian and a second
+    /// factorization every step), with an energy check that falls back to the plain solve.
+    #[default]
+    SemiImplicit,
+    /// Forces of the current velocities, solved with the mass matrix alone (MuJoCo's Euler
+    /// integrator): faster; damping, armature and joint springs stay implicit. No effect on
+    /// impulse joints.
+    Explicit,
+}
+
 /// A joint's handle in either model.
 #[derive(Clone, Copy, Debug)]
 pub enum JointHandle {
@@ -137,6 +153,11 @@ pub fn assemble(
         .map_err(|_| SimError::Assembly("expected four legs"))?;
     if config.joints == JointModel::Multibody {
         set_default_angles(&mut world, &plant.geometry, &legs)?;
+        if let JointHandle::Multibody(h) = legs[0].hip {
+            if let Some((mb, _)) = world.multibody_joints.get_mut(h) {
+                mb.set_explicit_velocity_terms(config.velocity_terms == VelocityTerms::Explicit);
+            }
+        }
     }
     if pose.yaw_rad != 0.0 {
         turn_about(&mut world, start, pose.yaw_rad as Real, &legs);

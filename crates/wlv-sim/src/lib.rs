@@ -24,7 +24,7 @@ mod supervised;
 mod terrain;
 mod tyre;
 
-pub use assemble::{JointModel, Region, StartPosture};
+pub use assemble::{JointModel, Region, StartPosture, VelocityTerms};
 pub use controller::VehicleController;
 pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;

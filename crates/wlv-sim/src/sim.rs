@@ -1,6 +1,8 @@
 //! The simulation: the plant in rapier, the controller at its own rate, the motors between.
 
-use crate::assemble::{assemble, Assembly, JointHandle, JointModel, Region, StartPosture};
+use crate::assemble::{
+    assemble, Assembly, JointHandle, JointModel, Region, StartPosture, VelocityTerms,
+};
 use crate::convert::k3;
 use crate::events::{parse_joint, Event, EventKind, Fault};
 use crate::sensors::SensorPipeline;
@@ -49,6 +51,9 @@ pub struct SimConfig {
     pub physics_dt_s: f64,
     /// How rapier simulates the joints. Default multibody.
     pub joints: JointModel,
+    /// How the multibody's gyroscopic and Coriolis forces enter a step: `semi-implicit`
+    /// (default, rapier's) or `explicit` (faster; see [`VelocityTerms`]).
+    pub velocity_terms: VelocityTerms,
     /// Solver iterations (substeps) per step; 0 picks the model's default: 1 for the
     /// multibody, 4 for impulse joints (fewer diverge with these mass ratios).
     pub solver_iterations: u32,
@@ -96,6 +101,7 @@ impl Default for SimConfig {
             duration_s: 5.0,
             physics_dt_s: 0.001,
             joints: JointModel::Multibody,
+            velocity_terms: VelocityTerms::SemiImplicit,
             solver_iterations: 0,
             control_dt_s: 0.001,
             log_rate_hz: 100.0,

@@ -1,7 +1,8 @@
 //! The vendored rapier's arithmetic for the multibody's mass matrices (vendor/README.md) against
 //! the published crate's: the factorization by the legs' blocks (`rapier3d::dynamics::LegBlocks`)
 //! against nalgebra's dense LU on random matrices with a legged tree's pattern, and the same run
-//! of terrain 2 with each. (Its own test binary: the switches are for the whole process.)
+//! of terrain 2 with each; and the velocity-product forces explicit against rapier's
+//! semi-implicit ones. (Its own test binary: the switches are for the whole process.)
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -371,4 +372,67 @@ fn forward_kinematics_follows_every_change_of_its_inputs() {
         moved > 0.01 && off < 1e-6,
         "the body's turn: {moved} m, {off:e} m"
     );
+}
+
+/// The spinning chain with the velocity-product forces explicit
+/// (`Multibody::set_explicit_velocity_terms`) against semi-implicit (rapier's), over 1 s. With
+/// no gravity, contact or damping the exact dynamics keep the kinetic energy; both integrations
+/// lose some of it (measured: 2.0 % each at the chain's speeds, up to 10 rad/s; at ten times
+/// those, 3.2 % semi-implicit and 2.0 % explicit, with no sign of growth). Explicit terms must
+/// not be the less stable, and at the chain's speeds the two trajectories stay within the
+/// integrations' own error (measured 0.62 mm apart; leaving the base out of the explicit
+/// path's mass matrix puts them 0.88 m apart, and solving with the semi-implicit matrix, which
+/// that path never forms, fails: both checked by editing them in).
+#[test]
+fn explicit_velocity_terms_keep_a_spinning_chain_on_its_course() {
+    let run_chain = |explicit: bool, scale: Real| {
+        let (mut world, last, links) = spinning_chain();
+        let (multibody, _) = world.multibody_joints.get_mut(last).expect("the chain");
+        multibody.set_explicit_velocity_terms(explicit);
+        assert_eq!(multibody.explicit_velocity_terms(), explicit);
+        let mut v = multibody.generalized_velocity_mut();
+        for k in 0..v.len() {
+            v[k] *= scale;
+        }
+        let energy = |world: &PhysicsWorld| {
+            world
+                .bodies
+                .iter()
+                .map(|(_, b)| f64::from(b.kinetic_energy()))
+                .sum::<f64>()
+        };
+        world.step();
+        let start = energy(&world);
+        let mut drift = 0.0_f64;
+        for _ in 0..1000 {
+            world.step();
+            drift = drift.max((energy(&world) - start).abs() / start);
+        }
+        let at = links
+            .iter()
+            .map(|&h| world.bodies[h].translation())
+            .collect::<Vec<_>>();
+        (drift, at)
+    };
+    use rapier3d::prelude::*;
+    for scale in [1.0, 10.0] {
+        let (drift_semi, semi) = run_chain(false, scale);
+        let (drift_explicit, explicit) = run_chain(true, scale);
+        let apart = semi
+            .iter()
+            .zip(&explicit)
+            .map(|(a, b)| f64::from((*a - *b).length()))
+            .fold(0.0, f64::max);
+        eprintln!(
+            "spinning chain x{scale}, 1 s: energy drift semi-implicit {drift_semi:e}, explicit \
+             {drift_explicit:e}; links apart {apart:e} m"
+        );
+        assert!(
+            drift_explicit <= 1.1 * drift_semi + 1e-3 && drift_explicit < 0.05,
+            "x{scale}: explicit drift {drift_explicit:e} against {drift_semi:e}"
+        );
+        if scale == 1.0 {
+            assert!(apart < 2e-3, "{apart:e} m apart");
+        }
+    }
 }
