@@ -111,8 +111,8 @@ fn runs_that_read_ground_truth_are_flagged() {
 }
 
 /// `wlv bench` times each case of a scenario (both joint models, bare and logged, the multibody
-/// also with rapier's published mass-matrix arithmetic), writes JSON that `--compare` reads
-/// back, and names a case missing from the old run.
+/// also with semi-implicit velocity terms and as rapier publishes it), writes JSON that
+/// `--compare` reads back, and names a case missing from the old run.
 #[test]
 fn bench_json_and_compare() {
     let dir = tempfile::tempdir().unwrap();
@@ -127,27 +127,29 @@ fn bench_json_and_compare() {
     assert!(o.status.success(), "{}", text(&o));
     let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let cases = report["cases"].as_array().unwrap();
-    let kinds: Vec<(String, bool, bool)> = cases
+    let kinds: Vec<(String, bool, String, bool)> = cases
         .iter()
         .map(|c| {
             (
                 c["joints"].as_str().unwrap().to_string(),
                 c["published_arithmetic"].as_bool().unwrap(),
+                c["velocity_terms"].as_str().unwrap().to_string(),
                 c["logs"].as_bool().unwrap(),
             )
         })
         .collect();
-    // (joints, rapier's published mass-matrix arithmetic, logs)
+    // (joints, rapier's published mass-matrix arithmetic, velocity terms, logs)
     let want = [
-        ("multibody", false, false),
-        ("multibody", true, false),
-        ("multibody", false, true),
-        ("impulse", false, false),
-        ("impulse", false, true),
+        ("multibody", false, "explicit", false),
+        ("multibody", false, "semi-implicit", false),
+        ("multibody", true, "semi-implicit", false),
+        ("multibody", false, "explicit", true),
+        ("impulse", false, "explicit", false),
+        ("impulse", false, "explicit", true),
     ];
     assert_eq!(kinds.len(), want.len(), "{kinds:?}");
     for (k, w) in kinds.iter().zip(want) {
-        assert_eq!((k.0.as_str(), k.1, k.2), w);
+        assert_eq!((k.0.as_str(), k.1, k.2.as_str(), k.3), w);
     }
     for c in cases {
         let sps = c["steps_per_s"].as_f64().unwrap();
@@ -156,7 +158,7 @@ fn bench_json_and_compare() {
     }
     // drop one case from the old run: the comparison says so, the others get a ratio
     let mut old = report.clone();
-    old["cases"].as_array_mut().unwrap().remove(4);
+    old["cases"].as_array_mut().unwrap().remove(5);
     let old_path = dir.path().join("old.json");
     std::fs::write(&old_path, old.to_string()).unwrap();
     let o = wlv(&[
@@ -170,10 +172,19 @@ fn bench_json_and_compare() {
     ]);
     let out = text(&o);
     assert!(o.status.success(), "{out}");
-    assert_eq!(out.matches("x the old run").count(), 4, "{out}");
+    assert_eq!(out.matches("x the old run").count(), 5, "{out}");
     assert_eq!(out.matches("(not in the old run)").count(), 1, "{out}");
-    // the vendored arithmetic's ratio to the published one, measured in this run
-    assert_eq!(out.matches("mass-matrix arithmetic").count(), 1, "{out}");
+    // the default's ratios to the two baselines, measured in this run
+    assert_eq!(
+        out.matches("x the steps/s of semi-implicit").count(),
+        1,
+        "{out}"
+    );
+    assert_eq!(
+        out.matches("x the steps/s of rapier as published").count(),
+        1,
+        "{out}"
+    );
     // not a bench report: a clear error naming the file
     let o = wlv(&["bench", "--scenario", sc, "--compare", sc]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));

@@ -27,19 +27,23 @@ pub enum JointModel {
 }
 
 /// How the multibody's velocity-product forces (gyroscopic and Coriolis) enter a step.
+///
+/// Either way the multibody's joints are exact and damping, armature and joint springs are
+/// implicit; the two differ in how the forces that grow with the velocities are integrated,
+/// both to first order in the step. At 1 ms they are closer to each other than either is to a
+/// step five times finer (docs/rapier.md), and explicit terms cost about a quarter less a step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
 pub enum VelocityTerms {
+    /// Forces of the current velocities, the accelerations solved with the mass matrix alone
+    /// (as MuJoCo's Euler integrator does). No effect on impulse joints.
+    #[default]
+    Explicit,
     /// rapier's: the accelerations solve with the mass matrix plus `dt` times the forces'
     /// derivative with respect to the velocities (each link's Coriolis Jacobian and a second
     /// factorization every step), with an energy check that falls back to the plain solve.
-    #[default]
     SemiImplicit,
-    /// Forces of the current velocities, solved with the mass matrix alone (MuJoCo's Euler
-    /// integrator): faster; damping, armature and joint springs stay implicit. No effect on
-    /// impulse joints.
-    Explicit,
 }
 
 /// A joint's handle in either model.

@@ -51,8 +51,8 @@ pub struct SimConfig {
     pub physics_dt_s: f64,
     /// How rapier simulates the joints. Default multibody.
     pub joints: JointModel,
-    /// How the multibody's gyroscopic and Coriolis forces enter a step: `semi-implicit`
-    /// (default, rapier's) or `explicit` (faster; see [`VelocityTerms`]).
+    /// How the multibody's gyroscopic and Coriolis forces enter a step: `explicit` (default)
+    /// or `semi-implicit` (rapier's own, slower; see [`VelocityTerms`]).
     pub velocity_terms: VelocityTerms,
     /// Solver iterations (substeps) per step; 0 picks the model's default: 1 for the
     /// multibody, 4 for impulse joints (fewer diverge with these mass ratios).
@@ -101,7 +101,7 @@ impl Default for SimConfig {
             duration_s: 5.0,
             physics_dt_s: 0.001,
             joints: JointModel::Multibody,
-            velocity_terms: VelocityTerms::SemiImplicit,
+            velocity_terms: VelocityTerms::Explicit,
             solver_iterations: 0,
             control_dt_s: 0.001,
             log_rate_hz: 100.0,

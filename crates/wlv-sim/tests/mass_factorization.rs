@@ -11,7 +11,7 @@ use rapier3d::dynamics::{
 };
 use rapier3d::na::{DMatrix, DVector};
 use wlv_ctrl::{Mode, Params};
-use wlv_sim::{run, Signal, SimConfig, Terrain, VecRecorder};
+use wlv_sim::{run, Signal, SimConfig, Terrain, VecRecorder, VelocityTerms};
 
 /// The switches are the process's: the tests that turn them take this first.
 static SWITCHES: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -113,6 +113,14 @@ fn the_leg_blocks_solve_as_the_dense_lu_does() {
 #[test]
 fn terrain_2_runs_the_same_with_each_arithmetic() {
     let _switches = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
+    for terms in [VelocityTerms::Explicit, VelocityTerms::SemiImplicit] {
+        terrain_2_runs_the_same_with_each_arithmetic_with(terms);
+    }
+    set_fused_mass_matrix(true);
+    set_leg_block_factorization(true);
+}
+
+fn terrain_2_runs_the_same_with_each_arithmetic_with(terms: VelocityTerms) {
     // `shift`: the vehicle and the terrain moved together along x, the same physics in other
     // floating-point numbers
     let config = |shift: f64| {
@@ -123,6 +131,7 @@ fn terrain_2_runs_the_same_with_each_arithmetic() {
             },
             terrain: Terrain::terrain_2(0.5 + shift),
             duration_s: 2.0,
+            velocity_terms: terms,
             ..SimConfig::default()
         };
         c.start_x_m += shift;
@@ -182,7 +191,7 @@ fn terrain_2_runs_the_same_with_each_arithmetic() {
     let mut envelope = [0.0f64; 4];
     for shift in [1e-6, 2e-6, 5e-6, 1e-4] {
         let d = divergence(&run_with(false, false, shift));
-        eprintln!("published, shifted {shift:e} m: {d:?}");
+        eprintln!("{terms:?}: published, shifted {shift:e} m: {d:?}");
         for k in 0..4 {
             envelope[k] = envelope[k].max(d[k]);
         }
@@ -193,16 +202,21 @@ fn terrain_2_runs_the_same_with_each_arithmetic() {
     );
     for (fused, legs) in [(true, false), (false, true), (true, true)] {
         let d = divergence(&run_with(fused, legs, 0.0));
-        eprintln!("fused {fused}, legs {legs}: {d:?}");
+        eprintln!("{terms:?}: fused {fused}, legs {legs}: {d:?}");
         for k in 0..4 {
+            // a torque's peak: at least the 1 % a contact event falling a step the other way
+            // gives (the four shifts catch one or not: with explicit terms, measured 0.04 %)
+            let bound = if k >= 2 {
+                (2.0 * envelope[k]).max(0.01)
+            } else {
+                2.0 * envelope[k] + 1e-9
+            };
             assert!(
-                d[k] <= 2.0 * envelope[k] + 1e-9,
-                "fused {fused}, legs {legs}: {d:?} against rounding's {envelope:?}"
+                d[k] <= bound,
+                "{terms:?}: fused {fused}, legs {legs}: {d:?} against rounding's {envelope:?}"
             );
         }
     }
-    set_fused_mass_matrix(true);
-    set_leg_block_factorization(true);
 }
 
 /// A free body spinning with a chain of eight links hanging from it, joints about changing

@@ -5,6 +5,7 @@
 use wlv_ctrl::{Mode, Params};
 use wlv_sim::{
     run, Outcome, SetpointSchedule, Signal, SimConfig, Simulation, Terrain, VecRecorder,
+    VelocityTerms,
 };
 
 fn config(mode: Mode) -> SimConfig {
@@ -383,4 +384,57 @@ fn weak_legs_fold_onto_their_end_stops() {
         "the body is down: {}",
         last.position_m.z
     );
+}
+
+/// The multibody's velocity-product forces explicit (the default) or semi-implicit (rapier's),
+/// each at the 1 ms step, against a run at a fifth of it: terrain 2 without attitude control,
+/// the body pitching 6 to 9 deg. Over 8 s the 1 ms runs are off the fine one by 0.025 deg of
+/// pitch and 0.46 mm along x semi-implicit, 0.024 deg and 0.42 mm explicit (measured; over the
+/// whole 20 s, 0.15 deg and 2.6 mm against 0.13 deg and 2.1 mm): explicit terms must be no
+/// farther from the fine step, and both off it by less than a hundredth of the largest pitch.
+#[test]
+fn explicit_velocity_terms_are_no_farther_from_a_fine_step() {
+    let run_with = |terms: VelocityTerms, dt: f64| {
+        let mut cfg = config(Mode::GroundRelative);
+        cfg.terrain = Terrain::terrain_2(0.8);
+        cfg.setpoint = SetpointSchedule {
+            wheel_speed_deg_s: Signal(vec![[0.3, 0.0], [0.8, 100.0]]),
+            ..SetpointSchedule::default()
+        };
+        cfg.duration_s = 8.0;
+        cfg.velocity_terms = terms;
+        cfg.physics_dt_s = dt;
+        let mut rec = VecRecorder::default();
+        let summary = run(cfg, &mut rec).unwrap();
+        assert_eq!(summary.outcome, Outcome::Completed);
+        rec.samples
+    };
+    let fine = run_with(VelocityTerms::SemiImplicit, 0.0002);
+    let off = |samples: &[wlv_sim::Sample]| {
+        let (mut pitch, mut x) = (0.0_f64, 0.0_f64);
+        for (a, b) in samples.iter().zip(&fine) {
+            assert!((a.t_s - b.t_s).abs() < 1e-9);
+            pitch = pitch.max(
+                (a.attitude.pitch_rad - b.attitude.pitch_rad)
+                    .abs()
+                    .to_degrees(),
+            );
+            x = x.max((a.position_m.x - b.position_m.x).abs());
+        }
+        (pitch, x)
+    };
+    let semi = off(&run_with(VelocityTerms::SemiImplicit, 0.001));
+    let explicit = off(&run_with(VelocityTerms::Explicit, 0.001));
+    let max_pitch = fine
+        .iter()
+        .map(|s| s.attitude.pitch_rad.to_degrees().abs())
+        .fold(0.0, f64::max);
+    println!(
+        "from the 0.2 ms run (max pitch {max_pitch} deg): semi-implicit {semi:?}, explicit \
+         {explicit:?} (deg, m)"
+    );
+    assert!(max_pitch > 6.0, "{max_pitch} deg");
+    assert!(explicit.0 <= 1.1 * semi.0 && explicit.1 <= 1.1 * semi.1);
+    // and the fine step is a reference: the 1 ms runs are within a hundredth of the pitch
+    assert!(semi.0 < max_pitch / 100.0 && explicit.0 < max_pitch / 100.0);
 }

@@ -93,23 +93,27 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             c.steps_per_s / base
         );
     }
-    for p in report.cases.iter().filter(|c| c.published_arithmetic) {
-        let vendored = report.cases.iter().find(|c| {
-            c.scenario == p.scenario
-                && c.joints == p.joints
-                && c.logs == p.logs
-                && !c.published_arithmetic
-        });
-        if let Some(v) = vendored {
-            println!(
-                "{} / {}, {}: the vendored rapier's mass-matrix arithmetic {:.2}x the published \
-                 one's steps/s (alternating in this run)",
-                p.scenario,
-                p.variant,
-                p.joints,
-                v.steps_per_s / p.steps_per_s
-            );
-        }
+    // each baseline against its loop's own case, the first of its scenario, joints and logs
+    for (i, b) in report.cases.iter().enumerate() {
+        let own = report
+            .cases
+            .iter()
+            .position(|c| c.scenario == b.scenario && c.joints == b.joints && c.logs == b.logs);
+        let Some(own) = own.filter(|&k| k != i).map(|k| &report.cases[k]) else {
+            continue;
+        };
+        let what = if b.published_arithmetic {
+            "rapier as published (its mass-matrix arithmetic, semi-implicit velocity terms)"
+        } else {
+            "semi-implicit velocity terms"
+        };
+        println!(
+            "{} / {}, {}: {:.2}x the steps/s of {what} (alternating in this run)",
+            b.scenario,
+            b.variant,
+            b.joints,
+            own.steps_per_s / b.steps_per_s
+        );
     }
     let flat = report.cases.iter().find(|c| {
         c.joints == "multibody"

@@ -7,7 +7,7 @@ use crate::Error;
 use anyhow::{anyhow, Context};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use wlv_sim::{JointModel, Recorder, Sample};
+use wlv_sim::{JointModel, Recorder, Sample, VelocityTerms};
 
 /// Drops every sample: the loop's own cost.
 struct Null;
@@ -65,6 +65,10 @@ pub struct Case {
     /// vendored crate's speed-up. False in files of wlv 0.1.
     #[serde(default)]
     pub published_arithmetic: bool,
+    /// How the multibody's velocity-product forces entered a step (files from before the
+    /// option: `semi-implicit`, then the only way).
+    #[serde(default = "semi_implicit")]
+    pub velocity_terms: VelocityTerms,
     /// Whether the MCAP, CSV and trace were written (the plots, drawn after the loop, are not
     /// timed).
     pub logs: bool,
@@ -72,6 +76,10 @@ pub struct Case {
     pub steps_per_s: f64,
     /// Simulated over wall-clock time.
     pub real_time_factor: f64,
+}
+
+fn semi_implicit() -> VelocityTerms {
+    VelocityTerms::SemiImplicit
 }
 
 /// Every case of one `wlv bench`.
@@ -159,30 +167,40 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                 JointModel::Multibody => "multibody",
                 JointModel::Impulse => "impulse",
             };
-            // the multibody's bare loop is timed with rapier's published arithmetic too,
-            // alternating with the vendored one so that both see the same machine
-            let published = if model == JointModel::Multibody {
-                &[false, true][..]
-            } else {
-                &[false][..]
-            };
+            // the multibody's bare loop is timed with semi-implicit velocity terms and as
+            // rapier publishes it (its arithmetic, semi-implicit terms) too, alternating with the
+            // scenario's own so that all see the same machine
+            let own = this.config.velocity_terms;
+            let mut baselines = vec![(false, own)];
+            if model == JointModel::Multibody {
+                if own != VelocityTerms::SemiImplicit {
+                    baselines.push((false, VelocityTerms::SemiImplicit));
+                }
+                baselines.push((true, VelocityTerms::SemiImplicit));
+            }
             for logs in [false, true] {
-                let arithmetics = if logs { &[false][..] } else { published };
-                let mut best = [0.0f64; 2];
+                let variants = if logs {
+                    &baselines[..1]
+                } else {
+                    &baselines[..]
+                };
+                let mut best = vec![0.0f64; variants.len()];
                 for _ in 0..repeat.max(1) {
-                    for &p in arithmetics {
-                        wlv_sim::use_published_mass_arithmetic(p);
+                    for (k, &(published, terms)) in variants.iter().enumerate() {
+                        let mut timed = this.clone();
+                        timed.config.velocity_terms = terms;
+                        wlv_sim::use_published_mass_arithmetic(published);
                         let rtf = if logs {
-                            run_variant(&s, &this, &RunOptions::into_dir(&dir))
+                            run_variant(&s, &timed, &RunOptions::into_dir(&dir))
                                 .map(|out| out.result.metrics.real_time_factor)
                                 .map_err(Error::run)
                         } else {
-                            wlv_sim::run(this.config.clone(), &mut Null)
+                            wlv_sim::run(timed.config, &mut Null)
                                 .map(|out| out.real_time_factor)
                                 .map_err(Error::run)
                         };
                         wlv_sim::use_published_mass_arithmetic(false);
-                        best[usize::from(p)] = best[usize::from(p)].max(rtf?);
+                        best[k] = best[k].max(rtf?);
                     }
                 }
                 let what = if logs {
@@ -190,21 +208,24 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                 } else {
                     "plant + controller"
                 };
-                for &p in arithmetics {
-                    let label = if p {
-                        format!("{joints} (rapier's published arithmetic)")
-                    } else {
-                        joints.to_string()
+                for (k, &(published, terms)) in variants.iter().enumerate() {
+                    let label = match (k, published) {
+                        (0, _) => joints.to_string(),
+                        (_, true) => {
+                            format!("{joints} (rapier as published: its arithmetic, semi-implicit terms)")
+                        }
+                        (_, false) => format!("{joints} (semi-implicit velocity terms)"),
                     };
                     cases.push(Case {
                         name: format!("{} / {}, {label}: {what}", s.name, run.variant),
                         scenario: s.name.clone(),
                         variant: run.variant.clone(),
                         joints: joints.into(),
-                        published_arithmetic: p,
+                        published_arithmetic: published,
+                        velocity_terms: terms,
                         logs,
-                        steps_per_s: best[usize::from(p)] / this.config.physics_dt_s,
-                        real_time_factor: best[usize::from(p)],
+                        steps_per_s: best[k] / this.config.physics_dt_s,
+                        real_time_factor: best[k],
                     });
                 }
             }
