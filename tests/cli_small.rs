@@ -151,6 +151,12 @@ fn bench_json_and_compare() {
     for (k, w) in kinds.iter().zip(want) {
         assert_eq!((k.0.as_str(), k.1, k.2.as_str(), k.3), w);
     }
+    // the two baselines carry the median of their paired ratios to the own case, no other
+    for (i, c) in cases.iter().enumerate() {
+        let paired = c["paired_ratio"].as_f64();
+        assert_eq!(paired.is_some(), i == 1 || i == 2, "{c}");
+        assert!(paired.is_none_or(|r| r.is_finite() && r > 0.0), "{c}");
+    }
     for c in cases {
         let sps = c["steps_per_s"].as_f64().unwrap();
         let rtf = c["real_time_factor"].as_f64().unwrap();
@@ -183,6 +189,11 @@ fn bench_json_and_compare() {
     assert_eq!(
         out.matches("x the steps/s of rapier as published").count(),
         1,
+        "{out}"
+    );
+    assert_eq!(
+        out.matches("the median of each repetition's pair").count(),
+        2,
         "{out}"
     );
     // not a bench report: a clear error naming the file

@@ -107,8 +107,12 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         } else {
             "semi-implicit velocity terms"
         };
+        let paired = b
+            .paired_ratio
+            .map(|r| format!("; the median of each repetition's pair {r:.2}x"))
+            .unwrap_or_default();
         println!(
-            "{} / {}, {}: {:.2}x the steps/s of {what} (alternating in this run)",
+            "{} / {}, {}: {:.2}x the steps/s of {what} (alternating in this run{paired})",
             b.scenario,
             b.variant,
             b.joints,

@@ -74,12 +74,28 @@ pub struct Case {
     pub logs: bool,
     /// Physics steps per wall-clock second (best of the repetitions).
     pub steps_per_s: f64,
+    /// For a baseline (a loop timed alternately with its scenario's own case): the own case's
+    /// rate over this one's, each repetition's pair run back to back, the median over the
+    /// repetitions. Steadier than the ratio of the bests when the machine's speed wanders.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paired_ratio: Option<f64>,
     /// Simulated over wall-clock time.
     pub real_time_factor: f64,
 }
 
 fn semi_implicit() -> VelocityTerms {
     VelocityTerms::SemiImplicit
+}
+
+/// The median of `own[i] / other[i]` (rates measured back to back).
+fn paired_median(own: &[f64], other: &[f64]) -> f64 {
+    let mut r: Vec<f64> = own.iter().zip(other).map(|(a, b)| a / b).collect();
+    r.sort_by(f64::total_cmp);
+    match r.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => r[n / 2],
+        n => 0.5 * (r[n / 2 - 1] + r[n / 2]),
+    }
 }
 
 /// Every case of one `wlv bench`.
@@ -184,7 +200,7 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                 } else {
                     &baselines[..]
                 };
-                let mut best = vec![0.0f64; variants.len()];
+                let mut all = vec![Vec::new(); variants.len()];
                 for _ in 0..repeat.max(1) {
                     for (k, &(published, terms)) in variants.iter().enumerate() {
                         let mut timed = this.clone();
@@ -200,9 +216,13 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                                 .map_err(Error::run)
                         };
                         wlv_sim::use_published_mass_arithmetic(false);
-                        best[k] = best[k].max(rtf?);
+                        all[k].push(rtf?);
                     }
                 }
+                let best: Vec<f64> = all
+                    .iter()
+                    .map(|r| r.iter().copied().fold(0.0, f64::max))
+                    .collect();
                 let what = if logs {
                     "+ MCAP, CSV, trace"
                 } else {
@@ -225,6 +245,7 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                         velocity_terms: terms,
                         logs,
                         steps_per_s: best[k] / this.config.physics_dt_s,
+                        paired_ratio: (k > 0).then(|| paired_median(&all[0], &all[k])),
                         real_time_factor: best[k],
                     });
                 }
