@@ -179,3 +179,20 @@ fn mujoco_builds_the_urdf_and_the_vehicle_stands_on_it() {
         "{m:?}"
     );
 }
+
+/// `wlv bench --mujoco` times MuJoCo and wlv's own loop alternately: one MuJoCo run and one
+/// wlv run a repetition, MuJoCo's best kept with the median of the pairs' ratio, which is wlv's
+/// rate over MuJoCo's (both positive; a short scenario of wlv's default plant).
+#[test]
+fn mujoco_is_timed_alternately_with_the_loop() {
+    if !has_mujoco() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("short.toml");
+    std::fs::write(&scenario, "duration_s = 0.3\n").unwrap();
+    let m = wlv_cli::experiment::bench::mujoco_paired("python3", &scenario, 3).unwrap();
+    assert_eq!((m.bodies, m.dofs), (13, 18), "{m:?}");
+    let r = m.paired_ratio.expect("a paired ratio");
+    assert!(r.is_finite() && r > 0.0 && m.steps_per_s > 0.0, "{m:?}");
+}

@@ -6,7 +6,7 @@ use clap::Args;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use wlv_cli::experiment::bench::{
-    bench, default_targets, mujoco_baseline, read_report, Target, MUJOCO_FLAT_STEPS_PER_S,
+    bench, default_targets, mujoco_paired, read_report, Target, MUJOCO_FLAT_STEPS_PER_S,
 };
 
 /// Arguments of `wlv bench`.
@@ -55,7 +55,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             Some(s) => s.clone(),
             None => PathBuf::from("step-test"),
         };
-        report.mujoco = Some(mujoco_baseline(python, &flat, &[], args.repeat)?);
+        report.mujoco = Some(mujoco_paired(python, &flat, args.repeat)?);
     }
     if args.json {
         println!(
@@ -126,10 +126,19 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             && (args.scenario.is_some() || c.scenario == "step-test")
     });
     if let (Some(flat), Some(m)) = (flat, &report.mujoco) {
+        let paired = m
+            .paired_ratio
+            .map(|r| {
+                format!(
+                    "; timed alternately with it after the cases, the median of {} pairs {r:.2}",
+                    report.repeat
+                )
+            })
+            .unwrap_or_default();
         println!(
             "{} / {}, plant + controller: {:.2} of MuJoCo {} on the same vehicle standing on a \
              plane, physics only, measured after it: {:.0} steps/s ({} bodies, {} degrees of \
-             freedom, {} contacts)",
+             freedom, {} contacts){paired}",
             flat.scenario,
             flat.variant,
             flat.steps_per_s / m.steps_per_s,

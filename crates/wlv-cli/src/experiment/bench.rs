@@ -47,6 +47,10 @@ pub struct MujocoBaseline {
     pub base_height_m: f64,
     /// The base's height at the end, m (it stood still if equal to the first).
     pub final_base_height_m: f64,
+    /// wlv's bare loop on the same scenario over MuJoCo's rate, the two timed back to back
+    /// once per repetition: the median of those pairs ([`mujoco_paired`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paired_ratio: Option<f64>,
 }
 
 /// One timed case.
@@ -311,6 +315,39 @@ pub fn mujoco_baseline(
         .map_err(Error::run)
 }
 
+/// MuJoCo ([`mujoco_baseline`]) and wlv's bare loop on `scenario` (its `attitude` variant, or
+/// its first), timed alternately, once each per repetition: MuJoCo's best run, with the median
+/// of the pairs' ratio wlv / MuJoCo, steadier than the ratio of the bests on a machine whose
+/// speed wanders.
+pub fn mujoco_paired(python: &str, scenario: &Path, repeat: u32) -> Result<MujocoBaseline, Error> {
+    let target = Target {
+        scenario: scenario.into(),
+        variant: None,
+        both_joint_models: false,
+    };
+    let s = load(&target)?;
+    let run = s
+        .runs
+        .first()
+        .ok_or_else(|| Error::input(anyhow!("{}: no run", s.name)))?;
+    let (mut own, mut theirs) = (Vec::new(), Vec::new());
+    let mut best: Option<MujocoBaseline> = None;
+    for _ in 0..repeat.max(1) {
+        let rtf = wlv_sim::run(run.config.clone(), &mut Null)
+            .map(|out| out.real_time_factor)
+            .map_err(Error::run)?;
+        own.push(rtf / run.config.physics_dt_s);
+        let m = mujoco_baseline(python, scenario, &[], 1)?;
+        theirs.push(m.steps_per_s);
+        if best.as_ref().is_none_or(|b| m.steps_per_s > b.steps_per_s) {
+            best = Some(m);
+        }
+    }
+    let mut best = best.ok_or_else(|| Error::run(anyhow!("--mujoco: no run")))?;
+    best.paired_ratio = Some(paired_median(&own, &theirs));
+    Ok(best)
+}
+
 /// Reads an earlier `wlv bench --json`.
 pub fn read_report(path: &Path) -> Result<BenchReport, Error> {
     let text = std::fs::read_to_string(path)
@@ -319,4 +356,19 @@ pub fn read_report(path: &Path) -> Result<BenchReport, Error> {
     serde_json::from_str(&text)
         .with_context(|| format!("{}: not the output of `wlv bench --json`", path.display()))
         .map_err(Error::input)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::paired_median;
+
+    /// The median of the pairs' ratios, pair by pair (not the ratio of the medians).
+    #[test]
+    fn the_paired_median_takes_each_pair_in_turn() {
+        // ratios 2, 4, 2: median 2 (the ratio of the medians would be 4)
+        assert_eq!(paired_median(&[2.0, 4.0, 6.0], &[1.0, 1.0, 3.0]), 2.0);
+        // ratios 1, 3, 2, 5: the mean of the middle two
+        assert_eq!(paired_median(&[1.0, 3.0, 2.0, 5.0], &[1.0; 4]), 2.5);
+        assert!(paired_median(&[], &[]).is_nan());
+    }
 }
