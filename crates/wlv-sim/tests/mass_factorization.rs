@@ -228,9 +228,11 @@ fn terrain_2_runs_the_same_with_each_arithmetic_with(terms: VelocityTerms) {
 fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
     let _switches = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
     use rapier3d::prelude::*;
-    let run_chain = |fused: bool| {
+    let run_chain = |fused: bool, explicit: bool| {
         set_fused_mass_matrix(fused);
-        let (mut world, _, links) = spinning_chain();
+        let (mut world, last, links) = spinning_chain();
+        let (multibody, _) = world.multibody_joints.get_mut(last).expect("the chain");
+        multibody.set_explicit_velocity_terms(explicit);
         for _ in 0..500 {
             world.step();
         }
@@ -239,18 +241,26 @@ fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
             .map(|&h| world.bodies[h].translation())
             .collect::<Vec<_>>()
     };
-    let published = run_chain(false);
-    let fused = run_chain(true);
-    // the tip against the base's link: the chain changed its shape
-    let moved = ((published[7] - published[0]) - Vector::new(0.7, 0.14, 0.0)).length();
-    assert!(moved > 0.05, "the chain moved: {moved} m");
-    let worst = published
-        .iter()
-        .zip(&fused)
-        .map(|(p, f)| (*p - *f).length())
-        .fold(0.0, Real::max);
-    eprintln!("long chain, published vs fused: {worst:e} m after 0.5 s (the tip moved {moved} m)");
-    assert!(worst < 1e-4, "{worst:e} m");
+    // semi-implicit: the fused pass; explicit: the composite inertias
+    for explicit in [false, true] {
+        let published = run_chain(false, explicit);
+        let fused = run_chain(true, explicit);
+        // (a NaN would pass the distances below)
+        assert!(fused.iter().all(|p| p.is_finite()), "{fused:?}");
+        // the tip against the base's link: the chain changed its shape
+        let moved = ((published[7] - published[0]) - Vector::new(0.7, 0.14, 0.0)).length();
+        assert!(moved > 0.05, "the chain moved: {moved} m");
+        let worst = published
+            .iter()
+            .zip(&fused)
+            .map(|(p, f)| (*p - *f).length())
+            .fold(0.0, Real::max);
+        eprintln!(
+            "long chain, explicit {explicit}, published vs vendored: {worst:e} m after 0.5 s \
+             (the tip moved {moved} m)"
+        );
+        assert!(worst < 1e-4, "{worst:e} m");
+    }
     set_fused_mass_matrix(true);
 }
 
@@ -432,6 +442,9 @@ fn explicit_velocity_terms_keep_a_spinning_chain_on_its_course() {
     for scale in [1.0, 10.0] {
         let (drift_semi, semi) = run_chain(false, scale);
         let (drift_explicit, explicit) = run_chain(true, scale);
+        // (a NaN would pass the distances below)
+        assert!(explicit.iter().all(|p| p.is_finite()), "{explicit:?}");
+        assert!(drift_explicit.is_finite() && drift_semi.is_finite());
         let apart = semi
             .iter()
             .zip(&explicit)
