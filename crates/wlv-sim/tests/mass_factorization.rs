@@ -398,6 +398,45 @@ fn forward_kinematics_follows_every_change_of_its_inputs() {
     );
 }
 
+/// The pipeline's first forward kinematics of a step leaves the world mass properties of a link
+/// its body already sits at as they are (vendor/README.md): a joint displaced by the user between
+/// steps moves the links after it, and their mass properties must follow before the step
+/// integrates with them. The same displacement with the world mass properties refreshed by hand
+/// (`update_rigid_bodies`, which keeps nothing) must give the same bits; and after every step each
+/// link's world mass properties are those of its pose.
+#[test]
+fn world_mass_properties_follow_a_joint_moved_between_steps() {
+    let run_chain = |by_hand: bool| {
+        let (mut world, handle, links) = spinning_chain();
+        for step in 0..60 {
+            if step == 20 || step == 40 {
+                let (multibody, _) = world.multibody_joints.get_mut(handle).expect("the chain");
+                let mut displacement = vec![0.0; multibody.ndofs()];
+                displacement[6 + 2] = 0.4;
+                multibody.apply_displacements(&displacement);
+                if by_hand {
+                    multibody.forward_kinematics(&world.bodies, false);
+                    multibody.update_rigid_bodies(&mut world.bodies, true);
+                }
+            }
+            world.step();
+            for &h in &links {
+                let body = &world.bodies[h];
+                let mut fresh = body.mass_properties().clone();
+                fresh.update_world_mass_properties(body.body_type(), body.position());
+                assert_eq!(&fresh, body.mass_properties(), "step {step}");
+            }
+        }
+        links
+            .iter()
+            .map(|&h| world.bodies[h].translation())
+            .collect::<Vec<_>>()
+    };
+    let (pipeline, by_hand) = (run_chain(false), run_chain(true));
+    assert!(pipeline.iter().all(|p| p.is_finite()), "{pipeline:?}");
+    assert_eq!(pipeline, by_hand);
+}
+
 /// The spinning chain with the velocity-product forces explicit
 /// (`Multibody::set_explicit_velocity_terms`) against semi-implicit (rapier's), over 1 s. With
 /// no gravity, contact or damping the exact dynamics keep the kinetic energy; both integrations
