@@ -398,6 +398,28 @@ fn forward_kinematics_follows_every_change_of_its_inputs() {
     );
 }
 
+/// With explicit velocity terms a step forms twists, not body Jacobians (vendor/README.md):
+/// `forward_kinematics` called by hand after steps must still give every link's body Jacobian,
+/// as rapier's single-link kinematics (which keeps nothing) computes it.
+#[test]
+fn body_jacobians_follow_the_steps_with_explicit_terms() {
+    let (mut world, handle, _) = spinning_chain();
+    let (multibody, _) = world.multibody_joints.get_mut(handle).expect("the chain");
+    multibody.set_explicit_velocity_terms(true);
+    for _ in 0..30 {
+        world.step();
+    }
+    let (multibody, _) = world.multibody_joints.get_mut(handle).expect("the chain");
+    multibody.forward_kinematics(&world.bodies, false);
+    for link in 1..multibody.num_links() {
+        let mut reference = rapier3d::na::Matrix6xX::<f32>::zeros(0);
+        multibody.forward_kinematics_single_link(&world.bodies, link, None, Some(&mut reference));
+        let off = (multibody.body_jacobian(link) - &reference).amax();
+        let scale = reference.amax();
+        assert!(scale > 0.01 && off < 1e-5 * scale, "link {link}: {off:e} of {scale}");
+    }
+}
+
 /// The pipeline's first forward kinematics of a step leaves the world mass properties of a link
 /// its body already sits at as they are (vendor/README.md): a joint displaced by the user between
 /// steps moves the links after it, and their mass properties must follow before the step
