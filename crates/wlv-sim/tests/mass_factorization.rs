@@ -416,7 +416,10 @@ fn body_jacobians_follow_the_steps_with_explicit_terms() {
         multibody.forward_kinematics_single_link(&world.bodies, link, None, Some(&mut reference));
         let off = (multibody.body_jacobian(link) - &reference).amax();
         let scale = reference.amax();
-        assert!(scale > 0.01 && off < 1e-5 * scale, "link {link}: {off:e} of {scale}");
+        assert!(
+            scale > 0.01 && off < 1e-5 * scale,
+            "link {link}: {off:e} of {scale}"
+        );
     }
 }
 
