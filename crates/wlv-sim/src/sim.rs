@@ -750,10 +750,20 @@ impl Simulation {
             })
         });
         let world = &mut self.asm.world;
-        for (_, rb) in world.bodies.iter_mut() {
-            rb.reset_torques(false);
+        // forces only (`forces_mut`): the step's caches stay valid, as with a motor's torque on
+        // the robot
+        let bodies = std::iter::once(self.asm.body).chain(
+            self.asm
+                .legs
+                .iter()
+                .flat_map(|l| [l.thigh, l.calf, l.wheel]),
+        );
+        for handle in bodies {
+            if let Some(mut rb) = world.bodies.forces_mut(handle) {
+                rb.reset_torques(false);
+            }
         }
-        if let Some(b) = world.bodies.get_mut(self.asm.body) {
+        if let Some(mut b) = world.bodies.forces_mut(self.asm.body) {
             b.reset_forces(false);
             b.add_force(self.external_force, true);
             for (force, at) in pushes {
@@ -793,7 +803,7 @@ impl Simulation {
                     *slot = tau;
                 }
                 let t = axis * tau as Real;
-                if let Some(c) = world.bodies.get_mut(child) {
+                if let Some(mut c) = world.bodies.forces_mut(child) {
                     c.add_torque(t, true);
                     if j == 2 {
                         // the ground's rolling resistance acts on the wheel alone
@@ -805,11 +815,11 @@ impl Simulation {
                         );
                         c.add_torque(axis * rr as Real, true);
                         if let (WheelModel::Tyre, Some(contact)) = (model, contacts[leg.index()]) {
-                            c.add_torque(contact.couple(c, &shape), true);
+                            c.add_torque(contact.couple(c.body(), &shape), true);
                         }
                     }
                 }
-                if let Some(p) = world.bodies.get_mut(parent) {
+                if let Some(mut p) = world.bodies.forces_mut(parent) {
                     p.add_torque(-t, true);
                 }
             }
