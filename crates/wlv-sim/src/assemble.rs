@@ -120,6 +120,8 @@ pub fn assemble(
         }
     };
     let mut world = new_world(plant, config.physics_dt_s, solver_iterations);
+    // 0 substeps turns rapier's CCD off, its test of every moving body included
+    world.integration_parameters.max_ccd_substeps = usize::from(config.continuous_collision);
     let (ground, patches) = insert_ground(
         &mut world,
         plant,

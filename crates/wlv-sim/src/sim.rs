@@ -54,6 +54,12 @@ pub struct SimConfig {
     /// How the multibody's gyroscopic and Coriolis forces enter a step: `explicit` (default)
     /// or `semi-implicit` (rapier's own, slower; see [`VelocityTerms`]).
     pub velocity_terms: VelocityTerms,
+    /// Continuous collision detection: rapier sweeps a body that moves farther in a step than
+    /// a fraction of its thickness. Default false: with this vehicle's links and 1 ms steps no
+    /// body comes near that (no run of the reproduction, the faults or the design study ever
+    /// triggered it), and the test of every body each step costs 2 % of the loop. Turn it on
+    /// for long steps or fast falls.
+    pub continuous_collision: bool,
     /// Solver iterations (substeps) per step; 0 picks the model's default: 1 for the
     /// multibody, 4 for impulse joints (fewer diverge with these mass ratios).
     pub solver_iterations: u32,
@@ -102,6 +108,7 @@ impl Default for SimConfig {
             physics_dt_s: 0.001,
             joints: JointModel::Multibody,
             velocity_terms: VelocityTerms::Explicit,
+            continuous_collision: false,
             solver_iterations: 0,
             control_dt_s: 0.001,
             log_rate_hz: 100.0,

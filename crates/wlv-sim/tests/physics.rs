@@ -438,3 +438,40 @@ fn explicit_velocity_terms_are_no_farther_from_a_fine_step() {
     // and the fine step is a reference: the 1 ms runs are within a hundredth of the pitch
     assert!(semi.0 < max_pitch / 100.0 && explicit.0 < max_pitch / 100.0);
 }
+
+/// Continuous collision detection is off by default because it never acts on this vehicle at
+/// the 1 ms step: driving terrain 2 at 300 deg/s after a 0.3 m drop (the fastest the links
+/// move in the bundled runs: the fall and the wheels' spin), the run with it on is the run
+/// without it, bit for bit. If rapier starts sweeping a body here, the two part.
+#[test]
+fn continuous_collision_never_acts_at_the_1_ms_step() {
+    let run_with = |ccd: bool| {
+        let mut cfg = config(Mode::Attitude);
+        cfg.terrain = Terrain::terrain_2(0.8);
+        cfg.drop_height_m = 0.3;
+        cfg.setpoint = SetpointSchedule {
+            wheel_speed_deg_s: Signal(vec![[0.5, 0.0], [1.0, 300.0]]),
+            ..SetpointSchedule::default()
+        };
+        cfg.duration_s = 3.0;
+        cfg.continuous_collision = ccd;
+        let mut rec = VecRecorder::default();
+        run(cfg, &mut rec).unwrap();
+        rec.samples
+    };
+    let (off, on) = (run_with(false), run_with(true));
+    let fall = off
+        .iter()
+        .map(|s| -s.velocity_m_s.z)
+        .fold(0.0_f64, f64::max);
+    assert!(fall > 2.0, "the body should fall at over 2 m/s: {fall}");
+    assert_eq!(off.len(), on.len());
+    for (a, b) in off.iter().zip(&on) {
+        assert_eq!(
+            (a.position_m, a.attitude.pitch_rad, a.attitude.roll_rad),
+            (b.position_m, b.attitude.pitch_rad, b.attitude.roll_rad),
+            "at {} s",
+            a.t_s
+        );
+    }
+}
