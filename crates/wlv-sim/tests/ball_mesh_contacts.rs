@@ -166,7 +166,8 @@ fn check(terrain: Terrain, x: (f64, f64), y: (f64, f64), seed: u64) {
             touching += usize::from(!fast.is_empty());
         }
     }
-    // Most balls start within reach of the ground; a test where none touched would prove nothing.
+    // About 60 % of the balls start within reach of the ground; a test where few touched would
+    // prove little.
     assert!(
         touching > samples,
         "only {touching} of {} queries touched",
@@ -196,4 +197,48 @@ fn obstacles_grid() {
 #[test]
 fn terrain_3_steep_sinewave() {
     check(Terrain::terrain_3(0.5), (0.4, 1.4), (-0.3, 0.3), 3);
+}
+
+/// rapier leaves an empty manifold's normal as it was (vendor/README.md): every manifold with
+/// contacts must still carry its normal in the world, on a mesh turned about two axes so the
+/// rotation is not the identity, with a ball rolling over it.
+#[test]
+fn touching_manifolds_keep_their_world_normals() {
+    use rapier3d::prelude::{ColliderBuilder, PhysicsWorld, RigidBodyBuilder, Rotation};
+    let ground = Terrain::terrain_2(0.5).build().unwrap();
+    let mesh = trimesh(&ground, (0.4, 1.4), (-0.3, 0.3));
+    let mut world = PhysicsWorld {
+        gravity: Vector::new(0.0, 0.0, -9.81),
+        ..PhysicsWorld::default()
+    };
+    let axis_angle = Vector::new(0.05, -0.08, 0.3);
+    let turn = Rotation::from_scaled_axis(axis_angle);
+    let ground_collider = world.insert_collider(
+        ColliderBuilder::new(rapier3d::geometry::SharedShape::new(mesh)).rotation(axis_angle),
+        None,
+    );
+    let start = turn * Vector::new(0.7, 0.0, (ground.height_at(0.7, 0.0) + 0.12) as Real);
+    let ball = world.insert_body(
+        RigidBodyBuilder::dynamic()
+            .translation(start)
+            .linvel(turn * Vector::new(0.8, 0.1, 0.0)),
+    );
+    world.insert_collider(ColliderBuilder::ball(0.1).friction(0.8), Some(ball));
+    let mut touching = 0;
+    for _ in 0..400 {
+        world.step();
+        for pair in world.narrow_phase.contact_pairs() {
+            let rotation1 = world.colliders[pair.collider1].rotation();
+            assert!(pair.collider1 == ground_collider || pair.collider2 == ground_collider);
+            for m in pair.manifolds().iter().filter(|m| !m.points.is_empty()) {
+                touching += 1;
+                let expected = rotation1 * m.local_n1;
+                assert_eq!(m.data.normal, expected, "triangle {}", m.subshape1);
+            }
+        }
+    }
+    assert!(
+        touching > 100,
+        "the ball touched the mesh in only {touching} manifold-steps"
+    );
 }
