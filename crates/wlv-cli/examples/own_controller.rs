@@ -15,9 +15,8 @@
 use std::path::{Path, PathBuf};
 use wlv_cli::experiment::run::{run_variant_with, RunOptions, RunOutput};
 use wlv_cli::scenario;
-use wlv_ctrl::{Command, HeightReference, LegTorques, Sensors, Setpoint};
+use wlv_ctrl::{Command, HeightReference, LegTorques, Sensors, Setpoint, VehicleController};
 use wlv_kin::{JointAngles, Posture, VehicleGeometry};
-use wlv_sim::VehicleController;
 
 /// A PD on pitch over joint servos.
 struct PitchPd {
@@ -49,7 +48,7 @@ impl PitchPd {
     }
 }
 
-impl VehicleController for PitchPd {
+impl VehicleController<f32> for PitchPd {
     fn step(&mut self, s: &Sensors<f32>, sp: &Setpoint<f32>) -> Command<f32> {
         let pitch = s.imu.attitude.pitch_rad;
         let pitch_rate = s.imu.angular_velocity_rad_s.y;

@@ -1016,7 +1016,8 @@ pub unsafe extern "C" fn wlv_supervisor_step(
     let Some(request) = request_from_word(request) else {
         return WLV_ERR_PARAM_WORDS;
     };
-    let (cmd, _) = supervisor.step(c, &s.to_sensors(), &sp.to_setpoint(), request);
+    let vehicle = c.params().vehicle();
+    let (cmd, _) = supervisor.step(c, &vehicle, &s.to_sensors(), &sp.to_setpoint(), request);
     *out = WlvCommand::from_command(&cmd);
     if cmd.status.input_rejected {
         WLV_INPUT_REJECTED

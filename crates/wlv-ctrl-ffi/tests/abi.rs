@@ -441,7 +441,9 @@ fn supervisor_parameters_from_c() {
             } else {
                 Request::None
             };
-            let want = host.step(&mut inner, &rest, &sp, request).0;
+            let want = host
+                .step(&mut inner, &params.vehicle(), &rest, &sp, request)
+                .0;
             assert_eq!(cmd, WlvCommand::from_command(&want), "step {k}");
         }
         // out of range: refused, naming the field

@@ -17,6 +17,9 @@
 #![no_std]
 #![deny(missing_docs)]
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
 mod ahrs;
 mod controller;
 mod error;
@@ -27,6 +30,7 @@ mod motor;
 mod params;
 mod pid;
 mod posture;
+mod robot;
 mod servo;
 mod skyhook;
 mod steering;
@@ -48,6 +52,9 @@ pub use params::{
     VmcGains, WheelGains,
 };
 pub use pid::{PidConfig, PidState, PidTerms};
+pub use robot::{
+    CoursePlan, OnBoard, Robot, RobotInput, RobotOutput, RobotReport, Vehicle, VehicleController,
+};
 pub use steering::world_yaw_rate;
 pub use supervisor::{
     FaultReason, Request, Supervisor, SupervisorParams, SupervisorReport, SupervisorState,

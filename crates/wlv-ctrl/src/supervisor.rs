@@ -1,4 +1,4 @@
-//! The supervisor: the controller's whole day around [`Controller::step`]. States `passive`
+//! The supervisor: the controller's whole day around its step ([`VehicleController::step`]). States `passive`
 //! (no torque), `stand-up` (from the folded legs: the height set point ramped up from where
 //! the body is), `drive` (the controller as configured), `sit-down` (the height ramped down to
 //! the folded legs, then passive), `damping` (the e-stop: joints damped, wheels braked) and
@@ -8,7 +8,7 @@
 //! every transition each motor's torque moves towards the new state's by at most a stated step
 //! per control period, so no transition kicks.
 
-use crate::{Command, Controller, Imu, Sensors, Setpoint};
+use crate::{Command, Diagnostics, Imu, Sensors, Setpoint, Vehicle, VehicleController};
 use wlv_kin::{LegId, Real};
 
 /// What the operator asks of the supervisor.
@@ -263,7 +263,7 @@ pub struct SupervisorReport<T> {
     pub in_state_s: T,
 }
 
-/// The supervisor around a [`Controller`].
+/// The supervisor around a controller ([`VehicleController`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Supervisor<T: Real> {
     params: SupervisorParams<T>,
@@ -335,10 +335,12 @@ impl<T: Real> Supervisor<T> {
     }
 
     /// One control step: the request, then the state's torques (the controller's in the
-    /// states that use it), blended after a transition.
-    pub fn step(
+    /// states that use it), blended after a transition. `vehicle` is the controller's model of
+    /// the vehicle (its stand height and its motors' ratings).
+    pub fn step<C: VehicleController<T> + ?Sized>(
         &mut self,
-        controller: &mut Controller<T>,
+        controller: &mut C,
+        vehicle: &Vehicle<T>,
         sensors: &Sensors<T>,
         setpoint: &Setpoint<T>,
         request: Request,
@@ -360,11 +362,11 @@ impl<T: Real> Supervisor<T> {
             }
             (Request::StandUp, S::Passive) => {
                 controller.reset();
-                self.ramp_from_m = self.current_height(controller, sensors, setpoint);
+                self.ramp_from_m = self.current_height(vehicle, sensors, setpoint);
                 self.enter(S::StandUp);
             }
             (Request::SitDown, S::Drive | S::StandUp) => {
-                self.ramp_from_m = self.current_height(controller, sensors, setpoint);
+                self.ramp_from_m = self.current_height(vehicle, sensors, setpoint);
                 self.enter(S::SitDown);
             }
             _ => {}
@@ -374,9 +376,9 @@ impl<T: Real> Supervisor<T> {
             S::Passive => Command::default(),
             S::Damping | S::Fault => self.damping(sensors),
             S::StandUp | S::Drive | S::SitDown => {
-                let sp = self.ramped(setpoint, controller.params().geometry.wheel_radius_m);
+                let sp = self.ramped(setpoint, vehicle.geometry.wheel_radius_m);
                 let c = controller.step(sensors, &sp);
-                self.watch(controller, sensors, &c, dt);
+                self.watch(controller.diagnostics(), vehicle, sensors, &c, dt);
                 c
             }
         };
@@ -409,13 +411,8 @@ impl<T: Real> Supervisor<T> {
     }
 
     /// The height now, in the set point's reference.
-    fn current_height(
-        &self,
-        controller: &Controller<T>,
-        sensors: &Sensors<T>,
-        sp: &Setpoint<T>,
-    ) -> T {
-        let g = &controller.params().geometry;
+    fn current_height(&self, vehicle: &Vehicle<T>, sensors: &Sensors<T>, sp: &Setpoint<T>) -> T {
+        let g = &vehicle.geometry;
         let q = sensors
             .legs
             .iter()
@@ -482,7 +479,14 @@ impl<T: Real> Supervisor<T> {
     }
 
     /// The faults to look for while the legs carry the body.
-    fn watch(&mut self, controller: &Controller<T>, s: &Sensors<T>, c: &Command<T>, dt: T) {
+    fn watch(
+        &mut self,
+        diagnostics: Option<&Diagnostics<T>>,
+        vehicle: &Vehicle<T>,
+        s: &Sensors<T>,
+        c: &Command<T>,
+        dt: T,
+    ) {
         let p = self.params;
         let a = &s.imu.attitude;
         if a.roll_rad.abs() > p.max_tilt_rad || a.pitch_rad.abs() > p.max_tilt_rad {
@@ -515,7 +519,7 @@ impl<T: Real> Supervisor<T> {
         }
         // overload: each motor's I^2 t heat against its budget (twice the continuous torque
         // heats at 3 units a second)
-        let cp = controller.params();
+        let cp = vehicle;
         let three = T::from_f64(3.0);
         for (k, (heat, torque)) in self.heat.iter_mut().zip(c.torques()).enumerate() {
             let rating = if k % 3 == 2 {
@@ -540,11 +544,15 @@ impl<T: Real> Supervisor<T> {
                 return self.stop(FaultReason::Saturated(k as u8));
             }
         }
+        // the leg checks need the controller's wanted and measured wheel centres
+        let Some(diagnostics) = diagnostics else {
+            return self.watch_wheels(s, dt);
+        };
         // a leg collapsing: its wheel far above where the controller wants it
         for (i, (t, d)) in self
             .collapse_s
             .iter_mut()
-            .zip(controller.diagnostics().legs.iter())
+            .zip(diagnostics.legs.iter())
             .enumerate()
         {
             *t = if d.desired_m.y - d.measured_m.y > p.collapse_m {
@@ -562,7 +570,7 @@ impl<T: Real> Supervisor<T> {
         for (i, (t, d)) in self
             .astray_s
             .iter_mut()
-            .zip(controller.diagnostics().legs.iter())
+            .zip(diagnostics.legs.iter())
             .enumerate()
         {
             let off = d.desired_m - d.measured_m;
@@ -575,7 +583,12 @@ impl<T: Real> Supervisor<T> {
                 return self.stop(FaultReason::LegAstray(i as u8));
             }
         }
-        // a wheel spinning free: far from the median of the four
+        self.watch_wheels(s, dt);
+    }
+
+    /// A wheel spinning free: far from the median of the four.
+    fn watch_wheels(&mut self, s: &Sensors<T>, dt: T) {
+        let p = self.params;
         let mut speeds = [T::ZERO; 4];
         for (v, l) in speeds.iter_mut().zip(s.legs.iter()) {
             *v = l.wheel_rad_s;
@@ -651,8 +664,12 @@ fn median4<T: Real>(v: [T; 4]) -> T {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{sensors_at_rest, Params};
+    use crate::{sensors_at_rest, Controller, Params};
     use wlv_kin::Attitude;
+
+    fn vehicle() -> Vehicle<f64> {
+        Params::<f64>::default().vehicle()
+    }
 
     fn standing() -> (Controller<f64>, Sensors<f64>, Setpoint<f64>) {
         let p = Params::<f64>::default();
@@ -682,7 +699,7 @@ mod tests {
             saturated_s: 100.0,
             ..SupervisorParams::default()
         });
-        let (cmd, r) = sup.step(&mut c, &s, &sp, Request::None);
+        let (cmd, r) = sup.step(&mut c, &vehicle(), &s, &sp, Request::None);
         assert_eq!(r.state, SupervisorState::Passive);
         assert!(cmd.torques().iter().all(|t| *t == 0.0));
         let mut states = [SupervisorState::Passive; 5];
@@ -691,7 +708,7 @@ mod tests {
         for k in 0..6000 {
             // the IMU's noise, so the reading is not stale
             s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(k % 7);
-            let (_, r) = sup.step(&mut c, &s, &sp, request);
+            let (_, r) = sup.step(&mut c, &vehicle(), &s, &sp, request);
             request = if k == 3000 {
                 Request::SitDown
             } else {
@@ -725,7 +742,7 @@ mod tests {
                 1500 => Request::Stop,
                 _ => Request::None,
             };
-            let (cmd, r) = sup.step(&mut c, &s, &sp, request);
+            let (cmd, r) = sup.step(&mut c, &vehicle(), &s, &sp, request);
             let t = cmd.torques();
             if r.state != SupervisorState::Drive || r.in_state_s < p.blend_s {
                 for (i, (a, b)) in t.iter().zip(last.iter()).enumerate() {
@@ -791,7 +808,7 @@ mod tests {
                 } else {
                     Request::None
                 };
-                let (_, r) = sup.step(&mut c, &s, &sp, req);
+                let (_, r) = sup.step(&mut c, &vehicle(), &s, &sp, req);
                 if r.state == SupervisorState::Fault && seen.is_none() {
                     seen = r.fault;
                 }
@@ -940,7 +957,7 @@ mod tests {
         use SupervisorState as S;
         let (mut c, s, sp) = standing();
         let mut sup = Supervisor::new(SupervisorParams::default());
-        let mut go = |sup: &mut Supervisor<f64>, r| sup.step(&mut c, &s, &sp, r).1;
+        let mut go = |sup: &mut Supervisor<f64>, r| sup.step(&mut c, &vehicle(), &s, &sp, r).1;
         // sitting down or a reset from passive: nothing
         assert_eq!(go(&mut sup, Request::SitDown).state, S::Passive);
         assert_eq!(go(&mut sup, Request::Reset).state, S::Passive);
@@ -974,7 +991,7 @@ mod tests {
         let r = c.params().geometry.wheel_radius_m;
         let mut sup = Supervisor::new(SupervisorParams::default());
         sup.enter(SupervisorState::StandUp);
-        let from = sup.current_height(&c, &s, &sp);
+        let from = sup.current_height(&vehicle(), &s, &sp);
         // the rest posture's stand height (the wheel centres below the hips' plane)
         let g = &c.params().geometry;
         let below = -LegId::ALL
@@ -1016,7 +1033,7 @@ mod tests {
         sup.in_state_s = sup.params.sit_down_s;
         let want = sup.params.sit_stand_height_m + r;
         assert!((sup.ramped(&sp, r).height_m - want).abs() < 1e-12);
-        assert!((sup.current_height(&c, &s, &sp) - (from + r)).abs() < 1e-12);
+        assert!((sup.current_height(&vehicle(), &s, &sp) - (from + r)).abs() < 1e-12);
         // driving: the set point as given
         sup.enter(SupervisorState::Drive);
         assert_eq!(sup.ramped(&sp, r), sp);
@@ -1087,7 +1104,7 @@ mod tests {
         for (k, (bend, want)) in cases.into_iter().enumerate() {
             let (mut sup, c, mut s) = driving(p);
             bend(&mut s, tilt, m);
-            sup.watch(&c, &s, &cmd, 0.001);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, 0.001);
             assert_eq!(sup.fault, want, "case {k}");
         }
         // the hips' other ends
@@ -1095,7 +1112,7 @@ mod tests {
             let (mut sup, c, mut s) = driving(p);
             let (lo, hi) = LegId::ALL[leg].branch().hip_domain::<f64>();
             s.legs[leg].hip_rad = if high { hi + m + 1e-6 } else { lo - m - 1e-6 };
-            sup.watch(&c, &s, &cmd, 0.001);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, 0.001);
             assert_eq!(sup.fault, Some(FaultReason::JointRange(3 * leg as u8)));
         }
     }
@@ -1119,7 +1136,7 @@ mod tests {
             // the IMU's noise, so that its reading is not stale
             let mut watch = |sup: &mut Supervisor<f64>, cmd: &Command<f64>, n: u32| {
                 s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(n % 7);
-                sup.watch(&c, &s, cmd, dt);
+                sup.watch(Some(c.diagnostics()), &vehicle(), &s, cmd, dt);
             };
             set(&mut cmd, torque);
             let mut steps = 0;
@@ -1185,14 +1202,14 @@ mod tests {
             if k == 50 {
                 this.status.torque_limited = 1 << 2;
             }
-            sup.watch(&c, &s, &this, dt);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &this, dt);
             if k < 150 - 1 {
                 assert_eq!(sup.fault, None, "step {k}");
             }
         }
         // 99 periods since the break: one more second's worth and it stops
         for _ in 0..2 {
-            sup.watch(&c, &s, &cmd, dt);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
         }
         assert_eq!(sup.fault, Some(FaultReason::Saturated(10)));
     }
@@ -1208,23 +1225,23 @@ mod tests {
         }
         // 39 rad/s from the median (11.5): not spinning
         for _ in 0..100 {
-            sup.watch(&c, &s, &cmd, dt);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
         }
         assert_eq!(sup.fault, None);
         s.legs[3].wheel_rad_s = 11.5 + 41.0;
         for k in 0..29 {
-            sup.watch(&c, &s, &cmd, dt);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
             assert_eq!(sup.fault, None, "step {k}");
         }
         for _ in 0..2 {
-            sup.watch(&c, &s, &cmd, dt);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
         }
         assert_eq!(sup.fault, Some(FaultReason::WheelSpin(3)));
         // backwards too
         let (mut sup, c, mut s) = driving(p);
         s.legs[0].wheel_rad_s = -45.0;
         for _ in 0..31 {
-            sup.watch(&c, &s, &cmd, dt);
+            sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
         }
         assert_eq!(sup.fault, Some(FaultReason::WheelSpin(0)));
     }
@@ -1242,7 +1259,7 @@ mod tests {
             for k in 0..periods {
                 s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(k % 7);
                 let cmd = c.step(s, &sp);
-                sup.watch(&c, s, &cmd, dt);
+                sup.watch(Some(c.diagnostics()), &vehicle(), s, &cmd, dt);
                 if sup.fault.is_some() {
                     return (k + 1, c.diagnostics().legs);
                 }
@@ -1281,7 +1298,7 @@ mod tests {
             for k in 0..200 {
                 s.imu.angular_velocity_rad_s.x = 1e-4 * f64::from(k % 7);
                 let cmd = c.step(&s, &sp);
-                sup.watch(&c, &s, &cmd, dt);
+                sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
             }
             assert_eq!(sup.fault, None, "standing");
             s.legs[3].hip_rad += by;
@@ -1293,7 +1310,7 @@ mod tests {
                     let d = c.diagnostics().legs[3];
                     off = (d.desired_m - d.measured_m).norm();
                 }
-                sup.watch(&c, &s, &cmd, dt);
+                sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, dt);
                 if sup.fault.is_some() {
                     return (off, k + 1, sup.fault);
                 }

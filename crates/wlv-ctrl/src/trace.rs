@@ -605,6 +605,7 @@ pub fn decode_supervisor(w: &[u32; SUPERVISOR_WORDS]) -> Option<Option<TraceSupe
 /// the host both run over a trace's records, one call a record.
 pub struct TraceController {
     controller: Controller<f32>,
+    vehicle: crate::Vehicle<f32>,
     supervisor: Option<(Supervisor<f32>, TraceSupervisor)>,
     step: u32,
 }
@@ -620,6 +621,7 @@ impl TraceController {
         }
         Ok(Self {
             controller: Controller::new(params)?,
+            vehicle: params.vehicle(),
             supervisor: supervisor.map(|s| (Supervisor::new(s.params), s)),
             step: 0,
         })
@@ -632,7 +634,14 @@ impl TraceController {
         let cmd = match &mut self.supervisor {
             Some((sup, trace)) => {
                 let request = trace.request_at(self.step);
-                sup.step(&mut self.controller, sensors, setpoint, request).0
+                sup.step(
+                    &mut self.controller,
+                    &self.vehicle,
+                    sensors,
+                    setpoint,
+                    request,
+                )
+                .0
             }
             None => self.controller.step(sensors, setpoint),
         };
@@ -861,7 +870,9 @@ mod tests {
             } else {
                 Request::None
             };
-            let want = by_hand.step(&mut inner, &s, &sp, request).0;
+            let want = by_hand
+                .step(&mut inner, &params.vehicle(), &s, &sp, request)
+                .0;
             let got = traced.step(&s, &sp);
             assert_eq!(got, want, "record {k}");
             differs_from_bare |= got != bare.step(&s, &sp);

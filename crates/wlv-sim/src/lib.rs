@@ -8,36 +8,37 @@
 //! Files are not written here: runs hand [`Sample`]s to a [`Recorder`].
 
 mod assemble;
-mod controller;
 mod convert;
 mod course;
 mod error;
 mod events;
 mod model;
 mod model_check;
+mod operator;
 pub mod rng;
 mod runner;
 mod schedule;
 mod sensors;
 mod sim;
-mod supervised;
+mod software;
 mod terrain;
 mod tyre;
 
 pub use assemble::{JointModel, Region, StartPosture, VelocityTerms};
-pub use controller::VehicleController;
 pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};
 pub use model::Plant;
+pub use operator::SupervisorConfig;
 pub use rng::SplitMix64;
-pub use runner::{run, run_with, Outcome, Recorder, RunSummary, VecRecorder};
+pub use runner::{run, run_with, run_with_software, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
 pub use sim::{ControlStep, JointSample, Sample, SimConfig, Simulation};
-pub use supervised::{Supervised, SupervisorConfig};
+pub use software::{course_plan, robot_of, thesis_robot};
 pub use terrain::{Ground, Mesh, Patch, Terrain, MESH_DXY_2D_M, MESH_DX_M};
 pub use tyre::{WheelContact, WheelModel};
+pub use wlv_ctrl::{OnBoard, VehicleController};
 
 /// Whether the multibody's mass matrices are formed and factorized with the vendored rapier's
 /// arithmetic (the default: one fused pass per link, the legs' blocks for the solves; results

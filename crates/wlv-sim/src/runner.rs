@@ -1,6 +1,6 @@
 //! The run loop: step, check for failure, hand samples to a recorder at the log rate.
 
-use crate::{Sample, SimConfig, SimError, Simulation, VehicleController};
+use crate::{OnBoard, Sample, SimConfig, SimError, Simulation, VehicleController};
 use std::time::Instant;
 use wlv_kin::Vec3;
 
@@ -129,13 +129,46 @@ pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary,
     run_loop(Simulation::new(config)?, recorder)
 }
 
-/// [`run`] with a controller of the caller's.
+/// [`run`] with an attitude controller of the caller's in the thesis's controller's place
+/// ([`Simulation::with_controller`]): it then runs with every terrain, sensor model, recorder
+/// and metric unchanged.
+///
+/// ```
+/// use wlv_ctrl::{Command, Sensors, Setpoint};
+/// use wlv_sim::{SimConfig, VecRecorder, VehicleController};
+///
+/// /// Holds every motor unpowered.
+/// struct Limp;
+/// impl VehicleController<f32> for Limp {
+///     fn step(&mut self, _: &Sensors<f32>, _: &Setpoint<f32>) -> Command<f32> {
+///         Command::default()
+///     }
+/// }
+///
+/// let config = SimConfig { duration_s: 0.2, ..SimConfig::default() };
+/// let mut samples = VecRecorder::default();
+/// let summary = wlv_sim::run_with(config, Box::new(Limp), &mut samples)?;
+/// // unpowered, the legs fold: the body sinks from its 0.435 m stand
+/// let z = |i: usize| samples.samples[i].position_m.z;
+/// assert!(z(samples.samples.len() - 1) < z(0) - 0.01);
+/// # let _ = summary;
+/// # Ok::<(), wlv_sim::SimError>(())
+/// ```
 pub fn run_with(
     config: SimConfig,
-    controller: Box<dyn VehicleController>,
+    controller: Box<dyn VehicleController<f32>>,
     recorder: &mut dyn Recorder,
 ) -> Result<RunSummary, SimError> {
     run_loop(Simulation::with_controller(config, controller)?, recorder)
+}
+
+/// [`run`] with the caller's whole robot software ([`Simulation::with_software`]).
+pub fn run_with_software(
+    config: SimConfig,
+    software: Box<dyn OnBoard<f32>>,
+    recorder: &mut dyn Recorder,
+) -> Result<RunSummary, SimError> {
+    run_loop(Simulation::with_software(config, software)?, recorder)
 }
 
 fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSummary, SimError> {

@@ -5,16 +5,17 @@ use crate::assemble::{
 };
 use crate::convert::k3;
 use crate::events::{parse_joint, Event, EventKind, Fault};
+use crate::operator::Requests;
 use crate::sensors::SensorPipeline;
 use crate::tyre::{camber_couple, rolling_resistance_nm, TyreShape};
 use crate::{
     Course, Ground, Localization, Plant, SensorModel, SetpointSchedule, SimError, Terrain,
-    VehicleController, WheelModel,
+    WheelModel,
 };
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
-use wlv_ctrl::guidance::{Guidance, GuidanceOutput, Odometry, OdometryTuning, Pose2};
-use wlv_ctrl::{Command, Controller, Params, Sensors};
+use wlv_ctrl::guidance::{GuidanceOutput, Odometry, Pose2};
+use wlv_ctrl::{Command, OnBoard, Params, RobotInput, Sensors, VehicleController};
 use wlv_kin::{Attitude, LegId, Vec3};
 
 /// Everything a run needs.
@@ -235,14 +236,13 @@ pub struct Simulation {
     ground: Ground,
     pipeline: SensorPipeline,
     asm: Assembly,
-    controller: Box<dyn VehicleController>,
+    /// The robot's software, called once a control period.
+    software: Box<dyn OnBoard<f32>>,
+    /// The operator's requests to the supervisor.
+    requests: Requests,
     command: Command<f32>,
     sensors: Sensors<f32>,
     setpoint: wlv_ctrl::Setpoint<f32>,
-    /// The course's guidance and the dead reckoning it reads.
-    guidance: Option<Guidance<f32>>,
-    odometry: Odometry<f32>,
-    guidance_out: Option<GuidanceOutput<f32>>,
     /// Simulated time of the controller's step during the last physics step, if it ran.
     control_ran_at: Option<f64>,
     applied: [f64; 12],
@@ -376,6 +376,11 @@ impl SimConfig {
 }
 
 impl SimConfig {
+    /// Physics steps per control period.
+    pub fn control_every(&self) -> u64 {
+        (self.control_dt_s / self.physics_dt_s).round().max(1.0) as u64
+    }
+
     /// Where the body starts in the plane: the course's start, or `start_*`.
     pub fn start_pose(&self) -> Pose2<f64> {
         match &self.course {
@@ -400,33 +405,43 @@ impl SimConfig {
 }
 
 impl Simulation {
-    /// Builds the world and the thesis's controller from `config.controller`.
+    /// Builds the world and the robot's software: the thesis's controller of
+    /// `config.controller`, under the supervisor and driving the course if the scenario has
+    /// them.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
         let ground = config.validate()?;
-        let controller = Controller::new(config.controller).map_err(SimError::controller)?;
-        let controller: Box<dyn VehicleController> = match &config.supervisor {
-            Some(s) => Box::new(crate::Supervised::new(controller, s)),
-            None => Box::new(controller),
-        };
-        Self::build(config, ground, controller)
+        let software = crate::software::thesis_robot(&config)?;
+        Self::build(config, ground, software)
     }
 
-    /// Builds the world around a controller of the caller's (`config.controller` is then
-    /// only validated, not used).
+    /// Builds the world around an attitude controller of the caller's, in the robot's software
+    /// in the thesis's controller's place (under the supervisor and behind guidance if the
+    /// scenario has them; `config.controller`'s gains are then only validated, not used, its
+    /// geometry and motors are the software's model of the vehicle).
     pub fn with_controller(
         config: SimConfig,
-        controller: Box<dyn VehicleController>,
+        controller: Box<dyn VehicleController<f32>>,
     ) -> Result<Self, SimError> {
         let ground = config.validate()?;
-        Self::build(config, ground, controller)
+        let software = Box::new(crate::software::robot_of(&config, controller)?);
+        Self::build(config, ground, software)
+    }
+
+    /// Builds the world around the caller's whole robot software (the scenario's controller,
+    /// supervisor and course are then only validated: the software stands for all of them).
+    pub fn with_software(
+        config: SimConfig,
+        software: Box<dyn OnBoard<f32>>,
+    ) -> Result<Self, SimError> {
+        let ground = config.validate()?;
+        Self::build(config, ground, software)
     }
 
     fn build(
         config: SimConfig,
         ground: Ground,
-        controller: Box<dyn VehicleController>,
+        software: Box<dyn OnBoard<f32>>,
     ) -> Result<Self, SimError> {
-        let ratio = config.control_dt_s / config.physics_dt_s;
         let region = config.ground_region(&ground);
         let iterations = match (config.solver_iterations, config.joints) {
             (0, JointModel::Multibody) => 1,
@@ -435,36 +450,16 @@ impl Simulation {
         };
         let asm = assemble(&config, &ground, region, iterations)?;
         let previous_velocity = Vector::ZERO;
-        let control_every = ratio.round() as u64;
+        let control_every = config.control_every();
         let pipeline = SensorPipeline::new(config.sensors.clone(), config.control_dt_s);
-        let guidance = match &config.course {
-            Some(c) => Some(c.guidance()?),
-            None => None,
-        };
-        let start = config.start_pose();
-        let tuning = match &config.course {
-            Some(c) => c
-                .odometry
-                .tuning(c.localization != Localization::WheelOdometry),
-            None => OdometryTuning::default(),
-        };
-        let odometry = Odometry::with_tuning(
-            Pose2 {
-                x_m: start.x_m as f32,
-                y_m: start.y_m as f32,
-                yaw_rad: start.yaw_rad as f32,
-            },
-            tuning,
-        );
+        let requests = Requests::new(config.supervisor.as_ref());
         let mut sim = Self {
             config,
             ground,
             pipeline,
-            guidance,
-            odometry,
-            guidance_out: None,
             asm,
-            controller,
+            software,
+            requests,
             command: Command::default(),
             sensors: Sensors::default(),
             setpoint: wlv_ctrl::Setpoint::standing(0.0),
@@ -562,12 +557,17 @@ impl Simulation {
             let ideal = self.read_sensors();
             self.sensors = self.pipeline.process(ideal);
             self.sensor_faults();
-            let mut sp = self.config.setpoint.at(self.time_s);
-            self.steer(&mut sp);
             self.control_ran_at = None;
             if self.config.control_enabled {
-                self.command = self.controller.step(&self.sensors, &sp);
-                self.setpoint = sp;
+                let input = RobotInput {
+                    sensors: self.sensors,
+                    setpoint: self.config.setpoint.at(self.time_s),
+                    request: self.requests.next(self.sensors.dt_s),
+                    pose_fix: self.pose_fix(),
+                };
+                let out = self.software.step(&input);
+                self.command = out.command;
+                self.setpoint = out.report.setpoint;
                 self.control_ran_at = Some(self.time_s);
             }
         } else {
@@ -690,55 +690,41 @@ impl Simulation {
         })
     }
 
-    /// With a course: dead reckoning from this step's sensors, then guidance from the pose
-    /// the course asks for, into the set point's speed and yaw rate.
-    fn steer(&mut self, sp: &mut wlv_ctrl::Setpoint<f32>) {
-        if self.guidance.is_none() {
-            return;
+    /// The true pose in the plane, handed to the robot's guidance as an outside fix when the
+    /// course's localization is `truth` (ground truth: the robot would need motion capture or
+    /// an RTK fix for it).
+    fn pose_fix(&self) -> Option<Pose2<f32>> {
+        match self.config.course.as_ref()?.localization {
+            Localization::Truth => self.true_pose(),
+            Localization::Odometry | Localization::WheelOdometry => None,
         }
-        let estimate = self
-            .odometry
-            .update(&self.config.controller.geometry, &self.sensors);
-        let pose = self.guidance_pose().unwrap_or(estimate);
-        if self
-            .config
-            .course
-            .as_ref()
-            .is_some_and(|c| self.time_s < c.start_s)
-        {
-            return;
-        }
-        let dt = self.config.control_dt_s as f32;
-        let Some(out) = self.guidance.as_mut().map(|g| g.step(&pose, dt)) else {
-            return;
-        };
-        sp.speed_m_s += out.speed_m_s;
-        sp.yaw_rate_rad_s = out.yaw_rate_rad_s;
-        // done, the wheels stop fighting over a heading
-        sp.yaw_control = !out.done;
-        self.guidance_out = Some(out);
     }
 
-    /// The pose guidance was given last (odometry's, or the truth).
-    fn guidance_pose(&self) -> Option<Pose2<f32>> {
-        let course = self.config.course.as_ref()?;
-        Some(match course.localization {
-            Localization::Odometry | Localization::WheelOdometry => self.odometry.pose,
-            Localization::Truth => {
-                let b = self.body()?;
-                let (yaw, _, _) = b.rotation().normalize().to_euler(EulerRot::ZYX);
-                Pose2 {
-                    x_m: b.translation().x,
-                    y_m: b.translation().y,
-                    yaw_rad: yaw,
-                }
-            }
+    /// The body's true pose in the plane (ground truth).
+    fn true_pose(&self) -> Option<Pose2<f32>> {
+        let b = self.body()?;
+        let (yaw, _, _) = b.rotation().normalize().to_euler(EulerRot::ZYX);
+        Some(Pose2 {
+            x_m: b.translation().x,
+            y_m: b.translation().y,
+            yaw_rad: yaw,
         })
     }
 
-    /// Odometry's pose estimate (it runs with a course, whatever the localization).
-    pub fn odometry(&self) -> &Odometry<f32> {
-        &self.odometry
+    /// The pose guidance was given, as the logs show it: the robot's own estimate, or with
+    /// `localization = "truth"` the true pose now.
+    fn guidance_pose(&self) -> Option<Pose2<f32>> {
+        match self.config.course.as_ref()?.localization {
+            Localization::Truth => self.true_pose(),
+            Localization::Odometry | Localization::WheelOdometry => {
+                self.software.output().report.pose
+            }
+        }
+    }
+
+    /// The robot's dead reckoning, if its software runs one (it does on a course).
+    pub fn odometry(&self) -> Option<&Odometry<f32>> {
+        self.software.odometry()
     }
 
     fn apply_torques(&mut self) {
@@ -980,12 +966,12 @@ impl Simulation {
             t_s: self.time_s,
             sensors: self.sensors,
             setpoint: self.setpoint,
-            guidance: self.guidance_out,
+            guidance: self.software.output().report.guidance,
             pose_estimate: self.guidance_pose(),
             command: self.command,
-            diagnostics: self.controller.diagnostics().copied().unwrap_or_default(),
+            diagnostics: self.software.diagnostics().copied().unwrap_or_default(),
             active_events: self.active_events,
-            supervisor: self.controller.supervisor(),
+            supervisor: self.software.output().report.supervisor,
             ..Sample::default()
         };
         (s.body_ground_force_n, s.links_touching) = self.body_contacts();

@@ -253,7 +253,10 @@ fn a_course_waits_for_its_start_and_the_standing_robot_learns_its_bias() {
     let s = sim.sample();
     assert!(s.guidance.is_none(), "guidance ran before its start");
     assert!(s.position_m.x.abs() < 0.01, "{:?}", s.position_m);
-    let b = sim.odometry().accel_bias_m_s2;
+    let b = sim
+        .odometry()
+        .expect("a course runs dead reckoning")
+        .accel_bias_m_s2;
     assert!(
         (b[0] - 0.05).abs() < 0.01 && (b[1] + 0.05).abs() < 0.01,
         "bias learnt {b:?}"

@@ -148,7 +148,7 @@ struct Coasting {
     coast_from_s: f64,
 }
 
-impl VehicleController for Coasting {
+impl VehicleController<f32> for Coasting {
     fn step(&mut self, s: &Sensors<f32>, sp: &Setpoint<f32>) -> Command<f32> {
         let mut c = self.inner.step(s, sp);
         if self.t_s >= self.coast_from_s {

@@ -181,7 +181,7 @@ pub fn run_variant_with(
     scenario: &Scenario,
     run: &Run,
     opts: &RunOptions,
-    controller: Option<Box<dyn VehicleController>>,
+    controller: Option<Box<dyn VehicleController<f32>>>,
 ) -> Result<RunOutput> {
     let cfg = run.config.clone();
     let ground: Ground = cfg.validate()?;

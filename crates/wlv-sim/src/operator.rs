@@ -1,11 +1,10 @@
-//! The thesis's controller under the supervisor (wlv-ctrl's), with the operator's requests
-//! from the scenario (`[supervisor] requests = [[t_s, "stand-up"], ...]`).
+//! The operator of a scenario: the set point over time, the requests to the supervisor
+//! (`[supervisor] requests = [[t_s, "stand-up"], ...]`), and, where the scenario asks for it,
+//! the true pose handed to the robot as an outside fix. The robot's software receives them
+//! through [`wlv_ctrl::RobotInput`], as it would from a radio and a motion-capture system.
 
-use crate::{SimError, VehicleController};
-use wlv_ctrl::{
-    Command, Controller, Diagnostics, Request, Sensors, Setpoint, Supervisor, SupervisorParams,
-    SupervisorReport,
-};
+use crate::SimError;
+use wlv_ctrl::{Request, SupervisorParams};
 
 /// The supervisor's part of a scenario.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -46,32 +45,30 @@ impl SupervisorConfig {
     }
 }
 
-/// A controller under its supervisor.
-pub struct Supervised {
-    controller: Controller<f32>,
-    supervisor: Supervisor<f32>,
+/// The operator's requests as the scenario times them, delivered one control period at a
+/// time.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Requests {
     requests: Vec<(f64, Request)>,
     next: usize,
+    /// Time of the next control period, s: the sum of the periods so far (each the sensors'
+    /// `dt_s`), as the robot would count it.
     time_s: f64,
-    report: SupervisorReport<f32>,
 }
 
-impl Supervised {
-    /// The controller, supervised as `config` says.
-    pub fn new(controller: Controller<f32>, config: &SupervisorConfig) -> Self {
+impl Requests {
+    /// The requests of `config`, if it has a supervisor.
+    pub(crate) fn new(config: Option<&SupervisorConfig>) -> Self {
         Self {
-            controller,
-            supervisor: Supervisor::new(config.params),
-            requests: config.requests.clone(),
+            requests: config.map(|c| c.requests.clone()).unwrap_or_default(),
             next: 0,
             time_s: 0.0,
-            report: SupervisorReport::default(),
         }
     }
-}
 
-impl VehicleController for Supervised {
-    fn step(&mut self, sensors: &Sensors<f32>, setpoint: &Setpoint<f32>) -> Command<f32> {
+    /// The request of the period now starting, `dt_s` long: the last of those due by its
+    /// start (none most periods).
+    pub(crate) fn next(&mut self, dt_s: f32) -> Request {
         let mut request = Request::None;
         while let Some((t, r)) = self.requests.get(self.next) {
             if *t > self.time_s + 1e-9 {
@@ -80,19 +77,7 @@ impl VehicleController for Supervised {
             request = *r;
             self.next += 1;
         }
-        let (cmd, report) = self
-            .supervisor
-            .step(&mut self.controller, sensors, setpoint, request);
-        self.report = report;
-        self.time_s += f64::from(sensors.dt_s);
-        cmd
-    }
-
-    fn diagnostics(&self) -> Option<&Diagnostics<f32>> {
-        Some(self.controller.diagnostics())
-    }
-
-    fn supervisor(&self) -> Option<SupervisorReport<f32>> {
-        Some(self.report)
+        self.time_s += f64::from(dt_s);
+        request
     }
 }
