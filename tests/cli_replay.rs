@@ -182,8 +182,9 @@ fn an_exported_trace_carries_the_runs_controller() {
     let (records, _) = wlv_cli::replay::read_log(&log).unwrap();
     let recorded: Vec<String> = records
         .iter()
-        .map(|(_, _, w)| {
-            w.iter()
+        .map(|r| {
+            r.output
+                .iter()
                 .map(|w| format!("{w:08x}"))
                 .collect::<Vec<_>>()
                 .join(" ")
@@ -272,8 +273,9 @@ fn a_supervised_run_replays_and_its_trace_carries_the_supervisor() {
     let (records, _) = wlv_cli::replay::read_log(&log).unwrap();
     let recorded: Vec<String> = records
         .iter()
-        .map(|(_, _, w)| {
-            w.iter()
+        .map(|r| {
+            r.output
+                .iter()
                 .map(|w| format!("{w:08x}"))
                 .collect::<Vec<_>>()
                 .join(" ")
@@ -294,9 +296,15 @@ fn a_supervised_run_replays_and_its_trace_carries_the_supervisor() {
     );
     // the stand-up request (1 = stand-up) at the step of 0.5 s
     let bytes = std::fs::read(&trace).unwrap();
-    let sup = wlv_ctrl::trace::trace_supervisor(&bytes).unwrap().unwrap();
-    assert_eq!(sup.count, 1);
-    assert_eq!(sup.requests[0], (500, wlv_ctrl::Request::StandUp));
+    assert!(wlv_ctrl::trace::trace_supervisor(&bytes).unwrap().is_some());
+    let requests: Vec<(usize, wlv_ctrl::Request)> = (0..wlv_ctrl::trace::trace_count(&bytes)
+        .unwrap())
+        .filter_map(|i| {
+            let input = wlv_ctrl::trace::trace_record(&bytes, i).unwrap();
+            (input.request != wlv_ctrl::Request::None).then_some((i, input.request))
+        })
+        .collect();
+    assert_eq!(requests, [(500, wlv_ctrl::Request::StandUp)]);
     // the section cleared: the bare controller, other commands
     let mut bare = bytes.clone();
     let at = 24 + 4 * wlv_ctrl::trace::PARAM_WORDS;

@@ -1,15 +1,16 @@
-/* wlv-ctrl from C on a Cortex-M4F (QEMU mps2-an386): the controller of a recorded run, through
- * the C ABI of libwlv_ctrl_ffi.a, replays the run's trace (built into the image) and prints
- * every command as 30 hex words through semihosting, in the Rust firmware's format, for
- * `wlv replay --trace TRACE --compare OUTPUT` to check bit for bit against the host.
+/* wlv-ctrl from C on a Cortex-M4F (QEMU mps2-an386): the robot's whole software of a recorded
+ * run (its controller in any mode, its supervisor, its course with guidance and dead reckoning,
+ * all from the trace's header), through the C ABI of libwlv_ctrl_ffi.a, runs over the run's
+ * records and prints every command as 30 hex words through semihosting, in the Rust firmware's
+ * format, for `wlv replay --trace TRACE --compare OUTPUT` to check bit for bit against the host.
+ * The trace is read from the host a record at a time (semihosting SYS_OPEN, SYS_READ); its path
+ * is the image's command line (`qemu ... -semihosting-config enable=on,target=native,arg=TRACE`).
  * SysTick times each step (under `qemu -icount shift=0` one tick is 40 instructions). */
 #include <stdint.h>
 #include <stddef.h>
 #include "wlv_ctrl.h"
 
-extern const uint8_t wlv_trace[], wlv_trace_end[];
 extern uint32_t _data_load[], _data_start[], _data_end[], _bss_start[], _bss_end[], _stack_top[];
-
 /* --- semihosting (ARM's debug channel: QEMU prints to its stdout) --- */
 static int semihost(int op, const void *arg) {
     register int r0 __asm__("r0") = op;
@@ -61,82 +62,104 @@ static void flush(void) {
     len = 0;
 }
 
+/* --- the host's files --- */
+/* the image's command line (SYS_GET_CMDLINE) into buf, NUL-terminated; 0 if there is none */
+static int command_line(char *buf, uint32_t size) {
+    uintptr_t block[2] = {(uintptr_t)buf, size - 1};
+    if (semihost(0x15, block) != 0 || block[1] == 0) return 0;
+    buf[block[1]] = 0;
+    return 1;
+}
+/* fills buf from the file (SYS_READ returns how many bytes it did not read); 0 at its end */
+static int read_exact(int handle, void *buf, uint32_t n) {
+    uint8_t *at = buf;
+    while (n) {
+        const uintptr_t args[3] = {(uintptr_t)handle, (uintptr_t)at, n};
+        const uint32_t read = n - (uint32_t)semihost(0x06, args);
+        if (read == 0 || read > n) return 0;
+        at += read;
+        n -= read;
+    }
+    return 1;
+}
+
 /* --- SysTick (the core's 24-bit down-counter) --- */
 #define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
 #define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
 #define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
 
-#define MAX_STEPS 4000
-static uint32_t results[MAX_STEPS][30];
+static WlvRobot robot;
+static uint8_t header[WLV_TRACE_HEADER_BYTES];
 
-static WlvController ctrl;
-static WlvSupervisor sup;
+static void fail(const char *why, const WlvError *err) {
+    put("E ");
+    put(why);
+    if (err) put((const char *)err->message);
+    put("\n");
+    quit(0);
+}
+
+/* `C <step> <30 hex words>` */
+static void print_command(uint32_t step, const WlvCommand *cmd) {
+    uint32_t words[30];
+    __builtin_memcpy(words, cmd, sizeof words);
+    add("C ");
+    add_dec(step);
+    for (int w = 0; w < 30; w++) {
+        add(" ");
+        add_hex(words[w]);
+    }
+    add("\n");
+    flush();
+}
 
 int main(void) {
-    const size_t bytes = (size_t)(wlv_trace_end - wlv_trace);
-    WlvParams params;
+    static char path[256];
+    if (!command_line(path, sizeof path)) fail("no trace: give its path as the command line", 0);
+    uint32_t n = 0;
+    while (path[n]) n++;
+    const uintptr_t open_args[3] = {(uintptr_t)path, 1 /* "rb" */, n};
+    const int handle = semihost(0x01, open_args);
+    if (handle < 0) fail("cannot open the trace named on the command line", 0);
+    if (!read_exact(handle, header, sizeof header)) fail("the trace is shorter than a header", 0);
     WlvError err;
-    if (wlv_trace_params(wlv_trace, bytes, &params) != WLV_OK) {
-        put("E the trace is not a wlv trace\n");
-        quit(0);
-    }
-    if (wlv_controller_init(&ctrl, &params, &err) != WLV_OK) {
-        put("E the trace's parameters are refused: ");
-        put((const char *)err.message);
-        put("\n");
-        quit(0);
-    }
-    /* a supervised run's trace: its supervisor, and each record's operator request */
-    int rc_sup = wlv_trace_supervisor_init(&sup, wlv_trace, bytes, &err);
-    if (rc_sup != WLV_OK && rc_sup != WLV_NO_SUPERVISOR) {
-        put("E the trace's supervisor is refused: ");
-        put((const char *)err.message);
-        put("\n");
-        quit(0);
-    }
-    const int supervised = rc_sup == WLV_OK;
+    /* the header alone: the records are read one at a time below */
+    if (wlv_robot_init_trace(&robot, header, sizeof header, &err) != WLV_OK)
+        fail("the trace's software is refused: ", &err);
+    uint32_t count = 0;
+    wlv_trace_count(header, sizeof header, &count);
     SYST_RVR = 0x00FFFFFFu;
     SYST_CVR = 0;
     SYST_CSR = 0x5; /* core clock, enabled */
-    uint32_t steps = 0, worst = 0;
+    uint32_t steps = 0, worst = 0, course = 0, supervised = 0;
     uint64_t total = 0;
-    WlvSensors s;
-    WlvSetpoint sp;
-    while (steps < MAX_STEPS && wlv_trace_record(wlv_trace, bytes, steps, &s, &sp) == WLV_OK) {
-        WlvCommand cmd;
-        uint32_t request = WLV_REQUEST_NONE;
-        if (supervised) wlv_trace_request(wlv_trace, bytes, steps, &request);
+    WlvRobotInput input; /* a record is a WlvRobotInput word for word (little-endian) */
+    WlvRobotOutput out;
+    while (steps < count && read_exact(handle, &input, sizeof input)) {
         uint32_t before = SYST_CVR;
-        int rc = supervised ? wlv_supervisor_step(&sup, &ctrl, &s, &sp, request, &cmd)
-                            : wlv_controller_step(&ctrl, &s, &sp, &cmd);
+        int rc = wlv_robot_step(&robot, &input, &out);
         uint32_t ticks = (before - SYST_CVR) & 0x00FFFFFFu;
-        if (rc < 0) {
-            put("E the controller's step failed\n");
-            quit(0);
-        }
-        __builtin_memcpy(results[steps], &cmd, sizeof cmd);
+        if (rc < 0) fail("the robot's step failed", 0);
         total += ticks;
         if (ticks > worst) worst = ticks;
+        course |= out.has_guidance;
+        supervised |= out.has_supervisor;
+        print_command(steps, &out.command);
         steps++;
     }
-    for (uint32_t i = 0; i < steps; i++) {
-        add("C ");
-        add_dec(i);
-        for (int w = 0; w < 30; w++) {
-            add(" ");
-            add_hex(results[i][w]);
-        }
-        add("\n");
-        flush();
-    }
+    if (steps < count) fail("the trace ends before its header's record count", 0);
     add("I steps ");
     add_dec(steps);
+    add("\nI supervised ");
+    add_dec(supervised);
+    add("\nI course ");
+    add_dec(course);
     add("\nI systick_ticks_total ");
     add_dec((uint32_t)total);
     add("\nI systick_ticks_max_step ");
     add_dec(worst);
-    add("\nI controller_bytes ");
-    add_dec(sizeof ctrl);
+    add("\nI robot_bytes ");
+    add_dec(sizeof robot);
     add("\n");
     flush();
     quit(1);

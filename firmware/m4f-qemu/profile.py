@@ -1,21 +1,27 @@
 #!/usr/bin/env python3
-"""Per-function instruction counts of the controller step under QEMU.
+"""Per-function instruction counts of the robot's step under QEMU.
 
-    WLV_TRACE=$PWD/trace.bin cargo build --release --bin wlv-m4f-qemu
-    python3 profile.py target/thumbv7em-none-eabihf/release/wlv-m4f-qemu STEPS [> profile.txt]
-    FOCUS=sincosf_fast,clamp_to python3 profile.py ELF STEPS   # also: who calls them (inlined chain)
+    cargo build --release --bin wlv-m4f-qemu
+    python3 profile.py target/thumbv7em-none-eabihf/release/wlv-m4f-qemu TRACE STEPS [> profile.txt]
+    FOCUS=sincosf_fast,clamp_to python3 profile.py ELF TRACE STEPS   # also: who calls them (inlined chain)
 
+(run.sh leaves the attitude mode's trace in trace.bin.)
 Runs the ELF with QEMU's -d in_asm,exec,nochain, counts each translated block's executions
-(only while inside `control_step`, from its entry until the replay loop runs again) times its
+(only while inside `robot_step`, from its entry until the replay loop runs again) times its
 instructions, and attributes every instruction to its innermost (inlined) function with
 `arm-none-eabi-addr2line -i`. Prints instructions per step (STEPS: the trace's steps) per
 function. Needs qemu-system-arm and binutils-arm-none-eabi; takes about half a minute."""
 import re, subprocess, sys, collections
 elf = sys.argv[1]
+import os
+# the function timed, and the replay loop it returns to (the C program's: STEP=wlv_robot_step
+# MAIN=main, its library built with CARGO_PROFILE_FFI_DEBUG=true for the names)
+STEP = os.environ.get("STEP", "wlv_m4f_qemu::robot_step")
+MAIN = os.environ.get("MAIN", "wlv_m4f_qemu::__cortex_m_rt_main")
 import tempfile
 log = tempfile.mkstemp(suffix=".log")[1]
 subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-display", "none",
-                "-serial", "null", "-monitor", "none", "-semihosting-config", "enable=on,target=native",
+                "-serial", "null", "-monitor", "none", "-semihosting-config", "enable=on,target=native,arg=" + sys.argv[2],
                 "-icount", "shift=0", "-kernel", elf, "-d", "in_asm,exec,nochain", "-D", log],
                stdout=subprocess.DEVNULL, check=True)
 blocks = {}   # tb start -> list of instruction addresses
@@ -25,9 +31,9 @@ nm = subprocess.run(["arm-none-eabi-nm", "-C", "--print-size", elf], capture_out
 main_lo = main_hi = None
 for l in nm.splitlines():
     p = l.split(maxsplit=3)
-    if len(p) == 4 and p[3] == "wlv_m4f_qemu::__cortex_m_rt_main":
+    if len(p) == 4 and p[3] == MAIN:
         main_lo = int(p[0], 16); main_hi = main_lo + int(p[1], 16)
-    if len(p) == 4 and p[3] == "wlv_m4f_qemu::control_step":
+    if len(p) == 4 and p[3] == STEP:
         step_lo = int(p[0], 16)
 inside = False
 with open(log, errors="replace") as f:
@@ -81,7 +87,7 @@ for a in addrs:
 tot = collections.Counter()
 for a, n in per_addr.items():
     tot[names[a]] += n
-steps = int(sys.argv[2]) if len(sys.argv) > 2 else 1
+steps = int(sys.argv[3]) if len(sys.argv) > 3 else 1
 total = sum(tot.values())
 print(f"total {total} instructions, {total/steps:.0f} per step over {steps} steps")
 for name, n in tot.most_common(40):
@@ -94,6 +100,6 @@ for focus in filter(None, os.environ.get("FOCUS", "").split(",")):
     for a, n in per_addr.items():
         c = chains.get(a, [])
         if c and focus in c[0]:
-            pairs[" <- ".join(x[:60] for x in c[1:3])] += n
+            pairs[" <- ".join(x[:70] for x in c[1:int(os.environ.get("DEPTH", "3"))])] += n
     for k2, n in pairs.most_common(15):
         print(f"  {n/steps:8.1f}  {k2}")

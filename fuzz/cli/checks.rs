@@ -17,8 +17,8 @@ pub fn scenario(data: &[u8]) {
 /// libFuzzer's memory limit and the test's allocator catch).
 pub fn mcap_log(data: &[u8]) {
     if let Ok((records, _)) = wlv_cli::replay::read_log_bytes(data, Path::new("fuzz.mcap")) {
-        for (_, _, output) in &records {
-            assert_eq!(output.len(), wlv_ctrl::trace::OUTPUT_WORDS);
+        for record in &records {
+            assert_eq!(record.output.len(), wlv_ctrl::trace::OUTPUT_WORDS);
         }
     }
 }

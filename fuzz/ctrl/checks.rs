@@ -2,7 +2,7 @@
 //! every file of their corpora through the same checks in `cargo test`.
 
 use wlv_ctrl::trace::{
-    decode_input, input_is_f32, trace_params, trace_records, trace_supervisor, TraceController,
+    decode_input, decode_robot_input, input_is_f32, trace_params, trace_records, trace_robot,
     INPUT_WORDS,
 };
 use wlv_ctrl::{AttitudeSource, Controller, Mode, Params};
@@ -48,11 +48,11 @@ pub fn controller(data: &[u8]) {
     }
 }
 
-/// Any bytes as a controller-I/O trace file: its parameters, supervisor section and records are
-/// read or refused, never a panic; parameters it accepts build a controller (under the
-/// supervisor if the trace has one) or are refused by its checks, and that controller's torques
-/// over the trace's records (up to 64) are finite and within the motor limits those parameters
-/// state.
+/// Any bytes as a controller-I/O trace file: its header and records are read or refused, never
+/// a panic; a header it accepts builds the robot's software (controller, supervisor if the
+/// trace has one, course if it has one) or is refused by its checks, and that software's
+/// torques over the trace's valid records (up to 64) are finite and within the motor limits
+/// its parameters state.
 pub fn trace(data: &[u8]) {
     let records = trace_records(data).map(|r| r.take(64).collect::<Vec<_>>());
     let Some(params) = trace_params(data) else {
@@ -62,15 +62,13 @@ pub fn trace(data: &[u8]) {
         params.joint_motor.peak_torque_nm,
         params.wheel_motor.peak_torque_nm,
     );
-    let Some(supervisor) = trace_supervisor(data) else {
-        return;
-    };
-    let Ok(mut c) = TraceController::new(params, supervisor) else {
+    let Ok(mut robot) = trace_robot(data) else {
         return;
     };
     for w in records.unwrap_or_default() {
-        let (s, sp) = decode_input(&w);
-        within_limits(&c.step(&s, &sp).torques(), peaks);
+        if let Some(input) = decode_robot_input(&w) {
+            within_limits(&robot.step(&input).command.torques(), peaks);
+        }
     }
 }
 

@@ -1,17 +1,17 @@
-//! Replays: a log's recorded controller inputs through the current wlv-ctrl, compared word by
-//! word with the recorded outputs; firmware traces exported from logs, and a firmware's outputs
-//! checked against the host's on the same trace.
+//! Replays: a log's recorded inputs through the current robot software (wlv-ctrl's [`Robot`]),
+//! compared word by word with the recorded outputs; firmware traces exported from logs, and a
+//! firmware's outputs checked against the host's on the same trace.
 
 use crate::{output, scenario, Error};
 use anyhow::{anyhow, bail, Context, Result};
 use std::path::Path;
 use wlv_ctrl::trace::{
-    decode_input, encode_output, output_is_f32, trace_header, trace_params, trace_records,
-    trace_supervisor, TraceController, TraceSupervisor, INPUT_WORDS, MAX_TRACE_REQUESTS,
-    OUTPUT_NAMES, OUTPUT_WORDS,
+    decode_input, decode_robot_input, encode_output, encode_robot_input, output_is_f32,
+    trace_header, trace_records, trace_robot, INPUT_WORDS, OPERATOR_WORDS, OUTPUT_NAMES,
+    OUTPUT_WORDS, ROBOT_INPUT_WORDS, SENSOR_WORDS,
 };
-use wlv_ctrl::Params;
-use wlv_sim::SupervisorConfig;
+use wlv_ctrl::{Controller, Request, Robot, RobotInput};
+use wlv_sim::{OperatorRequests, SimConfig};
 
 /// Largest difference per output word.
 #[derive(Default, Clone, Copy, Debug)]
@@ -162,8 +162,19 @@ fn num(x: f64) -> String {
     }
 }
 
-/// One recorded control step: log time (ns), input words, output words.
-pub type IoRecord = (u64, [u32; INPUT_WORDS], Vec<u32>);
+/// One recorded control step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IoRecord {
+    /// Log time, ns.
+    pub t_ns: u64,
+    /// The controller's input: the sensors and the set point it was given.
+    pub input: [u32; INPUT_WORDS],
+    /// What the operator gave the robot: its set point, the request, a pose fix (logs of
+    /// record layout 3 on; older logs have none).
+    pub operator: Option<[u32; OPERATOR_WORDS]>,
+    /// The command.
+    pub output: Vec<u32>,
+}
 
 /// The controller I/O records of a log, and the run's configuration.
 pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
@@ -246,64 +257,53 @@ pub fn read_log_bytes(bytes: &[u8], path: &Path) -> Result<(Vec<IoRecord>, Strin
                 path.display()
             );
         }
-        records.push((m.log_time, input, output));
+        let operator = match v.get("operator") {
+            None => None,
+            Some(_) => Some(words("operator")?.try_into().map_err(|_| {
+                anyhow!(
+                    "{}: /controller/io operator is not {OPERATOR_WORDS} words",
+                    path.display()
+                )
+            })?),
+        };
+        records.push(IoRecord {
+            t_ns: m.log_time,
+            input,
+            operator,
+            output,
+        });
     }
     Ok((records, config))
 }
 
-/// What a trace file holds: the controller's parameters, its supervisor if the run had one,
-/// and the input records.
-pub type Trace = (
-    Params<f32>,
-    Option<TraceSupervisor>,
-    Vec<[u32; INPUT_WORDS]>,
-);
-
-/// A firmware trace file: the controller's parameters, the supervisor and the input records.
-pub fn read_trace(trace: &Path) -> Result<Trace> {
+/// A firmware trace file's software (at its start) and its records.
+pub fn read_trace(trace: &Path) -> Result<(Robot<f32>, Vec<RobotInput<f32>>)> {
     let bytes = std::fs::read(trace).with_context(|| format!("cannot read {}", trace.display()))?;
-    let records: Option<Vec<[u32; INPUT_WORDS]>> = trace_records(&bytes).map(Iterator::collect);
-    let not_a_trace = || {
+    let robot = trace_robot(&bytes).map_err(|e| anyhow!("{}: {e}", trace.display()))?;
+    let records = trace_records(&bytes).ok_or_else(|| {
         anyhow!(
-            "{}: not a wlv trace of file version {} (magic, version or length wrong)",
-            trace.display(),
-            wlv_ctrl::trace::TRACE_FILE_VERSION
-        )
-    };
-    let records = records.ok_or_else(not_a_trace)?;
-    let params = trace_params(&bytes).ok_or_else(|| {
-        anyhow!(
-            "{}: the parameters' words hold an unknown mode, source or flag",
+            "{}: not a whole wlv trace (its length is not its header's record count)",
             trace.display()
         )
     })?;
-    let supervisor = trace_supervisor(&bytes).ok_or_else(|| {
-        anyhow!(
-            "{}: the supervisor's words hold an unknown flag or request, or too many",
-            trace.display()
-        )
-    })?;
-    Ok((params, supervisor, records))
-}
-
-/// The controller of a trace's parameters, under its supervisor if it has one.
-fn trace_controller(
-    trace: &Path,
-    params: Params<f32>,
-    supervisor: Option<TraceSupervisor>,
-) -> Result<TraceController> {
-    TraceController::new(params, supervisor)
-        .map_err(|e| anyhow!("{}: parameters: {e}", trace.display()))
+    let mut inputs = Vec::new();
+    for (i, words) in records.enumerate() {
+        inputs.push(decode_robot_input(&words).ok_or_else(|| {
+            anyhow!(
+                "{}: record {i} holds an unknown request or pose-fix flag",
+                trace.display()
+            )
+        })?);
+    }
+    Ok((robot, inputs))
 }
 
 /// The host's commands for a trace, in the firmware's `C <step> <words>` format.
 pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
-    let (params, supervisor, records) = read_trace(trace)?;
-    let mut c = trace_controller(trace, params, supervisor)?;
+    let (mut robot, inputs) = read_trace(trace)?;
     let mut lines = Vec::new();
-    for (i, rec) in records.iter().enumerate() {
-        let (s, sp) = decode_input(rec);
-        let words: Vec<String> = encode_output(&c.step(&s, &sp))
+    for (i, input) in inputs.iter().enumerate() {
+        let words: Vec<String> = encode_output(&robot.step(input).command)
             .iter()
             .map(|w| format!("{w:08x}"))
             .collect();
@@ -312,10 +312,10 @@ pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
     Ok(lines)
 }
 
-/// The host's controller (of the trace's parameters) on a trace against a firmware's output
+/// The host's software (of the trace's header) on a trace against a firmware's output
 /// (`C <step> <words>` lines).
 pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
-    let (params, supervisor, records) = read_trace(trace)?;
+    let (mut robot, inputs) = read_trace(trace)?;
     let text =
         std::fs::read_to_string(fw).with_context(|| format!("cannot read {}", fw.display()))?;
     let mut fw_out = Vec::new();
@@ -335,33 +335,77 @@ pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
         }
         fw_out.push(words);
     }
-    if fw_out.len() != records.len() {
+    if fw_out.len() != inputs.len() {
         bail!(
             "{}: {} output lines for {} trace records (did the firmware finish?)",
             fw.display(),
             fw_out.len(),
-            records.len()
+            inputs.len()
         );
     }
-    let mut c = trace_controller(trace, params, supervisor)?;
     let mut cmp = Comparison::default();
-    for (rec, want) in records.iter().zip(&fw_out) {
-        let (s, sp) = decode_input(rec);
-        cmp.add(&encode_output(&c.step(&s, &sp)), want);
+    for (input, want) in inputs.iter().zip(&fw_out) {
+        cmp.add(&encode_output(&robot.step(input).command), want);
     }
     Ok(cmp)
 }
 
+/// What the robot's software was given at each recorded step, and whether that is its whole
+/// input: a log of record layout 3 on holds the operator's words (set point, request, pose
+/// fix), so the whole software (guidance included) can be replayed; an older log holds only the
+/// controller's input (the set point guidance gave it), so the software is replayed without its
+/// course, with the supervisor's requests found from the run's configuration as the simulation
+/// delivers them.
+pub fn robot_inputs(records: &[IoRecord], config: &SimConfig) -> (Vec<RobotInput<f32>>, bool) {
+    let whole = records.iter().all(|r| r.operator.is_some());
+    let mut requests = OperatorRequests::new(config.supervisor.as_ref());
+    let inputs = records
+        .iter()
+        .map(|r| {
+            let (sensors, setpoint) = decode_input(&r.input);
+            let by_time = requests.next(sensors.dt_s);
+            let operator = r.operator.filter(|_| whole).and_then(|op| {
+                let mut words = [0u32; ROBOT_INPUT_WORDS];
+                words[..SENSOR_WORDS].copy_from_slice(&r.input[..SENSOR_WORDS]);
+                words[SENSOR_WORDS..].copy_from_slice(&op);
+                decode_robot_input(&words)
+            });
+            operator.unwrap_or(RobotInput {
+                sensors,
+                setpoint,
+                request: by_time,
+                pose_fix: None,
+            })
+        })
+        .collect();
+    (inputs, whole)
+}
+
+/// The run's software at its start: the thesis's controller of `config`, under its supervisor,
+/// and driving its course when `whole` (see [`robot_inputs`]).
+pub fn log_robot(config: &SimConfig, whole: bool) -> Result<Robot<f32>, Error> {
+    let controller =
+        Controller::new(config.controller).map_err(|e| Error::input(anyhow!("controller: {e}")))?;
+    let config = if whole {
+        config.clone()
+    } else {
+        SimConfig {
+            course: None,
+            ..config.clone()
+        }
+    };
+    wlv_sim::robot_of(&config, controller).map_err(|e| Error::input(anyhow!("{e}")))
+}
+
 /// Writes the inputs recorded between `from_s` and `to_s` as a firmware trace, with the run's
-/// controller parameters; returns the steps and bytes written.
+/// software (its controller, supervisor and course); returns the steps and bytes written.
 ///
-/// A supervised run's trace carries its supervisor and the operator's requests at the records
-/// that took them; it must then start before the first request (the supervisor starts
-/// passive, as the run did).
+/// The software starts as the run's did (the supervisor passive, dead reckoning at the course's
+/// start): a trace that begins after an operator's request is refused, and one of a course
+/// run starts where the vehicle was, not where dead reckoning starts, unless it begins at 0.
 pub fn export_trace(
     records: &[IoRecord],
-    params: &Params<f32>,
-    supervisor: Option<&SupervisorConfig>,
+    config: &SimConfig,
     from_s: f64,
     to_s: f64,
     out: &Path,
@@ -370,89 +414,60 @@ pub fn export_trace(
         let t = t as f64 * 1e-9;
         t >= from_s - 1e-9 && t <= to_s + 1e-9
     };
-    let first = records.iter().position(|(t, _, _)| inside(*t));
-    let picked: Vec<&[u32; INPUT_WORDS]> = records
+    let first = records.iter().position(|r| inside(r.t_ns));
+    let (inputs, whole) = robot_inputs(records, config);
+    let picked: Vec<&RobotInput<f32>> = inputs
         .iter()
-        .filter(|(t, _, _)| inside(*t))
-        .map(|(_, i, _)| i)
+        .zip(records)
+        .filter(|(_, r)| inside(r.t_ns))
+        .map(|(i, _)| i)
         .collect();
     let (Some(first), false) = (first, picked.is_empty()) else {
         return Err(Error::input(anyhow!(
             "no control steps between {from_s} s and {to_s} s"
         )));
     };
-    let supervisor = match supervisor {
-        Some(config) => Some(trace_requests(records, first, picked.len(), config)?),
-        None => None,
+    if let Some(k) = inputs[..first]
+        .iter()
+        .position(|i| i.request != Request::None)
+    {
+        let t = records[k].t_ns as f64 * 1e-9;
+        return Err(Error::input(anyhow!(
+            "the supervisor's request at {t} s comes before the trace's first step: start the \
+             trace at or before it (--from-s 0)"
+        )));
+    }
+    let supervisor = config.supervisor.as_ref().map(|s| s.params);
+    let course = if whole {
+        wlv_sim::course_plan(config).map_err(|e| Error::input(anyhow!("{e}")))?
+    } else {
+        None
     };
-    let mut bytes = trace_header(picked.len() as u32, params, supervisor.as_ref()).to_vec();
-    for rec in &picked {
-        bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
+    let params = config.controller;
+    let count = u32::try_from(picked.len()).unwrap_or(u32::MAX);
+    let mut bytes = trace_header(count, &params, supervisor.as_ref(), course.as_ref()).to_vec();
+    for input in &picked {
+        bytes.extend(
+            encode_robot_input(input)
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        );
     }
     output::write_atomic(out, &bytes).map_err(Error::run)?;
     Ok((picked.len(), bytes.len()))
 }
 
-/// The supervisor of a run as a trace carries it: its parameters, and each request at the
-/// index (counted from record `first`, `count` records) of the record whose step took it,
-/// found as the simulation's supervised controller does (a request at `t` goes to the first
-/// step whose time, the sum of the steps' `dt` before it, reaches `t`).
-pub fn trace_requests(
-    records: &[IoRecord],
-    first: usize,
-    count: usize,
-    config: &SupervisorConfig,
-) -> Result<TraceSupervisor, Error> {
-    let mut sup = TraceSupervisor::new(config.params);
-    let (mut next, mut time_s) = (0, 0.0f64);
-    for (k, (_, input, _)) in records.iter().enumerate().take(first + count) {
-        let mut request = None;
-        while let Some((t, r)) = config.requests.get(next) {
-            if *t > time_s + 1e-9 {
-                break;
-            }
-            request = Some((*t, *r));
-            next += 1;
-        }
-        if let Some((t, r)) = request {
-            if k < first {
-                return Err(Error::input(anyhow!(
-                    "the supervisor's request at {t} s comes before the trace's first step: \
-                     start the trace at or before it (--from-s 0)"
-                )));
-            }
-            let at = u32::try_from(k - first).unwrap_or(u32::MAX);
-            if !sup.push(at, r) {
-                return Err(Error::input(anyhow!(
-                    "more than {MAX_TRACE_REQUESTS} supervisor requests in the trace's window"
-                )));
-            }
-        }
-        time_s += f64::from(decode_input(input).0.dt_s);
-    }
-    Ok(sup)
-}
-
-/// The controller parameters of a log's configuration `config`, with `sets` applied (`label`
-/// names it in errors).
-pub fn log_params(config: String, sets: &[String], label: &Path) -> Result<Params<f32>, Error> {
-    Ok(log_controller(config, sets, label)?.0)
-}
-
-/// The controller parameters and the supervisor (if the run had one) of a log's configuration.
-pub fn log_controller(
-    config: String,
-    sets: &[String],
-    label: &Path,
-) -> Result<(Params<f32>, Option<SupervisorConfig>), Error> {
+/// The run's configuration as a log holds it (`config`, the resolved TOML), with `sets`
+/// applied (`label` names it in errors).
+pub fn log_config(config: String, sets: &[String], label: &Path) -> Result<SimConfig, Error> {
     let s = scenario::from_text(label, config, sets, None).map_err(Error::input)?;
     s.runs
         .first()
-        .map(|r| (r.config.controller, r.config.supervisor.clone()))
+        .map(|r| r.config.clone())
         .ok_or_else(|| Error::input(anyhow!("no run in the log's configuration")))
 }
 
-/// Feeds the recorded inputs through the run's controller (its configuration `config`, as the
+/// Feeds the recorded inputs through the run's software (its configuration `config`, as the
 /// log holds it, with `sets` applied; `label` names it in errors) and compares its outputs with
 /// the recorded ones.
 pub fn replay(
@@ -461,17 +476,12 @@ pub fn replay(
     sets: &[String],
     label: &Path,
 ) -> Result<Comparison, Error> {
-    let (params, supervisor) = log_controller(config, sets, label)?;
-    let supervisor = match &supervisor {
-        Some(config) => Some(trace_requests(records, 0, records.len(), config)?),
-        None => None,
-    };
-    let mut c =
-        TraceController::new(params, supervisor).map_err(|e| Error::input(anyhow!("{e}")))?;
+    let config = log_config(config, sets, label)?;
+    let (inputs, whole) = robot_inputs(records, &config);
+    let mut robot = log_robot(&config, whole)?;
     let mut cmp = Comparison::default();
-    for (_, input, want) in records {
-        let (s, sp) = decode_input(input);
-        cmp.add(&encode_output(&c.step(&s, &sp)), want);
+    for (input, r) in inputs.iter().zip(records) {
+        cmp.add(&encode_output(&robot.step(input).command), &r.output);
     }
     Ok(cmp)
 }

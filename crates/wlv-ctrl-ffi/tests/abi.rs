@@ -6,9 +6,13 @@
 #![allow(unsafe_code)]
 
 use proptest::prelude::*;
+use std::mem::size_of;
 use std::ptr::{null, null_mut};
-use wlv_ctrl::trace::{decode_input, encode_input, encode_output, INPUT_WORDS};
-use wlv_ctrl::{Controller, Params, Sensors, Setpoint};
+use wlv_ctrl::guidance::Pose2;
+use wlv_ctrl::trace::{
+    decode_input, encode_input, encode_output, encode_robot_input, trace_header, INPUT_WORDS,
+};
+use wlv_ctrl::{Controller, Params, Request, RobotInput, Sensors, Setpoint, SupervisorParams};
 use wlv_ctrl_ffi::*;
 
 fn controller() -> Box<WlvController> {
@@ -201,6 +205,82 @@ fn the_functions_answer_as_the_controller_and_refuse_as_documented() {
     }
 }
 
+fn rest() -> Sensors<f32> {
+    let g = Params::<f32>::default().geometry;
+    wlv_ctrl::sensors_at_rest(
+        &[
+            g.front_default,
+            g.front_default,
+            g.rear_default,
+            g.rear_default,
+        ],
+        wlv_ctrl::wlv_kin::Attitude::default(),
+        0.001f32,
+    )
+}
+
+/// The robot's input at record `k`: at rest with the wheels turning, a stand-up at 2, a pose
+/// fix every third.
+fn robot_input(k: u32) -> RobotInput<f32> {
+    let mut sensors = rest();
+    for l in &mut sensors.legs {
+        l.wheel_rad_s = 1.5;
+    }
+    // a live IMU (an unchanging one is stale to the supervisor)
+    sensors.imu.angular_velocity_rad_s.x = 1e-4 * (k % 7) as f32;
+    RobotInput {
+        sensors,
+        setpoint: Setpoint::standing(0.335),
+        request: if k == 2 {
+            Request::StandUp
+        } else {
+            Request::None
+        },
+        pose_fix: (k % 3 == 0).then_some(Pose2 {
+            x_m: 0.001 * k as f32,
+            y_m: 0.0,
+            yaw_rad: 0.01,
+        }),
+    }
+}
+
+fn course() -> WlvCourse {
+    let mut c = WlvCourse::default();
+    unsafe { assert_eq!(wlv_course_default(&mut c), WLV_OK) };
+    c.waypoint_count = 3;
+    c.waypoints_m[1] = [2.0, 0.0];
+    c.waypoints_m[2] = [2.0, 2.0];
+    c.guidance.speed_m_s = 0.5;
+    c.start_step = 4;
+    c
+}
+
+fn new_robot() -> Box<WlvRobot> {
+    Box::new(WlvRobot {
+        storage: [0; WLV_ROBOT_WORDS],
+        initialised: 0,
+    })
+}
+
+/// A trace of `n` records of the software of `p`, the default supervisor (stand-up in 0.01 s)
+/// and `course()`.
+fn robot_trace(p: &Params<f32>, n: u32) -> Vec<u8> {
+    let sup = SupervisorParams {
+        stand_up_s: 0.01,
+        ..SupervisorParams::default()
+    };
+    let plan = course().to_plan().unwrap();
+    let mut bytes = trace_header(n, p, Some(&sup), Some(&plan)).to_vec();
+    for k in 0..n {
+        bytes.extend(
+            encode_robot_input(&robot_input(k))
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        );
+    }
+    bytes
+}
+
 /// Traces: their parameters and records, and refusals of what is not one.
 #[test]
 fn traces_are_read_and_foreign_bytes_refused() {
@@ -208,19 +288,7 @@ fn traces_are_read_and_foreign_bytes_refused() {
         mode: wlv_ctrl::Mode::Skyhook,
         ..Params::default()
     };
-    let rest = Sensors::<f32> {
-        dt_s: 0.001,
-        ..Sensors::default()
-    };
-    let sp = Setpoint::standing(0.335f32);
-    let mut bytes = wlv_ctrl::trace::trace_header(2, &p, None).to_vec();
-    for _ in 0..2 {
-        bytes.extend(
-            encode_input(&rest, &sp)
-                .iter()
-                .flat_map(|w| w.to_le_bytes()),
-        );
-    }
+    let bytes = robot_trace(&p, 2);
     unsafe {
         let mut got = WlvParams::default();
         assert_eq!(
@@ -228,53 +296,188 @@ fn traces_are_read_and_foreign_bytes_refused() {
             WLV_OK
         );
         assert_eq!(got.to_params(), Some(p));
-        let (mut s, mut spc) = (WlvSensors::default(), WlvSetpoint::default());
+        let mut rec = WlvRobotInput::default();
         assert_eq!(
-            wlv_trace_record(bytes.as_ptr(), bytes.len(), 1, &mut s, &mut spc),
+            wlv_trace_record(bytes.as_ptr(), bytes.len(), 1, &mut rec),
             WLV_OK
         );
-        assert_eq!(input_words(&s, &spc), encode_input(&rest, &sp));
+        assert_eq!(rec.to_input(), Some(robot_input(1)));
+        assert_eq!(rec.to_words(), encode_robot_input(&robot_input(1)));
         assert_eq!(
-            wlv_trace_record(bytes.as_ptr(), bytes.len(), 2, &mut s, &mut spc),
+            wlv_trace_record(bytes.as_ptr(), bytes.len(), 2, &mut rec),
+            WLV_ERR_INDEX
+        );
+        // a cut record is past the end; a cut header is no trace
+        assert_eq!(
+            wlv_trace_record(bytes.as_ptr(), bytes.len() - 1, 1, &mut rec),
             WLV_ERR_INDEX
         );
         assert_eq!(
-            wlv_trace_params(bytes.as_ptr(), bytes.len() - 1, &mut got),
+            wlv_trace_params(bytes.as_ptr(), 20, &mut got),
             WLV_ERR_NOT_A_TRACE
         );
         assert_eq!(wlv_trace_params(null(), 0, &mut got), WLV_ERR_NULL);
+        assert_eq!(WLV_TRACE_RECORD_BYTES, size_of::<WlvRobotInput>());
     }
 }
 
-/// The supervisor through the C ABI: a supervised trace's supervisor and requests, each step
-/// the same command as `wlv_ctrl::trace::TraceController` gives (a stand-up requested at
-/// record 2), and the documented refusals.
+/// The robot through the C ABI: initialised from its parts or from a trace's header alone, each
+/// step the same answer as wlv-ctrl's `Robot` (the supervisor standing up at record 2,
+/// guidance driving from record 4), and the documented refusals.
 #[test]
-fn the_supervisor_answers_as_the_trace_controller_and_refuses_as_documented() {
-    use wlv_ctrl::trace::{trace_header, TraceController, TraceSupervisor};
-    use wlv_ctrl::{Request, SupervisorParams};
+fn the_robot_answers_as_the_rust_robot_and_refuses_as_documented() {
     let p = Params::<f32>::default();
-    let rest = wlv_ctrl::sensors_at_rest(
-        &[wlv_ctrl::wlv_kin::JointAngles::new(2.6, -2.1); 4],
-        wlv_ctrl::wlv_kin::Attitude::default(),
-        0.001f32,
-    );
-    let sp = Setpoint::standing(0.335f32);
-    let mut sup = TraceSupervisor::new(SupervisorParams {
+    let n = 40;
+    let bytes = robot_trace(&p, n);
+    let mut host = wlv_ctrl::trace::trace_robot(&bytes).unwrap();
+    let sup = WlvSupervisorParams::from_params(&SupervisorParams {
         stand_up_s: 0.01,
         ..SupervisorParams::default()
     });
-    assert!(sup.push(2, Request::StandUp));
-    let n = 30;
-    let mut bytes = trace_header(n, &p, Some(&sup)).to_vec();
-    for _ in 0..n {
-        bytes.extend(
-            encode_input(&rest, &sp)
-                .iter()
-                .flat_map(|w| w.to_le_bytes()),
+    unsafe {
+        let (mut from_parts, mut from_trace) = (new_robot(), new_robot());
+        let wp = WlvParams::from_params(&p);
+        let c = course();
+        assert_eq!(
+            wlv_robot_init(&mut *from_parts, &wp, &sup, &c, null_mut()),
+            WLV_OK
+        );
+        assert_eq!(
+            wlv_robot_init_trace(
+                &mut *from_trace,
+                bytes.as_ptr(),
+                WLV_TRACE_HEADER_BYTES,
+                null_mut()
+            ),
+            WLV_OK
+        );
+        let mut drove = false;
+        for k in 0..n {
+            let mut rec = WlvRobotInput::default();
+            assert_eq!(
+                wlv_trace_record(bytes.as_ptr(), bytes.len(), k, &mut rec),
+                WLV_OK
+            );
+            let (mut a, mut b) = (WlvRobotOutput::default(), WlvRobotOutput::default());
+            assert_eq!(wlv_robot_step(&mut *from_parts, &rec, &mut a), WLV_OK);
+            assert_eq!(wlv_robot_step(&mut *from_trace, &rec, &mut b), WLV_OK);
+            let want = WlvRobotOutput::from_output(host.step(&robot_input(k)));
+            assert_eq!((a, b), (want, want), "record {k}");
+            assert_eq!(a.has_guidance, u32::from(k >= 4), "record {k}");
+            assert_eq!((a.has_pose, a.has_supervisor), (1, 1));
+            drove |= a.guidance.speed_m_s > 0.0;
+            if k == 3 {
+                assert_eq!(a.supervisor.state, WLV_STATE_STAND_UP);
+            }
+        }
+        assert!(drove, "guidance never drove");
+        let mut out = WlvRobotOutput::default();
+        assert_eq!(out.supervisor.state, WLV_STATE_PASSIVE);
+        // without a supervisor or a course: the controller's answer alone
+        let mut bare = new_robot();
+        assert_eq!(
+            wlv_robot_init(&mut *bare, &wp, null(), null(), null_mut()),
+            WLV_OK
+        );
+        let mut plain = Controller::new(p).unwrap();
+        let mut rec = WlvRobotInput::from_words(encode_robot_input(&robot_input(1)));
+        assert_eq!(wlv_robot_step(&mut *bare, &rec, &mut out), WLV_OK);
+        let r = robot_input(1);
+        assert_eq!(
+            out.command,
+            WlvCommand::from_command(&plain.step(&r.sensors, &r.setpoint))
+        );
+        assert_eq!(
+            (out.has_pose, out.has_guidance, out.has_supervisor),
+            (0, 0, 0)
+        );
+        // refusals: an unknown request or fix flag, an uninitialised robot, NULLs
+        rec.request = 5;
+        assert_eq!(
+            wlv_robot_step(&mut *bare, &rec, &mut out),
+            WLV_ERR_PARAM_WORDS
+        );
+        rec.request = 0;
+        rec.has_pose_fix = 2;
+        assert_eq!(
+            wlv_robot_step(&mut *bare, &rec, &mut out),
+            WLV_ERR_PARAM_WORDS
+        );
+        rec.has_pose_fix = 0;
+        let mut fresh = new_robot();
+        assert_eq!(
+            wlv_robot_step(&mut *fresh, &rec, &mut out),
+            WLV_ERR_NOT_INITIALISED
+        );
+        assert_eq!(wlv_robot_step(null_mut(), &rec, &mut out), WLV_ERR_NULL);
+        // a course out of range: refused, naming the field
+        let mut err = WlvError { message: [0; 128] };
+        let message = |e: &WlvError| String::from_utf8_lossy(&e.message).into_owned();
+        for (change, field, code) in [
+            (
+                (|c: &mut WlvCourse| c.waypoint_count = 1) as fn(&mut WlvCourse),
+                "waypoint_count",
+                WLV_ERR_PARAMS,
+            ),
+            (|c| c.waypoint_count = 65, "waypoint_count", WLV_ERR_PARAMS),
+            (
+                |c| c.waypoints_m[1] = [0.0, 0.0005],
+                "within 1 mm",
+                WLV_ERR_PARAMS,
+            ),
+            (|c| c.guidance.speed_m_s = -1.0, "speed_m_s", WLV_ERR_PARAMS),
+            (|c| c.guidance.law = 2, "law", WLV_ERR_PARAM_WORDS),
+            (|c| c.odometry.inertial = 2, "inertial", WLV_ERR_PARAM_WORDS),
+            (|c| c.closed = 2, "closed", WLV_ERR_PARAM_WORDS),
+        ] {
+            let mut c = course();
+            change(&mut c);
+            assert_eq!(
+                wlv_robot_init(&mut *fresh, &wp, null(), &c, &mut err),
+                code,
+                "{field}"
+            );
+            assert!(message(&err).contains(field), "{field}: {}", message(&err));
+            assert_eq!(fresh.initialised, 0);
+        }
+        // the supervisor's and the controller's parameters out of range
+        let mut bad_sup = sup;
+        bad_sup.stand_up_s = -1.0;
+        assert_eq!(
+            wlv_robot_init(&mut *fresh, &wp, &bad_sup, null(), &mut err),
+            WLV_ERR_PARAMS
+        );
+        assert!(message(&err).contains("stand_up_s"), "{}", message(&err));
+        let bad = Params {
+            ik_margin_rad: -1.0,
+            ..p
+        };
+        let b = trace_header(0, &bad, None, None);
+        assert_eq!(
+            wlv_robot_init_trace(&mut *fresh, b.as_ptr(), b.len(), &mut err),
+            WLV_ERR_PARAMS
+        );
+        assert!(message(&err).contains("ik_margin_rad"), "{}", message(&err));
+        assert_eq!(
+            wlv_robot_init_trace(&mut *fresh, b.as_ptr(), 20, &mut err),
+            WLV_ERR_NOT_A_TRACE
         );
     }
-    let mut host = TraceController::new(p, Some(sup)).unwrap();
+}
+
+/// The supervisor through the C ABI: each step the same command as wlv-ctrl's supervisor around
+/// the controller (a stand-up requested at step 2), and the documented refusals.
+#[test]
+fn the_supervisor_answers_as_the_rust_supervisor_and_refuses_as_documented() {
+    use wlv_ctrl::Supervisor;
+    let p = Params::<f32>::default();
+    let (rest, sp) = (rest(), Setpoint::standing(0.335f32));
+    let params = SupervisorParams {
+        stand_up_s: 0.01,
+        ..SupervisorParams::default()
+    };
+    let mut host = Supervisor::new(params);
+    let mut inner = Controller::new(p).unwrap();
     let new_sup = || {
         Box::new(WlvSupervisor {
             storage: [0; WLV_SUPERVISOR_WORDS],
@@ -286,44 +489,25 @@ fn the_supervisor_answers_as_the_trace_controller_and_refuses_as_documented() {
         let wp = WlvParams::from_params(&p);
         assert_eq!(wlv_controller_init(&mut *c, &wp, null_mut()), WLV_OK);
         let mut s = new_sup();
-        assert_eq!(
-            wlv_trace_supervisor_init(&mut *s, bytes.as_ptr(), bytes.len(), null_mut()),
-            WLV_OK
-        );
+        let wsp = WlvSupervisorParams::from_params(&params);
+        assert_eq!(wlv_supervisor_init(&mut *s, &wsp, null_mut()), WLV_OK);
+        let (ws, wsetpoint) = from_input_words(encode_input(&rest, &sp));
         let mut differs_from_bare = false;
         let mut bare = Controller::new(p).unwrap();
-        for i in 0..n {
-            let mut req = u32::MAX;
-            assert_eq!(
-                wlv_trace_request(bytes.as_ptr(), bytes.len(), i, &mut req),
-                WLV_OK
-            );
-            assert_eq!(
-                req,
-                if i == 2 {
-                    WLV_REQUEST_STAND_UP
-                } else {
-                    WLV_REQUEST_NONE
-                }
-            );
-            let (mut ws, mut wsp) = (WlvSensors::default(), WlvSetpoint::default());
-            assert_eq!(
-                wlv_trace_record(bytes.as_ptr(), bytes.len(), i, &mut ws, &mut wsp),
-                WLV_OK
-            );
+        for i in 0..30 {
+            let (req, request) = if i == 2 {
+                (WLV_REQUEST_STAND_UP, Request::StandUp)
+            } else {
+                (WLV_REQUEST_NONE, Request::None)
+            };
             let mut cmd = WlvCommand::default();
-            let rc = wlv_supervisor_step(&mut *s, &mut *c, &ws, &wsp, req, &mut cmd);
-            assert_eq!(rc, WLV_OK, "record {i}");
-            let want = host.step(&rest, &sp);
-            assert_eq!(cmd, WlvCommand::from_command(&want), "record {i}");
+            let rc = wlv_supervisor_step(&mut *s, &mut *c, &ws, &wsetpoint, req, &mut cmd);
+            assert_eq!(rc, WLV_OK, "step {i}");
+            let want = host.step(&mut inner, &p.vehicle(), &rest, &sp, request).0;
+            assert_eq!(cmd, WlvCommand::from_command(&want), "step {i}");
             differs_from_bare |= encode_output(&want) != encode_output(&bare.step(&rest, &sp));
         }
         assert!(differs_from_bare, "the supervisor changed nothing");
-        let mut req = 0;
-        assert_eq!(
-            wlv_trace_request(bytes.as_ptr(), bytes.len(), n, &mut req),
-            WLV_ERR_INDEX
-        );
         // refusals: an unknown request, an uninitialised supervisor, NULLs
         let (ws, wsp) = (WlvSensors::default(), WlvSetpoint::default());
         let mut cmd = WlvCommand::default();
@@ -342,47 +526,6 @@ fn the_supervisor_answers_as_the_trace_controller_and_refuses_as_documented() {
         );
         assert_eq!(wlv_supervisor_init_default(&mut *fresh), WLV_OK);
         assert_eq!(wlv_supervisor_init_default(null_mut()), WLV_ERR_NULL);
-        // a trace of an unsupervised run, and bytes that are not a trace
-        let plain = {
-            let mut b = trace_header(1, &p, None).to_vec();
-            b.extend(
-                encode_input(&rest, &sp)
-                    .iter()
-                    .flat_map(|w| w.to_le_bytes()),
-            );
-            b
-        };
-        let mut other = new_sup();
-        assert_eq!(
-            wlv_trace_supervisor_init(&mut *other, plain.as_ptr(), plain.len(), null_mut()),
-            WLV_NO_SUPERVISOR
-        );
-        assert_eq!(other.initialised, 0);
-        assert_eq!(
-            wlv_trace_request(plain.as_ptr(), plain.len(), 0, &mut req),
-            WLV_OK
-        );
-        assert_eq!(req, WLV_REQUEST_NONE);
-        assert_eq!(
-            wlv_trace_supervisor_init(&mut *other, plain.as_ptr(), plain.len() - 1, null_mut()),
-            WLV_ERR_NOT_A_TRACE
-        );
-        // parameters out of range: refused with the field's name
-        let mut bad = sup;
-        bad.params.stand_up_s = -1.0;
-        let mut b = trace_header(1, &p, Some(&bad)).to_vec();
-        b.extend(
-            encode_input(&rest, &sp)
-                .iter()
-                .flat_map(|w| w.to_le_bytes()),
-        );
-        let mut err = WlvError { message: [0; 128] };
-        assert_eq!(
-            wlv_trace_supervisor_init(&mut *other, b.as_ptr(), b.len(), &mut err),
-            WLV_ERR_PARAMS
-        );
-        let msg = String::from_utf8_lossy(&err.message);
-        assert!(msg.contains("stand_up_s"), "{msg}");
     }
 }
 

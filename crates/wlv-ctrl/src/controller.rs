@@ -5,7 +5,8 @@ use crate::motor::limit_leg;
 use crate::{posture, skyhook, steering, vmc};
 use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
 use wlv_kin::{
-    IkLimits, JointAngles, LegId, LegVector, Mat2, Mat3, Posture, Real, Vec2, Vec3, VehicleGeometry,
+    IkLimits, JointAngles, LegId, LegVector, Mat2, Mat3, Posture, Real, Tilt, Vec2, Vec3,
+    VehicleGeometry,
 };
 
 /// What the controller computed for one leg in its last step (for logging and plots).
@@ -291,7 +292,7 @@ impl<T: Real> Step<'_, T> {
         self.inset_wheels(sp, s.dt_s, &mut vectors);
         // the skyhook's vertical forces, the wheels' speed targets
         let sky_force = self.skyhook_forces(s, &m, &rotation);
-        let wheel_targets = self.wheel_targets(s, sp, diag);
+        let wheel_targets = self.wheel_targets(s, sp, &m.tilt, diag);
         // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
         // (built in place, not zeroed first)
         let legs = LegId::ALL.map(|leg| {
@@ -349,9 +350,9 @@ impl<T: Real> Step<'_, T> {
         let wheel_m = solved.map(|(w, _)| w);
         let jacobian = solved.map(|(_, j)| j);
         let attitude = s.imu.attitude;
-        let level_from_body =
-            wlv_kin::Attitude::new(attitude.roll_rad, attitude.pitch_rad, T::ZERO)
-                .world_from_body();
+        // the roll's and pitch's sines and cosines once for the step
+        let tilt = attitude.tilt();
+        let level_from_body = tilt.level_from_body();
         let stand_height = stand_height(g, &level_from_body, &wheel_m);
         diag.measured_stand_height_m = stand_height;
         let vertical = self.p.estimator.estimate(
@@ -370,6 +371,7 @@ impl<T: Real> Step<'_, T> {
             jacobian,
             roll_rad: attitude.roll_rad,
             pitch_rad: attitude.pitch_rad,
+            tilt,
             level_from_body,
             stand_height_m: stand_height,
             vertical,
@@ -457,6 +459,7 @@ impl<T: Real> Step<'_, T> {
         &mut self,
         s: &Sensors<T>,
         sp: &Setpoint<T>,
+        tilt: &Tilt<T>,
         diag: &mut Diagnostics<T>,
     ) -> [T; 4] {
         let p = self.p;
@@ -473,7 +476,7 @@ impl<T: Real> Step<'_, T> {
             st.yaw_integral_m_s = T::ZERO;
             return [base; 4];
         }
-        let yaw_rate = steering::world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
+        let yaw_rate = steering::world_yaw_rate_tilted(tilt, &s.imu.angular_velocity_rad_s);
         let saturated = st.last_torque_limited & WHEEL_MOTORS != 0;
         // the wheels' half wheelbase now (pulled in by the inset) over the hips'
         let half_base = (g.hip_front_x_m - g.hip_rear_x_m) / T::from_f64(2.0);
@@ -625,6 +628,8 @@ struct Measurement<T> {
     /// The IMU's roll and pitch, rad.
     roll_rad: T,
     pitch_rad: T,
+    /// Their sines and cosines.
+    tilt: Tilt<T>,
     /// Level frame from body frame, by the IMU's roll and pitch.
     level_from_body: Mat3<T>,
     stand_height_m: T,

@@ -4,9 +4,9 @@
 //!
 //! Fixed capacity ([`MAX_WAYPOINTS`]), no allocation, no panics, f32 and f64.
 
-use crate::steering::world_yaw_rate;
+use crate::steering::world_yaw_rate_tilted;
 use crate::Sensors;
-use wlv_kin::{JointAngles, LegId, Mat3, Real, Vec2, Vec3, VectorExt, VehicleGeometry};
+use wlv_kin::{JointAngles, LegId, Real, Tilt, Vec2, Vec3, VectorExt, VehicleGeometry};
 
 /// The most waypoints a [`Path`] holds.
 pub const MAX_WAYPOINTS: usize = 64;
@@ -863,7 +863,7 @@ impl<T: Real> Odometry<T> {
     /// (the legs' flexing, and the pitch rate times the centre's height), the mean over the
     /// four (the left and right differences of a turn cancel).
     pub fn forward_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
-        Self::wheel_speed(g, s, false)
+        Self::wheel_speed(g, s, None)
     }
 
     /// As [`Odometry::forward_speed`], with each wheel's rolling speed `s` taken along the
@@ -873,34 +873,32 @@ impl<T: Real> Odometry<T> {
     /// attitude loop). Over terrain 2's waves (slopes up to 32 deg) the plain sum overstates the
     /// distance by about 9 %.
     pub fn ground_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
-        Self::wheel_speed(g, s, true)
+        Self::wheel_speed(g, s, Some(&s.imu.attitude.tilt()))
     }
 
-    fn wheel_speed(g: &VehicleGeometry<T>, s: &Sensors<T>, along_slope: bool) -> T {
+    /// The speed along the slope with the attitude's `tilt`, on the level without.
+    fn wheel_speed(g: &VehicleGeometry<T>, s: &Sensors<T>, tilt: Option<&Tilt<T>>) -> T {
         let links = g.links();
         let w = s.imu.angular_velocity_rad_s;
-        let world_from_body = if along_slope {
-            s.imu.attitude.world_from_body()
-        } else {
-            Mat3::identity()
-        };
         let mut sum = T::ZERO;
         for (leg, l) in LegId::ALL.iter().zip(s.legs.iter()) {
             // a rotation about the body's +y turns the hip frame's x toward its y (down): the
             // wheel's spin over the ground is the sum of the rates down the chain
             let spin = l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + w.y;
-            let q = JointAngles::new(l.hip_rad, l.knee_rad);
-            let rel = links.wheel_velocity_in_hip(q, JointAngles::new(l.hip_rad_s, l.knee_rad_s));
+            // the centre and the Jacobian from one set of sines and cosines
+            let (wheel, jacobian) =
+                links.wheel_and_jacobian(JointAngles::new(l.hip_rad, l.knee_rad));
+            let rel = jacobian * Vec2::new(l.hip_rad_s, l.knee_rad_s);
             // the wheel centre's height below the body origin turns the pitch rate into speed:
             // pitching nose down (+y) swings a centre below the body (z < 0) backwards at
             // w_y z, which the wheel's spin sees and the body does not
-            let centre = g.wheel_in_body(*leg, q);
+            let centre = g.hip_to_body(*leg, wheel);
             let mut rolling = g.wheel_radius_m * spin;
-            if along_slope {
+            if let Some(tilt) = tilt {
                 // the centre's velocity relative to the body origin, body frame (the hip
                 // frame's y is down), then its vertical part in the level frame
                 let c = Vec3::new(rel.x, T::ZERO, -rel.y) + w.cross(&centre);
-                let up = (world_from_body * c).z;
+                let up = tilt.world_z(&c);
                 let level = rolling * rolling - up * up;
                 // (a NaN stays one, for update to refuse)
                 let level = if level < T::ZERO {
@@ -920,16 +918,18 @@ impl<T: Real> Odometry<T> {
     /// nothing.
     pub fn update(&mut self, g: &VehicleGeometry<T>, s: &Sensors<T>) -> Pose2<T> {
         let inertial = self.tuning.inertial;
-        let v = Self::wheel_speed(g, s, inertial);
-        let yaw_rate = world_yaw_rate(&s.imu.attitude, &s.imu.angular_velocity_rad_s);
+        // the attitude's sines and cosines once for the step's rotations and rates
+        let tilt = s.imu.attitude.tilt();
+        let v = Self::wheel_speed(g, s, inertial.then_some(&tilt));
+        let yaw_rate = world_yaw_rate_tilted(&tilt, &s.imu.angular_velocity_rad_s);
         let dt = s.dt_s;
         let accel_ok = !inertial || s.imu.linear_acceleration_m_s2.is_finite();
         if !(v.is_finite() && yaw_rate.is_finite() && dt.is_finite() && dt > T::ZERO && accel_ok) {
             return self.pose;
         }
-        let horizontal = v * s.imu.attitude.pitch_rad.cos();
+        let horizontal = v * tilt.cos_pitch;
         let (forward, sideways) = if inertial {
-            self.filter(s, horizontal, yaw_rate, dt)
+            self.filter(s, &tilt, horizontal, yaw_rate, dt)
         } else {
             (horizontal, T::ZERO)
         };
@@ -946,12 +946,19 @@ impl<T: Real> Odometry<T> {
 
     /// The Kalman filter's step: predict with the accelerometer, correct with the wheels'
     /// horizontal speed and a zero sideways speed. Returns the forward and sideways speed.
-    fn filter(&mut self, s: &Sensors<T>, wheels_m_s: T, yaw_rate: T, dt: T) -> (T, T) {
+    fn filter(
+        &mut self,
+        s: &Sensors<T>,
+        tilt: &Tilt<T>,
+        wheels_m_s: T,
+        yaw_rate: T,
+        dt: T,
+    ) -> (T, T) {
         let t = self.tuning;
         // the specific force in the level frame (Ry(pitch) Rx(roll) f): gravity is all on z
         let f = s.imu.linear_acceleration_m_s2;
-        let (sr, cr) = s.imu.attitude.roll_rad.sin_cos();
-        let (sp, cp) = s.imu.attitude.pitch_rad.sin_cos();
+        let (sr, cr) = (tilt.sin_roll, tilt.cos_roll);
+        let (sp, cp) = (tilt.sin_pitch, tilt.cos_pitch);
         let ay = cr * f.y - sr * f.z;
         let ax = cp * f.x + sp * (sr * f.y + cr * f.z);
         let (u, v) = (self.speed_m_s, self.lateral_speed_m_s);

@@ -304,12 +304,24 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
         self.steps
     }
 
+    /// The last step's answer (before the first: no torques, and the supervisor's and the
+    /// course's reports at their start).
+    pub fn output(&self) -> &RobotOutput<T> {
+        &self.out
+    }
+
+    /// The dead reckoning, if the robot drives a course.
+    pub fn odometry(&self) -> Option<&Odometry<T>> {
+        self.course.as_ref().map(|_| &self.odometry)
+    }
+
     /// One control period: dead reckoning and guidance (on a course) set the set point's
     /// speed and yaw rate, then the supervisor (if any) runs the controller.
     pub fn step(&mut self, input: &RobotInput<T>) -> &RobotOutput<T> {
         let mut setpoint = input.setpoint;
         self.steer(input, &mut setpoint);
-        let command = match &mut self.supervisor {
+        // the command straight into the output (no copy of it on the MCU)
+        match &mut self.supervisor {
             Some(sup) => {
                 let (command, report) = sup.step(
                     &mut self.controller,
@@ -318,12 +330,11 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
                     &setpoint,
                     input.request,
                 );
+                self.out.command = command;
                 self.out.report.supervisor = Some(report);
-                command
             }
-            None => self.controller.step(&input.sensors, &setpoint),
-        };
-        self.out.command = command;
+            None => self.out.command = self.controller.step(&input.sensors, &setpoint),
+        }
         self.out.report.setpoint = setpoint;
         self.steps = self.steps.saturating_add(1);
         &self.out
@@ -359,7 +370,7 @@ impl<T: Real, C: VehicleController<T>> OnBoard<T> for Robot<T, C> {
     }
 
     fn output(&self) -> &RobotOutput<T> {
-        &self.out
+        Robot::output(self)
     }
 
     fn diagnostics(&self) -> Option<&Diagnostics<T>> {
@@ -367,6 +378,6 @@ impl<T: Real, C: VehicleController<T>> OnBoard<T> for Robot<T, C> {
     }
 
     fn odometry(&self) -> Option<&Odometry<T>> {
-        self.course.as_ref().map(|_| &self.odometry)
+        Robot::odometry(self)
     }
 }

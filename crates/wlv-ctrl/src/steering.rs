@@ -3,14 +3,20 @@
 //! the rolling difference alone turns the body too slowly).
 
 use crate::{Setpoint, SteeringGains};
-use wlv_kin::{Attitude, Real, Vec3};
+use wlv_kin::{Attitude, Real, Tilt, Vec3};
 
 /// The body's yaw rate about the world's z from the gyro (body-frame rates) and the attitude:
 /// `(sin roll w_y + cos roll w_z) / cos pitch` (the ZYX Euler rates).
 #[inline]
 pub fn world_yaw_rate<T: Real>(attitude: &Attitude<T>, body_rate_rad_s: &Vec3<T>) -> T {
-    let (s, c) = attitude.roll_rad.sin_cos();
-    let cp = attitude.pitch_rad.cos();
+    world_yaw_rate_tilted(&attitude.tilt(), body_rate_rad_s)
+}
+
+/// [`world_yaw_rate`] from the attitude's sines and cosines, computed once for the step.
+#[inline]
+pub fn world_yaw_rate_tilted<T: Real>(tilt: &Tilt<T>, body_rate_rad_s: &Vec3<T>) -> T {
+    let (s, c) = (tilt.sin_roll, tilt.cos_roll);
+    let cp = tilt.cos_pitch;
     // |pitch| is far below 90 deg while driving; the floor keeps the division finite
     let cp = if cp.abs() < T::from_f64(0.1) {
         T::from_f64(0.1)

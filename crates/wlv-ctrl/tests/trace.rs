@@ -1,13 +1,13 @@
-//! The word layout of the controller's inputs and outputs round-trips exactly.
+//! The word layout of the robot's inputs and outputs round-trips exactly.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use proptest::prelude::*;
 use wlv_ctrl::trace::{
-    decode_input, encode_input, encode_output, trace_header, trace_records, INPUT_WORDS,
-    OUTPUT_WORDS,
+    decode_input, encode_input, encode_output, encode_robot_input, trace_header, trace_records,
+    INPUT_WORDS, OUTPUT_WORDS, ROBOT_INPUT_WORDS,
 };
-use wlv_ctrl::{Controller, HeightReference, Params, Sensors, Setpoint};
+use wlv_ctrl::{Controller, HeightReference, Params, RobotInput, Sensors, Setpoint};
 
 fn sensors(v: &[f32], flags: (bool, bool)) -> Sensors<f32> {
     let mut s = Sensors::<f32>::default();
@@ -58,27 +58,38 @@ fn a_trace_file_round_trips_and_foreign_bytes_are_refused() {
         0.001f32,
     );
     let sp = Setpoint::standing(0.335f32);
-    let rec = encode_input(&s, &sp);
-    let mut bytes = trace_header(3, &Params::default(), None).to_vec();
+    let input = RobotInput {
+        sensors: s,
+        setpoint: sp,
+        ..RobotInput::default()
+    };
+    let rec = encode_robot_input(&input);
+    let mut bytes = trace_header(3, &Params::default(), None, None).to_vec();
     for _ in 0..3 {
         bytes.extend(rec.iter().flat_map(|w| w.to_le_bytes()));
     }
-    let back: Vec<[u32; INPUT_WORDS]> = trace_records(&bytes).unwrap().collect();
+    let back: Vec<[u32; ROBOT_INPUT_WORDS]> = trace_records(&bytes).unwrap().collect();
     assert_eq!(back, vec![rec; 3]);
     // the layout as documented, written word by word (not by `trace_header`): the six header
     // words (magic, file version, record version, words per record, count, parameter words),
-    // the parameters, the supervisor section (all zero: not supervised), then the records
+    // the parameters, the supervisor and course sections (all zero: neither), then the records:
+    // the controller's input words (sensors, set point), then the request (0: none) and the
+    // pose fix (0: none, and three zeros)
     let params = wlv_ctrl::trace::encode_params(&Params::default());
     let mut by_hand: Vec<u32> = vec![
         u32::from_le_bytes(*b"WLVT"),
         wlv_ctrl::trace::TRACE_FILE_VERSION,
         wlv_ctrl::trace::TRACE_VERSION,
-        INPUT_WORDS as u32,
+        ROBOT_INPUT_WORDS as u32,
         3,
         params.len() as u32,
     ];
     by_hand.extend(params);
     by_hand.extend([0u32; wlv_ctrl::trace::SUPERVISOR_WORDS]);
+    by_hand.extend([0u32; wlv_ctrl::trace::COURSE_WORDS]);
+    let controller_input = encode_input(&s, &sp);
+    assert_eq!(rec[..INPUT_WORDS], controller_input[..]);
+    assert_eq!(rec[INPUT_WORDS..], [0u32; 5]);
     for _ in 0..3 {
         by_hand.extend(rec);
     }
@@ -198,8 +209,8 @@ proptest! {
     fn any_bytes_are_a_trace_or_refused(bytes in prop::collection::vec(any::<u8>(), 0..600), cut in 0usize..400) {
         let _ = wlv_ctrl::trace::trace_params(&bytes);
         if let Some(r) = trace_records(&bytes) { let _ = r.count(); }
-        let mut good = trace_header(1, &Params::default(), None).to_vec();
-        good.extend(std::iter::repeat_n(0u8, INPUT_WORDS * 4));
+        let mut good = trace_header(1, &Params::default(), None, None).to_vec();
+        good.extend(std::iter::repeat_n(0u8, ROBOT_INPUT_WORDS * 4));
         let cut = cut.min(good.len() - 1);
         prop_assert!(trace_records(&good[..cut]).is_none());
         let mut longer = good.clone();

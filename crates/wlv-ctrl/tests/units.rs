@@ -268,9 +268,9 @@ fn the_skyhook_damps_the_hips_speed_from_the_body_rates() {
 /// count, record count, parameter words) is refused.
 #[test]
 fn a_trace_header_wrong_in_one_field_is_refused() {
-    use wlv_ctrl::trace::{trace_header, trace_params, trace_records, INPUT_WORDS};
-    let mut good = trace_header(1, &Params::default(), None).to_vec();
-    good.extend(std::iter::repeat_n(0u8, INPUT_WORDS * 4));
+    use wlv_ctrl::trace::{trace_header, trace_params, trace_records, ROBOT_INPUT_WORDS};
+    let mut good = trace_header(1, &Params::default(), None, None).to_vec();
+    good.extend(std::iter::repeat_n(0u8, ROBOT_INPUT_WORDS * 4));
     assert_eq!(trace_records(&good).map(Iterator::count), Some(1));
     assert_eq!(trace_params(&good), Some(Params::default()));
     for (at, what) in [

@@ -42,7 +42,7 @@ mod linalg;
 pub mod nalgebra;
 mod real;
 
-pub use attitude::Attitude;
+pub use attitude::{Attitude, Tilt};
 pub use error::KinError;
 pub use fk::LegLinks;
 pub use geometry::VehicleGeometry;

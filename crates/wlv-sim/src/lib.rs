@@ -29,7 +29,7 @@ pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};
 pub use model::Plant;
-pub use operator::SupervisorConfig;
+pub use operator::{Requests as OperatorRequests, SupervisorConfig};
 pub use rng::SplitMix64;
 pub use runner::{run, run_with, run_with_software, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};

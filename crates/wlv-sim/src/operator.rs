@@ -48,7 +48,7 @@ impl SupervisorConfig {
 /// The operator's requests as the scenario times them, delivered one control period at a
 /// time.
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Requests {
+pub struct Requests {
     requests: Vec<(f64, Request)>,
     next: usize,
     /// Time of the next control period, s: the sum of the periods so far (each the sensors'
@@ -58,7 +58,7 @@ pub(crate) struct Requests {
 
 impl Requests {
     /// The requests of `config`, if it has a supervisor.
-    pub(crate) fn new(config: Option<&SupervisorConfig>) -> Self {
+    pub fn new(config: Option<&SupervisorConfig>) -> Self {
         Self {
             requests: config.map(|c| c.requests.clone()).unwrap_or_default(),
             next: 0,
@@ -68,7 +68,7 @@ impl Requests {
 
     /// The request of the period now starting, `dt_s` long: the last of those due by its
     /// start (none most periods).
-    pub(crate) fn next(&mut self, dt_s: f32) -> Request {
+    pub fn next(&mut self, dt_s: f32) -> Request {
         let mut request = Request::None;
         while let Some((t, r)) = self.requests.get(self.next) {
             if *t > self.time_s + 1e-9 {

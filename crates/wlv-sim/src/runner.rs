@@ -1,6 +1,6 @@
 //! The run loop: step, check for failure, hand samples to a recorder at the log rate.
 
-use crate::{OnBoard, Sample, SimConfig, SimError, Simulation, VehicleController};
+use crate::{ControlStep, OnBoard, Sample, SimConfig, SimError, Simulation, VehicleController};
 use std::time::Instant;
 use wlv_kin::Vec3;
 
@@ -20,16 +20,9 @@ pub trait Recorder {
         false
     }
 
-    /// One control step: the controller's exact input and output (when
+    /// One control step: the robot's exact input and output (when
     /// [`Recorder::wants_control_steps`]).
-    fn record_control(
-        &mut self,
-        _t_s: f64,
-        _sensors: &wlv_ctrl::Sensors<f32>,
-        _setpoint: &wlv_ctrl::Setpoint<f32>,
-        _command: &wlv_ctrl::Command<f32>,
-    ) {
-    }
+    fn record_control(&mut self, _step: &ControlStep<'_>) {}
 }
 
 /// Keeps every sample in memory.
@@ -195,8 +188,8 @@ fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSumma
         let finite = sim.step();
         steps += 1;
         if control_log {
-            if let Some((t, s, sp, c)) = sim.control_step() {
-                recorder.record_control(t, s, sp, c);
+            if let Some(step) = sim.control_step() {
+                recorder.record_control(&step);
             }
         }
         if !finite {

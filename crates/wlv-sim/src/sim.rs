@@ -124,13 +124,18 @@ impl Default for SimConfig {
     }
 }
 
-/// One control step: when (s), and what the controller read, was asked and answered.
-pub type ControlStep<'a> = (
-    f64,
-    &'a Sensors<f32>,
-    &'a wlv_ctrl::Setpoint<f32>,
-    &'a Command<f32>,
-);
+/// One control step: when, what the robot's software was given and what it answered.
+#[derive(Clone, Copy, Debug)]
+pub struct ControlStep<'a> {
+    /// Simulated time, s.
+    pub t_s: f64,
+    /// What the robot measured and the operator asked.
+    pub input: &'a RobotInput<f32>,
+    /// The set point the attitude controller was given (guidance's on a course).
+    pub setpoint: &'a wlv_ctrl::Setpoint<f32>,
+    /// The motors' command.
+    pub command: &'a Command<f32>,
+}
 
 /// One joint's state in a sample.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -240,6 +245,8 @@ pub struct Simulation {
     software: Box<dyn OnBoard<f32>>,
     /// The operator's requests to the supervisor.
     requests: Requests,
+    /// The last control period's input to the software (its sensors are `sensors`).
+    input: RobotInput<f32>,
     command: Command<f32>,
     sensors: Sensors<f32>,
     setpoint: wlv_ctrl::Setpoint<f32>,
@@ -460,6 +467,7 @@ impl Simulation {
             asm,
             software,
             requests,
+            input: RobotInput::default(),
             command: Command::default(),
             sensors: Sensors::default(),
             setpoint: wlv_ctrl::Setpoint::standing(0.0),
@@ -484,11 +492,15 @@ impl Simulation {
         &self.config
     }
 
-    /// If the last [`Simulation::step`] ran the controller: when, and exactly what it read, was
-    /// asked and answered (for controller-I/O logs and replays).
+    /// If the last [`Simulation::step`] ran the robot's software: when, and exactly what it
+    /// was given and answered (for controller-I/O logs and replays).
     pub fn control_step(&self) -> Option<ControlStep<'_>> {
-        self.control_ran_at
-            .map(|t| (t, &self.sensors, &self.setpoint, &self.command))
+        self.control_ran_at.map(|t_s| ControlStep {
+            t_s,
+            input: &self.input,
+            setpoint: &self.setpoint,
+            command: &self.command,
+        })
     }
 
     /// The ground, built from the configuration's terrain.
@@ -559,13 +571,13 @@ impl Simulation {
             self.sensor_faults();
             self.control_ran_at = None;
             if self.config.control_enabled {
-                let input = RobotInput {
+                self.input = RobotInput {
                     sensors: self.sensors,
                     setpoint: self.config.setpoint.at(self.time_s),
                     request: self.requests.next(self.sensors.dt_s),
                     pose_fix: self.pose_fix(),
                 };
-                let out = self.software.step(&input);
+                let out = self.software.step(&self.input);
                 self.command = out.command;
                 self.setpoint = out.report.setpoint;
                 self.control_ran_at = Some(self.time_s);

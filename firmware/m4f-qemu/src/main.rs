@@ -1,12 +1,17 @@
-//! wlv-ctrl on a Cortex-M4F, unchanged: the controller of a recorded run (its parameters are
-//! in the trace: any mode, estimator and steering) runs over the run's sensor trace (built into
-//! the image: `WLV_TRACE`, default `trace.bin`, an `attitude` run of terrain 2), and every
-//! command is printed as f32 bits through semihosting, for
-//! `wlv replay --trace TRACE --compare OUTPUT` to check bit for bit against the host.
+//! wlv-ctrl on a Cortex-M4F, unchanged: the robot's whole software of a recorded run (its
+//! controller in any mode, its supervisor, its course with guidance and dead reckoning: all in
+//! the trace's header) runs over the run's records (what the robot measured and its operator
+//! asked, one control period each), and every command is printed as f32 bits through
+//! semihosting, for `wlv replay --trace TRACE --compare OUTPUT` to check bit for bit against the
+//! host.
+//!
+//! The trace is read from the host, a record at a time, through semihosting (`SYS_OPEN`,
+//! `SYS_READ`): its path is the image's command line (`qemu ... -semihosting-config
+//! enable=on,target=native,arg=TRACE`), so one image replays any trace, however long.
 //!
 //! Output lines: `C <step> <30 hex words>` (the words of `wlv_ctrl::trace::encode_output`), then
 //! `I <key> <value>` lines: steps, SysTick ticks per step (under `qemu -icount shift=0` one tick
-//! is 40 instructions at the MPS2's 25 MHz), and the stack's high-water mark.
+//! is 40 instructions at the MPS2's 25 MHz), the stack's high-water mark and the software's size.
 
 #![no_std]
 #![no_main]
@@ -17,27 +22,19 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use panic_semihosting as _;
 use wlv_ctrl::trace::{
-    decode_input, encode_output, trace_params, trace_records, trace_supervisor, TraceController,
-    OUTPUT_WORDS,
+    decode_robot_input, encode_output, trace_count, trace_robot, ROBOT_INPUT_WORDS,
+    TRACE_HEADER_BYTES,
 };
-use wlv_ctrl::{Command, Controller, Sensors, Setpoint};
+use wlv_ctrl::{Robot, RobotInput, RobotOutput};
 
-/// The trace, written by `wlv replay LOG --export-trace FILE` (build.rs names the file).
-static TRACE: &[u8] = include_bytes!(env!("WLV_TRACE_PATH"));
-
-/// Most steps the image holds results for (2.5 s at 1 kHz, with room).
-const MAX_STEPS: usize = 4000;
-
-/// Every command, filled before anything is printed so printing does not disturb the timing.
-static mut RESULTS: [[u32; OUTPUT_WORDS]; MAX_STEPS] = [[0; OUTPUT_WORDS]; MAX_STEPS];
+mod host;
+mod line;
+use line::Line;
 
 /// The pattern painted below the stack to find its high-water mark.
 const PAINT: u32 = 0xDEAD_BEEF;
 /// How much of the stack is painted, bytes.
 const PAINT_BYTES: usize = 64 * 1024;
-
-mod line;
-use line::Line;
 
 fn emit(out: &mut hio::HostStream, args: core::fmt::Arguments<'_>) {
     let mut line = Line {
@@ -76,8 +73,29 @@ fn main() -> ! {
         a += 4;
     }
 
-    let Some(records) = trace_records(TRACE) else {
-        fail(&mut out, "trace.bin is not a wlv trace");
+    let mut path = [0u8; 256];
+    let Some(path) = host::command_line(&mut path) else {
+        fail(
+            &mut out,
+            "no trace: give its path as the command line (-semihosting-config ...,arg=TRACE)",
+        );
+    };
+    let Some(mut trace) = host::File::open(path) else {
+        fail(&mut out, "cannot open the trace named on the command line");
+    };
+    let mut header = [0u8; TRACE_HEADER_BYTES];
+    if !trace.read_exact(&mut header) {
+        fail(&mut out, "the trace is shorter than a header");
+    }
+    let Some(count) = trace_count(&header) else {
+        fail(&mut out, "the trace is not a wlv trace of this layout");
+    };
+    let mut robot = match trace_robot(&header) {
+        Ok(r) => r,
+        Err(_) => fail(
+            &mut out,
+            "the trace's software is refused (its words or ranges)",
+        ),
     };
     let Some(mut peripherals) = cortex_m::Peripherals::take() else {
         fail(&mut out, "no peripherals");
@@ -88,31 +106,27 @@ fn main() -> ! {
     syst.clear_current();
     syst.enable_counter();
 
-    let Some(params) = trace_params(TRACE) else {
-        fail(&mut out, "the trace's parameters are not valid words");
-    };
-    let Some(supervisor) = trace_supervisor(TRACE) else {
-        fail(
-            &mut out,
-            "the trace's supervisor section is not valid words",
-        );
-    };
-    let supervised = supervisor.is_some();
-    // SAFETY: single-threaded, no interrupts touch RESULTS
-    let results = unsafe { &mut *core::ptr::addr_of_mut!(RESULTS) };
-    // the bare controller as a firmware would call it, or the trace's controller under its
-    // supervisor (the same TraceController the host replays)
-    let (steps, total, worst) = if supervised {
-        let Ok(mut c) = TraceController::new(params, supervisor) else {
-            fail(&mut out, "the trace's parameters are out of range");
+    let (mut steps, mut total, mut worst) = (0usize, 0u64, 0u32);
+    let mut record = [0u8; 4 * ROBOT_INPUT_WORDS];
+    while steps < count && trace.read_exact(&mut record) {
+        let Some(input) = decode_robot_input(&words(&record)) else {
+            fail(
+                &mut out,
+                "a record holds an unknown request or pose-fix flag",
+            );
         };
-        replay(results, records, |s, sp| supervised_step(&mut c, s, sp))
-    } else {
-        let Ok(mut c) = Controller::new(params) else {
-            fail(&mut out, "the trace's parameters are out of range");
-        };
-        replay(results, records, |s, sp| control_step(&mut c, s, sp))
-    };
+        let before = cortex_m::peripheral::SYST::get_current();
+        let output = robot_step(&mut robot, core::hint::black_box(&input));
+        let after = cortex_m::peripheral::SYST::get_current();
+        let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
+        total += u64::from(ticks);
+        worst = worst.max(ticks);
+        print_command(&mut out, steps, output);
+        steps += 1;
+    }
+    if steps < count {
+        fail(&mut out, "the trace ends before its header's record count");
+    }
     // the stack's high-water mark
     let mut a = bottom;
     // SAFETY: reads of the region painted above
@@ -120,23 +134,18 @@ fn main() -> ! {
         a += 4;
     }
     let stack_used = cortex_m_rt_stack_top() - a;
-
-    for (i, r) in results.iter().take(steps).enumerate() {
-        let mut line = Line {
-            buf: [0; 400],
-            len: 0,
-        };
-        let _ = write!(line, "C {i}");
-        for w in r {
-            let _ = write!(line, " {w:08x}");
-        }
-        let _ = line.write_str("\n");
-        let _ = out.write_all(line.buf.get(..line.len).unwrap_or(&[]));
-    }
-    emit(&mut out, format_args!("I mode {}\n", params.mode.name()));
+    let report = robot.output().report;
     emit(
         &mut out,
-        format_args!("I supervised {}\n", u8::from(supervised)),
+        format_args!("I mode {}\n", robot.controller().params().mode.name()),
+    );
+    emit(
+        &mut out,
+        format_args!("I supervised {}\n", u8::from(report.supervisor.is_some())),
+    );
+    emit(
+        &mut out,
+        format_args!("I course {}\n", u8::from(robot.guidance().is_some())),
     );
     emit(&mut out, format_args!("I steps {steps}\n"));
     emit(&mut out, format_args!("I systick_ticks_total {total}\n"));
@@ -147,59 +156,42 @@ fn main() -> ! {
     );
     emit(
         &mut out,
-        format_args!(
-            "I controller_state_bytes {}\n",
-            core::mem::size_of::<Controller<f32>>()
-        ),
+        format_args!("I robot_bytes {}\n", core::mem::size_of::<Robot<f32>>()),
     );
-    emit(&mut out, format_args!("I trace_bytes {}\n", TRACE.len()));
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         cortex_m::asm::wfi();
     }
 }
 
-/// Runs `step` over the records, timing each call by SysTick; the commands go to `results`.
-/// Returns the steps, the ticks in all and the most ticks of one step.
-fn replay(
-    results: &mut [[u32; OUTPUT_WORDS]],
-    records: impl Iterator<Item = [u32; wlv_ctrl::trace::INPUT_WORDS]>,
-    mut step: impl FnMut(&Sensors<f32>, &Setpoint<f32>) -> Command<f32>,
-) -> (usize, u64, u32) {
-    let (mut steps, mut total, mut worst) = (0usize, 0u64, 0u32);
-    for (slot, rec) in results.iter_mut().zip(records) {
-        let (sensors, setpoint) = decode_input(core::hint::black_box(&rec));
-        let before = cortex_m::peripheral::SYST::get_current();
-        let command = step(&sensors, &setpoint);
-        let after = cortex_m::peripheral::SYST::get_current();
-        let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
-        *slot = encode_output(&command);
-        total += u64::from(ticks);
-        worst = worst.max(ticks);
-        steps += 1;
+/// The little-endian words of a record.
+fn words(bytes: &[u8; 4 * ROBOT_INPUT_WORDS]) -> [u32; ROBOT_INPUT_WORDS] {
+    let mut w = [0u32; ROBOT_INPUT_WORDS];
+    for (slot, b) in w.iter_mut().zip(bytes.chunks_exact(4)) {
+        *slot = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
     }
-    (steps, total, worst)
+    w
 }
 
-/// One controller step, kept out of line so that a profile (QEMU's `-d exec`) can tell the
-/// step's instructions from the replay loop's.
-#[inline(never)]
-fn control_step(
-    controller: &mut Controller<f32>,
-    sensors: &Sensors<f32>,
-    setpoint: &Setpoint<f32>,
-) -> Command<f32> {
-    controller.step(sensors, setpoint)
+/// `C <step> <30 hex words>`.
+fn print_command(out: &mut hio::HostStream, step: usize, output: &RobotOutput<f32>) {
+    let mut line = Line {
+        buf: [0; 400],
+        len: 0,
+    };
+    let _ = write!(line, "C {step}");
+    for w in encode_output(&output.command) {
+        let _ = write!(line, " {w:08x}");
+    }
+    let _ = line.write_str("\n");
+    let _ = out.write_all(line.buf.get(..line.len).unwrap_or(&[]));
 }
 
-/// One step of the controller under its supervisor, with the request of this record.
+/// One step of the robot's software, kept out of line so that a profile (QEMU's `-d exec`) can
+/// tell the step's instructions from the replay loop's.
 #[inline(never)]
-fn supervised_step(
-    controller: &mut TraceController,
-    sensors: &Sensors<f32>,
-    setpoint: &Setpoint<f32>,
-) -> Command<f32> {
-    controller.step(sensors, setpoint)
+fn robot_step<'a>(robot: &'a mut Robot<f32>, input: &RobotInput<f32>) -> &'a RobotOutput<f32> {
+    robot.step(input)
 }
 
 /// The top of the stack (cortex-m-rt's `_stack_start`).

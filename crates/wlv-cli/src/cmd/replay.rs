@@ -6,7 +6,7 @@ use crate::Failure;
 use anyhow::anyhow;
 use clap::Args;
 use std::path::PathBuf;
-use wlv_cli::replay::{export_trace, host_commands, log_controller, parity, read_log, replay};
+use wlv_cli::replay::{export_trace, host_commands, log_config, parity, read_log, replay};
 
 /// Arguments of `wlv replay`.
 #[derive(Args, Debug)]
@@ -17,7 +17,7 @@ pub struct ReplayArgs {
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
     /// Write the recorded inputs as a firmware trace instead of replaying, with the run's
-    /// controller parameters (and any --set changes).
+    /// software: its controller (with any --set changes), supervisor and course.
     #[arg(long, value_name = "FILE")]
     export_trace: Option<PathBuf>,
     /// With --export-trace: first instant to export, s.
@@ -26,8 +26,8 @@ pub struct ReplayArgs {
     /// With --export-trace: last instant to export, s.
     #[arg(long, default_value_t = f64::INFINITY)]
     to_s: f64,
-    /// Parity check: a trace file (run on the host through the controller of the parameters it
-    /// carries) ...
+    /// Parity check: a trace file (run on the host through the software its header describes)
+    /// ...
     #[arg(long, value_name = "FILE")]
     trace: Option<PathBuf>,
     /// With --trace: print the host's commands in the firmware's format instead of comparing.
@@ -77,15 +77,8 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     }
     let label = log.with_extension("config.toml");
     if let Some(out) = &args.export_trace {
-        let (params, supervisor) = log_controller(config, &args.sets, &label)?;
-        let (steps, bytes) = export_trace(
-            &records,
-            &params,
-            supervisor.as_ref(),
-            args.from_s,
-            args.to_s,
-            out,
-        )?;
+        let config = log_config(config, &args.sets, &label)?;
+        let (steps, bytes) = export_trace(&records, &config, args.from_s, args.to_s, out)?;
         println!(
             "wrote {steps} control steps ({bytes} bytes) to {}",
             out.display()

@@ -10,7 +10,7 @@ use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::sync::{Arc, OnceLock};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-use wlv_ctrl::trace::{INPUT_WORDS, OUTPUT_WORDS};
+use wlv_ctrl::trace::{INPUT_WORDS, OPERATOR_WORDS, OUTPUT_WORDS};
 use wlv_sim::{Recorder, Sample, SetpointSchedule};
 
 /// Samples (and control steps) the queue holds before the simulation waits for the writer:
@@ -92,7 +92,7 @@ impl RunLogs {
             let r = match m {
                 Message::Sample(s) => self.record(&s),
                 Message::Control(c) => match &mut self.mcap {
-                    Some(log) => log.write_control(c.t_s, &c.input, &c.output),
+                    Some(log) => log.write_control(c.t_s, &c.input, &c.operator, &c.output),
                     None => Ok(()),
                 },
             };
@@ -114,6 +114,7 @@ enum Message {
 struct ControlStep {
     t_s: f64,
     input: [u32; INPUT_WORDS],
+    operator: [u32; OPERATOR_WORDS],
     output: [u32; OUTPUT_WORDS],
 }
 
@@ -215,18 +216,14 @@ impl Recorder for RunRecorder {
         self.control_io
     }
 
-    fn record_control(
-        &mut self,
-        t_s: f64,
-        sensors: &wlv_ctrl::Sensors<f32>,
-        setpoint: &wlv_ctrl::Setpoint<f32>,
-        command: &wlv_ctrl::Command<f32>,
-    ) {
-        let input = wlv_ctrl::trace::encode_input(sensors, setpoint);
-        let output = wlv_ctrl::trace::encode_output(command);
+    fn record_control(&mut self, step: &wlv_sim::ControlStep<'_>) {
+        let input = wlv_ctrl::trace::encode_input(&step.input.sensors, step.setpoint);
+        let operator = wlv_ctrl::trace::encode_operator(step.input);
+        let output = wlv_ctrl::trace::encode_output(step.command);
         self.send(Message::Control(Box::new(ControlStep {
-            t_s,
+            t_s: step.t_s,
             input,
+            operator,
             output,
         })));
     }

@@ -896,13 +896,22 @@ impl McapLog {
     }
 
     /// One control step's exact input and output on `/controller/io` (the words of
-    /// `wlv_ctrl::trace`: f32 as bits), for `wlv replay`.
-    pub fn write_control(&mut self, t_s: f64, input: &[u32], output: &[u32]) -> Result<()> {
+    /// `wlv_ctrl::trace`: f32 as bits), for `wlv replay`: the controller's input (the sensors
+    /// and the set point it was given), what the operator gave the robot (its set point, the
+    /// request, a pose fix), and the command.
+    pub fn write_control(
+        &mut self,
+        t_s: f64,
+        input: &[u32],
+        operator: &[u32],
+        output: &[u32],
+    ) -> Result<()> {
         #[derive(Serialize)]
         struct Io<'a> {
             timestamp: Time,
             layout_version: u32,
             input: &'a [u32],
+            operator: &'a [u32],
             output: &'a [u32],
         }
         let t = ns(t_s);
@@ -913,6 +922,7 @@ impl McapLog {
                 timestamp: Time::of(t),
                 layout_version: wlv_ctrl::trace::TRACE_VERSION,
                 input,
+                operator,
                 output,
             },
         )

@@ -1,0 +1,56 @@
+//! The host's files through semihosting (ARM's debug channel, which QEMU serves): the image's
+//! command line, and a file opened and read in binary.
+
+use cortex_m_semihosting::{nr, syscall, syscall1};
+
+/// The image's command line (QEMU's `-semihosting-config ...,arg=...`), read into `buf`; `None`
+/// if there is none or it does not fit.
+pub fn command_line(buf: &mut [u8]) -> Option<&[u8]> {
+    // the block the host reads the buffer from and writes the length back into
+    let mut block = [buf.as_mut_ptr() as usize, buf.len()];
+    // SAFETY: SYS_GET_CMDLINE writes at most `block[1]` bytes into `buf` and the length into
+    // `block[1]`; both outlive the call
+    let failed = unsafe { syscall1(nr::GET_CMDLINE, block.as_mut_ptr() as usize) } != 0;
+    // SAFETY: written by the host during the call
+    let len = unsafe { core::ptr::read_volatile(&block[1]) };
+    match buf.get(..len) {
+        Some(line) if !failed && len > 0 => Some(line),
+        _ => None,
+    }
+}
+
+/// A host file open for reading.
+pub struct File {
+    handle: usize,
+}
+
+impl File {
+    /// Opens the file at `path` (relative to QEMU's directory) for reading in binary.
+    pub fn open(path: &[u8]) -> Option<Self> {
+        // SYS_OPEN wants a NUL-terminated name
+        let mut name = [0u8; 257];
+        name.get_mut(..path.len())?.copy_from_slice(path);
+        // SAFETY: `name` is NUL-terminated and outlives the call
+        let handle = unsafe { syscall!(OPEN, name.as_ptr(), nr::open::R_BINARY, path.len()) };
+        (handle as isize >= 0).then_some(Self { handle })
+    }
+
+    /// Fills `buf` from the file; false at its end (or on an error).
+    pub fn read_exact(&mut self, buf: &mut [u8]) -> bool {
+        let mut done = 0;
+        while done < buf.len() {
+            let Some(rest) = buf.get_mut(done..) else {
+                return false;
+            };
+            // SAFETY: SYS_READ writes at most `rest.len()` bytes into `rest`; it returns how
+            // many it did not read
+            let left = unsafe { syscall!(READ, self.handle, rest.as_mut_ptr(), rest.len()) };
+            let read = rest.len().saturating_sub(left);
+            if read == 0 {
+                return false;
+            }
+            done += read;
+        }
+        true
+    }
+}
