@@ -162,6 +162,8 @@ pub fn assemble(
         if let JointHandle::Multibody(h) = legs[0].hip {
             if let Some((mb, _)) = world.multibody_joints.get_mut(h) {
                 mb.set_explicit_velocity_terms(config.velocity_terms == VelocityTerms::Explicit);
+                mb.set_fused_mass_matrix(config.mass_arithmetic.fused_mass_matrix);
+                mb.set_leg_block_factorization(config.mass_arithmetic.leg_block_factorization);
             }
         }
     }

@@ -34,18 +34,8 @@ pub use rng::SplitMix64;
 pub use runner::{run, run_with, run_with_software, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
-pub use sim::{ControlStep, JointSample, Sample, SimConfig, Simulation};
+pub use sim::{ControlStep, JointSample, MassArithmetic, Sample, SimConfig, Simulation};
 pub use software::{course_plan, robot_of, thesis_robot};
 pub use terrain::{Ground, Mesh, Patch, Terrain, MESH_DXY_2D_M, MESH_DX_M};
 pub use tyre::{WheelContact, WheelModel};
 pub use wlv_ctrl::{OnBoard, VehicleController};
-
-/// Whether the multibody's mass matrices are formed and factorized with the vendored rapier's
-/// arithmetic (the default: one fused pass per link, the legs' blocks for the solves; results
-/// that differ by rounding) or with the published crate's, for the whole process. For timing
-/// the two against each other (`wlv bench`) and for tests; a run's results do not depend on it
-/// beyond the last bits, which a contact event can amplify (vendor/README.md says how much).
-pub fn use_published_mass_arithmetic(published: bool) {
-    rapier3d::dynamics::set_fused_mass_matrix(!published);
-    rapier3d::dynamics::set_leg_block_factorization(!published);
-}

@@ -18,6 +18,37 @@ use wlv_ctrl::guidance::{GuidanceOutput, Odometry, Pose2};
 use wlv_ctrl::{Command, OnBoard, Params, RobotInput, Sensors, VehicleController};
 use wlv_kin::{Attitude, LegId, Vec3};
 
+/// The arithmetic of the multibody's mass matrices: each of the vendored rapier's two changes
+/// on or off (vendor/README.md). Results differ by rounding, which a contact event can amplify
+/// (vendor/README.md says how much).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MassArithmetic {
+    /// Both mass matrices formed in one pass per link (else two quadratic forms and a
+    /// Coriolis product, as published).
+    pub fused_mass_matrix: bool,
+    /// The solves by the legs' blocks (else nalgebra's dense LU, as published).
+    pub leg_block_factorization: bool,
+}
+
+impl MassArithmetic {
+    /// The vendored crate's (the default).
+    pub const VENDORED: Self = Self {
+        fused_mass_matrix: true,
+        leg_block_factorization: true,
+    };
+    /// The published crate's.
+    pub const PUBLISHED: Self = Self {
+        fused_mass_matrix: false,
+        leg_block_factorization: false,
+    };
+}
+
+impl Default for MassArithmetic {
+    fn default() -> Self {
+        Self::VENDORED
+    }
+}
+
 /// Everything a run needs.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -55,6 +86,12 @@ pub struct SimConfig {
     /// How the multibody's gyroscopic and Coriolis forces enter a step: `explicit` (default)
     /// or `semi-implicit` (rapier's own, slower; see [`VelocityTerms`]).
     pub velocity_terms: VelocityTerms,
+    /// How the multibody's mass matrices are formed and factorized: the vendored rapier's
+    /// arithmetic (the default) or the published crate's, for timing the two against each
+    /// other (`wlv bench`) and for tests; not a scenario's setting. This simulation's own:
+    /// simulations in one process may differ in it.
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub mass_arithmetic: MassArithmetic,
     /// Continuous collision detection: rapier sweeps a body that moves farther in a step than
     /// a fraction of its thickness. Default false: with this vehicle's links and 1 ms steps no
     /// body comes near that (no run of the reproduction, the faults or the design study ever
@@ -109,6 +146,7 @@ impl Default for SimConfig {
             physics_dt_s: 0.001,
             joints: JointModel::Multibody,
             velocity_terms: VelocityTerms::Explicit,
+            mass_arithmetic: MassArithmetic::VENDORED,
             continuous_collision: false,
             solver_iterations: 0,
             control_dt_s: 0.001,

@@ -2,19 +2,14 @@
 //! the published crate's: the factorization by the legs' blocks (`rapier3d::dynamics::LegBlocks`)
 //! against nalgebra's dense LU on random matrices with a legged tree's pattern, and the same run
 //! of terrain 2 with each; and the velocity-product forces explicit against rapier's
-//! semi-implicit ones. (Its own test binary: the switches are for the whole process.)
+//! semi-implicit ones.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use rapier3d::dynamics::{
-    set_fused_mass_matrix, set_leg_block_factorization, LegBlocks, MassFactorization,
-};
+use rapier3d::dynamics::{LegBlocks, MassFactorization};
 use rapier3d::na::{DMatrix, DVector};
 use wlv_ctrl::{Mode, Params};
-use wlv_sim::{run, Signal, SimConfig, Terrain, VecRecorder, VelocityTerms};
-
-/// The switches are the process's: the tests that turn them take this first.
-static SWITCHES: std::sync::Mutex<()> = std::sync::Mutex::new(());
+use wlv_sim::{run, MassArithmetic, Signal, SimConfig, Terrain, VecRecorder, VelocityTerms};
 
 /// A free body (6 degrees of freedom in a chain) and four legs of three, the legs' degrees of
 /// freedom interleaved (leg `l`'s are `6 + l`, `10 + l`, `14 + l`) to show the order is free.
@@ -112,12 +107,9 @@ fn the_leg_blocks_solve_as_the_dense_lu_does() {
 /// run, the motion sample by sample.
 #[test]
 fn terrain_2_runs_the_same_with_each_arithmetic() {
-    let _switches = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
     for terms in [VelocityTerms::Explicit, VelocityTerms::SemiImplicit] {
         terrain_2_runs_the_same_with_each_arithmetic_with(terms);
     }
-    set_fused_mass_matrix(true);
-    set_leg_block_factorization(true);
 }
 
 fn terrain_2_runs_the_same_with_each_arithmetic_with(terms: VelocityTerms) {
@@ -139,10 +131,13 @@ fn terrain_2_runs_the_same_with_each_arithmetic_with(terms: VelocityTerms) {
         c
     };
     let run_with = |fused: bool, legs: bool, shift: f64| {
-        set_fused_mass_matrix(fused);
-        set_leg_block_factorization(legs);
         let mut r = VecRecorder::default();
-        run(config(shift), &mut r).unwrap();
+        let mut c = config(shift);
+        c.mass_arithmetic = MassArithmetic {
+            fused_mass_matrix: fused,
+            leg_block_factorization: legs,
+        };
+        run(c, &mut r).unwrap();
         for s in &mut r.samples {
             s.position_m.x -= shift;
         }
@@ -226,13 +221,12 @@ fn terrain_2_runs_the_same_with_each_arithmetic_with(terms: VelocityTerms) {
 /// links' positions agree to rounding (no contact here to amplify it).
 #[test]
 fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
-    let _switches = SWITCHES.lock().unwrap_or_else(|e| e.into_inner());
     use rapier3d::prelude::*;
     let run_chain = |fused: bool, explicit: bool| {
-        set_fused_mass_matrix(fused);
         let (mut world, last, links) = spinning_chain();
         let (multibody, _) = world.multibody_joints.get_mut(last).expect("the chain");
         multibody.set_explicit_velocity_terms(explicit);
+        multibody.set_fused_mass_matrix(fused);
         for _ in 0..500 {
             world.step();
         }
@@ -261,7 +255,6 @@ fn a_long_chain_moves_the_same_with_the_fused_mass_matrices() {
         );
         assert!(worst < 1e-4, "{worst:e} m");
     }
-    set_fused_mass_matrix(true);
 }
 
 /// A free body spinning, with a chain of eight links whose joints turn about changing axes and

@@ -65,7 +65,7 @@ pub struct Case {
     /// `multibody` or `impulse`.
     pub joints: String,
     /// Whether the multibody's mass matrices used rapier's published arithmetic instead of the
-    /// vendored one (`wlv_sim::use_published_mass_arithmetic`): the same-run baseline of the
+    /// vendored one (`SimConfig::mass_arithmetic`): the same-run baseline of the
     /// vendored crate's speed-up. False in files of wlv 0.1.
     #[serde(default)]
     pub published_arithmetic: bool,
@@ -209,7 +209,11 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                     for (k, &(published, terms)) in variants.iter().enumerate() {
                         let mut timed = this.clone();
                         timed.config.velocity_terms = terms;
-                        wlv_sim::use_published_mass_arithmetic(published);
+                        timed.config.mass_arithmetic = if published {
+                            wlv_sim::MassArithmetic::PUBLISHED
+                        } else {
+                            wlv_sim::MassArithmetic::VENDORED
+                        };
                         let rtf = if logs {
                             run_variant(&s, &timed, &RunOptions::into_dir(&dir))
                                 .map(|out| out.result.metrics.real_time_factor)
@@ -219,7 +223,6 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
                                 .map(|out| out.real_time_factor)
                                 .map_err(Error::run)
                         };
-                        wlv_sim::use_published_mass_arithmetic(false);
                         all[k].push(rtf?);
                     }
                 }
