@@ -51,7 +51,7 @@ impl<T: Real> Default for AhrsGains<T> {
 impl<T: Real> AhrsGains<T> {
     /// Checks every gain (field names under `ahrs.`).
     pub fn validate(&self) -> Result<(), crate::ParamError<T>> {
-        use crate::params::check;
+        use crate::error::check;
         let z = T::ZERO;
         check("ahrs.kp", self.kp, self.kp >= z, ">= 0 rad/s per rad")?;
         check("ahrs.ki", self.ki, self.ki >= z, ">= 0")?;

@@ -37,3 +37,21 @@ impl<T: Real> fmt::Display for ParamError<T> {
 }
 
 impl<T: Real> core::error::Error for ParamError<T> {}
+
+/// `Ok` if `value` is finite and `ok`, else the error naming `field` and its `allowed` range.
+pub(crate) fn check<T: Real>(
+    field: &'static str,
+    value: T,
+    ok: bool,
+    allowed: &'static str,
+) -> Result<(), ParamError<T>> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ParamError::Invalid {
+            field,
+            value,
+            allowed,
+        })
+    }
+}

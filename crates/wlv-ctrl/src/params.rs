@@ -1,5 +1,6 @@
 //! The controller's parameters: modes, gains and limits, with the thesis's defaults.
 
+use crate::error::check;
 use crate::{MotorLimits, ParamError, PidConfig, VerticalEstimator};
 use wlv_kin::{Real, VehicleGeometry};
 
@@ -317,23 +318,6 @@ impl<T: Real> Default for Params<T> {
             attitude_source: crate::AttitudeSource::Imu,
             ahrs: crate::AhrsGains::default(),
         }
-    }
-}
-
-pub(crate) fn check<T: Real>(
-    field: &'static str,
-    value: T,
-    ok: bool,
-    allowed: &'static str,
-) -> Result<(), ParamError<T>> {
-    if value.is_finite() && ok {
-        Ok(())
-    } else {
-        Err(ParamError::Invalid {
-            field,
-            value,
-            allowed,
-        })
     }
 }
 

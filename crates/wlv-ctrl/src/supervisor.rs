@@ -187,7 +187,7 @@ impl<T: Real> Default for SupervisorParams<T> {
 impl<T: Real> SupervisorParams<T> {
     /// Checks every field (names under `supervisor.params.`).
     pub fn validate(&self) -> Result<(), crate::ParamError<T>> {
-        use crate::params::check;
+        use crate::error::check;
         let z = T::ZERO;
         for (field, v) in [
             ("supervisor.params.stand_up_s", self.stand_up_s),

@@ -136,10 +136,10 @@ impl<T: Real> VehicleGeometry<T> {
         })
     }
 
-    /// Checks every field: lengths positive and finite, hips on a rectangle around the centre
-    /// of mass, default postures inside the joint domain, default stand height reachable with
-    /// the body level. The error names the field and the allowed range.
-    pub fn validate(&self) -> Result<(), KinError<T>> {
+    /// Checks every field on its own: lengths positive and finite, hips on a rectangle around
+    /// the centre of mass, default postures inside the joint domain (`validate`, in the leg
+    /// vectors' module, adds the stand height's reach).
+    pub(crate) fn validate_fields(&self) -> Result<(), KinError<T>> {
         let bad = |field, value, allowed| {
             Err(KinError::InvalidGeometry {
                 field,
@@ -207,14 +207,6 @@ impl<T: Real> VehicleGeometry<T> {
                 };
                 return bad(field, q.knee_rad, allowed);
             }
-        }
-        let level = crate::Posture::level(self.stand_height_m);
-        if self.joint_angles_for(level).is_err() {
-            return bad(
-                "stand_height_m",
-                self.stand_height_m,
-                "a height the legs reach with the body level from the default wheel points",
-            );
         }
         Ok(())
     }

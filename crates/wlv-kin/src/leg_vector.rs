@@ -170,3 +170,20 @@ impl<T: Real> VehicleGeometry<T> {
         Ok(out)
     }
 }
+
+impl<T: Real> VehicleGeometry<T> {
+    /// Checks every field: lengths positive and finite, hips on a rectangle around the centre
+    /// of mass, default postures inside the joint domain, default stand height reachable with
+    /// the body level. The error names the field and the allowed range.
+    pub fn validate(&self) -> Result<(), KinError<T>> {
+        self.validate_fields()?;
+        if self.joint_angles_for(Posture::level(self.stand_height_m)).is_err() {
+            return Err(KinError::InvalidGeometry {
+                field: "stand_height_m",
+                value: self.stand_height_m,
+                allowed: "a height the legs reach with the body level from the default wheel points",
+            });
+        }
+        Ok(())
+    }
+}

@@ -7,7 +7,11 @@
 //!
 //! `#![no_std]`, no allocation, no panics: every function returns a value or a [`KinError`]
 //! that names what failed. Generic over [`Real`] (`f32` for a motor MCU, `f64` for the
-//! simulation); all maths goes through `libm`, so an f32 build gives the same bits everywhere.
+//! simulation). In f32 the sine, cosine, arctangent and hypotenuse are wlv-kin's own, in f32
+//! arithmetic alone (libm's work in f64, soft-float on a Cortex-M4F), the square root IEEE
+//! 754's correctly rounded one, and libm takes the arguments they leave to it (huge angles, NaN,
+//! zeros and infinities); in f64 all of them are libm's. Either way an f32 build gives the same
+//! bits on every target.
 //!
 //! ## Frames and units
 //! - SI units and radians everywhere; degrees only where a name says `_deg`.

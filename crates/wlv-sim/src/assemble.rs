@@ -9,42 +9,11 @@
 //! wlv-kin (positive from forward toward down).
 
 use crate::convert::v3;
+use crate::config::{JointModel, Region, StartPosture, VelocityTerms};
 use crate::{Ground, Plant, SimConfig, SimError, WheelModel};
 use rapier3d::prelude::*;
 use wlv_ctrl::guidance::Pose2;
 use wlv_kin::LegId;
-
-/// How the joints are simulated.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum JointModel {
-    /// Reduced coordinates: exact joints, the dense mass matrix rebuilt every step.
-    #[default]
-    Multibody,
-    /// Impulse-based constraints between free bodies.
-    Impulse,
-}
-
-/// How the multibody's velocity-product forces (gyroscopic and Coriolis) enter a step.
-///
-/// Either way the multibody's joints are exact and damping, armature and joint springs are
-/// implicit; the two differ in how the forces that grow with the velocities are integrated,
-/// both to first order in the step. At 1 ms they are closer to each other than either is to a
-/// step five times finer (docs/rapier.md), and explicit terms cost about a quarter less a step.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum VelocityTerms {
-    /// Forces of the current velocities, the accelerations solved with the mass matrix alone
-    /// (as MuJoCo's Euler integrator does). No effect on impulse joints.
-    #[default]
-    Explicit,
-    /// rapier's: the accelerations solve with the mass matrix plus `dt` times the forces'
-    /// derivative with respect to the velocities (each link's Coriolis Jacobian and a second
-    /// factorization every step), with an energy check that falls back to the plain solve.
-    SemiImplicit,
-}
 
 /// A joint's handle in either model.
 #[derive(Clone, Copy, Debug)]
@@ -90,15 +59,6 @@ pub struct Assembly {
     pub ground: ColliderHandle,
     /// The ground's other colliders: the parts of a composite terrain with their own friction.
     pub patches: Vec<ColliderHandle>,
-}
-
-/// The ground's extent, m.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Region {
-    /// x from, to.
-    pub x_m: (f64, f64),
-    /// y from, to.
-    pub y_m: (f64, f64),
 }
 
 /// Builds the vehicle in its default posture with its body's centre of mass at the start pose
@@ -258,20 +218,6 @@ fn insert_ground(
         .copied()
         .ok_or(SimError::Assembly("the ground has no triangles"))?;
     Ok((first, handles.split_off(1)))
-}
-
-/// How the legs start.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
-pub enum StartPosture {
-    /// In the plant's default posture, the wheels on the ground.
-    #[default]
-    Standing,
-    /// Folded: each knee at its fold stop (`plant.knee_fold_stop_deg` from fully folded), its
-    /// wheel straight below its hip, on the ground (the lowest the legs go within their joint
-    /// domains: the body rests on them, 0.2 m up on the thesis's vehicle).
-    Folded,
 }
 
 /// The plant with its default posture folded (see [`StartPosture::Folded`]).

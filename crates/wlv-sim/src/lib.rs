@@ -8,6 +8,7 @@
 //! Files are not written here: runs hand [`Sample`]s to a [`Recorder`].
 
 mod assemble;
+mod config;
 mod convert;
 mod course;
 mod error;
@@ -24,7 +25,7 @@ mod software;
 mod terrain;
 mod tyre;
 
-pub use assemble::{JointModel, Region, StartPosture, VelocityTerms};
+pub use config::{JointModel, MassArithmetic, Region, SimConfig, StartPosture, VelocityTerms};
 pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};
@@ -34,7 +35,7 @@ pub use rng::SplitMix64;
 pub use runner::{run, run_with, run_with_software, Outcome, Recorder, RunSummary, VecRecorder};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
-pub use sim::{ControlStep, JointSample, MassArithmetic, Sample, SimConfig, Simulation};
+pub use sim::{ControlStep, JointSample, Sample, Simulation};
 pub use software::{course_plan, robot_of, thesis_robot};
 pub use terrain::{Ground, Mesh, Patch, Terrain, MESH_DXY_2D_M, MESH_DX_M};
 pub use tyre::{WheelContact, WheelModel};
