@@ -1,4 +1,4 @@
-//! Issue 7's speed target, checked on what the simulation produces: the skyhook legs pass
+//! The design study's speed target, checked on what the simulation produces: the skyhook legs pass
 //! terrain 2 at 1.0 m/s (573 deg/s on the 0.1 m wheel) with max |pitch| <= 0.5 deg, and terrain 3
 //! with max |roll| <= 0.5 deg, within the motor limits; the thesis's controller, unchanged, does
 //! not.
@@ -216,7 +216,7 @@ fn the_rough_course_is_finished_level_within_a_degree() {
     assert!(m["max_abs_pitch_deg"].as_f64().unwrap() <= 1.0, "{m}");
 }
 
-/// Issue 16's push target: a 300 N sideways push for 0.2 s on terrain 2 at 1.0 m/s, on the
+/// The push target: a 300 N sideways push for 0.2 s on terrain 2 at 1.0 m/s, on the
 /// waves (t = 4 s, the body 1 m onto them), given as `--set event=[...]`: `skyhook-robust`
 /// survives (completed, |roll| and |pitch| within 5 deg), and the push is what rolled it (the
 /// same run without it rolls far less).
@@ -247,7 +247,7 @@ const ROBOT_SENSORS: &[&str] = &[
     "sensors.accel_noise_m_s2=0.05",
 ];
 
-/// Issue 16's AHRS target: `skyhook-robust` with its roll and pitch from wlv-ctrl's AHRS (gyro
+/// The AHRS's target: `skyhook-robust` with its roll and pitch from wlv-ctrl's AHRS (gyro
 /// and accelerometer only) and the robot's sensor imperfections passes terrains 2 and 3 at
 /// 1.0 m/s within 0.5 deg. An accelerometer bias is the limit: no filter tells it from a tilt,
 /// so 0.1 m/s^2 along x holds the body atan(0.1 / 9.81) = 0.58 deg pitched.

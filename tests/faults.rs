@@ -1,4 +1,4 @@
-//! `wlv faults` on a fresh run: the outcomes issue 16 asks for, and the committed
+//! `wlv faults` on a fresh run: the outcomes the fault study asks for, and the committed
 //! docs/faults/results.json still what the matrix gives (the simulation is deterministic).
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]

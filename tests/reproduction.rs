@@ -1,4 +1,4 @@
-//! The thesis's experiments, run through `wlv reproduce`: the targets of issue 6 hold, and the
+//! The thesis's experiments, run through `wlv reproduce`: the reproduction's targets hold, and the
 //! committed report (docs/reproduction/results.json) matches a fresh run's numbers.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -52,7 +52,7 @@ fn thesis_targets_hold_and_the_committed_report_is_current() {
     let dir = tempfile::tempdir().unwrap();
     let fresh = reproduce(dir.path());
     let all = checks(&fresh);
-    // issue 6's targets, read from what the simulation produced
+    // the reproduction's targets, read from what the simulation produced
     assert!(value(&all, "pitch-test", "pitch tracking error once") < 0.1);
     assert!(
         value(

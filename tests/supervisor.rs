@@ -1,4 +1,4 @@
-//! Issue 16's day and faults, on fresh runs of the bundled `day` scenario (resting on the
+//! The supervisor's day and faults, on fresh runs of the bundled `day` scenario (resting on the
 //! folded legs, stand up, drive terrain 2 at 0.5 m/s with `skyhook-robust`, sit down):
 //! the supervisor's states in order, stand-up within 3 s, the body on the ground only at rest,
 //! a soft landing; a frozen IMU survived for 50 ms and a safe stop for 1 s; a limp knee a safe

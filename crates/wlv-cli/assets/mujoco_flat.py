@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """MuJoCo's physics-only rate for the vehicle of a URDF standing on a flat plane, as the baseline
-of `wlv bench --mujoco` (issue 20's flat-ground reference, measured in the same run).
+of `wlv bench --mujoco` (the flat-ground reference, measured in the same run).
 
     python3 mujoco_flat.py VEHICLE.urdf [STEPS] [REPEAT] [FRONT_HIP FRONT_KNEE REAR_HIP REAR_KNEE]
 

@@ -94,7 +94,7 @@ fn turning_on_the_spot_turns_at_the_asked_rate_either_way() {
         );
         // on the spot: the centre of mass wanders about a decimetre in 3 s of turning, within
         // the wheels' footprint (measured 0.117 and 0.112 m, 0.076 m before the yaw loop's
-        // gains were raised in session 16; the loads are not equal, so neither are the slips)
+        // gains were raised; the loads are not equal, so neither are the slips)
         let last = r.samples.last().unwrap();
         let moved = last.position_m.x.hypot(last.position_m.y);
         assert!(moved < 0.15, "the centre of mass moved {moved:.3} m");

@@ -151,8 +151,8 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
     } else if let Some(flat) = flat.filter(|c| c.scenario == "step-test") {
         println!(
             "flat ground, plant + controller: {:.2} of MuJoCo's physics-only {:.0} steps/s \
-             (an independent model, measured on this machine when issue 20 was filed; \
-             `--mujoco` measures it in this run)",
+             (an independent model, measured on a 2-vCPU AMD EPYC VM, not in this run; \
+             `--mujoco` measures it here)",
             flat.steps_per_s / MUJOCO_FLAT_STEPS_PER_S,
             MUJOCO_FLAT_STEPS_PER_S
         );

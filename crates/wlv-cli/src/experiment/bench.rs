@@ -17,7 +17,7 @@ impl Recorder for Null {
 }
 
 /// MuJoCo's physics-only rate for an independent model of this vehicle on a flat plane (13
-/// bodies, 1 ms step), measured on the project's 2-core machine when issue 20 was filed: the
+/// bodies, 1 ms step), measured on a 2-vCPU AMD EPYC x86-64 VM (24 GiB): the
 /// reference of the flat-ground case. Not measured in this process: compare with care
 /// (`wlv bench --mujoco` measures [`MujocoBaseline`] in the same run).
 pub const MUJOCO_FLAT_STEPS_PER_S: f64 = 82_600.0;

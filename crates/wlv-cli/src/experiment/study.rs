@@ -70,7 +70,7 @@ macro_rules! part {
 }
 
 /// The parts, in report order. Terrain 2 is judged on pitch (the thesis's 0.5 deg), terrain 3 on
-/// pitch and roll (0.5 deg each, issue 7's bound).
+/// pitch and roll (0.5 deg each, the design study's bound).
 fn parts() -> Vec<Part> {
     vec![
         part!("speed-terrain-2", 0.5, 90.0),
