@@ -3,9 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
-
-use common::{distance_to_closed, text, wlv};
+use crate::common::{distance_to_closed, text, wlv};
 use std::collections::HashMap;
 
 fn close(name: &str, got: f64, want: f64) {

@@ -4,9 +4,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
-
-use common::{text, wlv};
+use crate::common::{text, wlv};
 
 use std::path::Path;
 

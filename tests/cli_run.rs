@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
+use crate::common;
 
-use common::{distance_to_closed, wlv};
+use crate::common::{distance_to_closed, wlv};
 
 use serde_json::Value;
 use std::collections::{BTreeMap, HashMap};
@@ -555,15 +555,24 @@ fn ctrl_c_keeps_a_valid_log() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .spawn()
         .unwrap();
-    // wait until the log has started
+    // interrupt once the log holds samples: its file has grown past what its start wrote
+    // (the header and schemas), that is, a chunk of messages is on disk
     let partial = out.join(".partial-attitude.mcap");
-    for _ in 0..200 {
-        if partial.exists() {
-            break;
+    let size = || std::fs::metadata(&partial).map(|m| m.len()).ok();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(120);
+    let wait_until = |done: &dyn Fn() -> bool| {
+        while !done() {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "the run wrote no samples in 120 s"
+            );
+            // a poll of the condition, not a wait for it
+            std::thread::sleep(std::time::Duration::from_millis(5));
         }
-        std::thread::sleep(std::time::Duration::from_millis(50));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(1500));
+    };
+    wait_until(&|| size().is_some_and(|n| n > 0));
+    let started = size().unwrap_or(0);
+    wait_until(&|| size().is_some_and(|n| n > started));
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -2,9 +2,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
-
-use common::{text, wlv};
+use crate::common::{text, wlv};
 
 #[test]
 fn scenarios_show_prints_the_bundled_file() {

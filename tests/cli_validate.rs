@@ -3,9 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
-
-use common::{text, wlv};
+use crate::common::{text, wlv};
 
 /// `(scenario, the --set that breaks it, the field the error must name)`.
 const CASES: &[(&str, &str, &str)] = &[

@@ -3,9 +3,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
-
-use common::{text, wlv};
+use crate::common::{text, wlv};
 use serde_json::Value;
 
 fn cell<'a>(cells: &'a [Value], fault: &str, variant: &str) -> &'a Value {

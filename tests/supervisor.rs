@@ -6,9 +6,7 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod common;
-
-use common::{text, wlv};
+use crate::common::{text, wlv};
 use serde_json::Value;
 
 /// The vehicle's weight, N: body 60 kg, four legs of 0.3 + 0.3 + 2.5 kg (docs/vehicle.md).

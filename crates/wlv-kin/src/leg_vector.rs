@@ -177,11 +177,15 @@ impl<T: Real> VehicleGeometry<T> {
     /// the body level. The error names the field and the allowed range.
     pub fn validate(&self) -> Result<(), KinError<T>> {
         self.validate_fields()?;
-        if self.joint_angles_for(Posture::level(self.stand_height_m)).is_err() {
+        if self
+            .joint_angles_for(Posture::level(self.stand_height_m))
+            .is_err()
+        {
             return Err(KinError::InvalidGeometry {
                 field: "stand_height_m",
                 value: self.stand_height_m,
-                allowed: "a height the legs reach with the body level from the default wheel points",
+                allowed:
+                    "a height the legs reach with the body level from the default wheel points",
             });
         }
         Ok(())

@@ -8,8 +8,8 @@
 //! joint turns about the body's +y, so a joint coordinate is exactly the hip-frame angle of
 //! wlv-kin (positive from forward toward down).
 
-use crate::convert::v3;
 use crate::config::{JointModel, Region, StartPosture, VelocityTerms};
+use crate::convert::v3;
 use crate::{Ground, Plant, SimConfig, SimError, WheelModel};
 use rapier3d::prelude::*;
 use wlv_ctrl::guidance::Pose2;

@@ -1,7 +1,6 @@
 //! What a run needs, as the plant takes it: the vehicle, the terrain, the robot's software's
 //! parameters, the physics' settings, checked once ([`SimConfig::validate`]).
 
-
 use crate::events::Event;
 use crate::{Course, Ground, Plant, SensorModel, SetpointSchedule, SimError, Terrain};
 use wlv_ctrl::guidance::Pose2;
@@ -387,4 +386,3 @@ fn ground_region(config: &SimConfig, ground: &Ground) -> Region {
         y_m: (y.0 - margin, y.1 + margin),
     }
 }
-
