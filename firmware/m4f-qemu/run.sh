@@ -43,9 +43,11 @@ if ! (cd "$here" && cargo build --release --quiet --bin panic-never); then
 fi
 echo "firmware: panic-never image links: no panic is reachable from the trace's software (Robot: built, stepped), or the word codecs"
 
-(cd "$here" && cargo build --release --quiet --bin wlv-m4f-qemu)
+(cd "$here" && cargo build --release --quiet --bin wlv-m4f-qemu --bin footprint)
 elf="${CARGO_TARGET_DIR:-$here/target}/thumbv7em-none-eabihf/release/wlv-m4f-qemu"
 read -r text data bss _ < <(arm-none-eabi-size "$elf" | tail -1)
+# the robot's software alone (src/bin/footprint.rs: no trace reader, no semihosting)
+read -r sw_text sw_data _ < <(arm-none-eabi-size "${elf%/*}/footprint" | tail -1)
 c_elf="$work/c.elf"
 "$root/firmware/c-qemu/build.sh" "$c_elf"
 read -r c_text c_data c_bss _ < <(arm-none-eabi-size "$c_elf" | tail -1)
@@ -100,9 +102,6 @@ done
 
 echo "== firmware: instructions per step"
 printf '  %s\n' "${summary[@]}"
-echo "== firmware: flash (code and constants, .text + .data): Rust image $(( text + data )) B, C image $(( c_text + c_data )) B (target $flash_target B); RAM .bss: Rust $bss B, C $c_bss B"
-if (( text + data > flash_target || c_text + c_data > flash_target )); then
-    echo "firmware: flash target not met: an image is over $flash_target B"
-fi
+echo "== firmware: flash (code and constants, .text + .data): the robot's software alone $(( sw_text + sw_data )) B (target $flash_target B: $( (( sw_text + sw_data <= flash_target )) && echo met || echo NOT met)); the replay images (with the trace reader and semihosting): Rust $(( text + data )) B, C $(( c_text + c_data )) B; RAM .bss: Rust $bss B, C $c_bss B"
 if (( failed )); then exit 1; fi
 echo "== firmware ok"
