@@ -386,3 +386,59 @@ fn ground_region(config: &SimConfig, ground: &Ground) -> Region {
         y_m: (y.0 - margin, y.1 + margin),
     }
 }
+
+/// A configuration checked once ([`SimConfig::check`]), with the ground it describes built:
+/// what the plant takes. Nothing hands out its configuration mutably, so it stays checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidConfig {
+    config: SimConfig,
+    ground: Ground,
+}
+
+impl ValidConfig {
+    /// The configuration.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The ground it describes, its random parts drawn.
+    pub fn ground(&self) -> &Ground {
+        &self.ground
+    }
+
+    /// The configuration and the ground.
+    pub fn into_parts(self) -> (SimConfig, Ground) {
+        (self.config, self.ground)
+    }
+}
+
+impl SimConfig {
+    /// Checks every field once ([`SimConfig::validate`]) and builds the ground: the
+    /// configuration as the plant takes it.
+    pub fn check(self) -> Result<ValidConfig, SimError> {
+        let ground = self.validate()?;
+        Ok(ValidConfig {
+            config: self,
+            ground,
+        })
+    }
+}
+
+/// What the plant's constructors take: a [`SimConfig`] (checked there) or a [`ValidConfig`]
+/// (checked already, not again).
+pub trait IntoValidConfig {
+    /// The configuration checked.
+    fn into_valid(self) -> Result<ValidConfig, SimError>;
+}
+
+impl IntoValidConfig for SimConfig {
+    fn into_valid(self) -> Result<ValidConfig, SimError> {
+        self.check()
+    }
+}
+
+impl IntoValidConfig for ValidConfig {
+    fn into_valid(self) -> Result<ValidConfig, SimError> {
+        Ok(self)
+    }
+}

@@ -25,7 +25,10 @@ mod software;
 mod terrain;
 mod tyre;
 
-pub use config::{JointModel, MassArithmetic, Region, SimConfig, StartPosture, VelocityTerms};
+pub use config::{
+    IntoValidConfig, JointModel, MassArithmetic, Region, SimConfig, StartPosture, ValidConfig,
+    VelocityTerms,
+};
 pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};

@@ -1,6 +1,8 @@
 //! The run loop: step, check for failure, hand samples to a recorder at the log rate.
 
-use crate::{ControlStep, OnBoard, Sample, SimConfig, SimError, Simulation, VehicleController};
+use crate::{
+    ControlStep, IntoValidConfig, OnBoard, Sample, SimError, Simulation, VehicleController,
+};
 use std::time::Instant;
 use wlv_kin::Vec3;
 
@@ -118,7 +120,10 @@ fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64, f64)) -> Option<
 
 /// Runs a configuration, with the thesis's controller of `config.controller`, to its end or its
 /// failure. What was recorded up to a failure is kept.
-pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary, SimError> {
+pub fn run(
+    config: impl IntoValidConfig,
+    recorder: &mut dyn Recorder,
+) -> Result<RunSummary, SimError> {
     run_loop(Simulation::new(config)?, recorder)
 }
 
@@ -148,7 +153,7 @@ pub fn run(config: SimConfig, recorder: &mut dyn Recorder) -> Result<RunSummary,
 /// # Ok::<(), wlv_sim::SimError>(())
 /// ```
 pub fn run_with(
-    config: SimConfig,
+    config: impl IntoValidConfig,
     controller: Box<dyn VehicleController<f32>>,
     recorder: &mut dyn Recorder,
 ) -> Result<RunSummary, SimError> {
@@ -157,7 +162,7 @@ pub fn run_with(
 
 /// [`run`] with the caller's whole robot software ([`Simulation::with_software`]).
 pub fn run_with_software(
-    config: SimConfig,
+    config: impl IntoValidConfig,
     software: Box<dyn OnBoard<f32>>,
     recorder: &mut dyn Recorder,
 ) -> Result<RunSummary, SimError> {

@@ -1,7 +1,7 @@
 //! The simulation: the plant in rapier, the controller at its own rate, the motors between.
 
 use crate::assemble::{assemble, Assembly, JointHandle};
-use crate::config::{JointModel, SimConfig};
+use crate::config::{IntoValidConfig, JointModel, SimConfig};
 use crate::convert::k3;
 use crate::events::{parse_joint, Event, EventKind, Fault};
 use crate::operator::Requests;
@@ -162,8 +162,8 @@ impl Simulation {
     /// Builds the world and the robot's software: the thesis's controller of
     /// `config.controller`, under the supervisor and driving the course if the scenario has
     /// them.
-    pub fn new(config: SimConfig) -> Result<Self, SimError> {
-        let ground = config.validate()?;
+    pub fn new(config: impl IntoValidConfig) -> Result<Self, SimError> {
+        let (config, ground) = config.into_valid()?.into_parts();
         let software = crate::software::thesis_robot(&config)?;
         Self::build(config, ground, software)
     }
@@ -173,10 +173,10 @@ impl Simulation {
     /// scenario has them; `config.controller`'s gains are then only validated, not used, its
     /// geometry and motors are the software's model of the vehicle).
     pub fn with_controller(
-        config: SimConfig,
+        config: impl IntoValidConfig,
         controller: Box<dyn VehicleController<f32>>,
     ) -> Result<Self, SimError> {
-        let ground = config.validate()?;
+        let (config, ground) = config.into_valid()?.into_parts();
         let software = Box::new(crate::software::robot_of(&config, controller)?);
         Self::build(config, ground, software)
     }
@@ -184,10 +184,10 @@ impl Simulation {
     /// Builds the world around the caller's whole robot software (the scenario's controller,
     /// supervisor and course are then only validated: the software stands for all of them).
     pub fn with_software(
-        config: SimConfig,
+        config: impl IntoValidConfig,
         software: Box<dyn OnBoard<f32>>,
     ) -> Result<Self, SimError> {
-        let ground = config.validate()?;
+        let (config, ground) = config.into_valid()?.into_parts();
         Self::build(config, ground, software)
     }
 

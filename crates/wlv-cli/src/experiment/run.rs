@@ -183,13 +183,14 @@ pub fn run_variant_with(
     opts: &RunOptions,
     controller: Option<Box<dyn VehicleController<f32>>>,
 ) -> Result<RunOutput> {
-    let cfg = run.config.clone();
-    let ground: Ground = cfg.validate()?;
+    // checked once here: the plant takes it as it is
+    let valid = run.config.clone().check()?;
+    let (cfg, ground) = (valid.config(), valid.ground());
     let dir = opts.out_dir.as_deref();
     let mut files = Vec::new();
     let (mcap, csv) = match dir {
         Some(dir) => {
-            let (m, c) = open_logs(scenario, run, &ground, dir, opts.live.clone())?;
+            let (m, c) = open_logs(scenario, run, ground, dir, opts.live.clone())?;
             files.push(format!("{}.mcap", run.variant));
             files.push(format!("{}.csv", run.variant));
             (Some(m), Some(c))
@@ -209,8 +210,8 @@ pub fn run_variant_with(
     let mut rec =
         RunRecorder::new(logs, opts.interrupted.clone(), opts.controller_io)?.paced(opts.real_time);
     let summary = match controller {
-        Some(c) => wlv_sim::run_with(cfg.clone(), c, &mut rec),
-        None => wlv_sim::run(cfg.clone(), &mut rec),
+        Some(c) => wlv_sim::run_with(valid.clone(), c, &mut rec),
+        None => wlv_sim::run(valid.clone(), &mut rec),
     };
     // everything sent is written before the files close, also after an error; the wait for
     // the writer's backlog counts in the run's wall time (a writer slower than the simulation
@@ -250,7 +251,7 @@ pub fn run_variant_with(
         w.finish()?;
     }
     rec.trace.flush()?;
-    let mut metrics = metrics::metrics(&rec.trace, &cfg, &ground, &run.metrics, &rec.tracker)
+    let mut metrics = metrics::metrics(&rec.trace, cfg, ground, &run.metrics, &rec.tracker)
         .map_err(|e| anyhow::anyhow!("cannot read the run's trace back for its metrics: {e}"))?;
     metrics.sim_time_s = summary.sim_time_s;
     metrics.wall_time_s = summary.wall_time_s + drain_s;
