@@ -131,22 +131,24 @@ int main(void) {
     SYST_RVR = 0x00FFFFFFu;
     SYST_CVR = 0;
     SYST_CSR = 0x5; /* core clock, enabled */
-    uint32_t steps = 0, worst = 0, course = 0, supervised = 0;
+    uint32_t steps = 0, worst = 0;
     uint64_t total = 0;
     WlvRobotInput input; /* a record is a WlvRobotInput word for word (little-endian) */
-    WlvRobotOutput out;
+    WlvCommand cmd;
     while (steps < count && read_exact(handle, &input, sizeof input)) {
         uint32_t before = SYST_CVR;
-        int rc = wlv_robot_step(&robot, &input, &out);
+        /* the motor loop's step: the command alone (wlv_robot_output has the report) */
+        int rc = wlv_robot_step_command(&robot, &input, &cmd);
         uint32_t ticks = (before - SYST_CVR) & 0x00FFFFFFu;
         if (rc < 0) fail("the robot's step failed", 0);
         total += ticks;
         if (ticks > worst) worst = ticks;
-        course |= out.has_guidance;
-        supervised |= out.has_supervisor;
-        print_command(steps, &out.command);
+        print_command(steps, &cmd);
         steps++;
     }
+    WlvRobotOutput out;
+    wlv_robot_output(&robot, &out);
+    const uint32_t course = out.has_guidance, supervised = out.has_supervisor;
     if (steps < count) fail("the trace ends before its header's record count", 0);
     add("I steps ");
     add_dec(steps);

@@ -693,6 +693,20 @@ int32_t wlv_robot_init(WlvRobot *robot,
 // time.
 int32_t wlv_robot_step(WlvRobot *robot, const WlvRobotInput *input, WlvRobotOutput *out);
 
+// [`wlv_robot_step`] writing only the motors' command: a motor loop's step (the report stays
+// in the robot: `wlv_robot_output` reads it when wanted). The same codes.
+//
+// # Safety
+// As [`wlv_robot_step`].
+int32_t wlv_robot_step_command(WlvRobot *robot, const WlvRobotInput *input, WlvCommand *out);
+
+// The last step's whole answer (before the first: no torques, and the report's parts the
+// software has, at their start).
+//
+// # Safety
+// `robot` NULL or valid; `out` NULL or valid for writes.
+int32_t wlv_robot_output(const WlvRobot *robot, WlvRobotOutput *out);
+
 // Puts a passive supervisor with the default limits and timings into `sup`.
 //
 // # Safety

@@ -576,11 +576,69 @@ pub unsafe extern "C" fn wlv_robot_step(
     out: *mut WlvRobotOutput,
 ) -> i32 {
     // SAFETY: the caller's promise
-    let (Some(storage), Some(input), Some(out)) = (
-        unsafe { robot.as_mut() },
-        unsafe { input.as_ref() },
-        unsafe { out.as_mut() },
-    ) else {
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return WLV_ERR_NULL;
+    };
+    // SAFETY: the caller's promise
+    unsafe { step(robot, input, |o| out.set(o)) }
+}
+
+/// [`wlv_robot_step`] writing only the motors' command: a motor loop's step (the report stays
+/// in the robot: `wlv_robot_output` reads it when wanted). The same codes.
+///
+/// # Safety
+/// As [`wlv_robot_step`].
+#[no_mangle]
+pub unsafe extern "C" fn wlv_robot_step_command(
+    robot: *mut WlvRobot,
+    input: *const WlvRobotInput,
+    out: *mut WlvCommand,
+) -> i32 {
+    // SAFETY: the caller's promise
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return WLV_ERR_NULL;
+    };
+    // SAFETY: the caller's promise
+    unsafe {
+        step(robot, input, |o| {
+            *out = WlvCommand::from_command(&o.command)
+        })
+    }
+}
+
+/// The last step's whole answer (before the first: no torques, and the report's parts the
+/// software has, at their start).
+///
+/// # Safety
+/// `robot` NULL or valid; `out` NULL or valid for writes.
+#[no_mangle]
+pub unsafe extern "C" fn wlv_robot_output(robot: *const WlvRobot, out: *mut WlvRobotOutput) -> i32 {
+    // SAFETY: the caller's promise
+    let (Some(storage), Some(out)) = (unsafe { robot.as_ref() }, unsafe { out.as_mut() }) else {
+        return WLV_ERR_NULL;
+    };
+    if storage.initialised != INITIALISED {
+        return WLV_ERR_NOT_INITIALISED;
+    }
+    // SAFETY: written by an init function (the marker says so)
+    let r = unsafe { &*storage.storage.as_ptr().cast::<Robot<f32>>() };
+    out.set(r.output());
+    WLV_OK
+}
+
+/// One step of the robot in `robot` on `input`, its answer handed to `write`.
+///
+/// # Safety
+/// `robot` and `input` NULL or valid; `robot` not used by another call at the same time.
+#[inline(always)]
+unsafe fn step(
+    robot: *mut WlvRobot,
+    input: *const WlvRobotInput,
+    write: impl FnOnce(&RobotOutput<f32>),
+) -> i32 {
+    // SAFETY: the caller's promise
+    let (Some(storage), Some(input)) = (unsafe { robot.as_mut() }, unsafe { input.as_ref() })
+    else {
         return WLV_ERR_NULL;
     };
     if storage.initialised != INITIALISED {
@@ -592,7 +650,7 @@ pub unsafe extern "C" fn wlv_robot_step(
         return WLV_ERR_PARAM_WORDS;
     };
     let o = r.step(&input);
-    out.set(o);
+    write(o);
     if o.command.status.input_rejected {
         WLV_INPUT_REJECTED
     } else {

@@ -336,6 +336,8 @@ fn the_robot_answers_as_the_rust_robot_and_refuses_as_documented() {
     });
     unsafe {
         let (mut from_parts, mut from_trace) = (new_robot(), new_robot());
+        // the motor loop's step: the command alone, the report read after it
+        let mut command_only = new_robot();
         let wp = WlvParams::from_params(&p);
         let c = course();
         assert_eq!(
@@ -351,6 +353,10 @@ fn the_robot_answers_as_the_rust_robot_and_refuses_as_documented() {
             ),
             WLV_OK
         );
+        assert_eq!(
+            wlv_robot_init_trace(&mut *command_only, bytes.as_ptr(), bytes.len(), null_mut()),
+            WLV_OK
+        );
         let mut drove = false;
         for k in 0..n {
             let mut rec = WlvRobotInput::default();
@@ -363,6 +369,13 @@ fn the_robot_answers_as_the_rust_robot_and_refuses_as_documented() {
             assert_eq!(wlv_robot_step(&mut *from_trace, &rec, &mut b), WLV_OK);
             let want = WlvRobotOutput::from_output(host.step(&robot_input(k)));
             assert_eq!((a, b), (want, want), "record {k}");
+            let (mut cmd, mut report) = (WlvCommand::default(), WlvRobotOutput::default());
+            assert_eq!(
+                wlv_robot_step_command(&mut *command_only, &rec, &mut cmd),
+                WLV_OK
+            );
+            assert_eq!(wlv_robot_output(&*command_only, &mut report), WLV_OK);
+            assert_eq!((cmd, report), (want.command, want), "record {k}");
             assert_eq!(a.has_guidance, u32::from(k >= 4), "record {k}");
             assert_eq!((a.has_pose, a.has_supervisor), (1, 1));
             drove |= a.guidance.speed_m_s > 0.0;
@@ -410,6 +423,17 @@ fn the_robot_answers_as_the_rust_robot_and_refuses_as_documented() {
             WLV_ERR_NOT_INITIALISED
         );
         assert_eq!(wlv_robot_step(null_mut(), &rec, &mut out), WLV_ERR_NULL);
+        let mut cmd = WlvCommand::default();
+        assert_eq!(
+            wlv_robot_step_command(&mut *fresh, &rec, &mut cmd),
+            WLV_ERR_NOT_INITIALISED
+        );
+        assert_eq!(
+            wlv_robot_step_command(&mut *bare, &rec, null_mut()),
+            WLV_ERR_NULL
+        );
+        assert_eq!(wlv_robot_output(&*fresh, &mut out), WLV_ERR_NOT_INITIALISED);
+        assert_eq!(wlv_robot_output(null(), &mut out), WLV_ERR_NULL);
         // a course out of range: refused, naming the field
         let mut err = WlvError { message: [0; 128] };
         let message = |e: &WlvError| String::from_utf8_lossy(&e.message).into_owned();

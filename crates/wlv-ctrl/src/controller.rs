@@ -1,6 +1,6 @@
 //! The controller: one `step` from sensor readings and a setpoint to twelve motor torques.
 
-use crate::io::{Command, LegSensors, LegTorques, Sensors, Setpoint, Status};
+use crate::io::{Command, LegKinematics, LegSensors, LegTorques, Sensors, Setpoint, Status};
 use crate::motor::limit_leg;
 use crate::{posture, skyhook, steering, vmc};
 use crate::{Mode, ParamError, Params, PidState, PidTerms, VerticalState};
@@ -212,6 +212,27 @@ impl<T: Real> Controller<T> {
     /// wheel torques at zero (coasting), for up to `max_hold_steps` steps, then all torques
     /// zero. The controller resumes normally on the first sane input.
     pub fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
+        self.step_with(sensors, setpoint, None)
+    }
+
+    /// [`Controller::step`] with the legs' kinematics of these sensors computed already (the
+    /// same values the step would compute; kinematics of other links are not used).
+    pub fn step_with_legs(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: &LegKinematics<T>,
+    ) -> Command<T> {
+        self.step_with(sensors, setpoint, Some(legs))
+    }
+
+    #[inline]
+    fn step_with(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: Option<&LegKinematics<T>>,
+    ) -> Command<T> {
         if !(sensors_finite(sensors) && setpoint_finite(setpoint)) {
             return self.safe_output();
         }
@@ -236,7 +257,7 @@ impl<T: Real> Controller<T> {
             dv: &self.derived,
             st: &mut self.state,
         };
-        let cmd = step.compute(sensors, setpoint, &mut self.diag);
+        let cmd = step.compute(sensors, setpoint, legs, &mut self.diag);
         let st = &mut self.state;
         for (held, leg) in st.held_joint_nm.iter_mut().zip(cmd.legs.iter()) {
             *held = [leg.hip_nm, leg.knee_nm];
@@ -269,6 +290,7 @@ impl<T: Real> Step<'_, T> {
         &mut self,
         s: &Sensors<T>,
         sp: &Setpoint<T>,
+        legs: Option<&LegKinematics<T>>,
         diag: &mut Diagnostics<T>,
     ) -> Command<T> {
         let mut status = Status::default();
@@ -278,7 +300,7 @@ impl<T: Real> Step<'_, T> {
         diag.yaw_rate_rad_s = T::ZERO;
         diag.wheel_differential_m_s = T::ZERO;
         // what the sensors say of the body and the legs
-        let m = self.measure(s, sp, diag);
+        let m = self.measure(s, sp, legs, diag);
         // the posture for the leg-vector calculator, and its leg vectors (Eq 2-8; the inputs
         // are finite here, so this cannot fail)
         let posture = self.posture(sp, &m, &mut status, diag);
@@ -340,15 +362,21 @@ impl<T: Real> Step<'_, T> {
         &mut self,
         s: &Sensors<T>,
         sp: &Setpoint<T>,
+        legs: Option<&LegKinematics<T>>,
         diag: &mut Diagnostics<T>,
     ) -> Measurement<T> {
         let g = &self.p.geometry;
         let (q, q_dot) = measured_joints(s);
         // each leg's wheel centre and Jacobian, from one set of sines and cosines for the step
+        // (the robot's, if it computed them with these links)
         let links = g.links();
-        let solved = q.map(|qi| links.wheel_and_jacobian(qi));
-        let wheel_m = solved.map(|(w, _)| w);
-        let jacobian = solved.map(|(_, j)| j);
+        let (wheel_m, jacobian) = match legs.filter(|k| k.links == links) {
+            Some(k) => (k.wheel_m, k.jacobian),
+            None => {
+                let solved = q.map(|qi| links.wheel_and_jacobian(qi));
+                (solved.map(|(w, _)| w), solved.map(|(_, j)| j))
+            }
+        };
         let attitude = s.imu.attitude;
         // the roll's and pitch's sines and cosines once for the step
         let tilt = attitude.tilt();

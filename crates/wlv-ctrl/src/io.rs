@@ -1,7 +1,7 @@
 //! The controller's boundary: what it reads ([`Sensors`]), what it is asked ([`Setpoint`]) and
 //! what it answers ([`Command`]). The same plain-data types on the robot and in the simulation.
 
-use wlv_kin::{Attitude, LegId, Real, Vec3};
+use wlv_kin::{Attitude, JointAngles, LegId, LegLinks, Mat2, Real, Vec2, Vec3};
 
 /// The inertial measurement unit, mounted on the body at its centre of mass.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -178,5 +178,33 @@ impl<T: Real> Command<T> {
             }
         }
         out
+    }
+}
+
+/// The legs' forward kinematics at the encoders' angles of one reading: each wheel centre in
+/// its hip frame (Eq 3-13) and the leg's Jacobian (Eq 4-9), from one set of sines and cosines.
+/// On a course the robot computes it once a period for its dead reckoning and its controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LegKinematics<T> {
+    /// The links they were computed with.
+    pub links: LegLinks<T>,
+    /// Each wheel centre in its hip frame, m.
+    pub wheel_m: [Vec2<T>; 4],
+    /// Each leg's Jacobian.
+    pub jacobian: [Mat2<T>; 4],
+}
+
+impl<T: Real> LegKinematics<T> {
+    /// The kinematics of the legs of `links` at the angles `s` reads.
+    #[inline]
+    pub fn of(links: LegLinks<T>, s: &Sensors<T>) -> Self {
+        let solved = s
+            .legs
+            .map(|l| links.wheel_and_jacobian(JointAngles::new(l.hip_rad, l.knee_rad)));
+        Self {
+            links,
+            wheel_m: solved.map(|(w, _)| w),
+            jacobian: solved.map(|(_, j)| j),
+        }
     }
 }

@@ -44,7 +44,8 @@ pub use controller::{sensors_at_rest, Controller, ControllerState, Diagnostics, 
 pub use error::ParamError;
 pub use estimator::{VerticalEstimator, VerticalSource, VerticalState, GRAVITY_M_S2};
 pub use io::{
-    motor_index, Command, HeightReference, Imu, LegSensors, LegTorques, Sensors, Setpoint, Status,
+    motor_index, Command, HeightReference, Imu, LegKinematics, LegSensors, LegTorques, Sensors,
+    Setpoint, Status,
 };
 pub use motor::MotorLimits;
 pub use params::{

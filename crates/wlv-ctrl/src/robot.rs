@@ -10,8 +10,8 @@
 
 use crate::guidance::{Guidance, GuidanceOutput, Odometry, OdometryTuning, Pose2};
 use crate::{
-    Command, Controller, Diagnostics, MotorLimits, ParamError, Params, Request, Sensors, Setpoint,
-    Supervisor, SupervisorParams, SupervisorReport,
+    Command, Controller, Diagnostics, LegKinematics, MotorLimits, ParamError, Params, Request,
+    Sensors, Setpoint, Supervisor, SupervisorParams, SupervisorReport,
 };
 use wlv_kin::{Real, VehicleGeometry};
 
@@ -35,6 +35,20 @@ pub trait VehicleController<T: Real> {
     /// One control step. `sensors.dt_s` is the control period.
     fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T>;
 
+    /// [`VehicleController::step`] given the legs' kinematics of these sensors, which the
+    /// robot computed already this period for its dead reckoning (a controller that computes
+    /// them too may take them; the default calls `step`).
+    #[inline]
+    fn step_with_legs(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: &LegKinematics<T>,
+    ) -> Command<T> {
+        let _ = legs;
+        self.step(sensors, setpoint)
+    }
+
     /// The controller's internals after its last step, for the logs and for the supervisor's
     /// leg checks (a leg collapsing or astray compares the wheel's wanted and measured
     /// centres). `None` (the default) logs zeros and leaves those two checks out.
@@ -51,6 +65,16 @@ impl<T: Real> VehicleController<T> for Controller<T> {
     #[inline]
     fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
         Controller::step(self, sensors, setpoint)
+    }
+
+    #[inline]
+    fn step_with_legs(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: &LegKinematics<T>,
+    ) -> Command<T> {
+        Controller::step_with_legs(self, sensors, setpoint, legs)
     }
 
     #[inline]
@@ -71,6 +95,16 @@ impl<T: Real, C: VehicleController<T> + ?Sized> VehicleController<T> for &mut C 
     }
 
     #[inline]
+    fn step_with_legs(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: &LegKinematics<T>,
+    ) -> Command<T> {
+        (**self).step_with_legs(sensors, setpoint, legs)
+    }
+
+    #[inline]
     fn diagnostics(&self) -> Option<&Diagnostics<T>> {
         (**self).diagnostics()
     }
@@ -86,6 +120,16 @@ impl<T: Real, C: VehicleController<T> + ?Sized> VehicleController<T> for alloc::
     #[inline]
     fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
         (**self).step(sensors, setpoint)
+    }
+
+    #[inline]
+    fn step_with_legs(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: &LegKinematics<T>,
+    ) -> Command<T> {
+        (**self).step_with_legs(sensors, setpoint, legs)
     }
 
     #[inline]
@@ -319,9 +363,8 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
     /// speed and yaw rate, then the supervisor (if any) runs the controller.
     pub fn step(&mut self, input: &RobotInput<T>) -> &RobotOutput<T> {
         let mut setpoint = input.setpoint;
-        self.steer(input, &mut setpoint);
-        // the command straight into the output (no copy of it on the MCU)
-        match &mut self.supervisor {
+        let legs = self.steer(input, &mut setpoint);
+        let command = match &mut self.supervisor {
             Some(sup) => {
                 let (command, report) = sup.step(
                     &mut self.controller,
@@ -330,29 +373,38 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
                     &setpoint,
                     input.request,
                 );
-                self.out.command = command;
                 self.out.report.supervisor = Some(report);
+                command
             }
-            None => self.out.command = self.controller.step(&input.sensors, &setpoint),
-        }
+            None => match &legs {
+                Some(legs) => self
+                    .controller
+                    .step_with_legs(&input.sensors, &setpoint, legs),
+                None => self.controller.step(&input.sensors, &setpoint),
+            },
+        };
+        self.out.command = command;
         self.out.report.setpoint = setpoint;
         self.steps = self.steps.saturating_add(1);
         &self.out
     }
 
     /// On a course: dead reckoning from this step's sensors, then (from the start step on)
-    /// guidance from the pose into the set point's speed and yaw rate.
-    fn steer(&mut self, input: &RobotInput<T>, sp: &mut Setpoint<T>) {
-        let Some(course) = &mut self.course else {
-            return;
-        };
-        let estimate = self.odometry.update(&self.vehicle.geometry, &input.sensors);
+    /// guidance from the pose into the set point's speed and yaw rate. Returns the legs'
+    /// kinematics dead reckoning computed, for the controller.
+    fn steer(&mut self, input: &RobotInput<T>, sp: &mut Setpoint<T>) -> Option<LegKinematics<T>> {
+        let course = self.course.as_mut()?;
+        let geometry = &self.vehicle.geometry;
+        let legs = LegKinematics::of(geometry.links(), &input.sensors);
+        let estimate = self
+            .odometry
+            .update_with_legs(geometry, &input.sensors, &legs);
         let pose = input.pose_fix.unwrap_or(estimate);
         self.out.report.pose = Some(pose);
         let dt = input.sensors.dt_s;
         // a rejected period (the controller holds its torques) leaves guidance where it was
         if self.steps < course.start_step || !(dt.is_finite() && dt > T::ZERO) {
-            return;
+            return Some(legs);
         }
         let out = course.guidance.step(&pose, dt);
         sp.speed_m_s += out.speed_m_s;
@@ -360,6 +412,7 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
         // done, the wheels stop fighting over a heading
         sp.yaw_control = !out.done;
         self.out.report.guidance = Some(out);
+        Some(legs)
     }
 }
 

@@ -312,3 +312,47 @@ fn the_d_term_counts_in_the_anti_windup() {
     assert!(t.d < -1.0, "{}", t.d);
     assert!(t.i > 0.0, "{}", t.i);
 }
+
+proptest::proptest! {
+    /// The legs' kinematics the robot hands over are the ones the controller and dead reckoning
+    /// would compute: with them, both answer bit for bit as without them, over postures and
+    /// joint speeds; kinematics of other links are not taken.
+    #[test]
+    fn shared_leg_kinematics_change_nothing(
+        hip in proptest::array::uniform4(0.3f32..2.8),
+        knee in proptest::array::uniform4(-2.6f32..2.6),
+        rates in proptest::array::uniform4(-3.0f32..3.0),
+        pitch in -0.3f32..0.3,
+        yaw in -40.0f32..40.0,
+    ) {
+        use wlv_ctrl::guidance::{Odometry, OdometryTuning, Pose2};
+        use wlv_ctrl::{Controller, LegKinematics, Mode, Params, Sensors, Setpoint};
+        let mut s = Sensors::<f32> { dt_s: 0.001, ..Sensors::default() };
+        s.imu.attitude = wlv_kin::Attitude::new(0.02, pitch, yaw);
+        s.imu.linear_acceleration_m_s2 = wlv_kin::Vec3::new(0.1, -0.2, 9.8);
+        for (i, l) in s.legs.iter_mut().enumerate() {
+            (l.hip_rad, l.knee_rad) = (hip[i], knee[i]);
+            (l.hip_rad_s, l.knee_rad_s, l.wheel_rad_s) = (rates[i], -rates[i], 2.0 * rates[i]);
+        }
+        let sp = Setpoint { yaw_control: true, yaw_rate_rad_s: 0.3, ..Setpoint::standing(0.4) };
+        for mode in [Mode::Attitude, Mode::Skyhook, Mode::Position] {
+            let p = Params::<f32> { mode, ..Params::default() };
+            let legs = LegKinematics::of(p.geometry.links(), &s);
+            let (mut a, mut b) = (Controller::new(p).unwrap(), Controller::new(p).unwrap());
+            proptest::prop_assert_eq!(a.step(&s, &sp), b.step_with_legs(&s, &sp, &legs));
+            let mut other = legs;
+            other.links.thigh_m += 0.01;
+            other.wheel_m = [wlv_kin::Vec2::new(9.0, 9.0); 4];
+            proptest::prop_assert_eq!(a.step(&s, &sp), b.step_with_legs(&s, &sp, &other));
+            let tuning = OdometryTuning { inertial: true, ..OdometryTuning::default() };
+            let (mut x, mut y) = (
+                Odometry::with_tuning(Pose2::default(), tuning),
+                Odometry::with_tuning(Pose2::default(), tuning),
+            );
+            proptest::prop_assert_eq!(
+                x.update(&p.geometry, &s),
+                y.update_with_legs(&p.geometry, &s, &legs)
+            );
+        }
+    }
+}

@@ -5,8 +5,8 @@
 //! Fixed capacity ([`MAX_WAYPOINTS`]), no allocation, no panics, f32 and f64.
 
 use crate::steering::world_yaw_rate_tilted;
-use crate::Sensors;
-use wlv_kin::{JointAngles, LegId, Real, Tilt, Vec2, Vec3, VectorExt, VehicleGeometry};
+use crate::{LegKinematics, Sensors};
+use wlv_kin::{LegId, Real, Tilt, Vec2, Vec3, VectorExt, VehicleGeometry};
 
 /// The most waypoints a [`Path`] holds.
 pub const MAX_WAYPOINTS: usize = 64;
@@ -61,6 +61,8 @@ pub struct Path<T> {
     /// The curvature of the circle through each vertex and its neighbours, 1/m, positive where
     /// the path turns left (0 at an open path's ends).
     curvature: [T; MAX_WAYPOINTS],
+    /// Each segment's length, m (computed once: guidance reads them several times a step).
+    lengths: [T; MAX_WAYPOINTS],
     len: usize,
     closed: bool,
 }
@@ -75,6 +77,7 @@ impl<T: Real> Path<T> {
         let mut path = Self {
             points: [Vec2::default(); MAX_WAYPOINTS],
             curvature: [T::ZERO; MAX_WAYPOINTS],
+            lengths: [T::ZERO; MAX_WAYPOINTS],
             len: n,
             closed,
         };
@@ -101,6 +104,10 @@ impl<T: Real> Path<T> {
             };
             if let Some(slot) = path.curvature.get_mut(i) {
                 *slot = k;
+            }
+            let (a, b) = path.segment(i);
+            if let Some(slot) = path.lengths.get_mut(i) {
+                *slot = (b - a).norm();
             }
         }
         Ok(path)
@@ -146,6 +153,12 @@ impl<T: Real> Path<T> {
     pub fn turn_at(&self, i: usize) -> T {
         let n = self.len.max(1);
         self.curvature.get(i % n).copied().unwrap_or(T::ZERO)
+    }
+
+    /// Segment `i`'s length (modulo the count), m.
+    pub fn segment_length(&self, i: usize) -> T {
+        let n = self.len.max(1);
+        self.lengths.get(i % n).copied().unwrap_or(T::ZERO)
     }
 
     /// Segment `i`'s start and end.
@@ -467,8 +480,7 @@ impl<T: Real> Guidance<T> {
         let mut best_d = (p - best.1).norm();
         let mut best_k = 0;
         // how far along the path segment `i` starts, from the projection on the current one
-        let (a, b) = self.path.segment(self.segment);
-        let mut ahead = (T::ONE - best.0) * (b - a).norm();
+        let mut ahead = (T::ONE - best.0) * self.path.segment_length(self.segment);
         let window = self.lookahead() + T::ONE;
         for k in 1..n.min(8) {
             let i = self.segment + k;
@@ -482,8 +494,7 @@ impl<T: Real> Guidance<T> {
                 best_d = d;
                 best_k = k;
             }
-            let (a, b) = self.path.segment(i);
-            ahead += (b - a).norm();
+            ahead += self.path.segment_length(i);
         }
         // moving on past the last segment of a pass starts the next lap
         let next = self.segment + best_k;
@@ -507,7 +518,7 @@ impl<T: Real> Guidance<T> {
         let mut t = t;
         for _ in 0..n.saturating_mul(2).max(1) {
             let (a, b) = self.path.segment(i);
-            let l = (b - a).norm();
+            let l = self.path.segment_length(i);
             let rest = (T::ONE - t) * l;
             if rest >= left || (!self.path.closed && i + 1 >= n) {
                 let u = if l > T::ZERO {
@@ -531,8 +542,7 @@ impl<T: Real> Guidance<T> {
         let n = self.path.segments();
         let a = p.max_accel_m_s2;
         let mut limit = p.speed_m_s;
-        let (s0, e0) = self.path.segment(self.segment);
-        let mut dist = (T::ONE - t) * (e0 - s0).norm();
+        let mut dist = (T::ONE - t) * self.path.segment_length(self.segment);
         let reach = p.speed_m_s * p.speed_m_s / (T::TWO * a) + self.lookahead();
         let last_pass = !self.path.closed || self.lap + 1 >= p.laps;
         for k in 0..n.min(MAX_WAYPOINTS) {
@@ -563,8 +573,7 @@ impl<T: Real> Guidance<T> {
             if at_end || dist > reach {
                 break;
             }
-            let (s, e) = self.path.segment(i);
-            dist += (e - s).norm();
+            dist += self.path.segment_length(i);
         }
         limit
     }
@@ -580,8 +589,7 @@ impl<T: Real> Guidance<T> {
         let (t, _, side) = self.track(here);
         let n = self.path.segments();
         let last_pass = !self.path.closed || self.lap + 1 >= p.laps;
-        let (a, b) = self.path.segment(self.segment);
-        let remaining = (T::ONE - t) * (b - a).norm();
+        let remaining = (T::ONE - t) * self.path.segment_length(self.segment);
         if (self.path.closed && self.lap >= p.laps)
             || (last_pass && self.segment + 1 >= n && remaining < T::from_f64(END_TOLERANCE_M))
         {
@@ -863,7 +871,7 @@ impl<T: Real> Odometry<T> {
     /// (the legs' flexing, and the pitch rate times the centre's height), the mean over the
     /// four (the left and right differences of a turn cancel).
     pub fn forward_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
-        Self::wheel_speed(g, s, None)
+        Self::wheel_speed(g, s, &LegKinematics::of(g.links(), s), None)
     }
 
     /// As [`Odometry::forward_speed`], with each wheel's rolling speed `s` taken along the
@@ -873,26 +881,33 @@ impl<T: Real> Odometry<T> {
     /// attitude loop). Over terrain 2's waves (slopes up to 32 deg) the plain sum overstates the
     /// distance by about 9 %.
     pub fn ground_speed(g: &VehicleGeometry<T>, s: &Sensors<T>) -> T {
-        Self::wheel_speed(g, s, Some(&s.imu.attitude.tilt()))
+        let legs = LegKinematics::of(g.links(), s);
+        Self::wheel_speed(g, s, &legs, Some(&s.imu.attitude.tilt()))
     }
 
     /// The speed along the slope with the attitude's `tilt`, on the level without.
-    fn wheel_speed(g: &VehicleGeometry<T>, s: &Sensors<T>, tilt: Option<&Tilt<T>>) -> T {
-        let links = g.links();
+    fn wheel_speed(
+        g: &VehicleGeometry<T>,
+        s: &Sensors<T>,
+        legs: &LegKinematics<T>,
+        tilt: Option<&Tilt<T>>,
+    ) -> T {
         let w = s.imu.angular_velocity_rad_s;
         let mut sum = T::ZERO;
-        for (leg, l) in LegId::ALL.iter().zip(s.legs.iter()) {
+        for (((leg, l), wheel), jacobian) in LegId::ALL
+            .iter()
+            .zip(s.legs.iter())
+            .zip(legs.wheel_m.iter())
+            .zip(legs.jacobian.iter())
+        {
             // a rotation about the body's +y turns the hip frame's x toward its y (down): the
             // wheel's spin over the ground is the sum of the rates down the chain
             let spin = l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + w.y;
-            // the centre and the Jacobian from one set of sines and cosines
-            let (wheel, jacobian) =
-                links.wheel_and_jacobian(JointAngles::new(l.hip_rad, l.knee_rad));
-            let rel = jacobian * Vec2::new(l.hip_rad_s, l.knee_rad_s);
+            let rel = *jacobian * Vec2::new(l.hip_rad_s, l.knee_rad_s);
             // the wheel centre's height below the body origin turns the pitch rate into speed:
             // pitching nose down (+y) swings a centre below the body (z < 0) backwards at
             // w_y z, which the wheel's spin sees and the body does not
-            let centre = g.hip_to_body(*leg, wheel);
+            let centre = g.hip_to_body(*leg, *wheel);
             let mut rolling = g.wheel_radius_m * spin;
             if let Some(tilt) = tilt {
                 // the centre's velocity relative to the body origin, body frame (the hip
@@ -917,10 +932,21 @@ impl<T: Real> Odometry<T> {
     /// (midpoint rule). A reading with a value that is not finite, or `dt_s <= 0`, changes
     /// nothing.
     pub fn update(&mut self, g: &VehicleGeometry<T>, s: &Sensors<T>) -> Pose2<T> {
+        self.update_with_legs(g, s, &LegKinematics::of(g.links(), s))
+    }
+
+    /// [`Odometry::update`] with the legs' kinematics of these sensors (and `g`'s links)
+    /// computed already.
+    pub fn update_with_legs(
+        &mut self,
+        g: &VehicleGeometry<T>,
+        s: &Sensors<T>,
+        legs: &LegKinematics<T>,
+    ) -> Pose2<T> {
         let inertial = self.tuning.inertial;
         // the attitude's sines and cosines once for the step's rotations and rates
         let tilt = s.imu.attitude.tilt();
-        let v = Self::wheel_speed(g, s, inertial.then_some(&tilt));
+        let v = Self::wheel_speed(g, s, legs, inertial.then_some(&tilt));
         let yaw_rate = world_yaw_rate_tilted(&tilt, &s.imu.angular_velocity_rad_s);
         let dt = s.dt_s;
         let accel_ok = !inertial || s.imu.linear_acceleration_m_s2.is_finite();

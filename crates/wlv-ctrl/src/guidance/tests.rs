@@ -1,6 +1,7 @@
 //! Guidance's and dead reckoning's tests.
 
 use super::*;
+use wlv_kin::JointAngles;
 
 fn square(closed: bool) -> Path<f64> {
     Path::new(&[[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]], closed).unwrap()
