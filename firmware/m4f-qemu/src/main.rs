@@ -62,7 +62,26 @@ fn main() -> ! {
             cortex_m::asm::wfi();
         }
     };
-    // paint the stack below the current frame
+    let (bottom, sp) = paint_stack();
+    let (mut trace, count, mut robot) = open_trace(&mut out);
+    let Some(mut peripherals) = cortex_m::Peripherals::take() else {
+        fail(&mut out, "no peripherals");
+    };
+    let syst = &mut peripherals.SYST;
+    syst.set_clock_source(SystClkSource::Core);
+    syst.set_reload(0x00FF_FFFF);
+    syst.clear_current();
+    syst.enable_counter();
+    let timing = replay(&mut out, &mut trace, count, &mut robot);
+    report(&mut out, &robot, &timing, stack_used(bottom, sp));
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// Paints the stack below the current frame; returns the painted bottom and the frame's top.
+fn paint_stack() -> (usize, usize) {
     let sp = cortex_m::register::msp::read() as usize;
     let bottom = sp - PAINT_BYTES;
     let mut a = bottom;
@@ -72,96 +91,104 @@ fn main() -> ! {
         unsafe { core::ptr::write_volatile(a as *mut u32, PAINT) };
         a += 4;
     }
+    (bottom, sp)
+}
 
+/// The stack's high-water mark: the bytes from the top down to the lowest overwritten paint.
+fn stack_used(bottom: usize, sp: usize) -> usize {
+    let mut a = bottom;
+    // SAFETY: reads of the region `paint_stack` painted
+    while a < sp && unsafe { core::ptr::read_volatile(a as *const u32) } == PAINT {
+        a += 4;
+    }
+    cortex_m_rt_stack_top() - a
+}
+
+/// The trace named on the command line, opened at its first record, its record count and the
+/// software its header describes.
+fn open_trace(out: &mut hio::HostStream) -> (host::File, usize, Robot<f32>) {
     let mut path = [0u8; 256];
     let Some(path) = host::command_line(&mut path) else {
         fail(
-            &mut out,
+            out,
             "no trace: give its path as the command line (-semihosting-config ...,arg=TRACE)",
         );
     };
     let Some(mut trace) = host::File::open(path) else {
-        fail(&mut out, "cannot open the trace named on the command line");
+        fail(out, "cannot open the trace named on the command line");
     };
     let mut header = [0u8; TRACE_HEADER_BYTES];
     if !trace.read_exact(&mut header) {
-        fail(&mut out, "the trace is shorter than a header");
+        fail(out, "the trace is shorter than a header");
     }
     let Some(count) = trace_count(&header) else {
-        fail(&mut out, "the trace is not a wlv trace of this layout");
+        fail(out, "the trace is not a wlv trace of this layout");
     };
-    let mut robot = match trace_robot(&header) {
-        Ok(r) => r,
-        Err(_) => fail(
-            &mut out,
-            "the trace's software is refused (its words or ranges)",
-        ),
-    };
-    let Some(mut peripherals) = cortex_m::Peripherals::take() else {
-        fail(&mut out, "no peripherals");
-    };
-    let syst = &mut peripherals.SYST;
-    syst.set_clock_source(SystClkSource::Core);
-    syst.set_reload(0x00FF_FFFF);
-    syst.clear_current();
-    syst.enable_counter();
+    match trace_robot(&header) {
+        Ok(robot) => (trace, count, robot),
+        Err(_) => fail(out, "the trace's software is refused (its words or ranges)"),
+    }
+}
 
-    let (mut steps, mut total, mut worst) = (0usize, 0u64, 0u32);
+/// SysTick ticks over the replay: steps, total, the worst step.
+struct Timing {
+    steps: usize,
+    total: u64,
+    worst: u32,
+}
+
+/// Steps the robot over the trace's records, printing each command and timing each step.
+fn replay(
+    out: &mut hio::HostStream,
+    trace: &mut host::File,
+    count: usize,
+    robot: &mut Robot<f32>,
+) -> Timing {
+    let mut t = Timing {
+        steps: 0,
+        total: 0,
+        worst: 0,
+    };
     let mut record = [0u8; 4 * ROBOT_INPUT_WORDS];
-    while steps < count && trace.read_exact(&mut record) {
+    while t.steps < count && trace.read_exact(&mut record) {
         let Some(input) = decode_robot_input(&words(&record)) else {
-            fail(
-                &mut out,
-                "a record holds an unknown request or pose-fix flag",
-            );
+            fail(out, "a record holds an unknown request or pose-fix flag");
         };
         let before = cortex_m::peripheral::SYST::get_current();
-        let output = robot_step(&mut robot, core::hint::black_box(&input));
+        let output = robot_step(robot, core::hint::black_box(&input));
         let after = cortex_m::peripheral::SYST::get_current();
         let ticks = before.wrapping_sub(after) & 0x00FF_FFFF;
-        total += u64::from(ticks);
-        worst = worst.max(ticks);
-        print_command(&mut out, steps, output);
-        steps += 1;
+        t.total += u64::from(ticks);
+        t.worst = t.worst.max(ticks);
+        print_command(out, t.steps, output);
+        t.steps += 1;
     }
-    if steps < count {
-        fail(&mut out, "the trace ends before its header's record count");
+    if t.steps < count {
+        fail(out, "the trace ends before its header's record count");
     }
-    // the stack's high-water mark
-    let mut a = bottom;
-    // SAFETY: reads of the region painted above
-    while a < sp && unsafe { core::ptr::read_volatile(a as *const u32) } == PAINT {
-        a += 4;
-    }
-    let stack_used = cortex_m_rt_stack_top() - a;
-    let report = robot.output().report;
+    t
+}
+
+/// The `I` lines: what ran, how long its steps took, the stack and the software's size.
+fn report(out: &mut hio::HostStream, robot: &Robot<f32>, t: &Timing, stack_used: usize) {
+    let supervised = u8::from(robot.output().report.supervisor.is_some());
     emit(
-        &mut out,
+        out,
         format_args!("I mode {}\n", robot.controller().params().mode.name()),
     );
+    emit(out, format_args!("I supervised {supervised}\n"));
     emit(
-        &mut out,
-        format_args!("I supervised {}\n", u8::from(report.supervisor.is_some())),
-    );
-    emit(
-        &mut out,
+        out,
         format_args!("I course {}\n", u8::from(robot.guidance().is_some())),
     );
-    emit(&mut out, format_args!("I steps {steps}\n"));
-    emit(&mut out, format_args!("I systick_ticks_total {total}\n"));
-    emit(&mut out, format_args!("I systick_ticks_max_step {worst}\n"));
+    emit(out, format_args!("I steps {}\n", t.steps));
+    emit(out, format_args!("I systick_ticks_total {}\n", t.total));
+    emit(out, format_args!("I systick_ticks_max_step {}\n", t.worst));
+    emit(out, format_args!("I stack_high_water_bytes {stack_used}\n"));
     emit(
-        &mut out,
-        format_args!("I stack_high_water_bytes {stack_used}\n"),
-    );
-    emit(
-        &mut out,
+        out,
         format_args!("I robot_bytes {}\n", core::mem::size_of::<Robot<f32>>()),
     );
-    debug::exit(debug::EXIT_SUCCESS);
-    loop {
-        cortex_m::asm::wfi();
-    }
 }
 
 /// The little-endian words of a record.
