@@ -478,7 +478,8 @@ impl<T: Real> Supervisor<T> {
         c
     }
 
-    /// The faults to look for while the legs carry the body.
+    /// The faults to look for while the legs carry the body, in this order: the readings, the
+    /// motors, the legs (with the controller's diagnostics), the wheels.
     fn watch(
         &mut self,
         diagnostics: Option<&Diagnostics<T>>,
@@ -487,10 +488,27 @@ impl<T: Real> Supervisor<T> {
         c: &Command<T>,
         dt: T,
     ) {
+        let fault = self
+            .reading_fault(s, c)
+            .or_else(|| self.motor_fault(vehicle, c, dt));
+        if let Some(reason) = fault {
+            return self.stop(reason);
+        }
+        // the leg checks need the controller's wanted and measured wheel centres
+        if let Some(d) = diagnostics {
+            if let Some(reason) = self.leg_fault(d, dt) {
+                return self.stop(reason);
+            }
+        }
+        self.watch_wheels(s, dt);
+    }
+
+    /// A tilt beyond the limit, a stale IMU, rejected input, a joint out of its range.
+    fn reading_fault(&mut self, s: &Sensors<T>, c: &Command<T>) -> Option<FaultReason> {
         let p = self.params;
         let a = &s.imu.attitude;
         if a.roll_rad.abs() > p.max_tilt_rad || a.pitch_rad.abs() > p.max_tilt_rad {
-            return self.stop(FaultReason::TipOver);
+            return Some(FaultReason::TipOver);
         }
         // stale: every IMU reading the same as the last step's
         if self.previous_imu == Some(s.imu) {
@@ -500,10 +518,10 @@ impl<T: Real> Supervisor<T> {
         }
         self.previous_imu = Some(s.imu);
         if self.stale_steps >= p.stale_imu_steps {
-            return self.stop(FaultReason::StaleImu);
+            return Some(FaultReason::StaleImu);
         }
         if c.status.rejected_steps >= p.rejected_steps {
-            return self.stop(FaultReason::RejectedInput);
+            return Some(FaultReason::RejectedInput);
         }
         for (i, (l, leg)) in s.legs.iter().zip(LegId::ALL).enumerate() {
             let b = leg.branch();
@@ -511,26 +529,31 @@ impl<T: Real> Supervisor<T> {
             let (k0, k1) = b.knee_domain::<T>();
             let m = p.joint_margin_rad;
             if l.hip_rad < h0 - m || l.hip_rad > h1 + m {
-                return self.stop(FaultReason::JointRange((3 * i) as u8));
+                return Some(FaultReason::JointRange((3 * i) as u8));
             }
             if l.knee_rad < k0 - m || l.knee_rad > k1 + m {
-                return self.stop(FaultReason::JointRange((3 * i + 1) as u8));
+                return Some(FaultReason::JointRange((3 * i + 1) as u8));
             }
         }
+        None
+    }
+
+    /// A motor overloaded (it is derated first) or a hip or knee held at its peak.
+    fn motor_fault(&mut self, vehicle: &Vehicle<T>, c: &Command<T>, dt: T) -> Option<FaultReason> {
+        let p = self.params;
         // overload: each motor's I^2 t heat against its budget (twice the continuous torque
         // heats at 3 units a second)
-        let cp = vehicle;
         let three = T::from_f64(3.0);
         for (k, (heat, torque)) in self.heat.iter_mut().zip(c.torques()).enumerate() {
             let rating = if k % 3 == 2 {
-                cp.wheel_motor.continuous_torque_nm
+                vehicle.wheel_motor.continuous_torque_nm
             } else {
-                cp.joint_motor.continuous_torque_nm
+                vehicle.joint_motor.continuous_torque_nm
             };
             let ratio = torque / rating;
             *heat = (*heat + (ratio * ratio - T::ONE) * dt).max_of(T::ZERO);
             if *heat >= p.overload_stop_s * three {
-                return self.stop(FaultReason::Overload(k as u8));
+                return Some(FaultReason::Overload(k as u8));
             }
             if *heat >= p.overload_derate_s * three {
                 self.derated |= 1 << k;
@@ -541,13 +564,15 @@ impl<T: Real> Supervisor<T> {
             let at_peak = k % 3 != 2 && c.status.torque_limited & (1 << k) != 0;
             *t = if at_peak { *t + dt } else { T::ZERO };
             if *t >= p.saturated_s {
-                return self.stop(FaultReason::Saturated(k as u8));
+                return Some(FaultReason::Saturated(k as u8));
             }
         }
-        // the leg checks need the controller's wanted and measured wheel centres
-        let Some(diagnostics) = diagnostics else {
-            return self.watch_wheels(s, dt);
-        };
+        None
+    }
+
+    /// A leg collapsing or astray: its wheel far from where the controller wants it.
+    fn leg_fault(&mut self, diagnostics: &Diagnostics<T>, dt: T) -> Option<FaultReason> {
+        let p = self.params;
         // a leg collapsing: its wheel far above where the controller wants it
         for (i, (t, d)) in self
             .collapse_s
@@ -561,7 +586,7 @@ impl<T: Real> Supervisor<T> {
                 T::ZERO
             };
             if *t >= p.collapse_s {
-                return self.stop(FaultReason::LegCollapse(i as u8));
+                return Some(FaultReason::LegCollapse(i as u8));
             }
         }
         // a leg astray: its wheel far from where the controller wants it, any way (while
@@ -580,10 +605,10 @@ impl<T: Real> Supervisor<T> {
                 T::ZERO
             };
             if *t >= p.astray_s {
-                return self.stop(FaultReason::LegAstray(i as u8));
+                return Some(FaultReason::LegAstray(i as u8));
             }
         }
-        self.watch_wheels(s, dt);
+        None
     }
 
     /// A wheel spinning free: far from the median of the four.
