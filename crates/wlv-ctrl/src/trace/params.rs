@@ -117,8 +117,13 @@ fn visit_pid(c: &mut PidConfig<f32>, v: &mut dyn FnMut(Field<'_>)) {
 
 /// Every field of `p`, once each, in the order of the words.
 fn visit_params(p: &mut Params<f32>, v: &mut dyn FnMut(Field<'_>)) {
-    use Field::{Bool, F32, U32};
-    let g = &mut p.geometry;
+    visit_geometry(&mut p.geometry, v);
+    visit_laws(p, v);
+    visit_limits(p, v);
+}
+
+/// The vehicle's geometry, in the order of the words.
+fn visit_geometry(g: &mut wlv_kin::VehicleGeometry<f32>, v: &mut dyn FnMut(Field<'_>)) {
     for x in [
         &mut g.thigh_length_m,
         &mut g.calf_length_m,
@@ -135,8 +140,14 @@ fn visit_params(p: &mut Params<f32>, v: &mut dyn FnMut(Field<'_>)) {
         &mut g.rear_default.knee_rad,
         &mut g.stand_height_m,
     ] {
-        v(F32(x));
+        v(Field::F32(x));
     }
+}
+
+/// The mode and its laws' gains (VMC, the position servo, the attitude loops), in the order
+/// of the words.
+fn visit_laws(p: &mut Params<f32>, v: &mut dyn FnMut(Field<'_>)) {
+    use Field::{Bool, F32};
     v(Field::Mode(&mut p.mode));
     for x in [
         &mut p.vmc.kpx,
@@ -161,6 +172,12 @@ fn visit_params(p: &mut Params<f32>, v: &mut dyn FnMut(Field<'_>)) {
     ] {
         v(Bool(x));
     }
+}
+
+/// The wheels' and steering's gains, the motors, the posture limits, the skyhook, the
+/// estimator, the hold and the AHRS, in the order of the words.
+fn visit_limits(p: &mut Params<f32>, v: &mut dyn FnMut(Field<'_>)) {
+    use Field::{F32, U32};
     let (w, st) = (&mut p.wheel, &mut p.steering);
     let (jm, wm, pl) = (
         &mut p.joint_motor,
