@@ -39,10 +39,7 @@ fn main() -> ! {
             addr_of_mut!(GUIDANCE),
             MaybeUninit::new(GuidanceParams::default()),
         );
-        write_volatile(
-            addr_of_mut!(INPUT),
-            MaybeUninit::new(RobotInput::default()),
-        );
+        write_volatile(addr_of_mut!(INPUT), MaybeUninit::new(RobotInput::default()));
         (
             read_volatile(addr_of!(PARAMS)).assume_init(),
             read_volatile(addr_of!(SUPERVISOR)).assume_init(),
