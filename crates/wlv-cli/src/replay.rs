@@ -184,36 +184,8 @@ pub fn read_log(path: &Path) -> Result<(Vec<IoRecord>, String)> {
 
 /// [`read_log`] of a log already in memory; `path` names it in the errors.
 pub fn read_log_bytes(bytes: &[u8], path: &Path) -> Result<(Vec<IoRecord>, String)> {
-    // before the mcap crate reads anything: it trusts the lengths a file states
-    crate::mcap_bounds::check(bytes)
-        .map_err(|e| anyhow!("{}: damaged MCAP: {e}", path.display()))?;
-    let summary = mcap::read::Summary::read(bytes)
-        .map_err(|e| {
-            anyhow!(
-                "{}: not a readable MCAP file ({e}); truncated?",
-                path.display()
-            )
-        })?
-        .ok_or_else(|| {
-            anyhow!(
-                "{}: the MCAP has no summary section (not finished?)",
-                path.display()
-            )
-        })?;
-    let mut config = None;
-    for idx in &summary.metadata_indexes {
-        let m = mcap::read::metadata(bytes, idx)
-            .map_err(|e| anyhow!("{}: metadata: {e}", path.display()))?;
-        if m.name == "wlv.run" {
-            config = m.metadata.get("config_toml").cloned();
-        }
-    }
-    let config = config.ok_or_else(|| {
-        anyhow!(
-            "{}: no `wlv.run` metadata with the run's configuration: not a wlv log",
-            path.display()
-        )
-    })?;
+    let summary = read_summary(bytes, path)?;
+    let config = run_config(bytes, &summary, path)?;
     if !summary
         .channels
         .values()
@@ -230,50 +202,94 @@ pub fn read_log_bytes(bytes: &[u8], path: &Path) -> Result<(Vec<IoRecord>, Strin
         if m.channel.topic != "/controller/io" {
             continue;
         }
-        let v: serde_json::Value = serde_json::from_slice(&m.data)
-            .with_context(|| format!("{}: a /controller/io message is not JSON", path.display()))?;
-        let words = |key: &str| -> Result<Vec<u32>> {
-            v[key]
-                .as_array()
-                .ok_or_else(|| anyhow!("{}: /controller/io without `{key}`", path.display()))?
-                .iter()
-                .map(|x| {
-                    x.as_u64()
-                        .and_then(|x| u32::try_from(x).ok())
-                        .ok_or_else(|| anyhow!("{}: bad word in `{key}`", path.display()))
-                })
-                .collect()
-        };
-        let input: [u32; INPUT_WORDS] = words("input")?.try_into().map_err(|_| {
-            anyhow!(
-                "{}: /controller/io input is not {INPUT_WORDS} words",
-                path.display()
-            )
-        })?;
-        let output = words("output")?;
-        if output.len() != OUTPUT_WORDS {
-            bail!(
-                "{}: /controller/io output is not {OUTPUT_WORDS} words",
-                path.display()
-            );
-        }
-        let operator = match v.get("operator") {
-            None => None,
-            Some(_) => Some(words("operator")?.try_into().map_err(|_| {
-                anyhow!(
-                    "{}: /controller/io operator is not {OPERATOR_WORDS} words",
-                    path.display()
-                )
-            })?),
-        };
-        records.push(IoRecord {
-            t_ns: m.log_time,
-            input,
-            operator,
-            output,
-        });
+        records.push(io_record(&m.data, m.log_time, path)?);
     }
     Ok((records, config))
+}
+
+/// The MCAP's summary section, its stated lengths checked first.
+fn read_summary(bytes: &[u8], path: &Path) -> Result<mcap::read::Summary> {
+    // before the mcap crate reads anything: it trusts the lengths a file states
+    crate::mcap_bounds::check(bytes)
+        .map_err(|e| anyhow!("{}: damaged MCAP: {e}", path.display()))?;
+    mcap::read::Summary::read(bytes)
+        .map_err(|e| {
+            anyhow!(
+                "{}: not a readable MCAP file ({e}); truncated?",
+                path.display()
+            )
+        })?
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: the MCAP has no summary section (not finished?)",
+                path.display()
+            )
+        })
+}
+
+/// The run's configuration, from the log's `wlv.run` metadata.
+fn run_config(bytes: &[u8], summary: &mcap::read::Summary, path: &Path) -> Result<String> {
+    let mut config = None;
+    for idx in &summary.metadata_indexes {
+        let m = mcap::read::metadata(bytes, idx)
+            .map_err(|e| anyhow!("{}: metadata: {e}", path.display()))?;
+        if m.name == "wlv.run" {
+            config = m.metadata.get("config_toml").cloned();
+        }
+    }
+    config.ok_or_else(|| {
+        anyhow!(
+            "{}: no `wlv.run` metadata with the run's configuration: not a wlv log",
+            path.display()
+        )
+    })
+}
+
+/// One `/controller/io` message (its JSON `data`, logged at `t_ns`) as a record, its word
+/// counts checked.
+fn io_record(data: &[u8], t_ns: u64, path: &Path) -> Result<IoRecord> {
+    let v: serde_json::Value = serde_json::from_slice(data)
+        .with_context(|| format!("{}: a /controller/io message is not JSON", path.display()))?;
+    let words = |key: &str| -> Result<Vec<u32>> {
+        v[key]
+            .as_array()
+            .ok_or_else(|| anyhow!("{}: /controller/io without `{key}`", path.display()))?
+            .iter()
+            .map(|x| {
+                x.as_u64()
+                    .and_then(|x| u32::try_from(x).ok())
+                    .ok_or_else(|| anyhow!("{}: bad word in `{key}`", path.display()))
+            })
+            .collect()
+    };
+    let input: [u32; INPUT_WORDS] = words("input")?.try_into().map_err(|_| {
+        anyhow!(
+            "{}: /controller/io input is not {INPUT_WORDS} words",
+            path.display()
+        )
+    })?;
+    let output = words("output")?;
+    if output.len() != OUTPUT_WORDS {
+        bail!(
+            "{}: /controller/io output is not {OUTPUT_WORDS} words",
+            path.display()
+        );
+    }
+    let operator = match v.get("operator") {
+        None => None,
+        Some(_) => Some(words("operator")?.try_into().map_err(|_| {
+            anyhow!(
+                "{}: /controller/io operator is not {OPERATOR_WORDS} words",
+                path.display()
+            )
+        })?),
+    };
+    Ok(IoRecord {
+        t_ns,
+        input,
+        operator,
+        output,
+    })
 }
 
 /// A firmware trace file's software (at its start) and its records.

@@ -74,9 +74,25 @@ fn joint(
 /// (90, 180) deg and knees in (-180, 0); rear legs' hips in (0, 90) and knees in (0, 180). Wheel
 /// joints are continuous.
 pub fn urdf(plant: &Plant, name: &str) -> String {
-    let g = &plant.geometry;
     let mut out = String::new();
     let _ = writeln!(out, "<?xml version=\"1.0\"?>\n<robot name=\"{name}\">");
+    materials(&mut out);
+    body_link(&mut out, plant);
+    if plant.payload_kg > 0.0 {
+        payload_link(&mut out, plant);
+    }
+    for leg in LegId::ALL {
+        hip_mount(&mut out, plant, leg);
+        segment_links(&mut out, plant, leg);
+        wheel_link(&mut out, plant, leg);
+        leg_joints(&mut out, plant, leg);
+    }
+    out.push_str("</robot>\n");
+    out
+}
+
+/// The materials the links are drawn in.
+fn materials(out: &mut String) {
     for (color, rgba) in [
         ("body", "0.6 0.6 0.65 1"),
         ("leg", "0.2 0.3 0.8 1"),
@@ -87,12 +103,16 @@ pub fn urdf(plant: &Plant, name: &str) -> String {
             "  <material name=\"{color}\"><color rgba=\"{rgba}\"/></material>"
         );
     }
+}
+
+/// The body's link, `base_link`.
+fn body_link(out: &mut String, plant: &Plant) {
     // the body: a brick at its centre of mass
     let [bx, by, bz] = plant.body_size_m;
     let m = plant.body_mass_kg;
     out.push_str("  <link name=\"base_link\">\n");
     inertial(
-        &mut out,
+        out,
         m,
         [0.0; 3],
         [
@@ -102,126 +122,146 @@ pub fn urdf(plant: &Plant, name: &str) -> String {
         ],
     );
     shape(
-        &mut out,
+        out,
         [0.0; 3],
         [0.0; 3],
         &format!("<box size=\"{bx} {by} {bz}\"/>"),
         "body",
     );
     out.push_str("  </link>\n");
-    if plant.payload_kg > 0.0 {
-        let mp = plant.payload_kg;
-        let i = mp * 0.02 / 12.0;
-        out.push_str("  <link name=\"payload\">\n");
-        inertial(&mut out, mp, [0.0; 3], [i, i, i]);
+}
+
+/// The payload's link and the fixed joint that holds it to the body.
+fn payload_link(out: &mut String, plant: &Plant) {
+    let mp = plant.payload_kg;
+    let i = mp * 0.02 / 12.0;
+    out.push_str("  <link name=\"payload\">\n");
+    inertial(out, mp, [0.0; 3], [i, i, i]);
+    shape(
+        out,
+        [0.0; 3],
+        [0.0; 3],
+        "<box size=\"0.1 0.1 0.1\"/>",
+        "body",
+    );
+    out.push_str("  </link>\n");
+    joint(
+        out,
+        "payload_mount",
+        "fixed",
+        "base_link",
+        "payload",
+        plant.payload_position_m,
+        None,
+    );
+}
+
+/// A leg's hip mount: its link and the fixed joint on the body.
+fn hip_mount(out: &mut String, plant: &Plant, leg: LegId) {
+    let n = leg.frame_name();
+    let h = plant.geometry.hip_in_body(leg);
+    // the hip mount: a fixed frame on the body at the hip joint
+    let _ = writeln!(out, "  <link name=\"{n}_hip\"/>");
+    joint(
+        out,
+        &format!("{n}_hip_mount"),
+        "fixed",
+        "base_link",
+        &format!("{n}_hip"),
+        [h.x, h.y, h.z],
+        None,
+    );
+}
+
+/// A leg's thigh and calf links.
+fn segment_links(out: &mut String, plant: &Plant, leg: LegId) {
+    let n = leg.frame_name();
+    let g = &plant.geometry;
+    for (part, len, mass) in [
+        ("thigh", g.thigh_length_m, plant.thigh_mass_kg),
+        ("calf", g.calf_length_m, plant.calf_mass_kg),
+    ] {
+        let t = mass * len * len / 12.0;
+        let _ = writeln!(out, "  <link name=\"{n}_{part}\">");
+        inertial(out, mass, [len / 2.0, 0.0, 0.0], [1e-5, t, t]);
         shape(
-            &mut out,
+            out,
+            [len / 2.0, 0.0, 0.0],
             [0.0; 3],
-            [0.0; 3],
-            "<box size=\"0.1 0.1 0.1\"/>",
-            "body",
+            &format!("<box size=\"{len} 0.03 0.03\"/>"),
+            "leg",
         );
         out.push_str("  </link>\n");
-        joint(
-            &mut out,
-            "payload_mount",
-            "fixed",
-            "base_link",
-            "payload",
-            plant.payload_position_m,
-            None,
-        );
     }
+}
+
+/// A leg's wheel link.
+fn wheel_link(out: &mut String, plant: &Plant, leg: LegId) {
+    let n = leg.frame_name();
+    let g = &plant.geometry;
     let (r, w, mw) = (g.wheel_radius_m, g.wheel_width_m, plant.wheel_mass_kg);
+    let _ = writeln!(out, "  <link name=\"{n}_wheel\">");
+    inertial(
+        out,
+        mw,
+        [0.0; 3],
+        [
+            mw * (3.0 * r * r + w * w) / 12.0,
+            mw * r * r / 2.0,
+            mw * (3.0 * r * r + w * w) / 12.0,
+        ],
+    );
+    // a URDF cylinder's axis is its z: turned 90 deg about x onto the axle (y)
+    shape(
+        out,
+        [0.0; 3],
+        [FRAC_PI_2, 0.0, 0.0],
+        &format!("<cylinder radius=\"{r}\" length=\"{w}\"/>"),
+        "wheel",
+    );
+    out.push_str("  </link>\n");
+}
+
+/// A leg's hip, knee and wheel joints, with the motors' limits and the joint domains.
+fn leg_joints(out: &mut String, plant: &Plant, leg: LegId) {
+    let n = leg.frame_name();
+    let g = &plant.geometry;
     let jm = &plant.joint_motor;
     let wm = &plant.wheel_motor;
-    for leg in LegId::ALL {
-        let n = leg.frame_name();
-        let h = g.hip_in_body(leg);
-        let out_y = if leg.is_left() {
-            g.wheel_outboard_m
-        } else {
-            -g.wheel_outboard_m
-        };
-        // the hip mount: a fixed frame on the body at the hip joint
-        let _ = writeln!(out, "  <link name=\"{n}_hip\"/>");
-        joint(
-            &mut out,
-            &format!("{n}_hip_mount"),
-            "fixed",
-            "base_link",
-            &format!("{n}_hip"),
-            [h.x, h.y, h.z],
-            None,
-        );
-        for (part, len, mass) in [
-            ("thigh", g.thigh_length_m, plant.thigh_mass_kg),
-            ("calf", g.calf_length_m, plant.calf_mass_kg),
-        ] {
-            let t = mass * len * len / 12.0;
-            let _ = writeln!(out, "  <link name=\"{n}_{part}\">");
-            inertial(&mut out, mass, [len / 2.0, 0.0, 0.0], [1e-5, t, t]);
-            shape(
-                &mut out,
-                [len / 2.0, 0.0, 0.0],
-                [0.0; 3],
-                &format!("<box size=\"{len} 0.03 0.03\"/>"),
-                "leg",
-            );
-            out.push_str("  </link>\n");
-        }
-        let _ = writeln!(out, "  <link name=\"{n}_wheel\">");
-        inertial(
-            &mut out,
-            mw,
-            [0.0; 3],
-            [
-                mw * (3.0 * r * r + w * w) / 12.0,
-                mw * r * r / 2.0,
-                mw * (3.0 * r * r + w * w) / 12.0,
-            ],
-        );
-        // a URDF cylinder's axis is its z: turned 90 deg about x onto the axle (y)
-        shape(
-            &mut out,
-            [0.0; 3],
-            [FRAC_PI_2, 0.0, 0.0],
-            &format!("<cylinder radius=\"{r}\" length=\"{w}\"/>"),
-            "wheel",
-        );
-        out.push_str("  </link>\n");
-        let branch = leg.branch();
-        let (h0, h1) = branch.hip_domain::<f64>();
-        let (k0, k1) = branch.knee_domain::<f64>();
-        let speed = jm.no_load_speed_rad_s;
-        joint(
-            &mut out,
-            &format!("{n}_hip"),
-            "revolute",
-            &format!("{n}_hip"),
-            &format!("{n}_thigh"),
-            [0.0; 3],
-            Some((h0, h1, jm.peak_torque_nm, speed)),
-        );
-        joint(
-            &mut out,
-            &format!("{n}_knee"),
-            "revolute",
-            &format!("{n}_thigh"),
-            &format!("{n}_calf"),
-            [g.thigh_length_m, 0.0, 0.0],
-            Some((k0, k1, jm.peak_torque_nm, speed)),
-        );
-        joint(
-            &mut out,
-            &format!("{n}_wheel"),
-            "continuous",
-            &format!("{n}_calf"),
-            &format!("{n}_wheel"),
-            [g.calf_length_m, out_y, 0.0],
-            Some((0.0, 0.0, wm.peak_torque_nm, wm.no_load_speed_rad_s)),
-        );
-    }
-    out.push_str("</robot>\n");
-    out
+    let out_y = if leg.is_left() {
+        g.wheel_outboard_m
+    } else {
+        -g.wheel_outboard_m
+    };
+    let branch = leg.branch();
+    let (h0, h1) = branch.hip_domain::<f64>();
+    let (k0, k1) = branch.knee_domain::<f64>();
+    let speed = jm.no_load_speed_rad_s;
+    joint(
+        out,
+        &format!("{n}_hip"),
+        "revolute",
+        &format!("{n}_hip"),
+        &format!("{n}_thigh"),
+        [0.0; 3],
+        Some((h0, h1, jm.peak_torque_nm, speed)),
+    );
+    joint(
+        out,
+        &format!("{n}_knee"),
+        "revolute",
+        &format!("{n}_thigh"),
+        &format!("{n}_calf"),
+        [g.thigh_length_m, 0.0, 0.0],
+        Some((k0, k1, jm.peak_torque_nm, speed)),
+    );
+    joint(
+        out,
+        &format!("{n}_wheel"),
+        "continuous",
+        &format!("{n}_calf"),
+        &format!("{n}_wheel"),
+        [g.calf_length_m, out_y, 0.0],
+        Some((0.0, 0.0, wm.peak_torque_nm, wm.no_load_speed_rad_s)),
+    );
 }

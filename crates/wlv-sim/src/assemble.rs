@@ -383,6 +383,39 @@ fn insert_leg(
     start: Vector,
     model: JointModel,
 ) -> Result<LegParts, SimError> {
+    let [thigh, calf, wheel] = insert_leg_bodies(world, plant, leg, start);
+    let [hip, knee, axle] =
+        insert_leg_joints(world, plant, leg, model, [body, thigh, calf, wheel])?;
+    let wheel_collider = insert_wheel_collider(world, plant, wheel);
+    let link_colliders = insert_link_colliders(world, plant, thigh, calf);
+    Ok(LegParts {
+        thigh,
+        calf,
+        wheel,
+        hip,
+        knee,
+        axle,
+        wheel_collider,
+        link_colliders,
+    })
+}
+
+/// How far a leg's wheel sits outboard of its calf along the body's y (+ on the left), m.
+fn wheel_outboard(g: &wlv_kin::VehicleGeometry<f64>, leg: LegId) -> f64 {
+    if leg.is_left() {
+        g.wheel_outboard_m
+    } else {
+        -g.wheel_outboard_m
+    }
+}
+
+/// A leg's thigh, calf and wheel bodies at their default posture's poses.
+fn insert_leg_bodies(
+    world: &mut PhysicsWorld,
+    plant: &Plant,
+    leg: LegId,
+    start: Vector,
+) -> [RigidBodyHandle; 3] {
     let g = &plant.geometry;
     let (r, w, mw) = (g.wheel_radius_m, g.wheel_width_m, plant.wheel_mass_kg);
     let wheel_inertia = Vector::new(
@@ -390,11 +423,7 @@ fn insert_leg(
         (mw * r * r / 2.0) as Real,
         (mw * (3.0 * r * r + w * w) / 12.0) as Real,
     );
-    let outboard = if leg.is_left() {
-        g.wheel_outboard_m
-    } else {
-        -g.wheel_outboard_m
-    };
+    let outboard = wheel_outboard(g, leg);
     // the default posture's link poses (a rotation by q about +y takes +x to (cos q, 0, -sin q))
     let q = g.default_angles(leg);
     let (q1, q12) = (q.hip_rad, q.hip_rad + q.knee_rad);
@@ -426,6 +455,20 @@ fn insert_leg(
         wheel_at,
         q12 as Real,
     );
+    [thigh, calf, wheel]
+}
+
+/// A leg's hip (body to thigh), knee (thigh to calf) and axle (calf to wheel) joints, the
+/// first two with the joint stops when the plant has them.
+fn insert_leg_joints(
+    world: &mut PhysicsWorld,
+    plant: &Plant,
+    leg: LegId,
+    model: JointModel,
+    [body, thigh, calf, wheel]: [RigidBodyHandle; 4],
+) -> Result<[JointHandle; 3], SimError> {
+    let g = &plant.geometry;
+    let outboard = wheel_outboard(g, leg);
     let [hip_stops, knee_stops] = plant.joint_stops(leg.branch());
     let stops = |s: [f64; 2]| plant.joint_stops.then_some(s);
     let hip = insert_joint(
@@ -449,6 +492,17 @@ fn insert_leg(
         Vector::new(g.calf_length_m as Real, outboard as Real, 0.0),
         None,
     )?;
+    Ok([hip, knee, axle])
+}
+
+/// The wheel's collider, in the plant's wheel model.
+fn insert_wheel_collider(
+    world: &mut PhysicsWorld,
+    plant: &Plant,
+    wheel: RigidBodyHandle,
+) -> ColliderHandle {
+    let g = &plant.geometry;
+    let (r, w) = (g.wheel_radius_m, g.wheel_width_m);
     let shape = match plant.wheel.model {
         WheelModel::Ball | WheelModel::Tyre => ColliderBuilder::ball(r as Real),
         // the cylinder's axis is its local y: the axle already
@@ -461,7 +515,7 @@ fn insert_leg(
             )
         }
     };
-    let wheel_collider = world.colliders.insert_with_parent(
+    world.colliders.insert_with_parent(
         shape
             .density(0.0)
             .friction(plant.friction as Real)
@@ -469,7 +523,18 @@ fn insert_leg(
             .build(),
         wheel,
         &mut world.bodies,
-    );
+    )
+}
+
+/// The thigh's and the calf's colliders.
+fn insert_link_colliders(
+    world: &mut PhysicsWorld,
+    plant: &Plant,
+    thigh: RigidBodyHandle,
+    calf: RigidBodyHandle,
+) -> [ColliderHandle; 2] {
+    let g = &plant.geometry;
+    let r = g.wheel_radius_m;
     // the links as capsules along their +x: the thigh whole, the calf up to the wheel's rim
     // (the wheel's own collider takes the rest)
     let capsule = |from: f64, to: f64| {
@@ -481,7 +546,7 @@ fn insert_leg(
             .build()
     };
     let calf_end = (g.calf_length_m - r - LINK_RADIUS_M).max(0.0);
-    let link_colliders = [
+    [
         world.colliders.insert_with_parent(
             capsule(0.0, g.thigh_length_m),
             thigh,
@@ -490,17 +555,7 @@ fn insert_leg(
         world
             .colliders
             .insert_with_parent(capsule(0.0, calf_end), calf, &mut world.bodies),
-    ];
-    Ok(LegParts {
-        thigh,
-        calf,
-        wheel,
-        hip,
-        knee,
-        axle,
-        wheel_collider,
-        link_colliders,
-    })
+    ]
 }
 
 /// The multibody's joints at the default angles (a multibody starts at q = 0), and no hidden

@@ -233,6 +233,22 @@ impl SimConfig {
     /// Checks every field (the error names it by its path, e.g. `terrain.length_m`) and builds
     /// the ground.
     pub fn validate(&self) -> Result<Ground, SimError> {
+        self.validate_timing()?;
+        self.validate_start()?;
+        self.validate_run_limits()?;
+        self.plant.validate()?;
+        self.validate_events()?;
+        if let Some(s) = &self.supervisor {
+            s.validate()?;
+        }
+        self.setpoint.validate(&self.plant)?;
+        self.sensors.validate()?;
+        self.controller.validate().map_err(SimError::controller)?;
+        self.terrain.build()
+    }
+
+    /// Checks the physics and control steps, the duration and the log rate.
+    fn validate_timing(&self) -> Result<(), SimError> {
         let dt = self.physics_dt_s;
         check(
             "physics_dt_s",
@@ -260,7 +276,11 @@ impl SimConfig {
             r,
             r > 0.0 && r <= 1.0 / dt + 1e-9,
             "0 < rate <= 1 / physics_dt_s",
-        )?;
+        )
+    }
+
+    /// Checks the start pose and the course.
+    fn validate_start(&self) -> Result<(), SimError> {
         check("start_x_m", self.start_x_m, true, "finite")?;
         check("start_y_m", self.start_y_m, true, "finite")?;
         check(
@@ -272,6 +292,11 @@ impl SimConfig {
         if let Some(course) = &self.course {
             course.guidance()?;
         }
+        Ok(())
+    }
+
+    /// Checks the solver's iterations, the drop height and when a run ends or fails.
+    fn validate_run_limits(&self) -> Result<(), SimError> {
         check(
             "solver_iterations",
             f64::from(self.solver_iterations),
@@ -297,8 +322,11 @@ impl SimConfig {
             self.stall_time_s,
             self.stall_time_s > 0.0,
             "> 0 s",
-        )?;
-        self.plant.validate()?;
+        )
+    }
+
+    /// Checks the number of scheduled events and each one.
+    fn validate_events(&self) -> Result<(), SimError> {
         check(
             "event",
             self.event.len() as f64,
@@ -308,13 +336,7 @@ impl SimConfig {
         for (i, e) in self.event.iter().enumerate() {
             e.validate(i)?;
         }
-        if let Some(s) = &self.supervisor {
-            s.validate()?;
-        }
-        self.setpoint.validate(&self.plant)?;
-        self.sensors.validate()?;
-        self.controller.validate().map_err(SimError::controller)?;
-        self.terrain.build()
+        Ok(())
     }
 }
 

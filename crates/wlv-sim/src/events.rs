@@ -168,81 +168,21 @@ impl Event {
 
     /// Checks the fields its kind uses; the error names them as `event[i].field`.
     pub fn validate(&self, i: usize) -> Result<(), SimError> {
-        let field = |f: &str| format!("event[{i}].{f}");
-        let check = |f: &str, v: f64, ok: bool, allowed: &str| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(SimError::invalid(field(f), v, allowed))
-            }
-        };
-        check("t_s", self.t_s, self.t_s >= 0.0, ">= 0 s")?;
-        check(
+        check_field(i, "t_s", self.t_s, self.t_s >= 0.0, ">= 0 s")?;
+        check_field(
+            i,
             "duration_s",
             self.duration_s,
             self.duration_s >= 0.0,
             ">= 0 s (0: to the end)",
         )?;
-        let faults = |allowed: &[Fault], names: &str| match self.fault {
-            Some(f) if allowed.contains(&f) => Ok(()),
-            other => Err(SimError::invalid(
-                field("fault"),
-                other.map_or("none", Fault::name),
-                names,
-            )),
-        };
         match self.kind {
-            EventKind::Push => {
-                check(
-                    "duration_s",
-                    self.duration_s,
-                    self.duration_s > 0.0,
-                    "> 0 s for a push",
-                )?;
-                for (k, v) in self.force_n.iter().enumerate() {
-                    check(&format!("force_n[{k}]"), *v, v.abs() <= 1e5, "|F| <= 1e5 N")?;
-                }
-                self.check_point(i)
-            }
-            EventKind::Motor => {
-                if self.motor_index().is_none() {
-                    return Err(SimError::invalid(
-                        field("joint"),
-                        format!("{:?}", self.joint),
-                        "FL, FR, RL or RR, a dot, then hip, knee or wheel (e.g. FL.knee)",
-                    ));
-                }
-                faults(
-                    &[Fault::Limp, Fault::Stuck, Fault::Derate, Fault::EncoderLoss],
-                    "limp, stuck, derate or encoder-loss",
-                )?;
-                check(
-                    "factor",
-                    self.factor,
-                    self.factor > 0.0 && self.factor <= 1.0,
-                    "0 < factor <= 1",
-                )
-            }
-            EventKind::Imu => {
-                faults(
-                    &[Fault::Freeze, Fault::Dropout, Fault::Saturate],
-                    "freeze, dropout or saturate",
-                )?;
-                check(
-                    "gyro_limit_deg_s",
-                    self.gyro_limit_deg_s,
-                    self.gyro_limit_deg_s > 0.0,
-                    "> 0 deg/s",
-                )?;
-                check(
-                    "accel_limit_m_s2",
-                    self.accel_limit_m_s2,
-                    self.accel_limit_m_s2 > 0.0,
-                    "> 0 m/s^2",
-                )
-            }
+            EventKind::Push => self.validate_push(i),
+            EventKind::Motor => self.validate_motor(i),
+            EventKind::Imu => self.validate_imu(i),
             EventKind::Payload => {
-                check(
+                check_field(
+                    i,
                     "mass_kg",
                     self.mass_kg,
                     self.mass_kg > 0.0 && self.mass_kg <= 500.0,
@@ -250,6 +190,85 @@ impl Event {
                 )?;
                 self.check_point(i)
             }
+        }
+    }
+
+    /// Checks a push's duration, force and point.
+    fn validate_push(&self, i: usize) -> Result<(), SimError> {
+        check_field(
+            i,
+            "duration_s",
+            self.duration_s,
+            self.duration_s > 0.0,
+            "> 0 s for a push",
+        )?;
+        for (k, v) in self.force_n.iter().enumerate() {
+            check_field(
+                i,
+                &format!("force_n[{k}]"),
+                *v,
+                v.abs() <= 1e5,
+                "|F| <= 1e5 N",
+            )?;
+        }
+        self.check_point(i)
+    }
+
+    /// Checks a motor fault's joint, fault and factor.
+    fn validate_motor(&self, i: usize) -> Result<(), SimError> {
+        if self.motor_index().is_none() {
+            return Err(SimError::invalid(
+                format!("event[{i}].joint"),
+                format!("{:?}", self.joint),
+                "FL, FR, RL or RR, a dot, then hip, knee or wheel (e.g. FL.knee)",
+            ));
+        }
+        self.check_fault(
+            i,
+            &[Fault::Limp, Fault::Stuck, Fault::Derate, Fault::EncoderLoss],
+            "limp, stuck, derate or encoder-loss",
+        )?;
+        check_field(
+            i,
+            "factor",
+            self.factor,
+            self.factor > 0.0 && self.factor <= 1.0,
+            "0 < factor <= 1",
+        )
+    }
+
+    /// Checks an IMU fault's fault and its limits.
+    fn validate_imu(&self, i: usize) -> Result<(), SimError> {
+        self.check_fault(
+            i,
+            &[Fault::Freeze, Fault::Dropout, Fault::Saturate],
+            "freeze, dropout or saturate",
+        )?;
+        check_field(
+            i,
+            "gyro_limit_deg_s",
+            self.gyro_limit_deg_s,
+            self.gyro_limit_deg_s > 0.0,
+            "> 0 deg/s",
+        )?;
+        check_field(
+            i,
+            "accel_limit_m_s2",
+            self.accel_limit_m_s2,
+            self.accel_limit_m_s2 > 0.0,
+            "> 0 m/s^2",
+        )
+    }
+
+    /// Checks that the fault is one of `allowed` (`names` lists them for the error).
+    fn check_fault(&self, i: usize, allowed: &[Fault], names: &str) -> Result<(), SimError> {
+        match self.fault {
+            Some(f) if allowed.contains(&f) => Ok(()),
+            other => Err(SimError::invalid(
+                format!("event[{i}].fault"),
+                other.map_or("none", Fault::name),
+                names,
+            )),
         }
     }
 
@@ -264,6 +283,16 @@ impl Event {
             }
         }
         Ok(())
+    }
+}
+
+/// Checks that field `f` of event `i` is finite and `ok` (`allowed` says what is, for the
+/// error).
+fn check_field(i: usize, f: &str, v: f64, ok: bool, allowed: &str) -> Result<(), SimError> {
+    if v.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(SimError::invalid(format!("event[{i}].{f}"), v, allowed))
     }
 }
 

@@ -128,6 +128,19 @@ impl Plant {
         self.geometry
             .validate()
             .map_err(|e| SimError::geometry("plant.geometry", e))?;
+        self.validate_masses()?;
+        self.validate_body()?;
+        let f = self.friction;
+        if !(f.is_finite() && (0.0..=3.0).contains(&f)) {
+            return Err(SimError::invalid("plant.friction", f, "0..3"));
+        }
+        self.validate_wheel()?;
+        motor("plant.joint_motor", &self.joint_motor)?;
+        motor("plant.wheel_motor", &self.wheel_motor)
+    }
+
+    /// Checks the masses and the contact's natural frequency and damping ratio.
+    fn validate_masses(&self) -> Result<(), SimError> {
         for (field, v, max) in [
             ("plant.body_mass_kg", self.body_mass_kg, 1e4),
             ("plant.thigh_mass_kg", self.thigh_mass_kg, 1e3),
@@ -148,6 +161,11 @@ impl Plant {
                 return Err(SimError::invalid(field, v, format!("0 < value <= {max}")));
             }
         }
+        Ok(())
+    }
+
+    /// Checks the body's size and the payload's mass and position on it.
+    fn validate_body(&self) -> Result<(), SimError> {
         for (i, v) in self.body_size_m.iter().enumerate() {
             if !(v.is_finite() && *v > 0.0 && *v <= 10.0) {
                 return Err(SimError::invalid(
@@ -178,10 +196,11 @@ impl Plant {
                 ));
             }
         }
-        let f = self.friction;
-        if !(f.is_finite() && (0.0..=3.0).contains(&f)) {
-            return Err(SimError::invalid("plant.friction", f, "0..3"));
-        }
+        Ok(())
+    }
+
+    /// Checks the wheel's crown, tread stiffness and rolling resistance.
+    fn validate_wheel(&self) -> Result<(), SimError> {
         let w = &self.wheel;
         let crown_max = (self.geometry.wheel_width_m / 2.0).min(self.geometry.wheel_radius_m);
         if w.model != WheelModel::Ball
@@ -209,7 +228,6 @@ impl Plant {
                 "0..0.5",
             ));
         }
-        motor("plant.joint_motor", &self.joint_motor)?;
-        motor("plant.wheel_motor", &self.wheel_motor)
+        Ok(())
     }
 }

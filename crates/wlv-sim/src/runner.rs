@@ -1,7 +1,8 @@
 //! The run loop: step, check for failure, hand samples to a recorder at the log rate.
 
 use crate::{
-    ControlStep, IntoValidConfig, OnBoard, Sample, SimError, Simulation, VehicleController,
+    ControlStep, IntoValidConfig, OnBoard, Sample, SimConfig, SimError, Simulation,
+    VehicleController,
 };
 use std::time::Instant;
 use wlv_kin::Vec3;
@@ -169,6 +170,72 @@ pub fn run_with_software(
     run_loop(Simulation::with_software(config, software)?, recorder)
 }
 
+/// What the run loop watches between steps: when to log, the stall timer, when guidance
+/// finished the course, where the run ends past the terrain.
+struct Watch {
+    log_every: u64,
+    stall: (f64, f64, f64),
+    course_done_s: Option<f64>,
+    end_x: Option<f64>,
+}
+
+/// What a check of the run finds: it goes on, it has reached its end, or it fails (why).
+enum Next {
+    Go,
+    End,
+    Fail(String),
+}
+
+impl Watch {
+    /// The run's watch at its start.
+    fn new(sim: &Simulation, cfg: &SimConfig, log_every: u64) -> Self {
+        let origin = cfg.start_pose();
+        let end_x = match (cfg.end_past_terrain_m > 0.0, sim.ground().feature_x_range()) {
+            (true, Some((_, hi))) => Some(hi + cfg.end_past_terrain_m),
+            _ => None,
+        };
+        Self {
+            log_every,
+            stall: (0.0, origin.x_m, origin.y_m),
+            course_done_s: None,
+            end_x,
+        }
+    }
+
+    /// After step `steps`: records the sample when a log step is due, and checks it for a
+    /// stop asked for, a failure, and the run's end.
+    fn check(&mut self, sim: &Simulation, recorder: &mut dyn Recorder, steps: u64) -> Next {
+        // a course run ends this long after guidance has finished the course
+        const AFTER_COURSE_S: f64 = 1.0;
+        let sample = sim.sample();
+        if steps % self.log_every == 0 {
+            recorder.record(&sample);
+            if let Some(reason) = recorder.stop_requested() {
+                return Next::Fail(reason);
+            }
+        }
+        if let Some(reason) = failure(sim, &sample, &mut self.stall) {
+            return Next::Fail(reason);
+        }
+        if self.course_done_s.is_none() && sample.guidance.is_some_and(|g| g.done) {
+            self.course_done_s = Some(sample.t_s);
+        }
+        let course_over = self
+            .course_done_s
+            .is_some_and(|t| sample.t_s >= t + AFTER_COURSE_S);
+        let past_end = self
+            .end_x
+            .is_some_and(|x| sample.wheel_centre_m.iter().all(|w| w.x > x));
+        if course_over || past_end {
+            if steps % self.log_every != 0 {
+                recorder.record(&sample);
+            }
+            return Next::End;
+        }
+        Next::Go
+    }
+}
+
 fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSummary, SimError> {
     let cfg = sim.config().clone();
     let log_every = ((1.0 / cfg.log_rate_hz) / cfg.physics_dt_s)
@@ -176,18 +243,10 @@ fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSumma
         .max(1.0) as u64;
     let total = (cfg.duration_s / cfg.physics_dt_s).round() as u64;
     let start = Instant::now();
-    let origin = cfg.start_pose();
-    let mut stall = (0.0, origin.x_m, origin.y_m);
+    let mut watch = Watch::new(&sim, &cfg, log_every);
     let mut outcome = Outcome::Completed;
     let mut steps = 0;
     let control_log = recorder.wants_control_steps();
-    let end_x = match (cfg.end_past_terrain_m > 0.0, sim.ground().feature_x_range()) {
-        (true, Some((_, hi))) => Some(hi + cfg.end_past_terrain_m),
-        _ => None,
-    };
-    // a course run ends this long after guidance has finished the course
-    const AFTER_COURSE_S: f64 = 1.0;
-    let mut course_done_s: Option<f64> = None;
     recorder.record(&sim.sample());
     while steps < total {
         let finite = sim.step();
@@ -206,33 +265,16 @@ fn run_loop(mut sim: Simulation, recorder: &mut dyn Recorder) -> Result<RunSumma
         }
         let check = steps % 10 == 0 || steps % log_every == 0;
         if check {
-            let sample = sim.sample();
-            if steps % log_every == 0 {
-                recorder.record(&sample);
-                if let Some(reason) = recorder.stop_requested() {
+            match watch.check(&sim, recorder, steps) {
+                Next::Go => {}
+                Next::End => break,
+                Next::Fail(reason) => {
                     outcome = Outcome::Failed {
                         reason,
                         time_s: sim.time_s(),
                     };
                     break;
                 }
-            }
-            if let Some(reason) = failure(&sim, &sample, &mut stall) {
-                outcome = Outcome::Failed {
-                    reason,
-                    time_s: sim.time_s(),
-                };
-                break;
-            }
-            if course_done_s.is_none() && sample.guidance.is_some_and(|g| g.done) {
-                course_done_s = Some(sample.t_s);
-            }
-            let course_over = course_done_s.is_some_and(|t| sample.t_s >= t + AFTER_COURSE_S);
-            if course_over || end_x.is_some_and(|x| sample.wheel_centre_m.iter().all(|w| w.x > x)) {
-                if steps % log_every != 0 {
-                    recorder.record(&sample);
-                }
-                break;
             }
         }
     }

@@ -7,7 +7,7 @@ use crate::events::{parse_joint, Event, EventKind, Fault};
 use crate::operator::Requests;
 use crate::sensors::SensorPipeline;
 use crate::tyre::{camber_couple, rolling_resistance_nm, TyreShape};
-use crate::{Ground, Localization, SimError, WheelModel};
+use crate::{Ground, Localization, Plant, SimError, WheelModel};
 use rapier3d::glamx::EulerRot;
 use rapier3d::prelude::*;
 use wlv_ctrl::guidance::{GuidanceOutput, Odometry, Pose2};
@@ -486,21 +486,76 @@ impl Simulation {
         self.software.odometry()
     }
 
+    /// Puts each motor's torque (within its limits, or as its fault has it) on its joint's
+    /// bodies, the ground's torques on the wheels, and the external forces on the body.
     fn apply_torques(&mut self) {
         let torques = self.command.torques();
-        let (model, shape, contacts) = (
-            self.config.plant.wheel.model,
-            self.tyre_shape(),
-            self.contacts,
-        );
+        let shape = self.tyre_shape();
         let pushes = self.pushes();
-        // per motor: a fault acting on it (limp, stuck at an angle, derated)
-        let faults: [Option<(Fault, f64, f64)>; 12] = std::array::from_fn(|k| {
+        let faults = self.motor_faults();
+        self.reset_forces(pushes);
+        let body_rot = self
+            .asm
+            .world
+            .bodies
+            .get(self.asm.body)
+            .map(|b| *b.rotation())
+            .unwrap_or_default();
+        // every joint axis is the body's y (the legs are planar)
+        let axis = body_rot * Vector::Y;
+        for (leg, parts) in LegId::ALL.iter().zip(self.asm.legs) {
+            let joints = [
+                (self.asm.body, parts.thigh, parts.hip),
+                (parts.thigh, parts.calf, parts.knee),
+                (parts.calf, parts.wheel, parts.axle),
+            ];
+            for (j, (parent, child, handle)) in joints.into_iter().enumerate() {
+                let k = wlv_ctrl::motor_index(*leg, j);
+                let (angle, speed) = joint_state(&self.asm.world, handle);
+                let speed = if speed.is_finite() { speed } else { 0.0 };
+                let asked = torques.get(k).copied().map_or(0.0, f64::from);
+                let tau =
+                    self.motor_torque(j, faults.get(k).copied().flatten(), asked, angle, speed);
+                if let Some(slot) = self.applied.get_mut(k) {
+                    *slot = tau;
+                }
+                let t = axis * tau as Real;
+                let world = &mut self.asm.world;
+                if let Some(mut c) = world.bodies.forces_mut(child) {
+                    c.add_torque(t, true);
+                    if j == 2 {
+                        let contact = self.contacts[leg.index()];
+                        add_wheel_ground_torques(
+                            &mut c,
+                            &self.config.plant,
+                            contact,
+                            axis,
+                            speed,
+                            &shape,
+                        );
+                    }
+                }
+                if let Some(mut p) = world.bodies.forces_mut(parent) {
+                    p.add_torque(-t, true);
+                }
+            }
+        }
+    }
+
+    /// Per motor: a fault acting on it (limp, stuck at an angle, derated), with the angle it
+    /// is held at and its derating factor.
+    fn motor_faults(&self) -> [Option<(Fault, f64, f64)>; 12] {
+        std::array::from_fn(|k| {
             self.motor_fault(k).and_then(|(i, e)| {
                 e.fault
                     .map(|f| (f, self.held_angle.get(i).copied().unwrap_or(0.0), e.factor))
             })
-        });
+        })
+    }
+
+    /// Clears every body's torques and the body's forces, then puts on the external force
+    /// and the pushes (force, point in the world).
+    fn reset_forces(&mut self, pushes: Vec<(Vector, Vector)>) {
         let world = &mut self.asm.world;
         // forces only (`forces_mut`): the step's caches stay valid, as with a motor's torque on
         // the robot
@@ -522,59 +577,28 @@ impl Simulation {
                 b.add_force_at_point(force, at, true);
             }
         }
-        let body_rot = world
-            .bodies
-            .get(self.asm.body)
-            .map(|b| *b.rotation())
-            .unwrap_or_default();
-        // every joint axis is the body's y (the legs are planar)
-        let axis = body_rot * Vector::Y;
-        for (leg, parts) in LegId::ALL.iter().zip(self.asm.legs) {
-            let joints = [
-                (self.asm.body, parts.thigh, parts.hip),
-                (parts.thigh, parts.calf, parts.knee),
-                (parts.calf, parts.wheel, parts.axle),
-            ];
-            for (j, (parent, child, handle)) in joints.into_iter().enumerate() {
-                let k = wlv_ctrl::motor_index(*leg, j);
-                let motor = if j == 2 {
-                    &self.config.plant.wheel_motor
-                } else {
-                    &self.config.plant.joint_motor
-                };
-                let (angle, speed) = joint_state(world, handle);
-                let speed = if speed.is_finite() { speed } else { 0.0 };
-                let asked = torques.get(k).copied().map_or(0.0, f64::from);
-                let tau = match faults.get(k).copied().flatten() {
-                    None => motor.limit(asked, speed).0,
-                    Some((Fault::Limp, _, _)) => 0.0,
-                    Some((Fault::Stuck, held, _)) => stuck_torque(angle - held, speed),
-                    Some((_, _, factor)) => derated(motor, factor).limit(asked, speed).0,
-                };
-                if let Some(slot) = self.applied.get_mut(k) {
-                    *slot = tau;
-                }
-                let t = axis * tau as Real;
-                if let Some(mut c) = world.bodies.forces_mut(child) {
-                    c.add_torque(t, true);
-                    if j == 2 {
-                        // the ground's rolling resistance acts on the wheel alone
-                        let rr = rolling_resistance_nm(
-                            self.config.plant.wheel.rolling_resistance,
-                            contacts[leg.index()].map_or(0.0, |c| c.load_n),
-                            self.config.plant.geometry.wheel_radius_m,
-                            speed,
-                        );
-                        c.add_torque(axis * rr as Real, true);
-                        if let (WheelModel::Tyre, Some(contact)) = (model, contacts[leg.index()]) {
-                            c.add_torque(contact.couple(c.body(), &shape), true);
-                        }
-                    }
-                }
-                if let Some(mut p) = world.bodies.forces_mut(parent) {
-                    p.add_torque(-t, true);
-                }
-            }
+    }
+
+    /// The torque of a leg's motor `j` (0 hip, 1 knee, 2 wheel) at its joint's `angle` and
+    /// `speed`: the `asked` torque within its limits, or as its `fault` has it, N m.
+    fn motor_torque(
+        &self,
+        j: usize,
+        fault: Option<(Fault, f64, f64)>,
+        asked: f64,
+        angle: f64,
+        speed: f64,
+    ) -> f64 {
+        let motor = if j == 2 {
+            &self.config.plant.wheel_motor
+        } else {
+            &self.config.plant.joint_motor
+        };
+        match fault {
+            None => motor.limit(asked, speed).0,
+            Some((Fault::Limp, _, _)) => 0.0,
+            Some((Fault::Stuck, held, _)) => stuck_torque(angle - held, speed),
+            Some((_, _, factor)) => derated(motor, factor).limit(asked, speed).0,
         }
     }
 
@@ -846,6 +870,29 @@ fn joint_state(world: &PhysicsWorld, handle: JointHandle) -> (f64, f64) {
             let speed = (c.angvel() - p.angvel()).dot(axis);
             (f64::from(angle), f64::from(speed))
         }
+    }
+}
+
+/// The ground's torques on a wheel turning at `speed` about `axis`: its rolling resistance
+/// and, with tyres, the camber couple of its `contact`.
+fn add_wheel_ground_torques(
+    c: &mut RigidBodyForcesMut<'_>,
+    plant: &Plant,
+    contact: Option<WheelContactState>,
+    axis: Vector,
+    speed: f64,
+    shape: &TyreShape,
+) {
+    // the ground's rolling resistance acts on the wheel alone
+    let rr = rolling_resistance_nm(
+        plant.wheel.rolling_resistance,
+        contact.map_or(0.0, |c| c.load_n),
+        plant.geometry.wheel_radius_m,
+        speed,
+    );
+    c.add_torque(axis * rr as Real, true);
+    if let (WheelModel::Tyre, Some(contact)) = (plant.wheel.model, contact) {
+        c.add_torque(contact.couple(c.body(), shape), true);
     }
 }
 

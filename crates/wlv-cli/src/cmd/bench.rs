@@ -6,7 +6,8 @@ use clap::Args;
 use std::collections::HashMap;
 use std::path::PathBuf;
 use wlv_cli::experiment::bench::{
-    bench, default_targets, mujoco_paired, read_report, Target, MUJOCO_FLAT_STEPS_PER_S,
+    bench, default_targets, mujoco_paired, read_report, BenchReport, Target,
+    MUJOCO_FLAT_STEPS_PER_S,
 };
 
 /// Arguments of `wlv bench`.
@@ -64,6 +65,14 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         );
         return Ok(());
     }
+    print_cases(&report, old.as_ref(), args.compare.is_some());
+    print_baselines(&report);
+    print_mujoco(&report, args.scenario.is_some());
+    Ok(())
+}
+
+/// Prints each case's steps per second, against its scenario's first case and the old run.
+fn print_cases(report: &BenchReport, old: Option<&BenchReport>, comparing: bool) {
     let old: HashMap<&str, f64> = old
         .iter()
         .flat_map(|r| r.cases.iter().map(|c| (c.name.as_str(), c.steps_per_s)))
@@ -82,7 +91,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
         }
         let vs_old = match old.get(c.name.as_str()) {
             Some(o) => format!("  {:.2}x the old run", c.steps_per_s / o),
-            None if args.compare.is_some() => "  (not in the old run)".into(),
+            None if comparing => "  (not in the old run)".into(),
             None => String::new(),
         };
         println!(
@@ -93,6 +102,10 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             c.steps_per_s / base
         );
     }
+}
+
+/// Prints each baseline's ratio to its loop's own case.
+fn print_baselines(report: &BenchReport) {
     // each baseline against its loop's own case, the first of its scenario, joints and logs
     for (i, b) in report.cases.iter().enumerate() {
         let own = report
@@ -119,11 +132,16 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             own.steps_per_s / b.steps_per_s
         );
     }
+}
+
+/// Prints the flat-ground case against MuJoCo: measured in this run with `--mujoco`, else the
+/// figure measured before. `one_scenario`: `--scenario` was given.
+fn print_mujoco(report: &BenchReport, one_scenario: bool) {
     let flat = report.cases.iter().find(|c| {
         c.joints == "multibody"
             && !c.logs
             && !c.published_arithmetic
-            && (args.scenario.is_some() || c.scenario == "step-test")
+            && (one_scenario || c.scenario == "step-test")
     });
     if let (Some(flat), Some(m)) = (flat, &report.mujoco) {
         let paired = m
@@ -157,5 +175,4 @@ pub fn run(args: &BenchArgs) -> Result<(), Failure> {
             MUJOCO_FLAT_STEPS_PER_S
         );
     }
-    Ok(())
 }

@@ -5,7 +5,7 @@ use clap::Args;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use wlv_cli::experiment::tune::{tune, Objective, TuneOptions};
+use wlv_cli::experiment::tune::{tune, Objective, TuneOptions, TuneReport};
 use wlv_cli::scenario::ScenarioError;
 
 /// Arguments of `wlv tune`.
@@ -65,20 +65,7 @@ pub fn run(args: &TuneArgs) -> Result<(), Failure> {
         let flag = interrupted.clone();
         let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     }
-    let opts = TuneOptions {
-        variant: args.variant.clone(),
-        sets: args.sets.clone(),
-        also: args.also.clone(),
-        params: args.params.clone(),
-        objective: args.objective,
-        budget: args.budget,
-        jobs: args
-            .jobs
-            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
-        seed: args.seed,
-        step: args.step,
-        interrupted,
-    };
+    let opts = tune_options(args, interrupted);
     let out = args
         .out
         .clone()
@@ -92,17 +79,54 @@ pub fn run(args: &TuneArgs) -> Result<(), Failure> {
             );
         }
     })
-    .map_err(|e| {
-        let input = e
-            .chain()
-            .any(|c| c.downcast_ref::<ScenarioError>().is_some())
-            || e.to_string().starts_with("--");
-        if input {
-            Failure::input(e)
-        } else {
-            Failure::check(e)
-        }
-    })?;
+    .map_err(tune_failure)?;
+    print_report(&report);
+    println!(
+        "wrote {} (variants {} and {}) and {}-tune.json in {}",
+        report.file.display(),
+        report.variant,
+        report.tuned_variant,
+        report.scenario,
+        out.display()
+    );
+    Ok(())
+}
+
+/// The tuning's options from the arguments.
+fn tune_options(args: &TuneArgs, interrupted: Arc<AtomicBool>) -> TuneOptions {
+    TuneOptions {
+        variant: args.variant.clone(),
+        sets: args.sets.clone(),
+        also: args.also.clone(),
+        params: args.params.clone(),
+        objective: args.objective,
+        budget: args.budget,
+        jobs: args
+            .jobs
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        seed: args.seed,
+        step: args.step,
+        interrupted,
+    }
+}
+
+/// A tuning error as a failure: of the input (a scenario's error, a bad option), else of the
+/// check.
+fn tune_failure(e: anyhow::Error) -> Failure {
+    let input = e
+        .chain()
+        .any(|c| c.downcast_ref::<ScenarioError>().is_some())
+        || e.to_string().starts_with("--");
+    if input {
+        Failure::input(e)
+    } else {
+        Failure::check(e)
+    }
+}
+
+/// Prints what the tuning found: the gains, and the initial and tuned runs' scores (and each
+/// scenario's, with `--also`).
+fn print_report(report: &TuneReport) {
     println!(
         "{} / {}: {} runs in {:.0} s ({}), objective {:?}",
         report.scenario,
@@ -147,13 +171,4 @@ pub fn run(args: &TuneArgs) -> Result<(), Failure> {
             );
         }
     }
-    println!(
-        "wrote {} (variants {} and {}) and {}-tune.json in {}",
-        report.file.display(),
-        report.variant,
-        report.tuned_variant,
-        report.scenario,
-        out.display()
-    );
-    Ok(())
 }

@@ -2,7 +2,7 @@
 //! log, with both joint models, in one process so the figures are ratios measured together.
 
 use crate::experiment::run::{run_variant, RunOptions};
-use crate::scenario::{self, Scenario};
+use crate::scenario::{self, Run, Scenario};
 use crate::Error;
 use anyhow::{anyhow, Context};
 use serde::{Deserialize, Serialize};
@@ -181,82 +181,7 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
             &[JointModel::Multibody]
         };
         for &model in models {
-            let mut this = run.clone();
-            this.config.joints = model;
-            let joints = match model {
-                JointModel::Multibody => "multibody",
-                JointModel::Impulse => "impulse",
-            };
-            // the multibody's bare loop is timed with semi-implicit velocity terms and as
-            // rapier publishes it (its arithmetic, semi-implicit terms) too, alternating with the
-            // scenario's own so that all see the same machine
-            let own = this.config.velocity_terms;
-            let mut baselines = vec![(false, own)];
-            if model == JointModel::Multibody {
-                if own != VelocityTerms::SemiImplicit {
-                    baselines.push((false, VelocityTerms::SemiImplicit));
-                }
-                baselines.push((true, VelocityTerms::SemiImplicit));
-            }
-            for logs in [false, true] {
-                let variants = if logs {
-                    &baselines[..1]
-                } else {
-                    &baselines[..]
-                };
-                let mut all = vec![Vec::new(); variants.len()];
-                for _ in 0..repeat.max(1) {
-                    for (k, &(published, terms)) in variants.iter().enumerate() {
-                        let mut timed = this.clone();
-                        timed.config.velocity_terms = terms;
-                        timed.config.mass_arithmetic = if published {
-                            wlv_sim::MassArithmetic::PUBLISHED
-                        } else {
-                            wlv_sim::MassArithmetic::VENDORED
-                        };
-                        let rtf = if logs {
-                            run_variant(&s, &timed, &RunOptions::into_dir(&dir))
-                                .map(|out| out.result.metrics.real_time_factor)
-                                .map_err(Error::run)
-                        } else {
-                            wlv_sim::run(timed.config, &mut Null)
-                                .map(|out| out.real_time_factor)
-                                .map_err(Error::run)
-                        };
-                        all[k].push(rtf?);
-                    }
-                }
-                let best: Vec<f64> = all
-                    .iter()
-                    .map(|r| r.iter().copied().fold(0.0, f64::max))
-                    .collect();
-                let what = if logs {
-                    "+ MCAP, CSV, trace"
-                } else {
-                    "plant + controller"
-                };
-                for (k, &(published, terms)) in variants.iter().enumerate() {
-                    let label = match (k, published) {
-                        (0, _) => joints.to_string(),
-                        (_, true) => {
-                            format!("{joints} (rapier as published: its arithmetic, semi-implicit terms)")
-                        }
-                        (_, false) => format!("{joints} (semi-implicit velocity terms)"),
-                    };
-                    cases.push(Case {
-                        name: format!("{} / {}, {label}: {what}", s.name, run.variant),
-                        scenario: s.name.clone(),
-                        variant: run.variant.clone(),
-                        joints: joints.into(),
-                        published_arithmetic: published,
-                        velocity_terms: terms,
-                        logs,
-                        steps_per_s: best[k] / this.config.physics_dt_s,
-                        paired_ratio: (k > 0).then(|| paired_median(&all[0], &all[k])),
-                        real_time_factor: best[k],
-                    });
-                }
-            }
+            bench_model(&s, &run, model, repeat, &dir, &mut cases)?;
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
@@ -265,6 +190,115 @@ pub fn bench(targets: &[Target], repeat: u32) -> Result<BenchReport, Error> {
         cases,
         mujoco: None,
     })
+}
+
+/// The loop's variants timed against each other: (rapier's published arithmetic, velocity
+/// terms), the scenario's own first.
+fn baselines_of(model: JointModel, own: VelocityTerms) -> Vec<(bool, VelocityTerms)> {
+    // the multibody's bare loop is timed with semi-implicit velocity terms and as
+    // rapier publishes it (its arithmetic, semi-implicit terms) too, alternating with the
+    // scenario's own so that all see the same machine
+    let mut baselines = vec![(false, own)];
+    if model == JointModel::Multibody {
+        if own != VelocityTerms::SemiImplicit {
+            baselines.push((false, VelocityTerms::SemiImplicit));
+        }
+        baselines.push((true, VelocityTerms::SemiImplicit));
+    }
+    baselines
+}
+
+/// Times one run in one joint model, bare (with its baselines) and with every log (alone),
+/// and adds its cases.
+fn bench_model(
+    s: &Scenario,
+    run: &Run,
+    model: JointModel,
+    repeat: u32,
+    dir: &Path,
+    cases: &mut Vec<Case>,
+) -> Result<(), Error> {
+    let mut this = run.clone();
+    this.config.joints = model;
+    let joints = match model {
+        JointModel::Multibody => "multibody",
+        JointModel::Impulse => "impulse",
+    };
+    let baselines = baselines_of(model, this.config.velocity_terms);
+    for logs in [false, true] {
+        let variants = if logs {
+            &baselines[..1]
+        } else {
+            &baselines[..]
+        };
+        let all = time_variants(s, &this, variants, logs, repeat, dir)?;
+        let best: Vec<f64> = all
+            .iter()
+            .map(|r| r.iter().copied().fold(0.0, f64::max))
+            .collect();
+        let what = if logs {
+            "+ MCAP, CSV, trace"
+        } else {
+            "plant + controller"
+        };
+        for (k, &(published, terms)) in variants.iter().enumerate() {
+            let label = match (k, published) {
+                (0, _) => joints.to_string(),
+                (_, true) => {
+                    format!("{joints} (rapier as published: its arithmetic, semi-implicit terms)")
+                }
+                (_, false) => format!("{joints} (semi-implicit velocity terms)"),
+            };
+            cases.push(Case {
+                name: format!("{} / {}, {label}: {what}", s.name, run.variant),
+                scenario: s.name.clone(),
+                variant: run.variant.clone(),
+                joints: joints.into(),
+                published_arithmetic: published,
+                velocity_terms: terms,
+                logs,
+                steps_per_s: best[k] / this.config.physics_dt_s,
+                paired_ratio: (k > 0).then(|| paired_median(&all[0], &all[k])),
+                real_time_factor: best[k],
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Each variant's real-time factor in every repetition, the variants alternating within a
+/// repetition; with `logs`, through the whole run and its files in `dir`.
+fn time_variants(
+    s: &Scenario,
+    this: &Run,
+    variants: &[(bool, VelocityTerms)],
+    logs: bool,
+    repeat: u32,
+    dir: &Path,
+) -> Result<Vec<Vec<f64>>, Error> {
+    let mut all = vec![Vec::new(); variants.len()];
+    for _ in 0..repeat.max(1) {
+        for (k, &(published, terms)) in variants.iter().enumerate() {
+            let mut timed = this.clone();
+            timed.config.velocity_terms = terms;
+            timed.config.mass_arithmetic = if published {
+                wlv_sim::MassArithmetic::PUBLISHED
+            } else {
+                wlv_sim::MassArithmetic::VENDORED
+            };
+            let rtf = if logs {
+                run_variant(s, &timed, &RunOptions::into_dir(dir))
+                    .map(|out| out.result.metrics.real_time_factor)
+                    .map_err(Error::run)
+            } else {
+                wlv_sim::run(timed.config, &mut Null)
+                    .map(|out| out.real_time_factor)
+                    .map_err(Error::run)
+            };
+            all[k].push(rtf?);
+        }
+    }
+    Ok(all)
 }
 
 /// Times MuJoCo on the vehicle of `scenario` with `sets` (its URDF, its standing posture)

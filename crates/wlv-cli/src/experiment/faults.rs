@@ -7,6 +7,7 @@ use crate::record::{plots, TraceRow};
 use crate::scenario::{self, bundled};
 use crate::{output, Error};
 use anyhow::anyhow;
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -288,11 +289,14 @@ fn largest_payload(text: &str, variant: &'static str) -> Result<PayloadLimit, Er
     })
 }
 
+/// One run of the matrix: fault, controller, the fault's event.
+type Job = (&'static str, &'static str, &'static str);
+
 /// Runs the matrix and the push limits, writes the report; returns what it found.
 pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
     let text = bundled::find("terrain-2")
         .ok_or_else(|| Error::input(anyhow!("no bundled scenario terrain-2")))?;
-    let mut jobs = Vec::new();
+    let mut jobs: Vec<Job> = Vec::new();
     for (fault, _, event) in FAULTS {
         for variant in VARIANTS {
             jobs.push((fault, variant, event));
@@ -304,39 +308,8 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
         .map_err(|e| Error::run(anyhow!("{e}")))?;
     let bar = progress(opts.quiet, "faults");
     bar.set_length(jobs.len() as u64);
-    let cells: Vec<Result<(Cell, Vec<TraceRow>), Error>> = pool.install(|| {
-        jobs.par_iter()
-            .map(|(fault, variant, event)| {
-                let out = run_one(text, variant, event)?;
-                bar.inc(1);
-                let (verdict, stopped) = verdict(&out.result);
-                let cell = Cell {
-                    fault,
-                    variant,
-                    verdict,
-                    stopped,
-                    run: out.result,
-                };
-                Ok((cell, out.trace))
-            })
-            .collect()
-    });
-    let limits: Vec<(&'static str, (&'static str, [f64; 3]))> = VARIANTS
-        .iter()
-        .flat_map(|v| DIRECTIONS.iter().map(move |d| (*v, *d)))
-        .collect();
-    let pushes: Vec<Result<PushLimit, Error>> = pool.install(|| {
-        limits
-            .par_iter()
-            .map(|(v, d)| largest_push(text, v, *d))
-            .collect()
-    });
-    let payloads: Vec<Result<PayloadLimit, Error>> = pool.install(|| {
-        VARIANTS
-            .par_iter()
-            .map(|v| largest_payload(text, v))
-            .collect()
-    });
+    let cells = pool.install(|| run_matrix(text, &jobs, &bar));
+    let (pushes, payloads) = run_limits(&pool, text);
     bar.finish_and_clear();
     let pushes: Vec<PushLimit> = pushes.into_iter().collect::<Result<_, _>>()?;
     let payloads: Vec<PayloadLimit> = payloads.into_iter().collect::<Result<_, _>>()?;
@@ -355,30 +328,88 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
         pushes,
         payloads,
     };
+    write_report(opts, &report, &traces)?;
+    Ok(report)
+}
+
+/// Every run of the matrix, in parallel: each cell and its trace.
+fn run_matrix(
+    text: &str,
+    jobs: &[Job],
+    bar: &ProgressBar,
+) -> Vec<Result<(Cell, Vec<TraceRow>), Error>> {
+    jobs.par_iter()
+        .map(|(fault, variant, event)| {
+            let out = run_one(text, variant, event)?;
+            bar.inc(1);
+            let (verdict, stopped) = verdict(&out.result);
+            let cell = Cell {
+                fault,
+                variant,
+                verdict,
+                stopped,
+                run: out.result,
+            };
+            Ok((cell, out.trace))
+        })
+        .collect()
+}
+
+/// The largest push survived (each controller, each direction) and the largest payload held
+/// (each controller), each bisection in parallel on `pool`.
+#[allow(clippy::type_complexity)]
+fn run_limits(
+    pool: &rayon::ThreadPool,
+    text: &str,
+) -> (
+    Vec<Result<PushLimit, Error>>,
+    Vec<Result<PayloadLimit, Error>>,
+) {
+    let limits: Vec<(&'static str, (&'static str, [f64; 3]))> = VARIANTS
+        .iter()
+        .flat_map(|v| DIRECTIONS.iter().map(move |d| (*v, *d)))
+        .collect();
+    let pushes: Vec<Result<PushLimit, Error>> = pool.install(|| {
+        limits
+            .par_iter()
+            .map(|(v, d)| largest_push(text, v, *d))
+            .collect()
+    });
+    let payloads: Vec<Result<PayloadLimit, Error>> = pool.install(|| {
+        VARIANTS
+            .par_iter()
+            .map(|v| largest_payload(text, v))
+            .collect()
+    });
+    (pushes, payloads)
+}
+
+/// Writes one plot a fault, `results.json` and `REPORT.md` into `opts.out`.
+fn write_report(
+    opts: &FaultsOptions,
+    report: &FaultsReport,
+    traces: &[Vec<TraceRow>],
+) -> Result<(), Error> {
     std::fs::create_dir_all(&opts.out).map_err(|e| Error::run(anyhow::Error::from(e)))?;
     // one plot a fault: both controllers' pitch, roll and height
     for (fault, what, _) in FAULTS {
         let runs: Vec<(String, &[TraceRow])> = report
             .cells
             .iter()
-            .zip(&traces)
+            .zip(traces)
             .filter(|(c, _)| c.fault == fault)
             .map(|(c, t)| (c.variant.to_string(), t.as_slice()))
             .collect();
         plots::overlay_plot(&opts.out.join(format!("{fault}.png")), what, &runs)
             .map_err(Error::run)?;
     }
-    let json =
-        serde_json::to_vec_pretty(&report).map_err(|e| Error::run(anyhow::Error::from(e)))?;
+    let json = serde_json::to_vec_pretty(report).map_err(|e| Error::run(anyhow::Error::from(e)))?;
     output::write_atomic(&opts.out.join("results.json"), &json).map_err(Error::run)?;
-    output::write_atomic(&opts.out.join("REPORT.md"), render(&report).as_bytes())
-        .map_err(Error::run)?;
-    Ok(report)
+    output::write_atomic(&opts.out.join("REPORT.md"), render(report).as_bytes()).map_err(Error::run)
 }
 
 /// REPORT.md.
 fn render(report: &FaultsReport) -> String {
-    let cells = &report.cells;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -391,6 +422,21 @@ fn render(report: &FaultsReport) -> String {
         env!("CARGO_PKG_VERSION"),
         2.0 * weight_n()
     );
+    write_matrix(&mut s, &report.cells);
+    write_limits(&mut s, report);
+    let _ = writeln!(
+        s,
+        "\n## Each fault\n\nBoth controllers' pitch, roll and centre-of-mass height against \
+         time; the fault comes at 6 s."
+    );
+    for (fault, what, _) in FAULTS {
+        let _ = writeln!(s, "\n### {what}\n\n![{what}]({fault}.png)");
+    }
+    s
+}
+
+/// The matrix as a table: a row a fault, a column a controller.
+fn write_matrix(s: &mut String, cells: &[Cell]) {
     let _ = write!(s, "| fault |");
     for v in VARIANTS {
         let _ = write!(s, " {v} |");
@@ -401,31 +447,39 @@ fn render(report: &FaultsReport) -> String {
         for v in VARIANTS {
             let c = cells.iter().find(|c| c.fault == fault && c.variant == v);
             let text = match c {
-                Some(c) => {
-                    let m = &c.run.metrics;
-                    let mut t = format!(
-                        "**{}**: roll {:.2}, pitch {:.2} deg",
-                        c.verdict.name(),
-                        m.max_abs_roll_deg,
-                        m.max_abs_pitch_deg
-                    );
-                    if let Some((why, at)) = &c.stopped {
-                        let _ = write!(t, "; stopped at {at:.2} s ({why})");
-                    }
-                    if c.run.peak_body_ground_force_n > 0.0 {
-                        let _ = write!(t, "; ground {:.0} N", c.run.peak_body_ground_force_n);
-                    }
-                    if let Some(f) = &c.run.failure {
-                        let _ = write!(t, "; {f}");
-                    }
-                    t
-                }
+                Some(c) => cell_text(c),
                 None => "not run".into(),
             };
             let _ = write!(s, " {text} |");
         }
         let _ = writeln!(s);
     }
+}
+
+/// A cell of the matrix: the outcome, the tilt, and why and when it stopped, the ground
+/// force and the failure where there are any.
+fn cell_text(c: &Cell) -> String {
+    let m = &c.run.metrics;
+    let mut t = format!(
+        "**{}**: roll {:.2}, pitch {:.2} deg",
+        c.verdict.name(),
+        m.max_abs_roll_deg,
+        m.max_abs_pitch_deg
+    );
+    if let Some((why, at)) = &c.stopped {
+        let _ = write!(t, "; stopped at {at:.2} s ({why})");
+    }
+    if c.run.peak_body_ground_force_n > 0.0 {
+        let _ = write!(t, "; ground {:.0} N", c.run.peak_body_ground_force_n);
+    }
+    if let Some(f) = &c.run.failure {
+        let _ = write!(t, "; {f}");
+    }
+    t
+}
+
+/// The tables of the largest push survived and the largest payload held.
+fn write_limits(s: &mut String, report: &FaultsReport) {
     let _ = writeln!(
         s,
         "\n## The largest push survived\n\nA push of 0.2 s at the centre of mass at 6 s, \
@@ -454,13 +508,4 @@ fn render(report: &FaultsReport) -> String {
             p.variant, p.survived_kg, p.failed_kg
         );
     }
-    let _ = writeln!(
-        s,
-        "\n## Each fault\n\nBoth controllers' pitch, roll and centre-of-mass height against \
-         time; the fault comes at 6 s."
-    );
-    for (fault, what, _) in FAULTS {
-        let _ = writeln!(s, "\n### {what}\n\n![{what}]({fault}.png)");
-    }
-    s
 }

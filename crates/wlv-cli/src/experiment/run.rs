@@ -13,7 +13,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use wlv_sim::{Ground, Outcome, SimConfig, VehicleController};
+use wlv_sim::{Ground, Outcome, RunSummary, SimConfig, VehicleController};
 
 /// One run's entry in summary.json.
 #[derive(Serialize, Debug, Clone)]
@@ -188,7 +188,62 @@ pub fn run_variant_with(
     let (cfg, ground) = (valid.config(), valid.ground());
     let dir = opts.out_dir.as_deref();
     let mut files = Vec::new();
-    let (mcap, csv) = match dir {
+    let mut rec = start_recorder(scenario, run, cfg, ground, opts, &mut files)?;
+    let summary = match controller {
+        Some(c) => wlv_sim::run_with(valid.clone(), c, &mut rec),
+        None => wlv_sim::run(valid.clone(), &mut rec),
+    };
+    // everything sent is written before the files close, also after an error; the wait for
+    // the writer's backlog counts in the run's wall time (a writer slower than the simulation
+    // must show in the real-time factor)
+    let drain = std::time::Instant::now();
+    let mut rec = rec.finish()?;
+    let drain_s = drain.elapsed().as_secs_f64();
+    let summary = summary?;
+    opts.progress.finish_and_clear();
+    let (outcome, failure, failure_time_s) = match &summary.outcome {
+        Outcome::Completed => ("completed", None, None),
+        Outcome::Failed { reason, time_s } => ("failed", Some(reason.clone()), Some(*time_s)),
+    };
+    close_logs(&mut rec, &summary, failure.as_deref())?;
+    let mut metrics = metrics::metrics(&rec.trace, cfg, ground, &run.metrics, &rec.tracker)
+        .map_err(|e| anyhow::anyhow!("cannot read the run's trace back for its metrics: {e}"))?;
+    metrics.sim_time_s = summary.sim_time_s;
+    metrics.wall_time_s = summary.wall_time_s + drain_s;
+    metrics.real_time_factor = summary.sim_time_s / metrics.wall_time_s.max(f64::MIN_POSITIVE);
+    if let Some(dir) = dir {
+        write_plots(dir, scenario, run, cfg, rec.trace.kept(), &mut files)?;
+    }
+    Ok(RunOutput {
+        result: RunResult {
+            variant: run.variant.clone(),
+            outcome,
+            failure,
+            failure_time_s,
+            uses_ground_truth: cfg.uses_ground_truth(),
+            supervisor: cfg
+                .supervisor
+                .as_ref()
+                .map(|_| rec.tracker.supervisor.clone()),
+            peak_body_ground_force_n: rec.tracker.peak_body_ground_force_n,
+            metrics,
+            files,
+        },
+        trace: rec.trace.into_kept(),
+    })
+}
+
+/// The run's recorder: its logs opened when there is an output directory (their names added
+/// to `files`), the start logged.
+fn start_recorder(
+    scenario: &Scenario,
+    run: &Run,
+    cfg: &SimConfig,
+    ground: &Ground,
+    opts: &RunOptions,
+    files: &mut Vec<String>,
+) -> Result<RunRecorder> {
+    let (mcap, csv) = match opts.out_dir.as_deref() {
         Some(dir) => {
             let (m, c) = open_logs(scenario, run, ground, dir, opts.live.clone())?;
             files.push(format!("{}.mcap", run.variant));
@@ -207,28 +262,16 @@ pub fn run_variant_with(
             message: format!("start: {} / {}", scenario.name, run.variant),
         })?;
     }
-    let mut rec =
-        RunRecorder::new(logs, opts.interrupted.clone(), opts.controller_io)?.paced(opts.real_time);
-    let summary = match controller {
-        Some(c) => wlv_sim::run_with(valid.clone(), c, &mut rec),
-        None => wlv_sim::run(valid.clone(), &mut rec),
-    };
-    // everything sent is written before the files close, also after an error; the wait for
-    // the writer's backlog counts in the run's wall time (a writer slower than the simulation
-    // must show in the real-time factor)
-    let drain = std::time::Instant::now();
-    let mut rec = rec.finish()?;
-    let drain_s = drain.elapsed().as_secs_f64();
-    let summary = summary?;
-    opts.progress.finish_and_clear();
-    let (outcome, failure, failure_time_s) = match &summary.outcome {
-        Outcome::Completed => ("completed", None, None),
-        Outcome::Failed { reason, time_s } => ("failed", Some(reason.clone()), Some(*time_s)),
-    };
+    Ok(RunRecorder::new(logs, opts.interrupted.clone(), opts.controller_io)?.paced(opts.real_time))
+}
+
+/// Closes the logs (the MCAP with its last event: the end, or `failure`) and flushes the
+/// trace; the first write error of the run, if any.
+fn close_logs(rec: &mut RunLogs, summary: &RunSummary, failure: Option<&str>) -> Result<()> {
     // close the files, also after a failure or Ctrl-C: what was recorded is kept
     if let Some(mut log) = rec.mcap.take() {
         let t = summary.sim_time_s.max(rec.last_t);
-        let end = match &failure {
+        let end = match failure {
             Some(r) => Event {
                 t_s: t,
                 level: 4,
@@ -251,48 +294,38 @@ pub fn run_variant_with(
         w.finish()?;
     }
     rec.trace.flush()?;
-    let mut metrics = metrics::metrics(&rec.trace, cfg, ground, &run.metrics, &rec.tracker)
-        .map_err(|e| anyhow::anyhow!("cannot read the run's trace back for its metrics: {e}"))?;
-    metrics.sim_time_s = summary.sim_time_s;
-    metrics.wall_time_s = summary.wall_time_s + drain_s;
-    metrics.real_time_factor = summary.sim_time_s / metrics.wall_time_s.max(f64::MIN_POSITIVE);
-    if let Some(dir) = dir {
-        let png = format!("{}.png", run.variant);
-        plots::run_plot(
+    Ok(())
+}
+
+/// Writes the run's plot (and, driving in the plane, its top-down plot) into `dir`; their
+/// names added to `files`.
+fn write_plots(
+    dir: &Path,
+    scenario: &Scenario,
+    run: &Run,
+    cfg: &SimConfig,
+    trace: &[TraceRow],
+    files: &mut Vec<String>,
+) -> Result<()> {
+    let png = format!("{}.png", run.variant);
+    plots::run_plot(
+        &dir.join(&png),
+        &format!("{} / {}", scenario.name, run.variant),
+        trace,
+    )?;
+    files.push(png);
+    if cfg.drives_in_the_plane() {
+        let png = format!("{}-top.png", run.variant);
+        let course = cfg.course.as_ref().map(|c| c.outline());
+        plots::top_down_plot(
             &dir.join(&png),
-            &format!("{} / {}", scenario.name, run.variant),
-            rec.trace.kept(),
+            &format!("{} / {} from above", scenario.name, run.variant),
+            course.as_deref(),
+            trace,
         )?;
         files.push(png);
-        if cfg.drives_in_the_plane() {
-            let png = format!("{}-top.png", run.variant);
-            let course = cfg.course.as_ref().map(|c| c.outline());
-            plots::top_down_plot(
-                &dir.join(&png),
-                &format!("{} / {} from above", scenario.name, run.variant),
-                course.as_deref(),
-                rec.trace.kept(),
-            )?;
-            files.push(png);
-        }
     }
-    Ok(RunOutput {
-        result: RunResult {
-            variant: run.variant.clone(),
-            outcome,
-            failure,
-            failure_time_s,
-            uses_ground_truth: cfg.uses_ground_truth(),
-            supervisor: cfg
-                .supervisor
-                .as_ref()
-                .map(|_| rec.tracker.supervisor.clone()),
-            peak_body_ground_force_n: rec.tracker.peak_body_ground_force_n,
-            metrics,
-            files,
-        },
-        trace: rec.trace.into_kept(),
-    })
+    Ok(())
 }
 
 /// What running a whole scenario gave.

@@ -367,13 +367,8 @@ fn is_map(o: &SweepOutcome, part: &Part) -> bool {
         && by_speed(o, part).iter().all(|g| g.2.len() >= 3)
 }
 
-/// The map of a sweep over the speed and one other field: per variant, a table of max |pitch|
-/// (bold where it fails) with the fastest pass per row, and a plot of the fastest pass.
-fn speed_map(o: &SweepOutcome, part: &Part, dir: &Path, summary: &mut String) -> String {
-    let mut out = String::new();
-    let Some(other) = o.fields.iter().find(|f| *f != SPEED) else {
-        return out;
-    };
+/// The wheel speeds of a sweep's points, sorted, each once.
+fn swept_speeds(o: &SweepOutcome) -> Vec<f64> {
     let mut speeds: Vec<f64> = o
         .rows
         .iter()
@@ -383,6 +378,17 @@ fn speed_map(o: &SweepOutcome, part: &Part, dir: &Path, summary: &mut String) ->
         .collect();
     speeds.sort_by(f64::total_cmp);
     speeds.dedup();
+    speeds
+}
+
+/// The map of a sweep over the speed and one other field: per variant, a table of max |pitch|
+/// (bold where it fails) with the fastest pass per row, and a plot of the fastest pass.
+fn speed_map(o: &SweepOutcome, part: &Part, dir: &Path, summary: &mut String) -> String {
+    let mut out = String::new();
+    let Some(other) = o.fields.iter().find(|f| *f != SPEED) else {
+        return out;
+    };
+    let speeds = swept_speeds(o);
     let groups = by_speed(o, part);
     let mut variants: Vec<&String> = Vec::new();
     for g in &groups {
@@ -400,51 +406,7 @@ Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (col
             let _ = write!(out, " {s:.0} |");
         }
         let _ = writeln!(out, " fastest pass |\n|{}", "---|".repeat(speeds.len() + 2));
-        let mut points = Vec::new();
-        // the rows that pass fastest (ties kept), and that speed
-        let mut best_rows: Vec<String> = Vec::new();
-        let mut best: Option<SpeedPoint> = None;
-        for (_, row, pts) in groups.iter().filter(|g| g.0 == *v) {
-            let _ = write!(out, "| {row} |");
-            for s in &speeds {
-                let cell = o.rows.iter().find(|(p, vv, _)| {
-                    vv == v
-                        && p.values.iter().any(|(k, x)| {
-                            k == SPEED && as_number(x).is_some_and(|x| x.to_bits() == s.to_bits())
-                        })
-                        && others_text(p) == *row
-                });
-                let text = match cell {
-                    Some((_, _, r)) if verdict(r, part).is_none() => {
-                        format!("{:.2}", r.metrics.max_abs_pitch_deg)
-                    }
-                    Some((_, _, r)) if r.failure.is_some() => "**failed**".to_string(),
-                    Some((_, _, r)) => format!("**{:.2}**", r.metrics.max_abs_pitch_deg),
-                    None => String::new(),
-                };
-                let _ = write!(out, " {text} |");
-            }
-            let row_best = fastest_of(pts.clone());
-            let _ = writeln!(
-                out,
-                " {} |",
-                row_best.map_or("none".into(), |b| format!(
-                    "{:.0} ({:.2} m/s)",
-                    b.asked_deg_s, b.measured_m_s
-                ))
-            );
-            if let (Ok(x), Some(b)) = (row.parse::<f64>(), row_best) {
-                points.push((x, b.asked_deg_s));
-                match best {
-                    Some(bb) if b.asked_deg_s < bb.asked_deg_s => {}
-                    Some(bb) if b.asked_deg_s == bb.asked_deg_s => best_rows.push(row.clone()),
-                    _ => {
-                        best = Some(b);
-                        best_rows = vec![row.clone()];
-                    }
-                }
-            }
-        }
+        let (points, best, best_rows) = map_rows(o, part, v, &speeds, &groups, &mut out);
         if let Some(b) = best {
             let top = speeds
                 .last()
@@ -460,6 +422,83 @@ Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (col
         }
         series.push((v.clone(), points));
     }
+    map_plot(dir, part, other, &series, &mut out);
+    out
+}
+
+/// One variant's rows of the map, written into `out`: each row's fastest pass as a plot point
+/// (the row's value, the speed), the fastest of them all, and the rows that pass that fast
+/// (ties kept).
+fn map_rows(
+    o: &SweepOutcome,
+    part: &Part,
+    v: &str,
+    speeds: &[f64],
+    groups: &SpeedGroups,
+    out: &mut String,
+) -> (Vec<(f64, f64)>, Option<SpeedPoint>, Vec<String>) {
+    let mut points = Vec::new();
+    // the rows that pass fastest (ties kept), and that speed
+    let mut best_rows: Vec<String> = Vec::new();
+    let mut best: Option<SpeedPoint> = None;
+    for (_, row, pts) in groups.iter().filter(|g| g.0 == *v) {
+        let _ = write!(out, "| {row} |");
+        for s in speeds {
+            let _ = write!(out, " {} |", map_cell(o, part, v, *s, row));
+        }
+        let row_best = fastest_of(pts.clone());
+        let _ = writeln!(
+            out,
+            " {} |",
+            row_best.map_or("none".into(), |b| format!(
+                "{:.0} ({:.2} m/s)",
+                b.asked_deg_s, b.measured_m_s
+            ))
+        );
+        if let (Ok(x), Some(b)) = (row.parse::<f64>(), row_best) {
+            points.push((x, b.asked_deg_s));
+            match best {
+                Some(bb) if b.asked_deg_s < bb.asked_deg_s => {}
+                Some(bb) if b.asked_deg_s == bb.asked_deg_s => best_rows.push(row.clone()),
+                _ => {
+                    best = Some(b);
+                    best_rows = vec![row.clone()];
+                }
+            }
+        }
+    }
+    (points, best, best_rows)
+}
+
+/// A cell of the map: the max |pitch| of variant `v`'s run at speed `s` and the other field's
+/// value `row`, bold where it fails; empty where there is no such run.
+fn map_cell(o: &SweepOutcome, part: &Part, v: &str, s: f64, row: &str) -> String {
+    let cell = o.rows.iter().find(|(p, vv, _)| {
+        vv == v
+            && p.values.iter().any(|(k, x)| {
+                k == SPEED && as_number(x).is_some_and(|x| x.to_bits() == s.to_bits())
+            })
+            && others_text(p) == *row
+    });
+    match cell {
+        Some((_, _, r)) if verdict(r, part).is_none() => {
+            format!("{:.2}", r.metrics.max_abs_pitch_deg)
+        }
+        Some((_, _, r)) if r.failure.is_some() => "**failed**".to_string(),
+        Some((_, _, r)) => format!("**{:.2}**", r.metrics.max_abs_pitch_deg),
+        None => String::new(),
+    }
+}
+
+/// The plot of the fastest pass by the other field, per variant; its link written into `out`
+/// (a plot that cannot be drawn is a warning).
+fn map_plot(
+    dir: &Path,
+    part: &Part,
+    other: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    out: &mut String,
+) {
     let name = "fastest_pass_map.png";
     match crate::record::plots::scatter(
         &dir.join(name),
@@ -469,14 +508,13 @@ Map, `{v}`: max |pitch| in deg by `{other}` (rows) and wheel speed in deg/s (col
         ),
         other,
         "fastest wheel speed passed, deg/s",
-        &series,
+        series,
     ) {
         Ok(()) => {
             let _ = writeln!(out, "\n![{name}]({}/{name})", part.name);
         }
         Err(e) => eprintln!("wlv: warning: {e}"),
     }
-    out
 }
 
 /// A part's section of the report after its heading: every run, each field's effect, where
@@ -488,6 +526,34 @@ fn part_section(
     summary: &mut String,
     all_effects: &mut Vec<(String, String, f64, f64)>,
 ) -> String {
+    let mut sections = runs_table(o, part);
+    for (field, dp, dr) in effects(o) {
+        let _ = writeln!(sections, "\nEffect of `{field}` over its range: max |pitch| changes by {dp:.3} deg, max |roll| by {dr:.3} deg (range of the means over the other fields).");
+        all_effects.push((part.name.to_string(), field, dp, dr));
+    }
+    // one swept quantity: where each variant stops passing, and why
+    if !map && o.rows.first().is_some_and(|(p, _, _)| p.values.len() <= 2) {
+        first_failures(o, part, &mut sections);
+    }
+    if o.fields.len() == 1 && o.fields.iter().any(|f| f == SPEED) {
+        for (v, _, pts) in by_speed(o, part) {
+            let text = speed_text(fastest_of(pts));
+            let _ = writeln!(sections, "\nFastest pass, `{v}`: {text}.");
+            let _ = writeln!(summary, "- `{}`, `{v}`: passes {text}.", part.name);
+        }
+    }
+    for plot in o
+        .plots
+        .iter()
+        .filter(|p| p.starts_with("max_abs_pitch") || p.starts_with("max_abs_roll"))
+    {
+        let _ = writeln!(sections, "\n![{plot}]({}/{plot})", part.name);
+    }
+    sections
+}
+
+/// The table of a part's runs: each one's values, metrics, verdict and limits.
+fn runs_table(o: &SweepOutcome, part: &Part) -> String {
     let mut sections = String::new();
     let _ = write!(sections, "| variant |");
     for f in &o.fields {
@@ -518,60 +584,44 @@ fn part_section(
             limits(r)
         );
     }
-    for (field, dp, dr) in effects(o) {
-        let _ = writeln!(sections, "\nEffect of `{field}` over its range: max |pitch| changes by {dp:.3} deg, max |roll| by {dr:.3} deg (range of the means over the other fields).");
-        all_effects.push((part.name.to_string(), field, dp, dr));
-    }
-    // one swept quantity: where each variant stops passing, and why
-    if !map && o.rows.first().is_some_and(|(p, _, _)| p.values.len() <= 2) {
-        let mut variants: Vec<&String> = o.rows.iter().map(|(_, v, _)| v).collect();
-        variants.sort();
-        variants.dedup();
-        for v in variants {
-            let rows: Vec<_> = o.rows.iter().filter(|(_, vv, _)| vv == v).collect();
-            let describe = |p: &Point| {
-                p.values
-                    .iter()
-                    .map(|(k, x)| format!("`{k}` = {}", value_text(x)))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            };
-            match rows.iter().find(|(_, _, r)| verdict(r, part).is_some()) {
-                Some((p, _, r)) => {
-                    let why = verdict(r, part).unwrap_or_default();
-                    let lim = limits(r);
-                    let _ = writeln!(
-                        sections,
-                        "\n`{v}` first stops passing at {}: {why}{}.",
-                        describe(p),
-                        if lim.is_empty() {
-                            String::new()
-                        } else {
-                            format!(" ({lim})")
-                        }
-                    );
-                }
-                None => {
-                    let _ = writeln!(sections, "\n`{v}` passes at every point of this part.");
-                }
+    sections
+}
+
+/// Where each variant first stops passing, and why (or that it passes everywhere), written
+/// into `sections`.
+fn first_failures(o: &SweepOutcome, part: &Part, sections: &mut String) {
+    let mut variants: Vec<&String> = o.rows.iter().map(|(_, v, _)| v).collect();
+    variants.sort();
+    variants.dedup();
+    for v in variants {
+        let rows: Vec<_> = o.rows.iter().filter(|(_, vv, _)| vv == v).collect();
+        let describe = |p: &Point| {
+            p.values
+                .iter()
+                .map(|(k, x)| format!("`{k}` = {}", value_text(x)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        match rows.iter().find(|(_, _, r)| verdict(r, part).is_some()) {
+            Some((p, _, r)) => {
+                let why = verdict(r, part).unwrap_or_default();
+                let lim = limits(r);
+                let _ = writeln!(
+                    sections,
+                    "\n`{v}` first stops passing at {}: {why}{}.",
+                    describe(p),
+                    if lim.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({lim})")
+                    }
+                );
+            }
+            None => {
+                let _ = writeln!(sections, "\n`{v}` passes at every point of this part.");
             }
         }
     }
-    if o.fields.len() == 1 && o.fields.iter().any(|f| f == SPEED) {
-        for (v, _, pts) in by_speed(o, part) {
-            let text = speed_text(fastest_of(pts));
-            let _ = writeln!(sections, "\nFastest pass, `{v}`: {text}.");
-            let _ = writeln!(summary, "- `{}`, `{v}`: passes {text}.", part.name);
-        }
-    }
-    for plot in o
-        .plots
-        .iter()
-        .filter(|p| p.starts_with("max_abs_pitch") || p.starts_with("max_abs_roll"))
-    {
-        let _ = writeln!(sections, "\n![{plot}]({}/{plot})", part.name);
-    }
-    sections
 }
 
 /// Runs the study's parts and writes `REPORT.md` into `opts.out`.

@@ -330,20 +330,8 @@ fn score_all(
     Ok((r, e))
 }
 
-/// Tunes `path`'s variant; writes `<out>/<scenario>-tuned.toml` and `<out>/<scenario>-tune.json`.
-/// `progress` hears of each generation.
-pub fn tune(
-    path: &Path,
-    opts: &TuneOptions,
-    out: &Path,
-    progress: &dyn Fn(&Generation),
-) -> Result<TuneReport> {
-    let start = std::time::Instant::now();
-    let scenario = scenario::load_variants(path, &opts.sets, std::slice::from_ref(&opts.variant))?;
-    let run = scenario
-        .runs
-        .first()
-        .ok_or_else(|| anyhow!("{}: no variant {}", path.display(), opts.variant))?;
+/// The gains tuned (dotted keys) and their start values in the resolved configuration.
+fn start_gains(run: &scenario::Run, opts: &TuneOptions) -> Result<(Vec<String>, Vec<f64>)> {
     let resolved = toml::Value::try_from(&run.config)?;
     let keys: Vec<String> = if opts.params.is_empty() {
         default_params(run.config.controller.mode)
@@ -368,22 +356,45 @@ pub fn tune(
         }
         initial.push(v);
     }
-    if opts.budget < 2 {
-        bail!("--budget {}: allowed 2 or more runs", opts.budget);
-    }
+    Ok((keys, initial))
+}
 
-    let paths: Vec<&Path> = std::iter::once(path)
-        .chain(opts.also.iter().map(PathBuf::as_path))
-        .collect();
-    let (_, initial_eval) = score_all(&paths, opts, &opts.sets, initial.clone())?;
+/// What the search made: every run scored (the initial one first), generation by generation,
+/// and why it stopped.
+struct Search {
+    /// Every run scored, the initial one first.
+    seen: Vec<Evaluation>,
+    /// The search, generation by generation.
+    generations: Vec<Generation>,
+    /// Why it stopped.
+    stopped: String,
+}
 
+/// The lowest cost of the runs scored so far.
+fn lowest_cost(seen: &Mutex<Vec<Evaluation>>) -> f64 {
+    seen.lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .iter()
+        .map(|e| e.cost)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Runs the CMA-ES search from the start gains; an error when no candidate could be run.
+fn search(
+    paths: &[&Path],
+    opts: &TuneOptions,
+    keys: &[String],
+    initial: &[f64],
+    initial_eval: Evaluation,
+    progress: &dyn Fn(&Generation),
+) -> Result<Search> {
     // every run the optimizer makes, for the report and the best's metrics
-    let seen: Mutex<Vec<Evaluation>> = Mutex::new(vec![initial_eval.clone()]);
+    let seen: Mutex<Vec<Evaluation>> = Mutex::new(vec![initial_eval]);
     let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let objective = |x: &cmaes::DVector<f64>| -> f64 {
-        let gains = gains_of(x.as_slice(), &initial);
-        let sets = candidate_sets(&opts.sets, &keys, &gains);
-        match score_all(&paths, opts, &sets, gains) {
+        let gains = gains_of(x.as_slice(), initial);
+        let sets = candidate_sets(&opts.sets, keys, &gains);
+        match score_all(paths, opts, &sets, gains) {
             Ok((_, e)) => {
                 let c = e.cost;
                 seen.lock().unwrap_or_else(|p| p.into_inner()).push(e);
@@ -408,12 +419,7 @@ pub fn tune(
     let mut generations = Vec::new();
     let stopped = loop {
         let done = pool.install(|| cma.next_parallel());
-        let best_so_far = seen
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .iter()
-            .map(|e| e.cost)
-            .fold(f64::INFINITY, f64::min);
+        let best_so_far = lowest_cost(&seen);
         let g = Generation {
             generation: cma.generation(),
             runs: cma.function_evals() + 1,
@@ -436,24 +442,35 @@ pub fn tune(
             return Err(e.context("no candidate could be run"));
         }
     }
-    let best = seen
-        .iter()
-        .min_by(|a, b| a.cost.total_cmp(&b.cost))
-        .cloned()
-        .unwrap_or_else(|| initial_eval.clone());
+    Ok(Search {
+        seen,
+        generations,
+        stopped,
+    })
+}
 
-    let tuned_variant = format!("{}-tuned", opts.variant);
+/// Writes `<out>/<scenario>-tuned.toml` and reads it back: its tuned variant must resolve to
+/// the configuration scored with the best gains. The file written.
+fn write_tuned_file(
+    path: &Path,
+    scenario: &Scenario,
+    opts: &TuneOptions,
+    keys: &[String],
+    gains: &[f64],
+    tuned_variant: &str,
+    out: &Path,
+) -> Result<PathBuf> {
     std::fs::create_dir_all(out)
         .with_context(|| format!("cannot create the output directory {}", out.display()))?;
     let file = out.join(format!("{}-tuned.toml", scenario.name));
-    let text = tuned_file(&scenario, opts, &keys, &best.gains, &tuned_variant)?;
+    let text = tuned_file(scenario, opts, keys, gains, tuned_variant)?;
     output::write_atomic(&file, text.as_bytes())?;
     // the file must give exactly the configuration that was scored
-    let back = scenario::load_variants(&file, &[], std::slice::from_ref(&tuned_variant))
+    let back = scenario::load_variants(&file, &[], &[tuned_variant.to_string()])
         .with_context(|| format!("{}: the tuned file does not load", file.display()))?;
     let scored = scenario::load_variants(
         path,
-        &candidate_sets(&opts.sets, &keys, &best.gains),
+        &candidate_sets(&opts.sets, keys, gains),
         std::slice::from_ref(&opts.variant),
     )?;
     let same = match (back.runs.first(), scored.runs.first()) {
@@ -469,6 +486,77 @@ pub fn tune(
             file.display()
         );
     }
+    Ok(file)
+}
+
+/// The run of lowest cost (`initial` if there is none).
+fn lowest_of(seen: &[Evaluation], initial: &Evaluation) -> Evaluation {
+    seen.iter()
+        .min_by(|a, b| a.cost.total_cmp(&b.cost))
+        .cloned()
+        .unwrap_or_else(|| initial.clone())
+}
+
+/// Each gain's key, start value and tuned value.
+fn param_reports(keys: &[String], initial: &[f64], tuned: &[f64]) -> Vec<ParamReport> {
+    keys.iter()
+        .zip(initial)
+        .zip(tuned)
+        .map(|((k, i), t)| ParamReport {
+            key: k.clone(),
+            initial: *i,
+            tuned: *t,
+        })
+        .collect()
+}
+
+/// Tunes `path`'s variant; writes `<out>/<scenario>-tuned.toml` and `<out>/<scenario>-tune.json`.
+/// `progress` hears of each generation.
+pub fn tune(
+    path: &Path,
+    opts: &TuneOptions,
+    out: &Path,
+    progress: &dyn Fn(&Generation),
+) -> Result<TuneReport> {
+    let start = std::time::Instant::now();
+    let scenario = scenario::load_variants(path, &opts.sets, std::slice::from_ref(&opts.variant))?;
+    let run = scenario
+        .runs
+        .first()
+        .ok_or_else(|| anyhow!("{}: no variant {}", path.display(), opts.variant))?;
+    let (keys, initial) = start_gains(run, opts)?;
+    if opts.budget < 2 {
+        bail!("--budget {}: allowed 2 or more runs", opts.budget);
+    }
+
+    let paths: Vec<&Path> = std::iter::once(path)
+        .chain(opts.also.iter().map(PathBuf::as_path))
+        .collect();
+    let (_, initial_eval) = score_all(&paths, opts, &opts.sets, initial.clone())?;
+    let Search {
+        seen,
+        generations,
+        stopped,
+    } = search(
+        &paths,
+        opts,
+        &keys,
+        &initial,
+        initial_eval.clone(),
+        progress,
+    )?;
+    let best = lowest_of(&seen, &initial_eval);
+
+    let tuned_variant = format!("{}-tuned", opts.variant);
+    let file = write_tuned_file(
+        path,
+        &scenario,
+        opts,
+        &keys,
+        &best.gains,
+        &tuned_variant,
+        out,
+    )?;
 
     let report = TuneReport {
         scenario: scenario.name.clone(),
@@ -486,16 +574,7 @@ pub fn tune(
         seed: opts.seed,
         budget: opts.budget,
         runs: seen.len(),
-        params: keys
-            .iter()
-            .zip(&initial)
-            .zip(&best.gains)
-            .map(|((k, i), t)| ParamReport {
-                key: k.clone(),
-                initial: *i,
-                tuned: *t,
-            })
-            .collect(),
+        params: param_reports(&keys, &initial, &best.gains),
         initial: initial_eval,
         best,
         generations,

@@ -60,53 +60,76 @@ impl EventTracker {
         let contact: Vec<bool> = s.contact_force_n.iter().map(|f| f.z > CONTACT_N).collect();
         let limited = s.command.status.torque_limited;
         if self.started {
-            for (i, leg) in LegId::ALL.iter().enumerate() {
-                let name = leg_name(*leg);
-                match (self.in_contact[i], contact[i]) {
-                    (true, false) => {
-                        self.liftoffs[i] += 1;
-                        out.push(Event {
-                            t_s: s.t_s,
-                            level: 3,
-                            message: format!(
-                                "lift-off: {name} wheel left the ground at x = {:.3} m",
-                                s.wheel_centre_m[i].x
-                            ),
-                        });
-                    }
-                    (false, true) => out.push(Event {
+            self.track_wheels(s, &contact, dt_s, &mut out);
+            self.track_saturation(s.t_s, limited, &mut out);
+        }
+        self.track_scheduled(s, &mut out);
+        self.track_supervisor(s, &mut out);
+        self.track_ground_touches(s, &mut out);
+        self.started = true;
+        for (slot, c) in self.in_contact.iter_mut().zip(contact) {
+            *slot = c;
+        }
+        self.torque_limited = limited;
+        out
+    }
+
+    /// Each wheel's lift-off and touch-down, and its time in the air.
+    fn track_wheels(&mut self, s: &Sample, contact: &[bool], dt_s: f64, out: &mut Vec<Event>) {
+        for (i, leg) in LegId::ALL.iter().enumerate() {
+            let name = leg_name(*leg);
+            match (self.in_contact[i], contact[i]) {
+                (true, false) => {
+                    self.liftoffs[i] += 1;
+                    out.push(Event {
                         t_s: s.t_s,
-                        level: 2,
+                        level: 3,
                         message: format!(
-                            "touch-down: {name} wheel back on the ground after {:.3} s in the air",
-                            self.airborne_s[i]
+                            "lift-off: {name} wheel left the ground at x = {:.3} m",
+                            s.wheel_centre_m[i].x
                         ),
-                    }),
-                    _ => {}
+                    });
                 }
-                if !contact[i] {
-                    self.airborne_s[i] += dt_s;
-                    let e = &mut self.episode_s[i];
-                    e.0 += dt_s;
-                    e.1 = e.1.max(e.0);
-                } else {
-                    self.episode_s[i].0 = 0.0;
-                }
-            }
-            let rising = limited & !self.torque_limited;
-            if rising != 0 {
-                self.saturations += 1;
-                let names: Vec<String> = (0..JOINTS)
-                    .filter(|k| rising & (1 << k) != 0)
-                    .map(joint_name)
-                    .collect();
-                out.push(Event {
+                (false, true) => out.push(Event {
                     t_s: s.t_s,
-                    level: 3,
-                    message: format!("torque limit reached: {}", names.join(", ")),
-                });
+                    level: 2,
+                    message: format!(
+                        "touch-down: {name} wheel back on the ground after {:.3} s in the air",
+                        self.airborne_s[i]
+                    ),
+                }),
+                _ => {}
+            }
+            if !contact[i] {
+                self.airborne_s[i] += dt_s;
+                let e = &mut self.episode_s[i];
+                e.0 += dt_s;
+                e.1 = e.1.max(e.0);
+            } else {
+                self.episode_s[i].0 = 0.0;
             }
         }
+    }
+
+    /// The motors newly at their torque limit (`limited`: this sample's mask).
+    fn track_saturation(&mut self, t_s: f64, limited: u16, out: &mut Vec<Event>) {
+        let rising = limited & !self.torque_limited;
+        if rising != 0 {
+            self.saturations += 1;
+            let names: Vec<String> = (0..JOINTS)
+                .filter(|k| rising & (1 << k) != 0)
+                .map(joint_name)
+                .collect();
+            out.push(Event {
+                t_s,
+                level: 3,
+                message: format!("torque limit reached: {}", names.join(", ")),
+            });
+        }
+    }
+
+    /// The scheduled events that began or ended.
+    fn track_scheduled(&mut self, s: &Sample, out: &mut Vec<Event>) {
         let (began, ended) = (
             s.active_events & !self.active_events,
             self.active_events & !s.active_events,
@@ -122,6 +145,10 @@ impl EventTracker {
             }
         }
         self.active_events = s.active_events;
+    }
+
+    /// A change of the supervisor's state.
+    fn track_supervisor(&mut self, s: &Sample, out: &mut Vec<Event>) {
         if let Some(r) = s.supervisor {
             let last = self.supervisor.last().map(|c| c.state);
             if last != Some(r.state.name()) {
@@ -141,6 +168,10 @@ impl EventTracker {
                 });
             }
         }
+    }
+
+    /// The links and the body newly touching the ground, and the largest force on them.
+    fn track_ground_touches(&mut self, s: &Sample, out: &mut Vec<Event>) {
         self.peak_body_ground_force_n = self.peak_body_ground_force_n.max(s.body_ground_force_n);
         let links_now = s.links_touching & !self.links_touching;
         for (i, leg) in LegId::ALL.iter().enumerate() {
@@ -168,11 +199,5 @@ impl EventTracker {
             });
         }
         self.body_touching = body;
-        self.started = true;
-        for (slot, c) in self.in_contact.iter_mut().zip(contact) {
-            *slot = c;
-        }
-        self.torque_limited = limited;
-        out
     }
 }

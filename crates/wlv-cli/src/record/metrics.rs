@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::io;
+use wlv_ctrl::guidance::Path;
 use wlv_sim::{Ground, SimConfig};
 
 /// When the metrics are taken.
@@ -270,6 +271,172 @@ impl KthLargest {
     }
 }
 
+/// Motor `k`'s continuous torque (every third joint a wheel), N m.
+fn continuous_torque(cfg: &SimConfig, k: usize) -> f64 {
+    if k % 3 == 2 {
+        cfg.plant.wheel_motor.continuous_torque_nm
+    } else {
+        cfg.plant.joint_motor.continuous_torque_nm
+    }
+}
+
+/// Motor `k`'s peak torque (every third joint a wheel), N m.
+fn peak_torque(cfg: &SimConfig, k: usize) -> f64 {
+    if k % 3 == 2 {
+        cfg.plant.wheel_motor.peak_torque_nm
+    } else {
+        cfg.plant.joint_motor.peak_torque_nm
+    }
+}
+
+/// What the pass over the window's rows gathers.
+struct WindowPass {
+    pitch: Range,
+    roll: Range,
+    z: Range,
+    stand: Range,
+    pitch_error: Range,
+    roll_error: Range,
+    first: Option<TraceRow>,
+    last: Option<TraceRow>,
+    n: usize,
+    z_sum: f64,
+    peaks: [f64; 3],
+    over_continuous: usize,
+    at_peak: usize,
+    yaw_sq: f64,
+    yaw_n: usize,
+    lateral: f64,
+    path_sq: f64,
+    path_max: f64,
+}
+
+impl WindowPass {
+    /// Nothing gathered yet.
+    fn new() -> Self {
+        Self {
+            pitch: Range::EMPTY,
+            roll: Range::EMPTY,
+            z: Range::EMPTY,
+            stand: Range::EMPTY,
+            pitch_error: Range::EMPTY,
+            roll_error: Range::EMPTY,
+            first: None,
+            last: None,
+            n: 0,
+            z_sum: 0.0,
+            peaks: [0.0; 3],
+            over_continuous: 0,
+            at_peak: 0,
+            yaw_sq: 0.0,
+            yaw_n: 0,
+            lateral: 0.0,
+            path_sq: 0.0,
+            path_max: 0.0,
+        }
+    }
+
+    /// Adds one row of the window.
+    fn add(&mut self, r: &TraceRow, cfg: &SimConfig, path: Option<&Path<f64>>) {
+        if self.first.is_none() {
+            self.first = Some(r.clone());
+        }
+        self.n += 1;
+        self.pitch.add(r.pitch_deg);
+        self.roll.add(r.roll_deg);
+        self.z.add(r.z_m);
+        self.stand.add(r.stand_height_m);
+        self.pitch_error
+            .add((r.pitch_deg - r.desired_pitch_deg).abs());
+        self.roll_error.add((r.roll_deg - r.desired_roll_deg).abs());
+        self.z_sum += r.z_m;
+        for (j, p) in self.peaks.iter_mut().enumerate() {
+            *p = (0..4).fold(*p, |p, l| p.max(r.torque_nm[3 * l + j].abs()));
+        }
+        self.over_continuous +=
+            usize::from((0..JOINTS).any(|k| r.torque_nm[k].abs() > continuous_torque(cfg, k)));
+        self.at_peak += usize::from(
+            (0..JOINTS).any(|k| r.torque_nm[k].abs() >= peak_torque(cfg, k) * (1.0 - 1e-6)),
+        );
+        if r.yaw_control {
+            let e = r.yaw_rate_deg_s - r.yaw_rate_set_deg_s;
+            self.yaw_sq += e * e;
+            self.yaw_n += 1;
+            self.lateral = self
+                .lateral
+                .max((r.horizontal_speed_m_s * r.yaw_rate_deg_s.to_radians()).abs());
+        }
+        if let Some(path) = path {
+            let e = path
+                .cross_track_m(wlv_ctrl::wlv_kin::Vec2::new(r.x_m, r.y_m))
+                .abs();
+            self.path_sq += e * e;
+            self.path_max = self.path_max.max(e);
+        }
+        self.last = Some(r.clone());
+    }
+
+    /// Writes the attitude, height and peak torque metrics; `first` is the window's first row.
+    fn fill_extremes(&self, m: &mut Metrics, first: &TraceRow) {
+        let (pitch, roll, z, stand) = (self.pitch, self.roll, self.z, self.stand);
+        m.max_abs_pitch_deg = pitch.lo.abs().max(pitch.hi.abs());
+        m.pitch_ptp_deg = pitch.hi - pitch.lo;
+        m.max_abs_roll_deg = roll.lo.abs().max(roll.hi.abs());
+        m.roll_ptp_deg = roll.hi - roll.lo;
+        (m.min_stand_height_m, m.max_stand_height_m) = (stand.lo, stand.hi);
+        m.max_pitch_error_deg = self.pitch_error.hi;
+        m.max_roll_error_deg = self.roll_error.hi;
+        m.height_range_m = z.hi - z.lo;
+        m.height_rise_m = (z.hi - first.z_m).max(0.0);
+        m.mean_height_m = self.z_sum / self.n as f64;
+        [
+            m.peak_hip_torque_nm,
+            m.peak_knee_torque_nm,
+            m.peak_wheel_torque_nm,
+        ] = self.peaks;
+    }
+
+    /// Writes the course and yaw-rate metrics (absent where the run did not steer).
+    fn fill_steering(&self, m: &mut Metrics, scan: &Scan, has_path: bool) {
+        if self.yaw_n > 0 {
+            m.yaw_rate_rms_error_deg_s = Some((self.yaw_sq / self.yaw_n as f64).sqrt());
+            m.max_lateral_accel_m_s2 = Some(self.lateral);
+        }
+        if has_path {
+            m.path_rms_error_m = Some((self.path_sq / self.n as f64).sqrt());
+            m.path_max_error_m = Some(self.path_max);
+            m.course_time_s = scan.course_done_s;
+            if let Some((end, est)) = scan
+                .last
+                .as_ref()
+                .and_then(|r| r.pose_estimate.map(|e| (r, e)))
+            {
+                let d = (est[2] - end.yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
+                m.heading_drift_deg = Some(d);
+                m.position_drift_m = Some((est[0] - end.x_m).hypot(est[1] - end.y_m));
+            }
+        }
+    }
+}
+
+/// The 99.9th percentiles of |torque| of the hips, knees and wheels over the four legs'
+/// samples in the window (`n` rows).
+fn torque_p999(
+    rows: &(impl Rows + ?Sized),
+    inside: impl Fn(&TraceRow) -> bool,
+    n: usize,
+) -> io::Result<[f64; 3]> {
+    let mut p999: [KthLargest; 3] = std::array::from_fn(|_| KthLargest::quantile(0.999, 4 * n));
+    rows.each(&mut |r| {
+        if inside(r) {
+            for (j, p) in p999.iter_mut().enumerate() {
+                (0..4).for_each(|l| p.push(r.torque_nm[3 * l + j].abs()));
+            }
+        }
+    })?;
+    Ok(p999.map(|p| p.value()))
+}
+
 /// The metrics over the window, in three passes over the rows (the whole run, the window, the
 /// torques' percentiles), so that a trace on file is never all in memory.
 pub fn metrics(
@@ -296,125 +463,30 @@ pub fn metrics(
         longest_liftoff_s: events.episode_s.iter().map(|e| e.1).fold(0.0, f64::max),
         ..Metrics::default()
     };
-    let cont = |k: usize| {
-        if k % 3 == 2 {
-            cfg.plant.wheel_motor.continuous_torque_nm
-        } else {
-            cfg.plant.joint_motor.continuous_torque_nm
-        }
-    };
-    let peak_of = |k: usize| {
-        if k % 3 == 2 {
-            cfg.plant.wheel_motor.peak_torque_nm
-        } else {
-            cfg.plant.joint_motor.peak_torque_nm
-        }
-    };
     let path = cfg.course.as_ref().and_then(|c| c.path().ok());
-    let (mut pitch, mut roll, mut z, mut stand) =
-        (Range::EMPTY, Range::EMPTY, Range::EMPTY, Range::EMPTY);
-    let (mut pitch_error, mut roll_error) = (Range::EMPTY, Range::EMPTY);
-    let mut first: Option<TraceRow> = None;
-    let mut last: Option<TraceRow> = None;
-    let mut n = 0_usize;
-    let mut z_sum = 0.0;
-    let mut peaks = [0.0_f64; 3];
-    let (mut over_continuous, mut at_peak) = (0_usize, 0_usize);
-    let (mut yaw_sq, mut yaw_n, mut lateral) = (0.0, 0_usize, 0.0_f64);
-    let (mut path_sq, mut path_max) = (0.0, 0.0_f64);
-    rows.each(&mut |r| {
-        if !inside(r) {
-            return;
-        }
-        if first.is_none() {
-            first = Some(r.clone());
-        }
-        n += 1;
-        pitch.add(r.pitch_deg);
-        roll.add(r.roll_deg);
-        z.add(r.z_m);
-        stand.add(r.stand_height_m);
-        pitch_error.add((r.pitch_deg - r.desired_pitch_deg).abs());
-        roll_error.add((r.roll_deg - r.desired_roll_deg).abs());
-        z_sum += r.z_m;
-        for (j, p) in peaks.iter_mut().enumerate() {
-            *p = (0..4).fold(*p, |p, l| p.max(r.torque_nm[3 * l + j].abs()));
-        }
-        over_continuous += usize::from((0..JOINTS).any(|k| r.torque_nm[k].abs() > cont(k)));
-        at_peak +=
-            usize::from((0..JOINTS).any(|k| r.torque_nm[k].abs() >= peak_of(k) * (1.0 - 1e-6)));
-        if r.yaw_control {
-            let e = r.yaw_rate_deg_s - r.yaw_rate_set_deg_s;
-            yaw_sq += e * e;
-            yaw_n += 1;
-            lateral = lateral.max((r.horizontal_speed_m_s * r.yaw_rate_deg_s.to_radians()).abs());
-        }
-        if let Some(path) = &path {
-            let e = path
-                .cross_track_m(wlv_ctrl::wlv_kin::Vec2::new(r.x_m, r.y_m))
-                .abs();
-            path_sq += e * e;
-            path_max = path_max.max(e);
-        }
-        last = Some(r.clone());
-    })?;
-    let (Some(first), Some(last)) = (first, last) else {
-        return Ok(m);
-    };
-    m.max_abs_pitch_deg = pitch.lo.abs().max(pitch.hi.abs());
-    m.pitch_ptp_deg = pitch.hi - pitch.lo;
-    m.max_abs_roll_deg = roll.lo.abs().max(roll.hi.abs());
-    m.roll_ptp_deg = roll.hi - roll.lo;
-    (m.min_stand_height_m, m.max_stand_height_m) = (stand.lo, stand.hi);
-    m.max_pitch_error_deg = pitch_error.hi;
-    m.max_roll_error_deg = roll_error.hi;
-    m.height_range_m = z.hi - z.lo;
-    m.height_rise_m = (z.hi - first.z_m).max(0.0);
-    m.mean_height_m = z_sum / n as f64;
-    [
-        m.peak_hip_torque_nm,
-        m.peak_knee_torque_nm,
-        m.peak_wheel_torque_nm,
-    ] = peaks;
-    // the 99.9th percentiles over the four legs' samples: a third pass, now that n is known
-    let mut p999: [KthLargest; 3] = std::array::from_fn(|_| KthLargest::quantile(0.999, 4 * n));
+    let mut pass = WindowPass::new();
     rows.each(&mut |r| {
         if inside(r) {
-            for (j, p) in p999.iter_mut().enumerate() {
-                (0..4).for_each(|l| p.push(r.torque_nm[3 * l + j].abs()));
-            }
+            pass.add(r, cfg, path.as_ref());
         }
     })?;
+    let (Some(first), Some(last)) = (pass.first.clone(), pass.last.clone()) else {
+        return Ok(m);
+    };
+    pass.fill_extremes(&mut m, &first);
+    // the 99.9th percentiles over the four legs' samples: a third pass, now that n is known
     [
         m.p999_hip_torque_nm,
         m.p999_knee_torque_nm,
         m.p999_wheel_torque_nm,
-    ] = p999.map(|p| p.value());
+    ] = torque_p999(rows, inside, pass.n)?;
     let dt = 1.0 / cfg.log_rate_hz;
-    m.time_over_continuous_torque_s = over_continuous as f64 * dt;
-    m.time_at_peak_torque_s = at_peak as f64 * dt;
+    m.time_over_continuous_torque_s = pass.over_continuous as f64 * dt;
+    m.time_at_peak_torque_s = pass.at_peak as f64 * dt;
     if last.t_s > first.t_s {
         m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
     }
-    // the course and yaw-rate metrics (absent where the run did not steer)
-    if yaw_n > 0 {
-        m.yaw_rate_rms_error_deg_s = Some((yaw_sq / yaw_n as f64).sqrt());
-        m.max_lateral_accel_m_s2 = Some(lateral);
-    }
-    if path.is_some() {
-        m.path_rms_error_m = Some((path_sq / n as f64).sqrt());
-        m.path_max_error_m = Some(path_max);
-        m.course_time_s = scan.course_done_s;
-        if let Some((end, est)) = scan
-            .last
-            .as_ref()
-            .and_then(|r| r.pose_estimate.map(|e| (r, e)))
-        {
-            let d = (est[2] - end.yaw_deg + 180.0).rem_euclid(360.0) - 180.0;
-            m.heading_drift_deg = Some(d);
-            m.position_drift_m = Some((est[0] - end.x_m).hypot(est[1] - end.y_m));
-        }
-    }
+    pass.fill_steering(&mut m, &scan, path.is_some());
     Ok(m)
 }
 

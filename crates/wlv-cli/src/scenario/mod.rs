@@ -388,6 +388,9 @@ fn named_variants<'i>(
     Ok(named)
 }
 
+/// Which variant an error names: given a field, the variant's name when the variant sets it.
+type InVariant<'f, 'v> = &'f dyn Fn(Option<&str>) -> Option<&'v str>;
+
 /// One variant's simulation: defaults <- file <- variant <- sets, deserialized, the
 /// controller's model following the plant where the file does not set it, validated.
 fn resolve_config<'i>(
@@ -402,6 +405,24 @@ fn resolve_config<'i>(
     let in_variant = |field: Option<&str>| field.and_then(|f| span_of(&over, f)).and(vn);
     let mut table = base.clone();
     merge(&mut table, over.clone());
+    apply_sets(&mut table, sets, errors)?;
+    let suspensions = take_suspensions(&mut table, &in_variant, errors)?;
+    let mut config = deserialize_config(&table, source_len, &in_variant, errors)?;
+    follow_plant_where_unwritten(&mut config, &table, errors);
+    set_suspension_gains(&mut config, suspensions);
+    if let Err(e) = config.validate() {
+        return Err(validation_error(&e, &table, &in_variant, errors));
+    }
+    Ok(config)
+}
+
+/// Writes the `--set`s into the merged table (the metrics window's are left for
+/// [`resolve_metrics`]; the other non-simulation keys cannot be set).
+fn apply_sets<'i>(
+    table: &mut Table<'i>,
+    sets: &[(&'i str, Value<'i>)],
+    errors: &Errors<'_>,
+) -> Result<(), ScenarioError> {
     for (k, v) in sets {
         let path: Vec<&str> = k.split('.').collect();
         if path.first().is_some_and(|p| META_KEYS.contains(p)) {
@@ -415,104 +436,145 @@ fn resolve_config<'i>(
                 "cannot be set from the command line".into(),
             ));
         }
-        set_path(&mut table, &path, v.clone())
+        set_path(table, &path, v.clone())
             .map_err(|m| errors.at(None, Some(v.span()), Some((*k).into()), m))?;
     }
+    Ok(())
+}
+
+/// Takes the leg suspensions given as a natural frequency and a damping ratio out of the
+/// table: each block's name, frequency (Hz) and damping ratio.
+fn take_suspensions(
+    table: &mut Table<'_>,
+    in_variant: InVariant<'_, '_>,
+    errors: &Errors<'_>,
+) -> Result<Vec<(&'static str, f64, f64)>, ScenarioError> {
     // a leg suspension given as a natural frequency and a damping ratio: its kpz and kdz
-    // follow the mass each leg carries (set below, once the plant is known)
+    // follow the mass each leg carries (set by `set_suspension_gains`, once the plant is known)
     let mut suspensions = Vec::new();
     for block in ["vmc", "skyhook"] {
-        let fk = format!("controller.{block}.natural_frequency_hz");
-        let zk = format!("controller.{block}.damping_ratio");
-        let (f, z) = (take_path(&mut table, &fk), take_path(&mut table, &zk));
-        let (f, z) = match (f, z) {
-            (None, None) => continue,
-            (Some(f), Some(z)) => (f, z),
-            (Some(v), None) | (None, Some(v)) => {
-                return Err(errors.at(
-                    in_variant(Some(&fk)).or(in_variant(Some(&zk))),
-                    Some(v.span()),
-                    Some(fk.clone()),
-                    format!(
-                        "goes with controller.{block}.damping_ratio: give both (or kpz and kdz)"
-                    ),
-                ))
-            }
-        };
-        for (key, v, lo, hi) in [(&fk, &f, 0.0, 30.0), (&zk, &z, 0.0, 5.0)] {
-            if !number(v.get_ref()).is_some_and(|x| x > lo && x <= hi) {
-                return Err(errors.at(
-                    in_variant(Some(key)),
-                    Some(v.span()),
-                    Some(key.clone()),
-                    format!("allowed a number in ({lo}, {hi}]"),
-                ));
-            }
+        if let Some((f, z)) = take_suspension(table, block, in_variant, errors)? {
+            suspensions.push((block, f, z));
         }
-        for gain in ["kpz", "kdz"] {
-            let written = table::leaves_under(&table, &format!("controller.{block}"))
-                .into_iter()
-                .find(|(path, span)| {
-                    path == gain && errors.sources.locate(span) != Location::Default
-                });
-            if let Some((_, span)) = written {
-                let key = format!("controller.{block}.{gain}");
-                return Err(errors.at(
-                    in_variant(Some(&key)),
-                    Some(span),
-                    Some(key),
-                    format!("given with controller.{block}.natural_frequency_hz, which sets it: give one or the other"),
-                ));
-            }
-        }
-        let (Some(f), Some(z)) = (number(f.get_ref()), number(z.get_ref())) else {
-            continue; // checked above
-        };
-        suspensions.push((block, f, z));
     }
-    let mut config: SimConfig = SimConfig::deserialize(toml::de::Deserializer::from(Spanned::new(
+    Ok(suspensions)
+}
+
+/// Takes one block's natural frequency and damping ratio out of the table, checked: both or
+/// neither, each in its range, and neither gain it sets written as well.
+fn take_suspension(
+    table: &mut Table<'_>,
+    block: &str,
+    in_variant: InVariant<'_, '_>,
+    errors: &Errors<'_>,
+) -> Result<Option<(f64, f64)>, ScenarioError> {
+    let fk = format!("controller.{block}.natural_frequency_hz");
+    let zk = format!("controller.{block}.damping_ratio");
+    let (f, z) = (take_path(table, &fk), take_path(table, &zk));
+    let (f, z) = match (f, z) {
+        (None, None) => return Ok(None),
+        (Some(f), Some(z)) => (f, z),
+        (Some(v), None) | (None, Some(v)) => {
+            return Err(errors.at(
+                in_variant(Some(&fk)).or(in_variant(Some(&zk))),
+                Some(v.span()),
+                Some(fk.clone()),
+                format!("goes with controller.{block}.damping_ratio: give both (or kpz and kdz)"),
+            ))
+        }
+    };
+    for (key, v, lo, hi) in [(&fk, &f, 0.0, 30.0), (&zk, &z, 0.0, 5.0)] {
+        if !number(v.get_ref()).is_some_and(|x| x > lo && x <= hi) {
+            return Err(errors.at(
+                in_variant(Some(key)),
+                Some(v.span()),
+                Some(key.clone()),
+                format!("allowed a number in ({lo}, {hi}]"),
+            ));
+        }
+    }
+    for gain in ["kpz", "kdz"] {
+        let written = table::leaves_under(table, &format!("controller.{block}"))
+            .into_iter()
+            .find(|(path, span)| path == gain && errors.sources.locate(span) != Location::Default);
+        if let Some((_, span)) = written {
+            let key = format!("controller.{block}.{gain}");
+            return Err(errors.at(
+                in_variant(Some(&key)),
+                Some(span),
+                Some(key),
+                format!("given with controller.{block}.natural_frequency_hz, which sets it: give one or the other"),
+            ));
+        }
+    }
+    let (Some(f), Some(z)) = (number(f.get_ref()), number(z.get_ref())) else {
+        return Ok(None); // checked above
+    };
+    Ok(Some((f, z)))
+}
+
+/// The merged table deserialized into a configuration (not yet validated).
+fn deserialize_config(
+    table: &Table<'_>,
+    source_len: usize,
+    in_variant: InVariant<'_, '_>,
+    errors: &Errors<'_>,
+) -> Result<SimConfig, ScenarioError> {
+    SimConfig::deserialize(toml::de::Deserializer::from(Spanned::new(
         0..source_len,
         table.clone(),
     )))
     .map_err(|e| {
-        let (field, span) = locate_de_error(&table, &e, "");
+        let (field, span) = locate_de_error(table, &e, "");
         errors.at(
             in_variant(field.as_deref()),
             span,
             field.clone(),
             e.message().to_string(),
         )
-    })?;
+    })
+}
+
+/// Whether a field under `prefix` accepted by `is_key` was written (not a default).
+fn written_under(
+    table: &Table<'_>,
+    prefix: &str,
+    errors: &Errors<'_>,
+    is_key: impl Fn(&str) -> bool,
+) -> bool {
+    table::leaves_under(table, prefix)
+        .into_iter()
+        .any(|(path, span)| is_key(&path) && errors.sources.locate(&span) != Location::Default)
+}
+
+/// The controller's model, the skyhook's supported mass and the height set point follow the
+/// plant where the file does not write them.
+fn follow_plant_where_unwritten(config: &mut SimConfig, table: &Table<'_>, errors: &Errors<'_>) {
     // the controller's model of the vehicle is the plant unless the file says otherwise
     // (so a sweep over leg lengths changes both)
     // (field by field: writing one field of `controller.geometry` keeps the others the plant's)
     for key in ["geometry", "joint_motor", "wheel_motor"] {
-        let written: Vec<String> = table::leaves_under(&table, &format!("controller.{key}"))
+        let written: Vec<String> = table::leaves_under(table, &format!("controller.{key}"))
             .into_iter()
             .filter(|(_, span)| errors.sources.locate(span) != Location::Default)
             .map(|(path, _)| path)
             .collect();
-        follow_plant(&mut config, key, &written);
+        follow_plant(config, key, &written);
     }
     // the skyhook's weight feed-forward holds up the plant's mass (body, payload, thighs and
     // calves) unless written: exactly the old default, 62.4 kg, for the thesis's vehicle; a
     // study of a load the controller is not told of writes it (and marks it deliberate)
-    let mass_written = table::leaves_under(&table, "controller.skyhook")
-        .into_iter()
-        .any(|(path, span)| {
-            path == "supported_mass_kg" && errors.sources.locate(&span) != Location::Default
-        });
+    let mass_written = written_under(table, "controller.skyhook", errors, |path| {
+        path == "supported_mass_kg"
+    });
     if !mass_written {
         config.controller.skyhook.supported_mass_kg = config.plant_supported_mass_kg() as f32;
     }
     // the height set point is the plant's stand height unless written (above the ground:
     // hip to wheel centre; in the world: to the ground under the wheels)
-    let height_written = table::leaves_under(&table, "setpoint")
-        .into_iter()
-        .any(|(path, span)| {
-            (path == "height_m" || path.starts_with("height_m"))
-                && errors.sources.locate(&span) != Location::Default
-        });
+    let height_written = written_under(table, "setpoint", errors, |path| {
+        path == "height_m" || path.starts_with("height_m")
+    });
     if !height_written {
         let g = &config.plant.geometry;
         let h = match config.setpoint.height_reference {
@@ -521,6 +583,10 @@ fn resolve_config<'i>(
         };
         config.setpoint.height_m = wlv_sim::Signal::constant(h);
     }
+}
+
+/// Sets each suspension's kpz and kdz from its natural frequency and damping ratio.
+fn set_suspension_gains(config: &mut SimConfig, suspensions: Vec<(&str, f64, f64)>) {
     // kpz = m w^2, kdz = 2 zeta m w, m the mass a leg carries in the controller's model
     for (block, f, z) in suspensions {
         let w = 2.0 * std::f64::consts::PI * f;
@@ -537,22 +603,28 @@ fn resolve_config<'i>(
             (c.vmc.kpz, c.vmc.kdz) = (kpz, kdz);
         }
     }
-    if let Err(e) = config.validate() {
-        let (field, message) = match &e {
-            SimError::Config {
-                field,
-                value,
-                allowed,
-            } => (
-                Some(field.clone()),
-                format!("{value} is out of range: allowed {allowed}"),
-            ),
-            other => (None, other.to_string()),
-        };
-        let span = field.as_deref().and_then(|f| span_of(&table, f));
-        return Err(errors.at(in_variant(field.as_deref()), span, field, message));
-    }
-    Ok(config)
+}
+
+/// The validator's error as a scenario error, pointing at the field where it was written.
+fn validation_error(
+    e: &SimError,
+    table: &Table<'_>,
+    in_variant: InVariant<'_, '_>,
+    errors: &Errors<'_>,
+) -> ScenarioError {
+    let (field, message) = match e {
+        SimError::Config {
+            field,
+            value,
+            allowed,
+        } => (
+            Some(field.clone()),
+            format!("{value} is out of range: allowed {allowed}"),
+        ),
+        other => (None, other.to_string()),
+    };
+    let span = field.as_deref().and_then(|f| span_of(table, f));
+    errors.at(in_variant(field.as_deref()), span, field, message)
 }
 
 /// One variant's metrics window: file, then variant, then sets; each bound within the run.

@@ -244,6 +244,155 @@ fn iso_class_index(class: char) -> Option<u32> {
         .then(|| u32::from(c) - u32::from('A'))
 }
 
+/// Checks a sinewave's fields.
+fn validate_sinewave(
+    wavelength_m: f64,
+    amplitude_m: f64,
+    start_x_m: f64,
+    left_lead_periods: f64,
+) -> Result<(), SimError> {
+    require(
+        "terrain.wavelength_m",
+        wavelength_m,
+        wavelength_m >= 0.05,
+        ">= 0.05 m",
+    )?;
+    require(
+        "terrain.amplitude_m",
+        amplitude_m,
+        amplitude_m.abs() <= 0.5,
+        "-0.5..0.5 m",
+    )?;
+    require("terrain.start_x_m", start_x_m, true, "finite")?;
+    require(
+        "terrain.left_lead_periods",
+        left_lead_periods,
+        left_lead_periods.abs() <= 100.0,
+        "-100..100",
+    )
+}
+
+/// Checks an obstacle field's fields.
+fn validate_obstacles(
+    count: u32,
+    height_range_m: [f64; 2],
+    radius_range_m: [f64; 2],
+    start_x_m: f64,
+    length_m: f64,
+    half_width_m: f64,
+) -> Result<(), SimError> {
+    require(
+        "terrain.height_range_m",
+        height_range_m[0],
+        range_ok(height_range_m, 0.0) && height_range_m[1] <= 0.3,
+        "[low, high] with 0 <= low <= high <= 0.3 m",
+    )?;
+    require(
+        "terrain.radius_range_m",
+        radius_range_m[0],
+        range_ok(radius_range_m, 0.03) && radius_range_m[1] <= 2.0,
+        "[low, high] with 0.03 <= low <= high <= 2 m",
+    )?;
+    require("terrain.start_x_m", start_x_m, true, "finite")?;
+    require(
+        "terrain.length_m",
+        length_m,
+        length_m > 0.0 && length_m <= 1000.0,
+        "0 < length <= 1000 m",
+    )?;
+    require(
+        "terrain.half_width_m",
+        half_width_m,
+        half_width_m > 0.0 && half_width_m <= 2.0,
+        "0 < half width <= 2 m",
+    )?;
+    require(
+        "terrain.count",
+        f64::from(count),
+        count <= 10_000,
+        "0..10000",
+    )
+}
+
+/// Checks a slope's fields.
+fn validate_slope(start_x_m: f64, angle_deg: f64, length_m: f64) -> Result<(), SimError> {
+    require("terrain.start_x_m", start_x_m, true, "finite")?;
+    require(
+        "terrain.angle_deg",
+        angle_deg,
+        angle_deg.abs() <= 45.0,
+        "-45..45 deg",
+    )?;
+    require(
+        "terrain.length_m",
+        length_m,
+        length_m > 0.0 && length_m <= 1000.0,
+        "0 < length <= 1000 m",
+    )
+}
+
+/// Checks a step's fields.
+fn validate_step(x_m: f64, height_m: f64, edge_m: f64) -> Result<(), SimError> {
+    require("terrain.x_m", x_m, true, "finite")?;
+    require(
+        "terrain.height_m",
+        height_m,
+        height_m.abs() <= 0.5,
+        "-0.5..0.5 m",
+    )?;
+    require(
+        "terrain.edge_m",
+        edge_m,
+        (0.001..=1.0).contains(&edge_m),
+        "0.001..1 m",
+    )
+}
+
+/// Checks an ISO 8608 road's fields.
+fn validate_iso8608(
+    class: char,
+    start_x_m: f64,
+    length_m: f64,
+    track_correlation: f64,
+    components: u32,
+) -> Result<(), SimError> {
+    iso_class_index(class)
+        .ok_or_else(|| SimError::invalid("terrain.class", format!("\"{class}\""), "A to H"))?;
+    require("terrain.start_x_m", start_x_m, true, "finite")?;
+    require(
+        "terrain.length_m",
+        length_m,
+        (2.0 * ISO_FADE_M..=10_000.0).contains(&length_m),
+        "2..10000 m",
+    )?;
+    require(
+        "terrain.track_correlation",
+        track_correlation,
+        (0.0..=1.0).contains(&track_correlation),
+        "0..1",
+    )?;
+    require(
+        "terrain.components",
+        f64::from(components),
+        (8..=4096).contains(&components),
+        "8..4096",
+    )
+}
+
+/// Checks a composite's patch count and each patch.
+fn validate_composite(patch: &[Patch]) -> Result<(), SimError> {
+    require(
+        "terrain.patch",
+        patch.len() as f64,
+        (1..=64).contains(&patch.len()),
+        "1 to 64 patches",
+    )?;
+    for (i, p) in patch.iter().enumerate() {
+        composite::validate(i, p)?;
+    }
+    Ok(())
+}
+
 impl Terrain {
     /// The thesis's terrain 2: 5 symmetric periods.
     pub fn terrain_2(start_x_m: f64) -> Self {
@@ -271,34 +420,14 @@ impl Terrain {
     /// allowed range).
     pub fn validate(&self) -> Result<(), SimError> {
         match *self {
-            Terrain::Flat {} => {}
+            Terrain::Flat {} => Ok(()),
             Terrain::Sinewave {
                 wavelength_m,
                 amplitude_m,
                 start_x_m,
                 left_lead_periods,
                 ..
-            } => {
-                require(
-                    "terrain.wavelength_m",
-                    wavelength_m,
-                    wavelength_m >= 0.05,
-                    ">= 0.05 m",
-                )?;
-                require(
-                    "terrain.amplitude_m",
-                    amplitude_m,
-                    amplitude_m.abs() <= 0.5,
-                    "-0.5..0.5 m",
-                )?;
-                require("terrain.start_x_m", start_x_m, true, "finite")?;
-                require(
-                    "terrain.left_lead_periods",
-                    left_lead_periods,
-                    left_lead_periods.abs() <= 100.0,
-                    "-100..100",
-                )?;
-            }
+            } => validate_sinewave(wavelength_m, amplitude_m, start_x_m, left_lead_periods),
             Terrain::Obstacles {
                 count,
                 height_range_m,
@@ -307,77 +436,24 @@ impl Terrain {
                 length_m,
                 half_width_m,
                 ..
-            } => {
-                require(
-                    "terrain.height_range_m",
-                    height_range_m[0],
-                    range_ok(height_range_m, 0.0) && height_range_m[1] <= 0.3,
-                    "[low, high] with 0 <= low <= high <= 0.3 m",
-                )?;
-                require(
-                    "terrain.radius_range_m",
-                    radius_range_m[0],
-                    range_ok(radius_range_m, 0.03) && radius_range_m[1] <= 2.0,
-                    "[low, high] with 0.03 <= low <= high <= 2 m",
-                )?;
-                require("terrain.start_x_m", start_x_m, true, "finite")?;
-                require(
-                    "terrain.length_m",
-                    length_m,
-                    length_m > 0.0 && length_m <= 1000.0,
-                    "0 < length <= 1000 m",
-                )?;
-                require(
-                    "terrain.half_width_m",
-                    half_width_m,
-                    half_width_m > 0.0 && half_width_m <= 2.0,
-                    "0 < half width <= 2 m",
-                )?;
-                require(
-                    "terrain.count",
-                    f64::from(count),
-                    count <= 10_000,
-                    "0..10000",
-                )?;
-            }
+            } => validate_obstacles(
+                count,
+                height_range_m,
+                radius_range_m,
+                start_x_m,
+                length_m,
+                half_width_m,
+            ),
             Terrain::Slope {
                 start_x_m,
                 angle_deg,
                 length_m,
-            } => {
-                require("terrain.start_x_m", start_x_m, true, "finite")?;
-                require(
-                    "terrain.angle_deg",
-                    angle_deg,
-                    angle_deg.abs() <= 45.0,
-                    "-45..45 deg",
-                )?;
-                require(
-                    "terrain.length_m",
-                    length_m,
-                    length_m > 0.0 && length_m <= 1000.0,
-                    "0 < length <= 1000 m",
-                )?;
-            }
+            } => validate_slope(start_x_m, angle_deg, length_m),
             Terrain::Step {
                 x_m,
                 height_m,
                 edge_m,
-            } => {
-                require("terrain.x_m", x_m, true, "finite")?;
-                require(
-                    "terrain.height_m",
-                    height_m,
-                    height_m.abs() <= 0.5,
-                    "-0.5..0.5 m",
-                )?;
-                require(
-                    "terrain.edge_m",
-                    edge_m,
-                    (0.001..=1.0).contains(&edge_m),
-                    "0.001..1 m",
-                )?;
-            }
+            } => validate_step(x_m, height_m, edge_m),
             Terrain::Iso8608 {
                 class,
                 start_x_m,
@@ -385,43 +461,9 @@ impl Terrain {
                 track_correlation,
                 components,
                 ..
-            } => {
-                iso_class_index(class).ok_or_else(|| {
-                    SimError::invalid("terrain.class", format!("\"{class}\""), "A to H")
-                })?;
-                require("terrain.start_x_m", start_x_m, true, "finite")?;
-                require(
-                    "terrain.length_m",
-                    length_m,
-                    (2.0 * ISO_FADE_M..=10_000.0).contains(&length_m),
-                    "2..10000 m",
-                )?;
-                require(
-                    "terrain.track_correlation",
-                    track_correlation,
-                    (0.0..=1.0).contains(&track_correlation),
-                    "0..1",
-                )?;
-                require(
-                    "terrain.components",
-                    f64::from(components),
-                    (8..=4096).contains(&components),
-                    "8..4096",
-                )?;
-            }
-            Terrain::Composite { ref patch } => {
-                require(
-                    "terrain.patch",
-                    patch.len() as f64,
-                    (1..=64).contains(&patch.len()),
-                    "1 to 64 patches",
-                )?;
-                for (i, p) in patch.iter().enumerate() {
-                    composite::validate(i, p)?;
-                }
-            }
+            } => validate_iso8608(class, start_x_m, length_m, track_correlation, components),
+            Terrain::Composite { ref patch } => validate_composite(patch),
         }
-        Ok(())
     }
 
     /// Checks the description and draws its random parts into a [`Ground`].

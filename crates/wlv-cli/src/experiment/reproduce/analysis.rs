@@ -47,6 +47,15 @@ pub(super) fn get<'a>(t: &'a Traces, v: &str) -> Result<&'a (RunResult, Vec<Trac
         .ok_or_else(|| anyhow!("variant `{v}` missing from the bundled scenario"))
 }
 
+/// The ramp's tracking error of a row: pitch (or roll) minus its set point, deg.
+fn ramp_error(r: &TraceRow, roll: bool) -> f64 {
+    if roll {
+        r.roll_deg - r.desired_roll_deg
+    } else {
+        r.pitch_deg - r.desired_pitch_deg
+    }
+}
+
 pub(super) fn ramp_experiment(
     t: &Traces,
     roll: bool,
@@ -54,14 +63,18 @@ pub(super) fn ramp_experiment(
     dir: &Path,
 ) -> Result<()> {
     let (_, rows) = get(t, "default")?;
+    ramp_tracking_checks(rows, roll, e);
+    if !roll {
+        table_5_2_check(rows, e);
+    }
+    ramp_plot(rows, roll, e, dir)
+}
+
+/// The ramp's tracking error checks: after the transients, soon after each corner, and over
+/// the corners.
+fn ramp_tracking_checks(rows: &[TraceRow], roll: bool, e: &mut Experiment) {
     let corners = [2.0, 4.0, 8.0, 10.0];
-    let err = |r: &TraceRow| {
-        if roll {
-            r.roll_deg - r.desired_roll_deg
-        } else {
-            r.pitch_deg - r.desired_pitch_deg
-        }
-    };
+    let err = |r: &TraceRow| ramp_error(r, roll);
     let track = tracking_error(rows, &corners, 1.0, err);
     let axis = if roll { "roll" } else { "pitch" };
     e.checks.push(check(
@@ -90,36 +103,43 @@ pub(super) fn ramp_experiment(
         None,
         "",
     ));
-    if !roll {
-        // Table 5-2 at 10 deg, mid-hold
-        let at = rows
+}
+
+/// The joint angles at t = 6 s (pitch 10 deg) against Table 5-2's.
+fn table_5_2_check(rows: &[TraceRow], e: &mut Experiment) {
+    // Table 5-2 at 10 deg, mid-hold
+    let at = rows
+        .iter()
+        .min_by(|a, b| (a.t_s - 6.0).abs().total_cmp(&(b.t_s - 6.0).abs()));
+    if let Some(r) = at {
+        let table = [
+            (0, 142.7027),
+            (1, -132.3909),
+            (3, 142.7027),
+            (4, -132.3909),
+            (6, 26.0514),
+            (7, 106.3955),
+            (9, 26.0514),
+            (10, 106.3955),
+        ];
+        let worst = table
             .iter()
-            .min_by(|a, b| (a.t_s - 6.0).abs().total_cmp(&(b.t_s - 6.0).abs()));
-        if let Some(r) = at {
-            let table = [
-                (0, 142.7027),
-                (1, -132.3909),
-                (3, 142.7027),
-                (4, -132.3909),
-                (6, 26.0514),
-                (7, 106.3955),
-                (9, 26.0514),
-                (10, 106.3955),
-            ];
-            let worst = table
-                .iter()
-                .map(|&(k, want)| (r.angle_deg[k] - want).abs())
-                .fold(0.0, f64::max);
-            e.checks.push(check(
-                "largest joint-angle difference from Table 5-2 at t = 6 s (pitch 10 deg)",
-                worst,
-                "deg",
-                "< 0.05",
-                Some(worst < 0.05),
-                "front 142.7027 / -132.3909, rear 26.0514 / 106.3955 deg",
-            ));
-        }
+            .map(|&(k, want)| (r.angle_deg[k] - want).abs())
+            .fold(0.0, f64::max);
+        e.checks.push(check(
+            "largest joint-angle difference from Table 5-2 at t = 6 s (pitch 10 deg)",
+            worst,
+            "deg",
+            "< 0.05",
+            Some(worst < 0.05),
+            "front 142.7027 / -132.3909, rear 26.0514 / 106.3955 deg",
+        ));
     }
+}
+
+/// The ramp's plot: the angle with its set point, and the error.
+fn ramp_plot(rows: &[TraceRow], roll: bool, e: &mut Experiment, dir: &Path) -> Result<()> {
+    let axis = if roll { "roll" } else { "pitch" };
     let desired: Vec<(f64, f64)> = col(rows, |r| {
         if roll {
             r.desired_roll_deg
@@ -128,7 +148,7 @@ pub(super) fn ramp_experiment(
         }
     });
     let actual = col(rows, |r| if roll { r.roll_deg } else { r.pitch_deg });
-    let error = col(rows, err);
+    let error = col(rows, |r| ramp_error(r, roll));
     let file = format!("{}.png", e.id);
     plots::stacked(
         &dir.join(&file),
@@ -165,12 +185,9 @@ pub(super) fn ramp_experiment(
     Ok(())
 }
 
-pub(super) fn drop_experiment(
-    t: &Traces,
-    e: &mut Experiment,
-    dir: &Path,
-    sprung_kg: f64,
-) -> Result<()> {
+/// Each drop variant's sag below the 0.335 m stand height and overshoot below where it
+/// settled, m.
+fn drop_stats(t: &Traces) -> BTreeMap<String, (f64, f64)> {
     let mut stats = BTreeMap::new();
     for (v, (_, rows)) in t {
         let end = rows.last().map_or(0.0, |r| r.t_s);
@@ -182,12 +199,36 @@ pub(super) fn drop_experiment(
             .fold(f64::MAX, f64::min);
         stats.insert(v.clone(), (0.335 - settled, settled - lowest));
     }
+    stats
+}
+
+pub(super) fn drop_experiment(
+    t: &Traces,
+    e: &mut Experiment,
+    dir: &Path,
+    sprung_kg: f64,
+) -> Result<()> {
+    let stats = drop_stats(t);
+    drop_variant_checks(&stats, e, sprung_kg);
+    drop_order_checks(&stats, e);
+    overlay(
+        t,
+        e,
+        dir,
+        &[("stand height (COM above the wheel centres)", "m", |r| {
+            r.stand_height_m
+        })],
+    )
+}
+
+/// Each drop variant's sag against m g / (4 kPZ), and its overshoot.
+fn drop_variant_checks(stats: &BTreeMap<String, (f64, f64)>, e: &mut Experiment, sprung_kg: f64) {
     let kpz = |v: &str| match v {
         "kpz-2500" => 2500.0,
         "kpz-10000" => 10000.0,
         _ => 5000.0,
     };
-    for (v, (sag, over)) in &stats {
+    for (v, (sag, over)) in stats {
         let predicted = sprung_kg * 9.80665 / (4.0 * kpz(v));
         e.checks.push(check(
             &format!("{v}: sag against m g / (4 kPZ) = {:.1} mm", predicted * 1e3),
@@ -206,6 +247,10 @@ pub(super) fn drop_experiment(
             "",
         ));
     }
+}
+
+/// The drop variants in order: overshoot falls as kDZ rises, sag as kPZ rises.
+fn drop_order_checks(stats: &BTreeMap<String, (f64, f64)>, e: &mut Experiment) {
     let o = |v: &str| stats.get(v).map_or(f64::NAN, |s| s.1);
     let s = |v: &str| stats.get(v).map_or(f64::NAN, |s| s.0);
     // an overdamped leg has no overshoot to lose: the order is checked where there is one
@@ -228,31 +273,6 @@ pub(super) fn drop_experiment(
         Some(kpz_order),
         "more kPZ, less sag",
     ));
-    let series: Vec<(String, Vec<(f64, f64)>)> = t
-        .iter()
-        .map(|(v, (_, rows))| (v.clone(), col(rows, |r| r.stand_height_m)))
-        .collect();
-    let lines: Vec<Line<'_>> = series
-        .iter()
-        .enumerate()
-        .map(|(i, (n, p))| Line {
-            label: n.clone(),
-            color: color(i),
-            points: p,
-        })
-        .collect();
-    let file = format!("{}.png", e.id);
-    plots::stacked(
-        &dir.join(&file),
-        &[(
-            format!("{}: stand height (COM above the wheel centres)", e.id),
-            "m".into(),
-            lines,
-        )],
-        "time (s)",
-    )?;
-    e.plot = file;
-    Ok(())
 }
 
 pub(super) fn accel_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()> {
@@ -260,20 +280,7 @@ pub(super) fn accel_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Re
     let mut wheel_speed = Vec::new();
     let mut stats = BTreeMap::new();
     for (v, (_, rows)) in t {
-        let body = rate(rows, |r| r.x_m);
-        let wheels = rate(rows, |r| r.wheel_x_m.iter().sum::<f64>() / 4.0);
-        let lag = body
-            .iter()
-            .zip(&wheels)
-            .map(|(b, w)| w.1 - b.1)
-            .fold(0.0, f64::max);
-        let after: Vec<f64> = body
-            .iter()
-            .zip(&wheels)
-            .filter(|(b, _)| b.0 > 2.5)
-            .map(|(b, w)| b.1 - w.1)
-            .collect();
-        let rms = (after.iter().map(|x| x * x).sum::<f64>() / after.len().max(1) as f64).sqrt();
+        let (body, wheels, lag, rms) = accel_stats(rows);
         stats.insert(v.clone(), (lag, rms));
         e.checks.push(check(
             &format!("{v}: largest lag of the body's speed behind the wheels'"),
@@ -296,6 +303,33 @@ pub(super) fn accel_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Re
             wheel_speed = wheels;
         }
     }
+    accel_comparison_checks(&stats, e);
+    speed_plot(&wheel_speed, &speeds, e, dir)
+}
+
+/// An acceleration run's body speed and wheel-centre speed, the body's largest lag behind the
+/// wheels and the rms of body minus wheel speed after 2.5 s.
+#[allow(clippy::type_complexity)]
+fn accel_stats(rows: &[TraceRow]) -> (Vec<(f64, f64)>, Vec<(f64, f64)>, f64, f64) {
+    let body = rate(rows, |r| r.x_m);
+    let wheels = rate(rows, |r| r.wheel_x_m.iter().sum::<f64>() / 4.0);
+    let lag = body
+        .iter()
+        .zip(&wheels)
+        .map(|(b, w)| w.1 - b.1)
+        .fold(0.0, f64::max);
+    let after: Vec<f64> = body
+        .iter()
+        .zip(&wheels)
+        .filter(|(b, _)| b.0 > 2.5)
+        .map(|(b, w)| b.1 - w.1)
+        .collect();
+    let rms = (after.iter().map(|x| x * x).sum::<f64>() / after.len().max(1) as f64).sqrt();
+    (body, wheels, lag, rms)
+}
+
+/// The soft legs against Table 5-3's: more lag, more oscillation.
+fn accel_comparison_checks(stats: &BTreeMap<String, (f64, f64)>, e: &mut Experiment) {
     let g = |v: &str, i: usize| {
         stats
             .get(v)
@@ -318,10 +352,19 @@ pub(super) fn accel_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Re
         Some(g(soft, 1) > g("table-5-3", 1)),
         "small kDX: severe oscillation",
     ));
+}
+
+/// The forward speed plot: the wheel centres' and each variant's body's.
+fn speed_plot(
+    wheel_speed: &[(f64, f64)],
+    speeds: &[(String, Vec<(f64, f64)>)],
+    e: &mut Experiment,
+    dir: &Path,
+) -> Result<()> {
     let mut lines: Vec<Line<'_>> = vec![Line {
         label: "wheel centres".into(),
         color: color(7),
-        points: &wheel_speed,
+        points: wheel_speed,
     }];
     lines.extend(speeds.iter().enumerate().map(|(i, (n, p))| Line {
         label: format!("body, {n}"),
@@ -411,48 +454,68 @@ fn overlay(t: &Traces, e: &mut Experiment, dir: &Path, panels: &[Panel]) -> Resu
 pub(super) fn step_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Result<()> {
     let mut errs = BTreeMap::new();
     for (v, (_, rows)) in t {
-        let end = rows.last().map_or(0.0, |r| r.t_s);
-        let pitch = mean_over(rows, end - 2.0, end, |r| r.pitch_deg);
-        let height = mean_over(rows, end - 2.0, end, |r| {
-            r.stand_height_m - r.desired_height_m
-        });
-        let settle = rows
-            .iter()
-            .filter(|r| r.t_s > 1.0 && (r.pitch_deg - 10.0).abs() > 0.2)
-            .map(|r| r.t_s - 1.0)
-            .fold(0.0, f64::max);
-        errs.insert(v.clone(), (pitch - 10.0, height));
-        e.checks.push(check(
-            &format!("{v}: steady pitch (last 2 s)"),
-            pitch,
-            "deg",
-            "",
-            None,
-            if v == "vmc" {
-                "near 9"
-            } else if v == "vmc-ik" {
-                "near 10"
-            } else {
-                ""
-            },
-        ));
-        e.checks.push(check(
-            &format!("{v}: steady stand-height error"),
-            height * 1e3,
-            "mm",
-            "",
-            None,
-            "",
-        ));
-        e.checks.push(check(
-            &format!("{v}: settling time into 10 +- 0.2 deg"),
-            settle,
-            "s",
-            "",
-            None,
-            "",
-        ));
+        errs.insert(v.clone(), step_variant_checks(v, rows, e));
     }
+    step_comparison_checks(&errs, e);
+    overlay(
+        t,
+        e,
+        dir,
+        &[
+            ("pitch", "deg", |r| r.pitch_deg),
+            ("stand height", "m", |r| r.stand_height_m),
+        ],
+    )
+}
+
+/// A step variant's steady pitch, stand-height error and settling time checks; its steady
+/// pitch error (deg) and stand-height error (m).
+fn step_variant_checks(v: &str, rows: &[TraceRow], e: &mut Experiment) -> (f64, f64) {
+    let end = rows.last().map_or(0.0, |r| r.t_s);
+    let pitch = mean_over(rows, end - 2.0, end, |r| r.pitch_deg);
+    let height = mean_over(rows, end - 2.0, end, |r| {
+        r.stand_height_m - r.desired_height_m
+    });
+    let settle = rows
+        .iter()
+        .filter(|r| r.t_s > 1.0 && (r.pitch_deg - 10.0).abs() > 0.2)
+        .map(|r| r.t_s - 1.0)
+        .fold(0.0, f64::max);
+    e.checks.push(check(
+        &format!("{v}: steady pitch (last 2 s)"),
+        pitch,
+        "deg",
+        "",
+        None,
+        if v == "vmc" {
+            "near 9"
+        } else if v == "vmc-ik" {
+            "near 10"
+        } else {
+            ""
+        },
+    ));
+    e.checks.push(check(
+        &format!("{v}: steady stand-height error"),
+        height * 1e3,
+        "mm",
+        "",
+        None,
+        "",
+    ));
+    e.checks.push(check(
+        &format!("{v}: settling time into 10 +- 0.2 deg"),
+        settle,
+        "s",
+        "",
+        None,
+        "",
+    ));
+    (pitch - 10.0, height)
+}
+
+/// The compensated variants against vmc, and the attitude controller's steady errors.
+fn step_comparison_checks(errs: &BTreeMap<String, (f64, f64)>, e: &mut Experiment) {
     let g = |v: &str| errs.get(v).copied().unwrap_or((f64::NAN, f64::NAN));
     for v in ["vmc-ik", "vmc-ik-tuned"] {
         let gain = if v == "vmc-ik" {
@@ -486,15 +549,6 @@ pub(super) fn step_experiment(t: &Traces, e: &mut Experiment, dir: &Path) -> Res
         Some(ah.abs() < 0.002),
         "",
     ));
-    overlay(
-        t,
-        e,
-        dir,
-        &[
-            ("pitch", "deg", |r| r.pitch_deg),
-            ("stand height", "m", |r| r.stand_height_m),
-        ],
-    )
 }
 
 /// Which gains an attitude variant uses, for check names (the test keys on "Table 6-1").

@@ -745,115 +745,9 @@ impl McapLog {
     fn write_intent(&mut self, s: &Sample) -> Result<()> {
         let t = ns(s.t_s);
         let ts = Time::of(t);
-        let g = self.geometry;
-        let d = &s.diagnostics;
-        let orange = Rgba {
-            r: 1.0,
-            g: 0.5,
-            b: 0.0,
-            a: 1.0,
-        };
-        let mut lines = Vec::with_capacity(4);
-        let mut spheres = Vec::with_capacity(4);
-        for leg in LegId::ALL {
-            let o = g.hip_frame_origin_in_body(leg);
-            let want = d.legs[leg.index()].desired_m;
-            let w = g.hip_to_body(
-                leg,
-                wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)),
-            );
-            let w3 = V3::from(w);
-            lines.push(LineMsg {
-                r#type: 0,
-                pose: Pose::IDENTITY,
-                thickness: 0.01,
-                scale_invariant: false,
-                points: [V3::from(o), w3],
-                color: orange,
-                colors: [],
-                indices: [],
-            });
-            spheres.push(ShapeMsg {
-                pose: Pose {
-                    position: w3,
-                    orientation: Quat::IDENTITY,
-                },
-                size: V3 {
-                    x: 0.03,
-                    y: 0.03,
-                    z: 0.03,
-                },
-                color: orange,
-            });
-        }
-        let p = s.position_m;
-        let v = d.virtual_posture;
-        let ghost = [ShapeMsg {
-            pose: Pose {
-                position: V3 {
-                    x: p.x,
-                    y: p.y,
-                    z: p.z + 0.15,
-                },
-                orientation: Quat::rpy(
-                    f64::from(v.roll_rad),
-                    f64::from(v.pitch_rad),
-                    s.attitude.yaw_rad,
-                ),
-            },
-            size: V3 {
-                x: 0.8,
-                y: 0.3,
-                z: 0.02,
-            },
-            color: Rgba { a: 0.35, ..orange },
-        }];
-        // with a course: the point pursued (green) and where odometry puts the body (purple)
-        let (mut target, mut estimate) = (Vec::new(), Vec::new());
-        if let (Some(g), Some(e)) = (s.guidance, s.pose_estimate) {
-            let z = p.z - self.geometry.wheel_radius_m;
-            target.push(ShapeMsg {
-                pose: Pose {
-                    position: V3 {
-                        x: f64::from(g.target_m.x),
-                        y: f64::from(g.target_m.y),
-                        z,
-                    },
-                    orientation: Quat::IDENTITY,
-                },
-                size: V3 {
-                    x: 0.08,
-                    y: 0.08,
-                    z: 0.08,
-                },
-                color: Rgba {
-                    r: 0.1,
-                    g: 0.8,
-                    b: 0.2,
-                    a: 1.0,
-                },
-            });
-            estimate.push(ArrowMsg {
-                pose: Pose {
-                    position: V3 {
-                        x: f64::from(e.x_m),
-                        y: f64::from(e.y_m),
-                        z: p.z + 0.2,
-                    },
-                    orientation: Quat::rpy(0.0, 0.0, f64::from(e.yaw_rad)),
-                },
-                shaft_length: 0.35,
-                shaft_diameter: 0.02,
-                head_length: 0.1,
-                head_diameter: 0.05,
-                color: Rgba {
-                    r: 0.6,
-                    g: 0.2,
-                    b: 0.8,
-                    a: 1.0,
-                },
-            });
-        }
+        let (lines, spheres) = virtual_springs(&self.geometry, s);
+        let ghost = [ghost_body(s)];
+        let (target, estimate) = guidance_markers(self.geometry.wheel_radius_m, s);
         let entities = [
             EntityMsg {
                 timestamp: ts,
@@ -950,4 +844,134 @@ impl McapLog {
         std::fs::rename(&self.tmp, &self.path)?;
         Ok(self.path)
     }
+}
+
+/// The colour of the controller's intent.
+const INTENT_ORANGE: Rgba = Rgba {
+    r: 1.0,
+    g: 0.5,
+    b: 0.0,
+    a: 1.0,
+};
+
+/// Each leg's virtual spring, in the body frame: a line from the hip to the wheel centre the
+/// controller wants, and a sphere at that centre.
+fn virtual_springs(g: &VehicleGeometry<f64>, s: &Sample) -> (Vec<LineMsg>, Vec<ShapeMsg>) {
+    let d = &s.diagnostics;
+    let orange = INTENT_ORANGE;
+    let mut lines = Vec::with_capacity(4);
+    let mut spheres = Vec::with_capacity(4);
+    for leg in LegId::ALL {
+        let o = g.hip_frame_origin_in_body(leg);
+        let want = d.legs[leg.index()].desired_m;
+        let w = g.hip_to_body(
+            leg,
+            wlv_kin::Vec2::new(f64::from(want.x), f64::from(want.y)),
+        );
+        let w3 = V3::from(w);
+        lines.push(LineMsg {
+            r#type: 0,
+            pose: Pose::IDENTITY,
+            thickness: 0.01,
+            scale_invariant: false,
+            points: [V3::from(o), w3],
+            color: orange,
+            colors: [],
+            indices: [],
+        });
+        spheres.push(ShapeMsg {
+            pose: Pose {
+                position: w3,
+                orientation: Quat::IDENTITY,
+            },
+            size: V3 {
+                x: 0.03,
+                y: 0.03,
+                z: 0.03,
+            },
+            color: orange,
+        });
+    }
+    (lines, spheres)
+}
+
+/// The virtual desired posture as a ghost body above the vehicle.
+fn ghost_body(s: &Sample) -> ShapeMsg {
+    let p = s.position_m;
+    let v = s.diagnostics.virtual_posture;
+    ShapeMsg {
+        pose: Pose {
+            position: V3 {
+                x: p.x,
+                y: p.y,
+                z: p.z + 0.15,
+            },
+            orientation: Quat::rpy(
+                f64::from(v.roll_rad),
+                f64::from(v.pitch_rad),
+                s.attitude.yaw_rad,
+            ),
+        },
+        size: V3 {
+            x: 0.8,
+            y: 0.3,
+            z: 0.02,
+        },
+        color: Rgba {
+            a: 0.35,
+            ..INTENT_ORANGE
+        },
+    }
+}
+
+/// With a course: the point pursued (a green sphere) and where odometry puts the body (a
+/// purple arrow); none without.
+fn guidance_markers(wheel_radius_m: f64, s: &Sample) -> (Vec<ShapeMsg>, Vec<ArrowMsg>) {
+    let p = s.position_m;
+    let (mut target, mut estimate) = (Vec::new(), Vec::new());
+    if let (Some(g), Some(e)) = (s.guidance, s.pose_estimate) {
+        let z = p.z - wheel_radius_m;
+        target.push(ShapeMsg {
+            pose: Pose {
+                position: V3 {
+                    x: f64::from(g.target_m.x),
+                    y: f64::from(g.target_m.y),
+                    z,
+                },
+                orientation: Quat::IDENTITY,
+            },
+            size: V3 {
+                x: 0.08,
+                y: 0.08,
+                z: 0.08,
+            },
+            color: Rgba {
+                r: 0.1,
+                g: 0.8,
+                b: 0.2,
+                a: 1.0,
+            },
+        });
+        estimate.push(ArrowMsg {
+            pose: Pose {
+                position: V3 {
+                    x: f64::from(e.x_m),
+                    y: f64::from(e.y_m),
+                    z: p.z + 0.2,
+                },
+                orientation: Quat::rpy(0.0, 0.0, f64::from(e.yaw_rad)),
+            },
+            shaft_length: 0.35,
+            shaft_diameter: 0.02,
+            head_length: 0.1,
+            head_diameter: 0.05,
+            color: Rgba {
+                r: 0.6,
+                g: 0.2,
+                b: 0.8,
+                a: 1.0,
+            },
+        });
+    }
+    (target, estimate)
 }
