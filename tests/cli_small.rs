@@ -345,3 +345,21 @@ fn a_sweep_names_an_unknown_variant_and_lists_the_variants() {
     );
     assert!(!out_dir.join("runs.csv").exists());
 }
+
+/// `--only` with a name that is no part of the study or experiment of the reproduction: exit 2,
+/// the name and the allowed ones said, nothing run.
+#[test]
+fn only_an_unknown_part_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    for (verb, known) in [("study", "terrain-2"), ("reproduce", "pitch-test")] {
+        let out = dir.path().join(verb);
+        let o = wlv(&[verb, "--only", "nonsense", "--out", out.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "{verb}: {}", text(&o));
+        let t = text(&o);
+        assert!(
+            t.contains("--only nonsense") && t.contains(known),
+            "{verb}: {t}"
+        );
+        assert!(!out.exists(), "{verb} wrote {}", out.display());
+    }
+}

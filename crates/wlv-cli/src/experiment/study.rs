@@ -626,6 +626,8 @@ fn first_failures(o: &SweepOutcome, part: &Part, sections: &mut String) {
 
 /// Runs the study's parts and writes `REPORT.md` into `opts.out`.
 pub fn run(args: &StudyOptions) -> Result<StudyOutput, Error> {
+    let names: Vec<&str> = parts().iter().map(|p| p.name).collect();
+    check_only(&args.only, &names)?;
     let started = std::time::Instant::now();
     let mut sections = String::new();
     let mut summary = String::new();
@@ -902,5 +904,16 @@ mod tests {
         );
         assert_eq!(best(&[(100.0, false), (200.0, true)]), None);
         assert_eq!(best(&[]), None);
+    }
+}
+
+/// Every `--only` name one of `known`, or an input error that lists them.
+pub(crate) fn check_only(only: &[String], known: &[&str]) -> Result<(), Error> {
+    match only.iter().find(|o| !known.contains(&o.as_str())) {
+        Some(o) => Err(Error::input(anyhow!(
+            "--only {o}: allowed {}",
+            known.join(", ")
+        ))),
+        None => Ok(()),
     }
 }

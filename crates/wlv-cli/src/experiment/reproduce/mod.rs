@@ -119,6 +119,8 @@ pub(crate) fn check(
 }
 /// The bundled scenario of each experiment asked for.
 fn load_scenarios(only: &[String]) -> Result<BTreeMap<&'static str, Scenario>, Error> {
+    let ids: Vec<&str> = EXPERIMENTS.iter().map(|(id, _, _)| *id).collect();
+    crate::experiment::study::check_only(only, &ids)?;
     let mut scenarios = BTreeMap::new();
     for (id, _, _) in EXPERIMENTS {
         if !only.is_empty() && !only.iter().any(|o| o == id) {
