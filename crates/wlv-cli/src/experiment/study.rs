@@ -705,6 +705,17 @@ pub fn run(args: &StudyOptions) -> Result<StudyOutput, Error> {
     })
 }
 
+/// Every `--only` name one of `known`, or an input error that lists them.
+pub(crate) fn check_only(only: &[String], known: &[&str]) -> Result<(), Error> {
+    match only.iter().find(|o| !known.contains(&o.as_str())) {
+        Some(o) => Err(Error::input(anyhow!(
+            "--only {o}: allowed {}",
+            known.join(", ")
+        ))),
+        None => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -904,16 +915,5 @@ mod tests {
         );
         assert_eq!(best(&[(100.0, false), (200.0, true)]), None);
         assert_eq!(best(&[]), None);
-    }
-}
-
-/// Every `--only` name one of `known`, or an input error that lists them.
-pub(crate) fn check_only(only: &[String], known: &[&str]) -> Result<(), Error> {
-    match only.iter().find(|o| !known.contains(&o.as_str())) {
-        Some(o) => Err(Error::input(anyhow!(
-            "--only {o}: allowed {}",
-            known.join(", ")
-        ))),
-        None => Ok(()),
     }
 }
