@@ -88,59 +88,43 @@ impl<T: Real> VehicleController<T> for Controller<T> {
     }
 }
 
-impl<T: Real, C: VehicleController<T> + ?Sized> VehicleController<T> for &mut C {
-    #[inline]
-    fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
-        (**self).step(sensors, setpoint)
-    }
+/// A controller behind a reference or a box answers as the controller itself.
+macro_rules! forward_vehicle_controller {
+    ($($(#[$attr:meta])* $ty:ty;)*) => {$(
+        $(#[$attr])*
+        impl<T: Real, C: VehicleController<T> + ?Sized> VehicleController<T> for $ty {
+            #[inline]
+            fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
+                (**self).step(sensors, setpoint)
+            }
 
-    #[inline]
-    fn step_with_legs(
-        &mut self,
-        sensors: &Sensors<T>,
-        setpoint: &Setpoint<T>,
-        legs: &LegKinematics<T>,
-    ) -> Command<T> {
-        (**self).step_with_legs(sensors, setpoint, legs)
-    }
+            #[inline]
+            fn step_with_legs(
+                &mut self,
+                sensors: &Sensors<T>,
+                setpoint: &Setpoint<T>,
+                legs: &LegKinematics<T>,
+            ) -> Command<T> {
+                (**self).step_with_legs(sensors, setpoint, legs)
+            }
 
-    #[inline]
-    fn diagnostics(&self) -> Option<&Diagnostics<T>> {
-        (**self).diagnostics()
-    }
+            #[inline]
+            fn diagnostics(&self) -> Option<&Diagnostics<T>> {
+                (**self).diagnostics()
+            }
 
-    #[inline]
-    fn reset(&mut self) {
-        (**self).reset();
-    }
+            #[inline]
+            fn reset(&mut self) {
+                (**self).reset();
+            }
+        }
+    )*};
 }
 
-#[cfg(feature = "alloc")]
-impl<T: Real, C: VehicleController<T> + ?Sized> VehicleController<T> for alloc::boxed::Box<C> {
-    #[inline]
-    fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
-        (**self).step(sensors, setpoint)
-    }
-
-    #[inline]
-    fn step_with_legs(
-        &mut self,
-        sensors: &Sensors<T>,
-        setpoint: &Setpoint<T>,
-        legs: &LegKinematics<T>,
-    ) -> Command<T> {
-        (**self).step_with_legs(sensors, setpoint, legs)
-    }
-
-    #[inline]
-    fn diagnostics(&self) -> Option<&Diagnostics<T>> {
-        (**self).diagnostics()
-    }
-
-    #[inline]
-    fn reset(&mut self) {
-        (**self).reset();
-    }
+forward_vehicle_controller! {
+    &mut C;
+    #[cfg(feature = "alloc")]
+    alloc::boxed::Box<C>;
 }
 
 /// What the robot's software knows of its vehicle besides the controller's gains: the
