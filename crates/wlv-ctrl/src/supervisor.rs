@@ -1140,6 +1140,33 @@ mod tests {
             sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, 0.001);
             assert_eq!(sup.fault, Some(FaultReason::JointRange(3 * leg as u8)));
         }
+        // every end of every joint: just inside the margin is no fault, just past it is one
+        for (leg, id) in LegId::ALL.iter().enumerate() {
+            let b = id.branch();
+            for (knee, (lo, hi)) in [
+                (false, b.hip_domain::<f64>()),
+                (true, b.knee_domain::<f64>()),
+            ] {
+                for (angle, fault) in [
+                    (lo - m + 1e-6, false),
+                    (lo - m - 1e-6, true),
+                    (hi + m - 1e-6, false),
+                    (hi + m + 1e-6, true),
+                ] {
+                    let (mut sup, c, mut s) = driving(p);
+                    let l = &mut s.legs[leg];
+                    *(if knee {
+                        &mut l.knee_rad
+                    } else {
+                        &mut l.hip_rad
+                    }) = angle;
+                    sup.watch(Some(c.diagnostics()), &vehicle(), &s, &cmd, 0.001);
+                    let motor = (3 * leg + usize::from(knee)) as u8;
+                    let want = fault.then_some(FaultReason::JointRange(motor));
+                    assert_eq!(sup.fault, want, "motor {motor} at {angle} rad");
+                }
+            }
+        }
     }
 
     /// A motor at twice its continuous torque heats 3 units a second: derated after
