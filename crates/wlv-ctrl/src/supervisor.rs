@@ -374,7 +374,7 @@ impl<T: Real> Supervisor<T> {
         // the state's torques
         let mut cmd = match self.state {
             S::Passive => Command::default(),
-            S::Damping | S::Fault => self.damping(vehicle, sensors),
+            S::Damping | S::Fault => self.damping(sensors),
             S::StandUp | S::Drive | S::SitDown => {
                 let sp = self.ramped(setpoint, vehicle.geometry.wheel_radius_m);
                 let c = controller.step(sensors, &sp);
@@ -391,6 +391,7 @@ impl<T: Real> Supervisor<T> {
             _ => {}
         }
         self.blend(&mut cmd, dt);
+        Self::within_peaks(vehicle, &mut cmd);
         let report = SupervisorReport {
             state: self.state,
             changed: self.changed,
@@ -465,23 +466,34 @@ impl<T: Real> Supervisor<T> {
         }
     }
 
-    /// The e-stop's torques: joints damped, wheels braked, within the motors' peaks (a
-    /// damping torque brakes, and a motor brakes with its full peak at any speed).
-    fn damping(&self, vehicle: &Vehicle<T>, s: &Sensors<T>) -> Command<T> {
+    /// The e-stop's torques: joints damped, wheels braked (the step holds them within the
+    /// motors' peaks).
+    fn damping(&self, s: &Sensors<T>) -> Command<T> {
         let p = &self.params;
         let mut c = Command::default();
         let finite = |v: T| if v.is_finite() { v } else { T::ZERO };
+        for (out, l) in c.legs.iter_mut().zip(s.legs.iter()) {
+            out.hip_nm = -p.joint_damping_nm_s_per_rad * finite(l.hip_rad_s);
+            out.knee_nm = -p.joint_damping_nm_s_per_rad * finite(l.knee_rad_s);
+            out.wheel_nm = -p.wheel_damping_nm_s_per_rad * finite(l.wheel_rad_s);
+        }
+        c
+    }
+
+    /// Every torque within its motor's peak. Only the e-stop's damping of a fast joint or
+    /// wheel asks for more; a motor brakes with its full peak at any speed, so this is what
+    /// it gives. (After the blend, whose history keeps the damping's own values: the torques
+    /// the motors give stay as they were.)
+    fn within_peaks(vehicle: &Vehicle<T>, c: &mut Command<T>) {
         let (joint, wheel) = (
             vehicle.joint_motor.peak_torque_nm,
             vehicle.wheel_motor.peak_torque_nm,
         );
-        for (out, l) in c.legs.iter_mut().zip(s.legs.iter()) {
-            let damped = |gain: T, speed: T, peak: T| (-gain * finite(speed)).clamp_to(-peak, peak);
-            out.hip_nm = damped(p.joint_damping_nm_s_per_rad, l.hip_rad_s, joint);
-            out.knee_nm = damped(p.joint_damping_nm_s_per_rad, l.knee_rad_s, joint);
-            out.wheel_nm = damped(p.wheel_damping_nm_s_per_rad, l.wheel_rad_s, wheel);
+        for l in &mut c.legs {
+            l.hip_nm = l.hip_nm.clamp_to(-joint, joint);
+            l.knee_nm = l.knee_nm.clamp_to(-joint, joint);
+            l.wheel_nm = l.wheel_nm.clamp_to(-wheel, wheel);
         }
-        c
     }
 
     /// The faults to look for while the legs carry the body, in this order: the readings, the
@@ -1080,7 +1092,7 @@ mod tests {
             (l.hip_rad_s, l.knee_rad_s, l.wheel_rad_s) = (0.1 * k, -0.2 * k, 2.0 * k);
         }
         s.legs[3].knee_rad_s = f64::NAN;
-        let c = sup.damping(&vehicle(), &s);
+        let c = sup.damping(&s);
         for (i, (t, l)) in c.legs.iter().zip(s.legs).enumerate() {
             assert_eq!(t.hip_nm, -150.0 * l.hip_rad_s, "leg {i}");
             assert_eq!(t.wheel_nm, -3.0 * l.wheel_rad_s, "leg {i}");
@@ -1089,15 +1101,17 @@ mod tests {
             }
         }
         assert_eq!(c.legs[3].knee_nm, 0.0);
-        // fast: held at the motors' peaks (150 N m a joint, 27 N m a wheel), either way
+        // fast: the step holds them at the motors' peaks (150 N m a joint, 27 N m a wheel)
         (
             s.legs[0].hip_rad_s,
             s.legs[0].knee_rad_s,
             s.legs[0].wheel_rad_s,
         ) = (2.0, -5.0, 1e6);
-        let c = sup.damping(&vehicle(), &s);
+        let mut c = sup.damping(&s);
+        Supervisor::within_peaks(&vehicle(), &mut c);
         let t = c.legs[0];
         assert_eq!((t.hip_nm, t.knee_nm, t.wheel_nm), (-150.0, 150.0, -27.0));
+        assert_eq!(c.legs[1].wheel_nm, -3.0 * s.legs[1].wheel_rad_s);
     }
 
     #[test]
