@@ -212,7 +212,9 @@ impl<T: Real> Controller<T> {
     /// wheel torques at zero (coasting), for up to `max_hold_steps` steps, then all torques
     /// zero. The controller resumes normally on the first sane input.
     pub fn step(&mut self, sensors: &Sensors<T>, setpoint: &Setpoint<T>) -> Command<T> {
-        self.step_with(sensors, setpoint, None)
+        let mut command = Command::default();
+        self.step_into(sensors, setpoint, None, &mut command);
+        command
     }
 
     /// [`Controller::step`] with the legs' kinematics of these sensors computed already (the
@@ -223,18 +225,24 @@ impl<T: Real> Controller<T> {
         setpoint: &Setpoint<T>,
         legs: &LegKinematics<T>,
     ) -> Command<T> {
-        self.step_with(sensors, setpoint, Some(legs))
+        let mut command = Command::default();
+        self.step_into(sensors, setpoint, Some(legs), &mut command);
+        command
     }
 
+    /// [`Controller::step`] (with the legs' kinematics, if given) writing every field of
+    /// `command` in place: a robot's own output is not built elsewhere and copied.
     #[inline]
-    fn step_with(
+    pub fn step_into(
         &mut self,
         sensors: &Sensors<T>,
         setpoint: &Setpoint<T>,
         legs: Option<&LegKinematics<T>>,
-    ) -> Command<T> {
+        command: &mut Command<T>,
+    ) {
         if !(sensors_finite(sensors) && setpoint_finite(setpoint)) {
-            return self.safe_output();
+            *command = self.safe_output();
+            return;
         }
         self.state.rejected_steps = 0;
         // with the AHRS, its roll and pitch (and yaw) in place of the IMU's reading
@@ -257,14 +265,13 @@ impl<T: Real> Controller<T> {
             dv: &self.derived,
             st: &mut self.state,
         };
-        let cmd = step.compute(sensors, setpoint, legs, &mut self.diag);
+        step.compute(sensors, setpoint, legs, &mut self.diag, command);
         let st = &mut self.state;
-        for (held, leg) in st.held_joint_nm.iter_mut().zip(cmd.legs.iter()) {
+        for (held, leg) in st.held_joint_nm.iter_mut().zip(command.legs.iter()) {
             *held = [leg.hip_nm, leg.knee_nm];
         }
-        st.last_torque_limited = cmd.status.torque_limited;
+        st.last_torque_limited = command.status.torque_limited;
         st.has_valid = true;
-        cmd
     }
 
     fn safe_output(&mut self) -> Command<T> {
@@ -292,8 +299,19 @@ impl<T: Real> Step<'_, T> {
         sp: &Setpoint<T>,
         legs: Option<&LegKinematics<T>>,
         diag: &mut Diagnostics<T>,
-    ) -> Command<T> {
-        let mut status = Status::default();
+        out: &mut Command<T>,
+    ) {
+        let Command {
+            legs: torques,
+            status,
+        } = out;
+        // field by field: the motors' times are written at the end (no array zeroed first)
+        status.torque_limited = 0;
+        status.speed_limited = 0;
+        status.ik_clamped = 0;
+        status.posture_limited = false;
+        status.input_rejected = false;
+        status.rejected_steps = 0;
         // What a step may leave unwritten: the steering's, with yaw control off. (The loop
         // terms and the virtual forces are written every step or, as the mode and the loops'
         // switches never change, never: then they stay zero from `new`.)
@@ -303,7 +321,7 @@ impl<T: Real> Step<'_, T> {
         let m = self.measure(s, sp, legs, diag);
         // the posture for the leg-vector calculator, and its leg vectors (Eq 2-8; the inputs
         // are finite here, so this cannot fail)
-        let posture = self.posture(sp, &m, &mut status, diag);
+        let posture = self.posture(sp, &m, status, diag);
         let rotation =
             wlv_kin::Attitude::new(posture.roll_rad, posture.pitch_rad, T::ZERO).world_from_body();
         let mut vectors = self
@@ -315,11 +333,10 @@ impl<T: Real> Step<'_, T> {
         // the skyhook's vertical forces, the wheels' speed targets
         let sky_force = self.skyhook_forces(s, &m, &rotation);
         let wheel_targets = self.wheel_targets(s, sp, &m.tilt, diag);
-        // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits
-        // (built in place, not zeroed first)
-        let legs = LegId::ALL.map(|leg| {
+        // each leg: IK, VMC (or servo, or skyhook), wheel loop, motor limits, into the command
+        for (&leg, out) in LegId::ALL.iter().zip(torques.iter_mut()) {
             let i = leg.index();
-            match (
+            *out = match (
                 vectors.get(i),
                 s.legs.get(i),
                 diag.legs.get_mut(i),
@@ -332,13 +349,12 @@ impl<T: Real> Step<'_, T> {
                         sky_force_n: *f,
                         wheel_target_rad_s: *w,
                     };
-                    self.leg(i, leg, &cmd, &m, ls, &mut status, d)
+                    self.leg(i, leg, &cmd, &m, ls, status, d)
                 }
                 _ => LegTorques::default(),
-            }
-        });
+            };
+        }
         status.time_over_continuous_s = self.st.time_over_continuous_s;
-        Command { legs, status }
     }
 
     /// In a turn, the wheels pulled in towards the body's middle (a shorter wheelbase); nothing

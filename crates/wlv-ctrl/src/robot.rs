@@ -49,6 +49,23 @@ pub trait VehicleController<T: Real> {
         self.step(sensors, setpoint)
     }
 
+    /// [`VehicleController::step_with_legs`] (or `step` without the legs) writing its answer
+    /// into `command`, the robot's own output. The default assigns the answer; a controller
+    /// that builds it in place saves the copy.
+    #[inline]
+    fn step_into(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: Option<&LegKinematics<T>>,
+        command: &mut Command<T>,
+    ) {
+        *command = match legs {
+            Some(legs) => self.step_with_legs(sensors, setpoint, legs),
+            None => self.step(sensors, setpoint),
+        };
+    }
+
     /// The controller's internals after its last step, for the logs and for the supervisor's
     /// leg checks (a leg collapsing or astray compares the wheel's wanted and measured
     /// centres). `None` (the default) logs zeros and leaves those two checks out.
@@ -75,6 +92,17 @@ impl<T: Real> VehicleController<T> for Controller<T> {
         legs: &LegKinematics<T>,
     ) -> Command<T> {
         Controller::step_with_legs(self, sensors, setpoint, legs)
+    }
+
+    #[inline]
+    fn step_into(
+        &mut self,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        legs: Option<&LegKinematics<T>>,
+        command: &mut Command<T>,
+    ) {
+        Controller::step_into(self, sensors, setpoint, legs, command);
     }
 
     #[inline]
@@ -106,6 +134,17 @@ macro_rules! forward_vehicle_controller {
                 legs: &LegKinematics<T>,
             ) -> Command<T> {
                 (**self).step_with_legs(sensors, setpoint, legs)
+            }
+
+            #[inline]
+            fn step_into(
+                &mut self,
+                sensors: &Sensors<T>,
+                setpoint: &Setpoint<T>,
+                legs: Option<&LegKinematics<T>>,
+                command: &mut Command<T>,
+            ) {
+                (**self).step_into(sensors, setpoint, legs, command);
             }
 
             #[inline]
@@ -346,57 +385,74 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
     /// One control period: dead reckoning and guidance (on a course) set the set point's
     /// speed and yaw rate, then the supervisor (if any) runs the controller.
     pub fn step(&mut self, input: &RobotInput<T>) -> &RobotOutput<T> {
-        let mut setpoint = input.setpoint;
-        let legs = self.steer(input, &mut setpoint);
-        let command = match &mut self.supervisor {
+        // the set point as asked, or as guidance steers it (written once, into the report)
+        let report = &mut self.out.report;
+        report.setpoint = input.setpoint;
+        let legs = match &mut self.course {
+            Some(course) => Some(Self::steer(
+                course,
+                &self.vehicle,
+                &mut self.odometry,
+                self.steps,
+                input,
+                report,
+            )),
+            None => None,
+        };
+        let setpoint = &self.out.report.setpoint;
+        match &mut self.supervisor {
             Some(sup) => {
                 let (command, report) = sup.step(
                     &mut self.controller,
                     &self.vehicle,
                     &input.sensors,
-                    &setpoint,
+                    setpoint,
                     input.request,
                 );
                 self.out.report.supervisor = Some(report);
-                command
+                self.out.command = command;
             }
-            None => match &legs {
-                Some(legs) => self
-                    .controller
-                    .step_with_legs(&input.sensors, &setpoint, legs),
-                None => self.controller.step(&input.sensors, &setpoint),
-            },
-        };
-        self.out.command = command;
-        self.out.report.setpoint = setpoint;
+            // the command built in place, in the output
+            None => self.controller.step_into(
+                &input.sensors,
+                setpoint,
+                legs.as_ref(),
+                &mut self.out.command,
+            ),
+        }
         self.steps = self.steps.saturating_add(1);
         &self.out
     }
 
     /// On a course: dead reckoning from this step's sensors, then (from the start step on)
-    /// guidance from the pose into the set point's speed and yaw rate. Returns the legs'
-    /// kinematics dead reckoning computed, for the controller.
-    fn steer(&mut self, input: &RobotInput<T>, sp: &mut Setpoint<T>) -> Option<LegKinematics<T>> {
-        let course = self.course.as_mut()?;
-        let geometry = &self.vehicle.geometry;
+    /// guidance from the pose into the report's set point's speed and yaw rate. Returns the
+    /// legs' kinematics dead reckoning computed, for the controller.
+    fn steer(
+        course: &mut Driving<T>,
+        vehicle: &Vehicle<T>,
+        odometry: &mut Odometry<T>,
+        steps: u32,
+        input: &RobotInput<T>,
+        report: &mut RobotReport<T>,
+    ) -> LegKinematics<T> {
+        let geometry = &vehicle.geometry;
         let legs = LegKinematics::of(geometry.links(), &input.sensors);
-        let estimate = self
-            .odometry
-            .update_with_legs(geometry, &input.sensors, &legs);
+        let estimate = odometry.update_with_legs(geometry, &input.sensors, &legs);
         let pose = input.pose_fix.unwrap_or(estimate);
-        self.out.report.pose = Some(pose);
+        report.pose = Some(pose);
         let dt = input.sensors.dt_s;
         // a rejected period (the controller holds its torques) leaves guidance where it was
-        if self.steps < course.start_step || !(dt.is_finite() && dt > T::ZERO) {
-            return Some(legs);
+        if steps < course.start_step || !(dt.is_finite() && dt > T::ZERO) {
+            return legs;
         }
         let out = course.guidance.step(&pose, dt);
+        let sp = &mut report.setpoint;
         sp.speed_m_s += out.speed_m_s;
         sp.yaw_rate_rad_s = out.yaw_rate_rad_s;
         // done, the wheels stop fighting over a heading
         sp.yaw_control = !out.done;
-        self.out.report.guidance = Some(out);
-        Some(legs)
+        report.guidance = Some(out);
+        legs
     }
 }
 
