@@ -118,8 +118,9 @@ pub trait Real:
 /// f64, which a Cortex-M4F does in software: about 1,200 instructions a call, and the controller
 /// makes some fifty a step (115k of the 133k instructions measured under QEMU). These take about
 /// 40. Error: within 2.5e-7 absolute of the true value for |x| <= 8192 rad (7.5e-8 measured against
-/// f64 `sin`/`cos` by `crates/wlv-kin/tests/thesis.rs`); beyond that, libm. The same code runs on the
-/// host, so host and MCU still agree bit for bit.
+/// f64 `sin`/`cos` by `crates/wlv-kin/tests/thesis.rs`); beyond that, libm's algorithm bit for
+/// bit up to 4.2e8 rad (`sincosf_libm`). The same code runs on the host, so host and MCU still
+/// agree bit for bit.
 mod fast_trig {
     pub(super) const FOPI: f32 = 1.273_239_5; // 4 / pi
     const DP1: f32 = 0.785_156_25;
@@ -179,12 +180,78 @@ mod fast_trig {
         (sign_x * s, c)
     }
 
-    /// libm's `sincosf`, kept out of line: inlined, its reduction's stack frame (some 700
-    /// bytes and every callee-saved register) would be set up on every call of the fast path.
+    /// libm's `sincosf` beyond the fast range, bit for bit, up to |x| = 2^28 pi/2 (about
+    /// 4.2e8 rad): its reduction by pi/2 in f64 (25 + 53 bits of pi/2) and its f64 kernels
+    /// (libm's `rem_pio2f`, `k_sinf`, `k_cosf`, from FreeBSD's msun). Beyond that, where an
+    /// f32 angle's spacing is 32 rad or more and its sine means nothing, a sine and cosine (on
+    /// the unit circle) of an angle within 2 pi that says nothing of `x`, instead of libm's
+    /// exact reduction for huge arguments (`rem_pio2_large`: 7 kB of an MCU's flash).
+    /// NaN and infinities give NaN. Out of line and cold: inlined, its f64 frame would be set
+    /// up on every call of the fast path.
     #[cold]
     #[inline(never)]
     fn sincosf_libm(x: f32) -> (f32, f32) {
-        libm::sincosf(x)
+        const TOINT: f64 = 1.5 / f64::EPSILON;
+        const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
+        const PIO2_1: f64 = 1.570_796_310_901_641_845_70;
+        const PIO2_1T: f64 = 1.589_325_477_352_819_669_16e-8;
+        let ix = x.to_bits() & 0x7fff_ffff;
+        if ix >= 0x7f80_0000 {
+            let nan = x - x;
+            return (nan, nan);
+        }
+        let mut x64 = f64::from(x);
+        if ix >= 0x4dc9_0fdb {
+            // x = m 2^k, m < 2^24 an integer, 5 <= k <= 104: x mod 2 pi as m (2^k mod 2 pi),
+            // 2^k mod 2 pi by doubling (each step rounded in f64, the rounding doubled by the
+            // next: an angle on the circle, not x's to any precision) within the medium range
+            use core::f64::consts::TAU;
+            let mut power = 1.0;
+            for _ in 0..(ix >> 23).saturating_sub(150) {
+                power *= 2.0;
+                if power >= TAU {
+                    power -= TAU;
+                }
+            }
+            let m = f64::from((ix & 0x7f_ffff) | 0x80_0000) * power;
+            x64 = if x.is_sign_negative() { -m } else { m };
+        }
+        // round to the nearest multiple of pi/2 (round-to-nearest assumed, as libm does)
+        let f_n = (x64 * INV_PIO2 + TOINT) - TOINT;
+        let y = x64 - f_n * PIO2_1 - f_n * PIO2_1T;
+        let (s, c) = (k_sinf(y), k_cosf(y));
+        // |f_n| < 2^28 here: the cast is exact
+        match (f_n as i32) & 3 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
+    }
+
+    /// libm's `k_sinf`: sin(y) for |y| <= pi/4 in f64, rounded to f32.
+    fn k_sinf(x: f64) -> f32 {
+        const S1: f64 = -0.166_666_666_416_265_235_595;
+        const S2: f64 = 0.008_333_329_385_889_463_175_6;
+        const S3: f64 = -0.000_198_393_348_360_966_317_347;
+        const S4: f64 = 0.000_002_718_311_493_989_821_906_4;
+        let z = x * x;
+        let w = z * z;
+        let r = S3 + z * S4;
+        let s = z * x;
+        ((x + s * (S1 + z * S2)) + s * w * r) as f32
+    }
+
+    /// libm's `k_cosf`: cos(y) for |y| <= pi/4 in f64, rounded to f32.
+    fn k_cosf(x: f64) -> f32 {
+        const C0: f64 = -0.499_999_997_251_031_003_120;
+        const C1: f64 = 0.041_666_623_323_739_063_189_4;
+        const C2: f64 = -0.001_388_676_377_460_992_946_92;
+        const C3: f64 = 0.000_024_390_448_796_277_409_065_4;
+        let z = x * x;
+        let w = z * z;
+        let r = C2 + z * C3;
+        (((1.0 + z * C0) + w * C1) + (w * z) * r) as f32
     }
 
     /// sin(r) for |r| <= pi/4 (degree 7, odd in r).

@@ -583,9 +583,36 @@ fn fast_f32_sine_and_cosine_are_within_their_bound() {
         worst = worst.max(check(x));
     }
     println!("worst error {worst:e}");
-    // beyond the fast range, and for NaN, libm
+    // beyond the fast range, libm's sincosf bit for bit up to 2^28 pi/2; NaN for NaN and
+    // infinities
+    for _ in 0..20_000 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        // log-uniform magnitudes from 8192 to 4.2e8, either sign
+        let t = (seed >> 40) as f64 / (1u64 << 24) as f64;
+        let x = (8192.0 * (4.2e8f64 / 8192.0).powf(t)) as f32;
+        let x = if seed & 1 == 0 { x } else { -x };
+        let (s, c) = <f32 as Real>::sin_cos(x);
+        let (ls, lc) = libm::sincosf(x);
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (ls.to_bits(), lc.to_bits()),
+            "x = {x}"
+        );
+    }
     assert_eq!(<f32 as Real>::sin(1e6).to_bits(), libm::sinf(1e6).to_bits());
-    assert!(<f32 as Real>::sin(f32::NAN).is_nan());
+    for x in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        let (s, c) = <f32 as Real>::sin_cos(x);
+        assert!(s.is_nan() && c.is_nan(), "{x}: {s}, {c}");
+    }
+    // beyond 2^28 pi/2 (f32 angles 32 rad or more apart), a sine and cosine of an angle
+    // within 2 pi: on the unit circle
+    for x in [4.3e8f32, -1e9, 3.0e12, 1e30, f32::MAX, -f32::MAX] {
+        let (s, c) = <f32 as Real>::sin_cos(x);
+        let r = f64::from(s).hypot(f64::from(c));
+        assert!((r - 1.0).abs() < 1e-6, "{x}: ({s}, {c})");
+    }
     // and it is not libm's f64-based routine (which would make this test vacuous)
     let differs = (0..10_000).any(|i| {
         let x = i as f32 * 1e-3;
