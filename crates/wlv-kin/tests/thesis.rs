@@ -612,6 +612,9 @@ fn fast_f32_sine_and_cosine_are_within_their_bound() {
         let (s, c) = <f32 as Real>::sin_cos(x);
         let r = f64::from(s).hypot(f64::from(c));
         assert!((r - 1.0).abs() < 1e-6, "{x}: ({s}, {c})");
+        // odd and even as the true functions are
+        let (sn, cn) = <f32 as Real>::sin_cos(-x);
+        assert_eq!((sn.to_bits(), cn.to_bits()), ((-s).to_bits(), c.to_bits()), "{x}");
     }
     // and it is not libm's f64-based routine (which would make this test vacuous)
     let differs = (0..10_000).any(|i| {
