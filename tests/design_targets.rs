@@ -202,14 +202,30 @@ fn the_figure_eight_is_followed_within_five_centimetres_and_half_a_degree() {
 
 /// The rough course (terrain 2 and 3, obstacles, a class D road, a cross slope, ice, 2 m
 /// turns): both variants finish it; `skyhook-robust`, on its own dead reckoning, keeps within
-/// 0.10 m of the course (RMS) and the body within 1 deg.
+/// 0.10 m of the course (RMS) and the body within 1 deg, a healthy run; `attitude-tuned` strays
+/// more than the track width from the course: unhealthy, for that reason alone (exit 1).
 #[test]
 fn the_rough_course_is_finished_level_within_a_degree() {
-    let runs = run_with("course-rough", &["skyhook-robust", "attitude-tuned"], &[]);
+    let runs = run_checked(
+        "course-rough",
+        &["skyhook-robust", "attitude-tuned"],
+        &[],
+        false,
+    );
     for r in runs.as_array().unwrap() {
         assert_eq!(r["outcome"], "completed", "{r}");
         assert!(r["metrics"]["course_time_s"].is_number(), "{r}");
     }
+    assert_eq!(runs[0]["health"]["healthy"], true, "{}", runs[0]["health"]);
+    let lost = &runs[1]["health"];
+    assert_eq!(lost["healthy"], false, "{lost}");
+    let rules: Vec<&str> = lost["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["rule"].as_str().unwrap())
+        .collect();
+    assert_eq!(rules, ["course"], "{lost}");
     let m = &runs[0]["metrics"];
     assert!(m["path_rms_error_m"].as_f64().unwrap() <= 0.10, "{m}");
     assert!(m["max_abs_roll_deg"].as_f64().unwrap() <= 1.0, "{m}");

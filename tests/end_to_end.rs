@@ -17,6 +17,7 @@ mod cli_study;
 mod cli_validate;
 mod design_targets;
 mod faults;
+mod health;
 mod live;
 mod reproduction;
 mod supervisor;

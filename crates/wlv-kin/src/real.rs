@@ -190,6 +190,8 @@ mod fast_trig {
     /// up on every call of the fast path.
     #[cold]
     #[inline(never)]
+    // libm's constants as libm writes them (the same f64s)
+    #[allow(clippy::excessive_precision, clippy::approx_constant)]
     fn sincosf_libm(x: f32) -> (f32, f32) {
         const TOINT: f64 = 1.5 / f64::EPSILON;
         const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-1;
@@ -197,8 +199,7 @@ mod fast_trig {
         const PIO2_1T: f64 = 1.589_325_477_352_819_669_16e-8;
         let ix = x.to_bits() & 0x7fff_ffff;
         if ix >= 0x7f80_0000 {
-            let nan = x - x;
-            return (nan, nan);
+            return (f32::NAN, f32::NAN);
         }
         let mut x64 = f64::from(x);
         if ix >= 0x4dc9_0fdb {
@@ -230,6 +231,7 @@ mod fast_trig {
     }
 
     /// libm's `k_sinf`: sin(y) for |y| <= pi/4 in f64, rounded to f32.
+    #[allow(clippy::excessive_precision)]
     fn k_sinf(x: f64) -> f32 {
         const S1: f64 = -0.166_666_666_416_265_235_595;
         const S2: f64 = 0.008_333_329_385_889_463_175_6;
@@ -243,6 +245,7 @@ mod fast_trig {
     }
 
     /// libm's `k_cosf`: cos(y) for |y| <= pi/4 in f64, rounded to f32.
+    #[allow(clippy::excessive_precision)]
     fn k_cosf(x: f64) -> f32 {
         const C0: f64 = -0.499_999_997_251_031_003_120;
         const C1: f64 = 0.041_666_623_323_739_063_189_4;

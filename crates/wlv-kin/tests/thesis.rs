@@ -614,7 +614,11 @@ fn fast_f32_sine_and_cosine_are_within_their_bound() {
         assert!((r - 1.0).abs() < 1e-6, "{x}: ({s}, {c})");
         // odd and even as the true functions are
         let (sn, cn) = <f32 as Real>::sin_cos(-x);
-        assert_eq!((sn.to_bits(), cn.to_bits()), ((-s).to_bits(), c.to_bits()), "{x}");
+        assert_eq!(
+            (sn.to_bits(), cn.to_bits()),
+            ((-s).to_bits(), c.to_bits()),
+            "{x}"
+        );
     }
     // and it is not libm's f64-based routine (which would make this test vacuous)
     let differs = (0..10_000).any(|i| {

@@ -114,5 +114,14 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
             "a run failed (see the table)"
         )));
     }
+    if out
+        .results
+        .iter()
+        .any(|r| !r.health.healthy && r.health.judged)
+    {
+        return Err(Failure::check(anyhow::anyhow!(
+            "a run is unhealthy (see the table; thresholds in [metrics.health])"
+        )));
+    }
     Ok(())
 }

@@ -3,8 +3,8 @@
 
 use crate::output;
 use crate::record::{
-    metrics, plots, CsvLog, Event, LiveView, McapLog, Metrics, RunInfo, RunLogs, RunRecorder,
-    TerrainView, TraceRow,
+    health, metrics, plots, CsvLog, Event, Health, LiveView, McapLog, Metrics, RunInfo, RunLogs,
+    RunRecorder, TerrainView, TraceRow,
 };
 use crate::scenario::{Run, Scenario};
 use anyhow::Result;
@@ -34,6 +34,9 @@ pub struct RunResult {
     pub supervisor: Option<Vec<crate::record::SupervisorChange>>,
     /// The largest force of the ground on the body and the links (not the wheels), N.
     pub peak_body_ground_force_n: f64,
+    /// Whether the run, completed, did what a vehicle should (`record::health`): an unhealthy
+    /// run makes `wlv run` exit 1 as a failed one does.
+    pub health: Health,
     /// The metrics.
     pub metrics: Metrics,
     /// Files written, relative to the output directory.
@@ -211,6 +214,13 @@ pub fn run_variant_with(
     metrics.sim_time_s = summary.sim_time_s;
     metrics.wall_time_s = summary.wall_time_s + drain_s;
     metrics.real_time_factor = summary.sim_time_s / metrics.wall_time_s.max(f64::MIN_POSITIVE);
+    // a failed run is not judged: its failure says what went wrong
+    let health = if failure.is_none() {
+        health::assess(&rec.trace, cfg, &metrics, &rec.tracker, &run.metrics.health)
+            .map_err(|e| anyhow::anyhow!("cannot read the run's trace back for its health: {e}"))?
+    } else {
+        Health::default()
+    };
     if let Some(dir) = dir {
         write_plots(dir, scenario, run, cfg, rec.trace.kept(), &mut files)?;
     }
@@ -226,6 +236,7 @@ pub fn run_variant_with(
                 .as_ref()
                 .map(|_| rec.tracker.supervisor.clone()),
             peak_body_ground_force_n: rec.tracker.peak_body_ground_force_n,
+            health,
             metrics,
             files,
         },
@@ -255,6 +266,8 @@ fn start_recorder(
     opts.progress.set_length((cfg.duration_s * 1000.0) as u64);
     let mut logs = RunLogs::new(cfg.setpoint.clone(), mcap, csv, opts.progress.clone());
     logs.tracker.scheduled = cfg.event.iter().map(wlv_sim::Event::describe).collect();
+    logs.tracker.min_stand_fraction = run.metrics.health.min_stand();
+    logs.tracker.wheel_radius_m = cfg.plant.geometry.wheel_radius_m;
     if let Some(log) = &mut logs.mcap {
         log.write_event(&Event {
             t_s: 0.0,
@@ -424,7 +437,11 @@ pub fn table(results: &[RunResult]) -> String {
         s += &format!(
             "{:<22} {:>9} {:>9.3} {:>9.3} {:>8.1} {:>8.1} {:>8.1} {:>8.1} {:>6} {:>7.2} {:>7.2} {:>6.1}\n",
             r.variant,
-            r.outcome,
+            if r.health.judged && !r.health.healthy {
+                "unhealthy"
+            } else {
+                r.outcome
+            },
             m.max_abs_pitch_deg,
             m.max_abs_roll_deg,
             m.height_rise_m * 1000.0,
@@ -444,6 +461,9 @@ pub fn table(results: &[RunResult]) -> String {
                 "    failed at {:.2} s: {f}\n",
                 r.failure_time_s.unwrap_or(0.0)
             );
+        }
+        for f in &r.health.findings {
+            s += &format!("    unhealthy ({}): {}\n", f.rule, f.reason);
         }
     }
     s

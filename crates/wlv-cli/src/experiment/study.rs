@@ -791,6 +791,7 @@ mod tests {
             uses_ground_truth: false,
             supervisor: None,
             peak_body_ground_force_n: 0.0,
+            health: Default::default(),
             metrics,
             files: Vec::new(),
         }

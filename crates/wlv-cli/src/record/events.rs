@@ -38,6 +38,23 @@ pub struct EventTracker {
     pub supervisor: Vec<SupervisorChange>,
     /// The largest force of the ground on the body and the links, N.
     pub peak_body_ground_force_n: f64,
+    /// Time the body or a link (not a wheel) was on the ground while the legs drove the body
+    /// ([`driving`]), s.
+    pub ground_touch_s: f64,
+    /// The stand height, as a share of the set one, below which the body counts as sunk (the
+    /// health check's `min_stand_fraction`; 0 watches nothing).
+    pub min_stand_fraction: f64,
+    /// The longest stretch the body was sunk below `min_stand_fraction` while driving (no
+    /// supervisor, or one driving), s, and the lowest share seen then.
+    pub sunk_longest_s: f64,
+    /// See `sunk_longest_s` (none: never watched while driving).
+    pub lowest_stand_fraction: Option<f64>,
+    /// The wheels' radius, m (a set point's world height less it is a stand height).
+    pub wheel_radius_m: f64,
+    sunk_since: Option<f64>,
+    /// The longest single time a wheel was off the ground while driving, s.
+    pub driving_liftoff_s: f64,
+    driving_episode_s: [f64; 4],
     links_touching: u8,
     body_touching: bool,
 }
@@ -66,6 +83,19 @@ impl EventTracker {
         self.track_scheduled(s, &mut out);
         self.track_supervisor(s, &mut out);
         self.track_ground_touches(s, &mut out);
+        if self.started && (s.body_ground_force_n > 0.0 || s.links_touching != 0) && driving(s) {
+            self.ground_touch_s += dt_s;
+        }
+        self.track_stand_height(s);
+        let driving = driving(s);
+        for (episode, c) in self.driving_episode_s.iter_mut().zip(&contact) {
+            *episode = if self.started && driving && !c {
+                *episode + dt_s
+            } else {
+                0.0
+            };
+            self.driving_liftoff_s = self.driving_liftoff_s.max(*episode);
+        }
         self.started = true;
         for (slot, c) in self.in_contact.iter_mut().zip(contact) {
             *slot = c;
@@ -170,6 +200,31 @@ impl EventTracker {
         }
     }
 
+    /// The stretches the body is sunk far below its set stand height while driving (standing
+    /// up it rises from below).
+    fn track_stand_height(&mut self, s: &Sample) {
+        let driving = driving(s);
+        let sp = &s.setpoint;
+        let set = match sp.height_reference {
+            wlv_ctrl::HeightReference::Ground => f64::from(sp.height_m),
+            wlv_ctrl::HeightReference::World => f64::from(sp.height_m) - self.wheel_radius_m,
+        };
+        if !driving || set <= 0.0 {
+            self.sunk_since = None;
+            return;
+        }
+        let wheels = s.wheel_centre_m.iter().map(|w| w.z).sum::<f64>() / 4.0;
+        let fraction = (s.position_m.z - wheels) / set;
+        let lowest = self.lowest_stand_fraction.get_or_insert(fraction);
+        *lowest = lowest.min(fraction);
+        if fraction < self.min_stand_fraction {
+            let since = *self.sunk_since.get_or_insert(s.t_s);
+            self.sunk_longest_s = self.sunk_longest_s.max(s.t_s - since);
+        } else {
+            self.sunk_since = None;
+        }
+    }
+
     /// The links and the body newly touching the ground, and the largest force on them.
     fn track_ground_touches(&mut self, s: &Sample, out: &mut Vec<Event>) {
         self.peak_body_ground_force_n = self.peak_body_ground_force_n.max(s.body_ground_force_n);
@@ -200,4 +255,11 @@ impl EventTracker {
         }
         self.body_touching = body;
     }
+}
+
+/// Whether the legs drive the body: no supervisor, or one driving (standing up, sitting down,
+/// passive, damping or a fault may rest the body on the ground).
+pub fn driving(s: &Sample) -> bool {
+    s.supervisor
+        .is_none_or(|r| r.state == wlv_ctrl::SupervisorState::Drive)
 }

@@ -23,6 +23,13 @@ pub struct MetricsWindow {
     /// Settling time skipped on flat ground, s. Default 1 (in `Default`, 0: see `settle`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub settle_s: Option<f64>,
+    /// The health rules' thresholds over the window (`[metrics.health]`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub health: super::HealthLimits,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 impl MetricsWindow {

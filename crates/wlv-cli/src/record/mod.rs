@@ -7,6 +7,7 @@
 
 pub mod csv;
 pub mod events;
+pub mod health;
 pub mod live;
 pub mod mcap;
 pub mod metrics;
@@ -16,6 +17,7 @@ pub mod trace;
 
 pub use self::csv::CsvLog;
 pub use events::{Event, EventTracker, SupervisorChange};
+pub use health::{Health, HealthLimits};
 pub use live::LiveView;
 pub use mcap::{McapLog, RunInfo, TerrainView};
 pub use metrics::{Metrics, MetricsWindow};

@@ -80,6 +80,8 @@ pub struct TraceRow {
     pub pose_estimate: Option<[f64; 3]>,
     /// With a course: guidance has finished it.
     pub course_done: bool,
+    /// The legs drive the body (no supervisor, or one driving): the health check's rows.
+    pub driving: bool,
 }
 
 impl TraceRow {
@@ -122,12 +124,13 @@ impl TraceRow {
             ]
         });
         r.course_done = s.guidance.is_some_and(|g| g.done);
+        r.driving = super::events::driving(s);
         r
     }
 }
 
 /// The `f64` words a [`TraceRow`] is stored as in a spilled trace.
-const ROW_WORDS: usize = 76;
+const ROW_WORDS: usize = 77;
 
 impl TraceRow {
     /// The row as words (bools as 0 and 1, an absent pose estimate as a 0 flag).
@@ -157,6 +160,7 @@ impl TraceRow {
             horizontal_speed_m_s,
             pose_estimate,
             course_done,
+            driving,
         } = self;
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         let words = [*t_s, *x_m, *z_m, *roll_deg, *pitch_deg, *stand_height_m]
@@ -170,6 +174,7 @@ impl TraceRow {
                 flag(*yaw_control),
                 *horizontal_speed_m_s,
                 flag(*course_done),
+                flag(*driving),
             ])
             .chain([flag(pose_estimate.is_some())])
             .chain(pose_estimate.unwrap_or([0.0; 3]));
@@ -214,6 +219,7 @@ impl TraceRow {
         r.yaw_control = next() != 0.0;
         r.horizontal_speed_m_s = next();
         r.course_done = next() != 0.0;
+        r.driving = next() != 0.0;
         let has_pose = next() != 0.0;
         let pose = [next(), next(), next()];
         r.pose_estimate = has_pose.then_some(pose);

@@ -663,6 +663,23 @@ fn resolve_metrics<'i>(
                     e.message().to_string(),
                 )
             })?;
+    for (f, v, lo, hi) in metrics.health.ranges() {
+        if let Some(v) = v {
+            if !(v.is_finite() && v >= lo && v <= hi) {
+                let allowed = if hi == f64::MAX {
+                    format!("{lo} or more")
+                } else {
+                    format!("{lo}..{hi}")
+                };
+                return Err(errors.at(
+                    vn,
+                    None,
+                    Some(format!("metrics.health.{f}")),
+                    format!("{v} is out of range: allowed {allowed}"),
+                ));
+            }
+        }
+    }
     for (f, v) in [
         ("from_s", metrics.from_s),
         ("to_s", metrics.to_s),
