@@ -386,7 +386,42 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
     /// speed and yaw rate, then the supervisor (if any) runs the controller.
     pub fn step(&mut self, input: &RobotInput<T>) -> &RobotOutput<T> {
         // the set point as asked, or as guidance steers it (written once, into the report)
-        Box::leak(Box::new(RobotOutput::new(Default::default()))) /* ~ changed by cargo-mutants ~ */
+        let report = &mut self.out.report;
+        report.setpoint = input.setpoint;
+        let legs = match &mut self.course {
+            Some(course) => Some(Self::steer(
+                course,
+                &self.vehicle,
+                &mut self.odometry,
+                self.steps,
+                input,
+                report,
+            )),
+            None => None,
+        };
+        let setpoint = &self.out.report.setpoint;
+        match &mut self.supervisor {
+            Some(sup) => {
+                let (command, report) = sup.step(
+                    &mut self.controller,
+                    &self.vehicle,
+                    &input.sensors,
+                    setpoint,
+                    input.request,
+                );
+                self.out.report.supervisor = Some(report);
+                self.out.command = command;
+            }
+            // the command built in place, in the output
+            None => self.controller.step_into(
+                &input.sensors,
+                setpoint,
+                legs.as_ref(),
+                &mut self.out.command,
+            ),
+        }
+        self.steps = self.steps.saturating_add(1);
+        &self.out
     }
 
     /// On a course: dead reckoning from this step's sensors, then (from the start step on)

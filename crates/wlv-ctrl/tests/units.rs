@@ -356,3 +356,64 @@ proptest::proptest! {
         }
     }
 }
+
+/// A controller of one's own drives the robot: its answer is the robot's command (by the
+/// trait's default `step_into`, which assigns it), with and without the robot's legs'
+/// kinematics (a course), and its `step_with_legs` is the one called on a course.
+#[test]
+fn a_users_controller_answers_through_the_robot() {
+    use wlv_ctrl::guidance::{Guidance, GuidanceParams, OdometryTuning, Path, Pose2};
+    use wlv_ctrl::{
+        Command, CoursePlan, LegKinematics, Params, Robot, RobotInput, Sensors, Setpoint,
+        VehicleController,
+    };
+
+    /// Answers its calls' count as the front-left hip's torque, and on a course (legs given)
+    /// also the front-left wheel centre's distance from its hip as its knee's.
+    #[derive(Default)]
+    struct Counter(u32);
+    impl VehicleController<f64> for Counter {
+        fn step(&mut self, _: &Sensors<f64>, _: &Setpoint<f64>) -> Command<f64> {
+            self.0 += 1;
+            let mut c = Command::default();
+            c.legs[0].hip_nm = f64::from(self.0);
+            c
+        }
+        fn step_with_legs(
+            &mut self,
+            s: &Sensors<f64>,
+            sp: &Setpoint<f64>,
+            legs: &LegKinematics<f64>,
+        ) -> Command<f64> {
+            let mut c = self.step(s, sp);
+            c.legs[0].knee_nm = legs.wheel_m[0].x.hypot(legs.wheel_m[0].y);
+            c
+        }
+    }
+    let vehicle = Params::<f64>::default().vehicle();
+    let mut input = RobotInput::default();
+    input.sensors.dt_s = 0.001;
+    let mut robot = Robot::with_controller(Counter::default(), vehicle);
+    for n in 1..=3 {
+        let out = robot.step(&input);
+        assert_eq!(out.command.legs[0].hip_nm, f64::from(n));
+        assert_eq!(out.command.legs[0].knee_nm, 0.0);
+    }
+    // on a course the robot hands over the legs it computed: at zero angles a straight leg
+    let path = Path::<f64>::new(&[[0.0, 0.0], [5.0, 0.0]], false).unwrap();
+    let plan = CoursePlan {
+        guidance: Guidance::new(path, GuidanceParams::default()).unwrap(),
+        odometry: OdometryTuning::default(),
+        start_pose: Pose2::default(),
+        start_step: 0,
+    };
+    let mut robot = Robot::with_controller(Counter::default(), vehicle).driving(plan);
+    let out = robot.step(&input);
+    assert_eq!(out.command.legs[0].hip_nm, 1.0);
+    let links = vehicle.geometry.links();
+    assert!(
+        (out.command.legs[0].knee_nm - (links.thigh_m + links.calf_m)).abs() < 1e-9,
+        "{}",
+        out.command.legs[0].knee_nm
+    );
+}
