@@ -183,9 +183,11 @@ mod fast_trig {
     /// libm's `sincosf` beyond the fast range, bit for bit, up to |x| = 2^28 pi/2 (about
     /// 4.2e8 rad): its reduction by pi/2 in f64 (25 + 53 bits of pi/2) and its f64 kernels
     /// (libm's `rem_pio2f`, `k_sinf`, `k_cosf`, from FreeBSD's msun). Beyond that, where an
-    /// f32 angle's spacing is 32 rad or more and its sine means nothing, a sine and cosine (on
-    /// the unit circle) of an angle within 2 pi that says nothing of `x`, instead of libm's
-    /// exact reduction for huge arguments (`rem_pio2_large`: 7 kB of an MCU's flash).
+    /// f32 angle's spacing is 32 rad or more, the sine and cosine of `x` modulo the f64 nearest
+    /// 2 pi (taken exactly; within 1e-7 of those of that angle), instead of libm's exact
+    /// reduction by the true 2 pi for huge arguments (`rem_pio2_large`: 7 kB of an MCU's
+    /// flash). The two differ there by 2.4e-16 rad times x / 2 pi: from 2e-8 rad at 4.2e8 up
+    /// to any angle near f32::MAX, where an angle means nothing.
     /// NaN and infinities give NaN. Out of line and cold: inlined, its f64 frame would be set
     /// up on every call of the fast path.
     #[cold]
@@ -203,9 +205,10 @@ mod fast_trig {
         }
         let mut x64 = f64::from(x);
         if ix >= 0x4dc9_0fdb {
-            // x = m 2^k, m < 2^24 an integer, 5 <= k <= 104: x mod 2 pi as m (2^k mod 2 pi),
-            // 2^k mod 2 pi by doubling (each step rounded in f64, the rounding doubled by the
-            // next: an angle on the circle, not x's to any precision) within the medium range
+            // x = m 2^k, m < 2^24 an integer, 5 <= k <= 104: x modulo TAU (the f64 nearest
+            // 2 pi) as m (2^k mod TAU), 2^k mod TAU by doubling, each step exact (2p - TAU
+            // with 2p in [TAU, 2 TAU) is exact, Sterbenz), the product m (2^k mod TAU) then
+            // within the medium range
             use core::f64::consts::TAU;
             let mut power = 1.0;
             for _ in 0..(ix >> 23).saturating_sub(150) {
@@ -214,7 +217,7 @@ mod fast_trig {
                     power -= TAU;
                 }
             }
-            let m = f64::from((ix & 0x7f_ffff) | 0x80_0000) * power;
+            let m = f64::from((ix & 0x7f_ffff) + 0x80_0000) * power;
             x64 = if x.is_sign_negative() { -m } else { m };
         }
         // round to the nearest multiple of pi/2 (round-to-nearest assumed, as libm does)

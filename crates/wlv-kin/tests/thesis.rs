@@ -606,12 +606,29 @@ fn fast_f32_sine_and_cosine_are_within_their_bound() {
         let (s, c) = <f32 as Real>::sin_cos(x);
         assert!(s.is_nan() && c.is_nan(), "{x}: {s}, {c}");
     }
-    // beyond 2^28 pi/2 (f32 angles 32 rad or more apart), a sine and cosine of an angle
-    // within 2 pi: on the unit circle
-    for x in [4.3e8f32, -1e9, 3.0e12, 1e30, f32::MAX, -f32::MAX] {
+    // beyond 2^28 pi/2 (f32 angles 32 rad or more apart), the sine and cosine of x modulo
+    // the f64 nearest 2 pi (fmod is exact), within 1e-7
+    let mut huge: Vec<f32> = vec![4.3e8, -1e9, 3.0e12, 1e30, f32::MAX, -f32::MAX];
+    for _ in 0..2_000 {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        // every exponent from 2^29 to the largest, any mantissa
+        let bits = (((seed >> 11) as u32) & 0x807f_ffff) | ((157 + (seed % 97) as u32) << 23);
+        huge.push(f32::from_bits(bits));
+    }
+    for x in huge {
         let (s, c) = <f32 as Real>::sin_cos(x);
-        let r = f64::from(s).hypot(f64::from(c));
-        assert!((r - 1.0).abs() < 1e-6, "{x}: ({s}, {c})");
+        let r = libm::fmod(f64::from(x), std::f64::consts::TAU);
+        let e = (f64::from(s) - r.sin())
+            .abs()
+            .max((f64::from(c) - r.cos()).abs());
+        assert!(
+            e < 1e-7,
+            "{x}: ({s}, {c}) against ({}, {}): {e:e}",
+            r.sin(),
+            r.cos()
+        );
         // odd and even as the true functions are
         let (sn, cn) = <f32 as Real>::sin_cos(-x);
         assert_eq!(
