@@ -32,7 +32,7 @@ fn tune_light_robot(dir: &std::path::Path, budget: &str, more: &[&str]) -> serde
 #[test]
 fn tune_fixes_the_copied_gains_of_a_lighter_robot() {
     let out = tempfile::tempdir().unwrap();
-    let r = tune_light_robot(out.path(), "24", &[]);
+    let r = tune_light_robot(out.path(), "25", &[]);
     let (initial, best) = (&r["initial"], &r["best"]);
     let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap();
     // the copied gains chatter: wheels leave the road, the knees sit at their peak torque
@@ -46,7 +46,8 @@ fn tune_fixes_the_copied_gains_of_a_lighter_robot() {
     assert!(f(best, "liftoffs") <= 20.0, "{best}");
     assert!(f(best, "time_at_peak_torque_s") < 0.01, "{best}");
     assert!(f(best, "cost") < f(initial, "cost"));
-    assert!(r["runs"].as_u64().unwrap() >= 24);
+    // the budget is kept: the start gains' run and three generations of eight
+    assert_eq!(r["runs"].as_u64().unwrap(), 25, "{}", r["runs"]);
 
     // the file written runs the tuned variant to the same result
     let tuned = out.path().join("light-robot-tuned.toml");
@@ -140,7 +141,7 @@ fn tune_over_several_scenarios_scores_each_and_keeps_the_worst() {
     );
     let fast = out.path().join("light-robot-fast.toml");
     std::fs::write(&fast, text).unwrap();
-    let r = tune_light_robot(out.path(), "4", &["--also", fast.to_str().unwrap()]);
+    let r = tune_light_robot(out.path(), "9", &["--also", fast.to_str().unwrap()]);
     assert_eq!(r["also"], serde_json::json!(["light-robot-fast"]));
     for e in [&r["initial"], &r["best"]] {
         let scores = e["scenarios"].as_array().unwrap();

@@ -32,7 +32,8 @@ pub struct TuneArgs {
     /// are added to it, and a failed run costs 100-200.
     #[arg(long, value_enum, default_value_t = Objective::MaxTilt)]
     objective: Objective,
-    /// Runs at most.
+    /// Runs at most: the start gains' run, then whole generations of the optimizer's
+    /// candidates (4 + 3 ln n of them for n gains) as many as fit.
     #[arg(long, default_value_t = 120)]
     budget: usize,
     /// Parallel runs. Default: all cores.

@@ -379,6 +379,12 @@ fn lowest_cost(seen: &Mutex<Vec<Evaluation>>) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The candidates of one CMA-ES generation for `dimensions` gains (the optimizer's default,
+/// `4 + floor(3 ln n)`).
+fn population(dimensions: usize) -> usize {
+    cmaes::CMAESOptions::new(vec![0.0; dimensions.max(1)], 1.0).population_size
+}
+
 /// Runs the CMA-ES search from the start gains; an error when no candidate could be run.
 fn search(
     paths: &[&Path],
@@ -408,8 +414,10 @@ fn search(
             }
         }
     };
+    // at most `budget` runs in all: the start gains' run and whole generations
+    let generations = (opts.budget.saturating_sub(1) / population(keys.len())).max(1);
     let mut cma = cmaes::CMAESOptions::new(vec![0.0; keys.len()], opts.step)
-        .max_function_evals(opts.budget)
+        .max_generations(generations)
         .seed(opts.seed)
         .build(objective)
         .map_err(|e| anyhow!("the optimizer rejected its options: {e:?}"))?;
@@ -525,8 +533,14 @@ pub fn tune(
         .first()
         .ok_or_else(|| anyhow!("{}: no variant {}", path.display(), opts.variant))?;
     let (keys, initial) = start_gains(run, opts)?;
-    if opts.budget < 2 {
-        bail!("--budget {}: allowed 2 or more runs", opts.budget);
+    let lambda = population(keys.len());
+    if opts.budget < lambda + 1 {
+        bail!(
+            "--budget {}: allowed {} or more runs (the start gains' run and one generation of {lambda} candidates for {} gains)",
+            opts.budget,
+            lambda + 1,
+            keys.len()
+        );
     }
 
     let paths: Vec<&Path> = std::iter::once(path)
