@@ -39,7 +39,16 @@ fn the_metrics_of_a_turning_run_match_its_csv() {
 fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m");
-    let mut args = vec!["run", scenario, "--out", out.to_str().unwrap(), "--quiet"];
+    // (the metrics, not the run's health: an unhealthy run's are checked too)
+    let mut args = vec![
+        "run",
+        scenario,
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--set",
+        "metrics.health.check=false",
+    ];
     if variant != "default" {
         args.extend(["--variant", variant]);
     }
@@ -159,10 +168,19 @@ fn check_run(scenario: &str, variant: &str, sets: &[&str]) {
         rows_where(&|t, peak, _| t >= peak * (1.0 - 1e-6)),
     );
     let (first, last) = (inside[0], inside[inside.len() - 1]);
+    // forward, or on a course along the centre of mass's track in the plane
+    let distance = if m["path_rms_error_m"].is_number() {
+        inside
+            .windows(2)
+            .map(|w| (v(w[1], "x_m") - v(w[0], "x_m")).hypot(v(w[1], "y_m") - v(w[0], "y_m")))
+            .sum::<f64>()
+    } else {
+        v(last, "x_m") - v(first, "x_m")
+    };
     close(
         "mean_speed_mps",
         get("mean_speed_mps"),
-        (v(last, "x_m") - v(first, "x_m")) / (v(last, "t_s") - v(first, "t_s")),
+        distance / (v(last, "t_s") - v(first, "t_s")),
     );
 }
 

@@ -92,13 +92,22 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         .map_err(Failure::check)?;
     println!("{}: {}", scenario.name, scenario.description);
     print!("{}", table(&out.results));
+    let top_down = out
+        .results
+        .iter()
+        .any(|r| r.files.iter().any(|f| f.ends_with("-top.png")));
     println!(
-        "wrote {}: summary.json, {} (open the .mcap files in Foxglove with foxglove/wlv.json)",
+        "wrote {}: summary.json, {}{} (open the .mcap files in Foxglove with foxglove/wlv.json)",
         dir.display(),
         if out.overlay {
             "overlay.png, <variant>.{mcap,csv,png}"
         } else {
             "<variant>.{mcap,csv,png}"
+        },
+        if top_down {
+            ", <variant>-top.png (from above)"
+        } else {
+            ""
         }
     );
     if let Some(mb) = wlv_cli::output::peak_memory_mb() {

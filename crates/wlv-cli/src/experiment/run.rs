@@ -462,6 +462,15 @@ pub fn table(results: &[RunResult]) -> String {
                 r.failure_time_s.unwrap_or(0.0)
             );
         }
+        if let (Some(rms), Some(max)) = (m.path_rms_error_m, m.path_max_error_m) {
+            let finished = m.course_time_s.map_or("not finished".to_string(), |t| {
+                format!("finished at {t:.1} s")
+            });
+            s += &format!(
+                "    course: path error rms {rms:.3} m, max {max:.3} m, {finished}, mean speed {:.2} m/s\n",
+                m.mean_speed_mps
+            );
+        }
         for f in &r.health.findings {
             s += &format!("    unhealthy ({}): {}\n", f.rule, f.reason);
         }

@@ -89,7 +89,8 @@ pub struct Metrics {
     /// Whether every wheel left the terrain's feature before the run ended (true on flat
     /// ground); a run that ended earlier did not measure the whole terrain.
     pub terrain_crossed: bool,
-    /// Mean forward speed of the centre of mass, m/s.
+    /// Mean speed of the centre of mass, m/s: forward (along x), or on a course the length of
+    /// its track in the plane over the time.
     pub mean_speed_mps: f64,
     /// Wheel lift-offs in the whole run.
     pub liftoffs: u32,
@@ -316,6 +317,9 @@ struct WindowPass {
     lateral: f64,
     path_sq: f64,
     path_max: f64,
+    /// The centre of mass's track in the plane, m, and its last point.
+    travelled_m: f64,
+    last_xy: Option<(f64, f64)>,
 }
 
 impl WindowPass {
@@ -340,6 +344,8 @@ impl WindowPass {
             lateral: 0.0,
             path_sq: 0.0,
             path_max: 0.0,
+            travelled_m: 0.0,
+            last_xy: None,
         }
     }
 
@@ -373,6 +379,10 @@ impl WindowPass {
                 .lateral
                 .max((r.horizontal_speed_m_s * r.yaw_rate_deg_s.to_radians()).abs());
         }
+        if let Some((x, y)) = self.last_xy {
+            self.travelled_m += (r.x_m - x).hypot(r.y_m - y);
+        }
+        self.last_xy = Some((r.x_m, r.y_m));
         if let Some(path) = path {
             let e = path
                 .cross_track_m(wlv_ctrl::wlv_kin::Vec2::new(r.x_m, r.y_m))
@@ -491,7 +501,13 @@ pub fn metrics(
     m.time_over_continuous_torque_s = pass.over_continuous as f64 * dt;
     m.time_at_peak_torque_s = pass.at_peak as f64 * dt;
     if last.t_s > first.t_s {
-        m.mean_speed_mps = (last.x_m - first.x_m) / (last.t_s - first.t_s);
+        // a closed course ends where it began: its speed is its track's length over the time
+        let distance = if path.is_some() {
+            pass.travelled_m
+        } else {
+            last.x_m - first.x_m
+        };
+        m.mean_speed_mps = distance / (last.t_s - first.t_s);
     }
     pass.fill_steering(&mut m, &scan, path.is_some());
     Ok(m)
