@@ -43,8 +43,8 @@ fn a_body_too_heavy_for_its_legs_is_unhealthy_and_exits_1() {
     for rule in ["collapse", "saturation", "crawl"] {
         assert!(rules.iter().any(|r| r == rule), "{rule} missing: {rules:?}");
     }
-    // the same robot at its own mass is not collapsed, saturated nor crawling there (its
-    // copied gains chatter, which is its own finding)
+    // the same robot at its own mass is not collapsed nor crawling there; its copied gains
+    // make the wheels hop (lift-offs of 20 ms or more, dozens a second): that finding alone
     let o = wlv(&[
         "run",
         "light-robot",
@@ -64,6 +64,8 @@ fn a_body_too_heavy_for_its_legs_is_unhealthy_and_exits_1() {
         "{rules:?}: {}",
         text(&o)
     );
+    assert!(rules.iter().any(|r| r == "lift-off"), "{rules:?}");
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
 }
 
 /// A threshold is the scenario's to set: checks off, the heavy run exits 0; a threshold out

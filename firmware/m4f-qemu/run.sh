@@ -58,7 +58,8 @@ for m in "${modes[@]}"; do
     IFS='|' read -r name scenario variant from to target extra <<< "$m"
     echo "== firmware: $name ($scenario, $variant${extra:+, $extra})"
     run="$work/$name"
-    "$wlv" run "$scenario" --variant "$variant" --log-controller-io --set "duration_s=$(( ${to%.*} + 1 ))" --set metrics.from_s=0 \
+    # (a trace to replay, not a run to judge: its health is not checked)
+    "$wlv" run "$scenario" --variant "$variant" --log-controller-io --set "duration_s=$(( ${to%.*} + 1 ))" --set metrics.from_s=0 --set metrics.health.check=false \
         ${extra:+--set "$extra"} --out "$run" --quiet > /dev/null
     trace="$work/$name.bin"
     "$wlv" replay "$run/$variant.mcap" --export-trace "$trace" --from-s "$from" --to-s "$to" > /dev/null

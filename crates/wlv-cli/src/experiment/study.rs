@@ -134,6 +134,10 @@ fn verdict(r: &RunResult, part: &Part) -> Option<String> {
             m.max_stand_height_m * 1e3
         ));
     }
+    // the run's own health (collapse, saturation, lift-off, chatter, the course, a crawl)
+    if r.health.judged && !r.health.healthy {
+        why.push(format!("unhealthy: {}", r.health.reasons()));
+    }
     (!why.is_empty()).then(|| why.join(", "))
 }
 

@@ -16,6 +16,9 @@ pub struct Event {
     pub message: String,
 }
 
+/// The shortest time off the ground the health check counts as a lift-off, s.
+pub const HOP_S: f64 = 0.02;
+
 /// Turns the samples into events: motors entering saturation, wheels leaving and regaining the
 /// ground. Also counts lift-offs and time in the air.
 #[derive(Clone, Debug, Default)]
@@ -54,6 +57,10 @@ pub struct EventTracker {
     sunk_since: Option<f64>,
     /// The longest single time a wheel was off the ground while driving, s.
     pub driving_liftoff_s: f64,
+    /// Lift-offs of at least [`HOP_S`] while driving, and the time driven, s.
+    pub driving_liftoffs: u32,
+    /// See `driving_liftoffs`.
+    pub driving_s: f64,
     driving_episode_s: [f64; 4],
     links_touching: u8,
     body_touching: bool,
@@ -88,13 +95,21 @@ impl EventTracker {
         }
         self.track_stand_height(s);
         let driving = driving(s);
+        if self.started && driving {
+            self.driving_s += dt_s;
+        }
         for (episode, c) in self.driving_episode_s.iter_mut().zip(&contact) {
-            *episode = if self.started && driving && !c {
-                *episode + dt_s
+            if self.started && driving && !c {
+                *episode += dt_s;
+                self.driving_liftoff_s = self.driving_liftoff_s.max(*episode);
             } else {
-                0.0
-            };
-            self.driving_liftoff_s = self.driving_liftoff_s.max(*episode);
+                // a hop: off the ground for a period of the wheel's bounce, not a contact's
+                // flicker of a sample or two
+                if *episode >= HOP_S {
+                    self.driving_liftoffs += 1;
+                }
+                *episode = 0.0;
+            }
         }
         self.started = true;
         for (slot, c) in self.in_contact.iter_mut().zip(contact) {

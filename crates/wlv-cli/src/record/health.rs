@@ -26,6 +26,10 @@ pub struct HealthLimits {
     /// The longest a wheel may stay off the ground at once, s. Default 0.5.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_liftoff_s: Option<f64>,
+    /// The most lift-offs a second (of all four wheels, while driving, each at least 20 ms off
+    /// the ground): hopping. Default 2.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub max_liftoffs_per_s: Option<f64>,
     /// The most torque reversals a second any motor may make (its torque swinging from beyond
     /// +20 % of its continuous rating to beyond -20 %, or back): chatter. Default: a fifth of
     /// the log rate.
@@ -59,10 +63,11 @@ impl HealthLimits {
     }
 
     /// Each threshold with its allowed range, for the scenario's checks: (field, value, lo, hi).
-    pub fn ranges(&self) -> [(&'static str, Option<f64>, f64, f64); 7] {
+    pub fn ranges(&self) -> [(&'static str, Option<f64>, f64, f64); 8] {
         [
             ("max_saturated_share", self.max_saturated_share, 0.0, 1.0),
             ("max_liftoff_s", self.max_liftoff_s, 0.0, f64::MAX),
+            ("max_liftoffs_per_s", self.max_liftoffs_per_s, 0.0, f64::MAX),
             (
                 "max_torque_reversals_hz",
                 self.max_torque_reversals_hz,
@@ -244,6 +249,19 @@ pub fn assess(
                 events.driving_liftoff_s, m.liftoffs
             ),
         );
+    }
+    let rate_limit = limits.max_liftoffs_per_s.unwrap_or(2.0);
+    if events.driving_s > 0.0 {
+        let rate = f64::from(events.driving_liftoffs) / events.driving_s;
+        if rate > rate_limit {
+            find(
+                "lift-off",
+                format!(
+                    "{} lift-offs of 20 ms or more in {:.1} s of driving, {rate:.1} a second (limit {rate_limit})",
+                    events.driving_liftoffs, events.driving_s
+                ),
+            );
+        }
     }
     // chatter: the motor that reverses most
     let chatter_limit = limits
