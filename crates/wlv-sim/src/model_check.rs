@@ -109,3 +109,115 @@ impl SimConfig {
         out
     }
 }
+
+/// A set stand height this far from the plant's own (a share of it) warns: the body sinks or
+/// rises that much at the start.
+const STAND_TOL: f64 = 0.1;
+
+impl SimConfig {
+    /// What a robot builder should hear before running: a height set point far from the
+    /// plant's stand height (the body sinks or rises at the start), and the static torque the
+    /// hips and knees need to hold the body at the plant's standing posture against the
+    /// motors' continuous and peak ratings (a plain calculation: each leg carries a quarter of
+    /// the supported weight, `tau = J^T f` at the default joint angles, Eq 4-9). Sentences
+    /// naming the fields; empty when nothing is wrong.
+    pub fn design_warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let g = &self.plant.geometry;
+        let (set, reference) = (
+            self.setpoint.height_m.at(0.0),
+            self.setpoint.height_reference,
+        );
+        let set_stand = match reference {
+            wlv_ctrl::HeightReference::Ground => set,
+            wlv_ctrl::HeightReference::World => set - g.wheel_radius_m,
+        };
+        if (set_stand - g.stand_height_m).abs() > STAND_TOL * g.stand_height_m {
+            out.push(format!(
+                "setpoint.height_m = {set} ({reference:?} reference) asks a stand height of \
+                 {set_stand:.3} m; the plant stands at {:.3} m (plant.geometry.stand_height_m): \
+                 the body {} {:.3} m at the start",
+                g.stand_height_m,
+                if set_stand < g.stand_height_m {
+                    "sinks"
+                } else {
+                    "rises"
+                },
+                (set_stand - g.stand_height_m).abs()
+            ));
+        }
+        let weight_n = self.plant_supported_mass_kg() * wlv_ctrl::GRAVITY_M_S2;
+        let links = g.links();
+        let m = &self.plant.joint_motor;
+        let mut need = [0.0f64; 2];
+        for leg in wlv_kin::LegId::ALL {
+            let (_, j) = links.wheel_and_jacobian(g.default_angles(leg));
+            // the ground's push up on the wheel, (x forward, y down): (0, -W/4)
+            for (n, col) in need.iter_mut().zip([0, 1]) {
+                *n = n.max((j[(1, col)] * weight_n / 4.0).abs());
+            }
+        }
+        for (joint, tau) in ["hips", "knees"].into_iter().zip(need) {
+            if tau > m.peak_torque_nm {
+                out.push(format!(
+                    "the {joint} need {tau:.0} N m to hold the body standing, more than the \
+                     motors' peak {} N m (plant.joint_motor.peak_torque_nm): the legs cannot \
+                     carry {:.0} kg",
+                    m.peak_torque_nm,
+                    self.plant_supported_mass_kg()
+                ));
+            } else if tau > m.continuous_torque_nm {
+                out.push(format!(
+                    "the {joint} need {tau:.0} N m to hold the body standing, more than the \
+                     motors' continuous {} N m (plant.joint_motor.continuous_torque_nm): they \
+                     overheat standing still",
+                    m.continuous_torque_nm
+                ));
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::SimConfig;
+
+    /// The thesis's vehicle stands within its motors; ten tonnes on its legs do not; a set
+    /// point far from the stand height is named.
+    #[test]
+    fn design_warnings_name_what_the_legs_cannot_carry() {
+        let mut c = SimConfig::default();
+        assert!(c.design_warnings().is_empty(), "{:?}", c.design_warnings());
+        // the static knee torque by hand: a quarter of the weight times the knee's lever
+        let (_, j) = c
+            .plant
+            .geometry
+            .links()
+            .wheel_and_jacobian(c.plant.geometry.default_angles(wlv_kin::LegId::FrontLeft));
+        let knee = (j[(1, 1)] * c.plant_supported_mass_kg() * 9.80665 / 4.0).abs();
+        assert!(knee > 1.0 && knee < 50.0, "{knee}");
+        c.plant.body_mass_kg = 10_000.0;
+        let w = c.design_warnings();
+        assert!(
+            w.iter()
+                .any(|w| w.contains("knees") && w.contains("cannot carry")),
+            "{w:?}"
+        );
+        // enough to overheat, not to fall: over the continuous rating, under the peak
+        let mut c = SimConfig::default();
+        let (supported, body) = (c.plant_supported_mass_kg(), c.plant.body_mass_kg);
+        let scale = 1.5 * c.plant.joint_motor.continuous_torque_nm / knee;
+        c.plant.body_mass_kg = supported * scale - (supported - body);
+        let w = c.design_warnings();
+        assert!(
+            w.iter()
+                .any(|w| w.contains("knees") && w.contains("overheat")),
+            "{w:?}"
+        );
+        let mut c = SimConfig::default();
+        c.setpoint.height_m = crate::Signal::constant(c.plant.geometry.stand_height_m - 0.1);
+        let w = c.design_warnings();
+        assert!(w.iter().any(|w| w.contains("sinks 0.100 m")), "{w:?}");
+    }
+}

@@ -35,6 +35,9 @@ pub fn run(args: &CheckArgs) -> Result<(), Failure> {
     );
     // warnings, not errors: a wrong model may be what a study is about
     for r in &s.runs {
+        for w in r.config.design_warnings() {
+            eprintln!("warning: variant `{}`: {w}", r.variant);
+        }
         for w in r.config.model_mismatches() {
             eprintln!(
                 "warning: variant `{}`: the controller's model differs from the plant: {w} \

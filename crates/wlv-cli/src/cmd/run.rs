@@ -49,6 +49,11 @@ pub struct RunArgs {
 pub fn run(args: &RunArgs) -> Result<(), Failure> {
     let scenario = scenario::load_variants(&args.scenario, &args.sets, &args.variant)
         .map_err(Failure::input)?;
+    for r in &scenario.runs {
+        for w in r.config.design_warnings() {
+            eprintln!("warning: variant `{}`: {w}", r.variant);
+        }
+    }
     let dir = args
         .out
         .clone()
