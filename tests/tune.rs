@@ -165,3 +165,78 @@ fn tune_over_several_scenarios_scores_each_and_keeps_the_worst() {
     let tuned = std::fs::read_to_string(out.path().join("light-robot-tuned.toml")).unwrap();
     assert!(tuned.contains("358.1") && !tuned.contains("716.2"));
 }
+
+/// A suspension given as a natural frequency and a damping ratio (the form for one's own
+/// robot) is tuned in that form; asked of a scenario that gives kpz and kdz, those names are
+/// refused, saying which to tune.
+#[test]
+fn tune_takes_the_natural_frequency_form() {
+    let out = tempfile::tempdir().unwrap();
+    let file = out.path().join("sky-f.toml");
+    std::fs::write(
+        &file,
+        "description = \"a light robot's skyhook by its natural frequency\"\n\
+         duration_s = 3.0\n\
+         [plant]\nbody_mass_kg = 30.0\n\
+         [setpoint]\nwheel_speed_deg_s = [[0.3, 0.0], [0.8, 358.1]]\n\
+         [[variant]]\nname = \"sky\"\ncontroller.mode = \"skyhook\"\n\
+         controller.skyhook = { natural_frequency_hz = 3.0, damping_ratio = 0.7 }\n",
+    )
+    .unwrap();
+    let dir = out.path().to_str().unwrap();
+    let o = wlv(&[
+        "tune",
+        file.to_str().unwrap(),
+        "--variant",
+        "sky",
+        "--budget",
+        "9",
+        "--jobs",
+        "2",
+        "--quiet",
+        "--out",
+        dir,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r = json(&out.path().join("sky-f-tune.json"));
+    let keys: Vec<&str> = r["params"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["key"].as_str().unwrap())
+        .collect();
+    assert!(
+        keys.contains(&"controller.skyhook.natural_frequency_hz"),
+        "{keys:?}"
+    );
+    assert!(
+        keys.contains(&"controller.skyhook.damping_ratio"),
+        "{keys:?}"
+    );
+    assert!(!keys.contains(&"controller.skyhook.kpz"), "{keys:?}");
+    assert_eq!(r["runs"].as_u64().unwrap(), 9, "{}", r["runs"]);
+    // every candidate ran: none was rejected as written beside its frequency
+    assert_eq!(r["best"]["outcome"], "completed", "{}", r["best"]);
+    let o = wlv(&[
+        "tune",
+        "light-robot",
+        "--variant",
+        "skyhook-robust",
+        "--param",
+        "controller.skyhook.natural_frequency_hz",
+        "--quiet",
+        "--out",
+        dir,
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("as kpz and kdz"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}

@@ -333,21 +333,54 @@ fn score_all(
 /// The gains tuned (dotted keys) and their start values in the resolved configuration.
 fn start_gains(run: &scenario::Run, opts: &TuneOptions) -> Result<(Vec<String>, Vec<f64>)> {
     let resolved = toml::Value::try_from(&run.config)?;
+    // a suspension the scenario gives as a natural frequency and a damping ratio is tuned in
+    // that form (its kpz and kdz cannot be set beside it)
+    let by_frequency = |block: &str| run.suspensions.iter().find(|(b, _, _)| *b == block);
     let keys: Vec<String> = if opts.params.is_empty() {
         default_params(run.config.controller.mode)
             .iter()
-            .map(|s| s.to_string())
+            .map(|k| {
+                let (block, gain) = k
+                    .strip_prefix("controller.")
+                    .and_then(|r| r.split_once('.'))
+                    .unwrap_or(("", ""));
+                match (by_frequency(block).is_some(), gain) {
+                    (true, "kpz") => format!("controller.{block}.natural_frequency_hz"),
+                    (true, "kdz") => format!("controller.{block}.damping_ratio"),
+                    _ => k.to_string(),
+                }
+            })
             .collect()
     } else {
         opts.params.clone()
     };
     let mut initial = Vec::new();
     for k in &keys {
-        let v = value_at(&resolved, k).ok_or_else(|| {
-            anyhow!(
+        let form = k
+            .strip_prefix("controller.")
+            .and_then(|r| r.split_once('.'));
+        let suspension = match form {
+            Some((block, "natural_frequency_hz" | "damping_ratio")) => {
+                let Some(&(_, f, z)) = by_frequency(block) else {
+                    bail!(
+                        "--param {k}: the scenario gives controller.{block}'s suspension as kpz and kdz: tune those, or write it as natural_frequency_hz and damping_ratio"
+                    );
+                };
+                Some(if k.ends_with("natural_frequency_hz") {
+                    f
+                } else {
+                    z
+                })
+            }
+            _ => None,
+        };
+        let v = suspension
+            .or_else(|| value_at(&resolved, k))
+            .ok_or_else(|| {
+                anyhow!(
                 "--param {k}: not a number in the configuration (see `wlv scenarios --defaults`)"
             )
-        })?;
+            })?;
         if !(v > 0.0 && v.is_finite()) {
             bail!(
                 "--param {k}: starts at {v}; a gain is tuned by factors of its start value, so \

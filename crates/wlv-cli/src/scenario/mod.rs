@@ -39,6 +39,9 @@ pub struct Run {
     pub config: SimConfig,
     /// The metrics window.
     pub metrics: MetricsWindow,
+    /// The leg suspensions given as a natural frequency and a damping ratio (`skyhook` or
+    /// `vmc`, Hz, ratio): their kpz and kdz in `config` follow from these.
+    pub suspensions: Vec<(&'static str, f64, f64)>,
 }
 
 /// A loaded scenario.
@@ -400,7 +403,7 @@ fn resolve_config<'i>(
     vn: Option<&str>,
     errors: &Errors<'_>,
     source_len: usize,
-) -> Result<SimConfig, ScenarioError> {
+) -> Result<(SimConfig, Vec<(&'static str, f64, f64)>), ScenarioError> {
     // an error names the variant only when the field is one the variant sets
     let in_variant = |field: Option<&str>| field.and_then(|f| span_of(&over, f)).and(vn);
     let mut table = base.clone();
@@ -409,11 +412,11 @@ fn resolve_config<'i>(
     let suspensions = take_suspensions(&mut table, &in_variant, errors)?;
     let mut config = deserialize_config(&table, source_len, &in_variant, errors)?;
     follow_plant_where_unwritten(&mut config, &table, errors);
-    set_suspension_gains(&mut config, suspensions);
+    set_suspension_gains(&mut config, suspensions.clone());
     if let Err(e) = config.validate() {
         return Err(validation_error(&e, &table, &in_variant, errors));
     }
-    Ok(config)
+    Ok((config, suspensions))
 }
 
 /// Writes the `--set`s into the merged table (the metrics window's are left for
@@ -754,7 +757,8 @@ pub fn from_text(
     let mut runs = Vec::new();
     for variant in named_variants(parts.variants, only, &errors)? {
         let vn = has_variants.then_some(variant.name.as_str());
-        let config = resolve_config(&base, variant.table, &parsed_sets, vn, &errors, text.len())?;
+        let (config, suspensions) =
+            resolve_config(&base, variant.table, &parsed_sets, vn, &errors, text.len())?;
         let metrics = resolve_metrics(
             parts.metrics.as_ref(),
             variant.metrics,
@@ -767,6 +771,7 @@ pub fn from_text(
             variant: variant.name,
             config,
             metrics,
+            suspensions,
         });
     }
     Ok(Scenario {
