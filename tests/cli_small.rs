@@ -108,6 +108,32 @@ fn runs_that_read_ground_truth_are_flagged() {
     }
 }
 
+/// `wlv bench` says when a run it timed failed: its rate is of a shorter run that broke.
+#[test]
+fn bench_names_a_timed_run_that_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("tips.toml");
+    // a pitch asked beyond the tilt limit: every case "tips over" within half a second
+    std::fs::write(
+        &scenario,
+        "duration_s = 0.5\nmax_tilt_deg = 0.5\n[setpoint]\npitch_deg = 5.0\n",
+    )
+    .unwrap();
+    let sc = scenario.to_str().unwrap();
+    let o = wlv(&["bench", "--scenario", sc, "--repeat", "1"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("the timed run failed (tipped over"), "{out}");
+    let o = wlv(&["bench", "--scenario", sc, "--repeat", "1", "--json"]);
+    let report: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for c in report["cases"].as_array().unwrap() {
+        assert!(
+            c["failure"].as_str().unwrap().contains("tipped over"),
+            "{c}"
+        );
+    }
+}
+
 /// `wlv bench` times each case of a scenario (both joint models, bare and logged, the multibody
 /// also with semi-implicit velocity terms and as rapier publishes it), writes JSON that
 /// `--compare` reads back, and names a case missing from the old run.

@@ -101,6 +101,9 @@ fn print_cases(report: &BenchReport, old: Option<&BenchReport>, comparing: bool)
             c.real_time_factor,
             c.steps_per_s / base
         );
+        if let Some(f) = &c.failure {
+            println!("      the timed run failed ({f}): its rate is of a shorter run that broke");
+        }
     }
 }
 

@@ -85,6 +85,9 @@ pub struct Case {
     pub paired_ratio: Option<f64>,
     /// Simulated over wall-clock time.
     pub real_time_factor: f64,
+    /// Why the timed run failed, if it did (its rate is then of a shorter run that broke).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
 }
 
 fn semi_implicit() -> VelocityTerms {
@@ -231,7 +234,7 @@ fn bench_model(
         } else {
             &baselines[..]
         };
-        let all = time_variants(s, &this, variants, logs, repeat, dir)?;
+        let (all, failures) = time_variants(s, &this, variants, logs, repeat, dir)?;
         let best: Vec<f64> = all
             .iter()
             .map(|r| r.iter().copied().fold(0.0, f64::max))
@@ -260,6 +263,7 @@ fn bench_model(
                 steps_per_s: best[k] / this.config.physics_dt_s,
                 paired_ratio: (k > 0).then(|| paired_median(&all[0], &all[k])),
                 real_time_factor: best[k],
+                failure: failures[k].clone(),
             });
         }
     }
@@ -267,7 +271,8 @@ fn bench_model(
 }
 
 /// Each variant's real-time factor in every repetition, the variants alternating within a
-/// repetition; with `logs`, through the whole run and its files in `dir`.
+/// repetition; with `logs`, through the whole run and its files in `dir`. And why each
+/// variant's run failed, if it did.
 fn time_variants(
     s: &Scenario,
     this: &Run,
@@ -275,8 +280,9 @@ fn time_variants(
     logs: bool,
     repeat: u32,
     dir: &Path,
-) -> Result<Vec<Vec<f64>>, Error> {
+) -> Result<(Vec<Vec<f64>>, Vec<Option<String>>), Error> {
     let mut all = vec![Vec::new(); variants.len()];
+    let mut failures = vec![None; variants.len()];
     for _ in 0..repeat.max(1) {
         for (k, &(published, terms)) in variants.iter().enumerate() {
             let mut timed = this.clone();
@@ -286,19 +292,30 @@ fn time_variants(
             } else {
                 wlv_sim::MassArithmetic::VENDORED
             };
-            let rtf = if logs {
-                run_variant(s, &timed, &RunOptions::into_dir(dir))
-                    .map(|out| out.result.metrics.real_time_factor)
-                    .map_err(Error::run)
+            let (rtf, failure) = if logs {
+                let out = run_variant(s, &timed, &RunOptions::into_dir(dir)).map_err(Error::run)?;
+                let why = out
+                    .result
+                    .failure
+                    .map(|f| format!("{f} at {:.2} s", out.result.failure_time_s.unwrap_or(0.0)));
+                (out.result.metrics.real_time_factor, why)
             } else {
-                wlv_sim::run(timed.config, &mut Null)
-                    .map(|out| out.real_time_factor)
-                    .map_err(Error::run)
+                let out = wlv_sim::run(timed.config, &mut Null).map_err(Error::run)?;
+                let why = match out.outcome {
+                    wlv_sim::Outcome::Completed => None,
+                    wlv_sim::Outcome::Failed { reason, time_s } => {
+                        Some(format!("{reason} at {time_s:.2} s"))
+                    }
+                };
+                (out.real_time_factor, why)
             };
-            all[k].push(rtf?);
+            all[k].push(rtf);
+            if let (Some(slot @ None), Some(why)) = (failures.get_mut(k), failure) {
+                *slot = Some(why);
+            }
         }
     }
-    Ok(all)
+    Ok((all, failures))
 }
 
 /// Times MuJoCo on the vehicle of `scenario` with `sets` (its URDF, its standing posture)
