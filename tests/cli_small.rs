@@ -389,3 +389,43 @@ fn only_an_unknown_part_is_refused() {
         assert!(!out.exists(), "{verb} wrote {}", out.display());
     }
 }
+
+/// scenarios/README.md, the reference of the scenario file, names every field and table that
+/// `wlv scenarios --defaults` prints (its commented terrain kinds' fields too).
+#[test]
+fn the_scenario_reference_names_every_field() {
+    let o = wlv(&["scenarios", "--defaults"]);
+    assert!(o.status.success(), "{}", text(&o));
+    let defaults = String::from_utf8(o.stdout).unwrap();
+    let readme = std::fs::read_to_string("../../scenarios/README.md").unwrap();
+    let word = |w: &str| {
+        readme.match_indices(w).any(|(i, _)| {
+            let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+            let before = readme[..i].chars().next_back().is_none_or(|c| !ident(c));
+            let after = readme[i + w.len()..]
+                .chars()
+                .next()
+                .is_none_or(|c| !ident(c));
+            before && after
+        })
+    };
+    let mut names = Vec::new();
+    for line in defaults.lines() {
+        let line = line.trim_start_matches(['#', ' ']);
+        if let Some((key, _)) = line.split_once('=') {
+            let key = key.trim();
+            if !key.is_empty() && key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+                names.push(key.to_string());
+            }
+        } else if let Some(table) = line.strip_prefix('[') {
+            let table = table.trim_matches(['[', ']']);
+            names.extend(table.split('.').map(str::to_string));
+        }
+    }
+    assert!(names.len() > 100, "{names:?}");
+    let missing: Vec<&String> = names.iter().filter(|n| !word(n)).collect();
+    assert!(
+        missing.is_empty(),
+        "not in scenarios/README.md: {missing:?}"
+    );
+}
