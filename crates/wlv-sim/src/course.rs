@@ -35,6 +35,11 @@ pub struct Course {
     /// Instead of waypoints: a closed circle of this radius, m (0: none), from the origin
     /// heading +x and turning left, as [`CIRCLE_POINTS`] waypoints.
     pub circle_radius_m: f64,
+    /// Round the corners sharper than [`SHARP_CORNER_DEG`] into arcs of radius `speed_m_s^2 /
+    /// max_lateral_accel_m_s2` (smaller where the segments are too short for it), so that pure
+    /// pursuit does not cut them at several times the lateral limit. Not the first waypoint of
+    /// a closed course (the start). Default true.
+    pub round_corners: bool,
     /// Passes of a closed course. Default 1.
     pub laps: u32,
     /// Cruising speed, m/s. Default 1.
@@ -204,6 +209,7 @@ impl Default for Course {
             waypoints_m: Vec::new(),
             closed: false,
             circle_radius_m: 0.0,
+            round_corners: true,
             laps: g.laps,
             speed_m_s: g.speed_m_s,
             max_lateral_accel_m_s2: g.max_lateral_accel_m_s2,
@@ -223,6 +229,61 @@ impl Default for Course {
     }
 }
 
+/// Corners of a course sharper than this (the change of heading at a waypoint) are rounded
+/// (`Course::round_corners`), deg.
+pub const SHARP_CORNER_DEG: f64 = 20.0;
+
+/// The arcs of rounded corners have a point at least every this many degrees of heading.
+const ARC_STEP_DEG: f64 = 15.0;
+
+/// `points` with each corner sharper than [`SHARP_CORNER_DEG`] (not an open path's ends nor a
+/// closed one's start) replaced by an arc of `radius` tangent to both its segments (the
+/// tangent points at most 0.45 of each segment from the corner: a tighter arc where they are
+/// short); `None` when nothing is sharp, or the arcs would pass the path's waypoint limit.
+fn rounded(points: &[[f64; 2]], closed: bool, radius: f64) -> Option<Vec<[f64; 2]>> {
+    let n = points.len();
+    if n < 3 || !(radius.is_finite() && radius > 0.0) {
+        return None;
+    }
+    let at = |i: usize| points.get(i % n).copied().unwrap_or([0.0, 0.0]);
+    let mut out = Vec::with_capacity(n);
+    let mut any = false;
+    for i in 0..n {
+        let p = at(i);
+        let interior = if closed { i > 0 } else { i > 0 && i + 1 < n };
+        let (a, c) = (at(i + n - 1), at(i + 1));
+        let (u, lu) = unit([p[0] - a[0], p[1] - a[1]]);
+        let (v, lv) = unit([c[0] - p[0], c[1] - p[1]]);
+        let delta = (u[0] * v[1] - u[1] * v[0]).atan2(u[0] * v[0] + u[1] * v[1]);
+        // (a repeated or non-finite point is left for the path's own checks to name)
+        if !interior || !delta.is_finite() || delta.abs() < SHARP_CORNER_DEG.to_radians() {
+            out.push(p);
+            continue;
+        }
+        any = true;
+        let half = (delta.abs() / 2.0).tan();
+        let t = (radius * half).min(0.45 * lu.min(lv));
+        let r = t / half;
+        let s = delta.signum();
+        let start = [p[0] - u[0] * t, p[1] - u[1] * t];
+        // the centre to the turn's side; a point at heading h is centre - s r (-sin h, cos h)
+        let centre = [start[0] - s * r * u[1], start[1] + s * r * u[0]];
+        let h0 = u[1].atan2(u[0]);
+        let k = (delta.abs() / ARC_STEP_DEG.to_radians()).ceil().max(1.0) as usize;
+        for j in 0..=k {
+            let h = h0 + delta * j as f64 / k as f64;
+            out.push([centre[0] + s * r * h.sin(), centre[1] - s * r * h.cos()]);
+        }
+    }
+    (any && out.len() <= MAX_WAYPOINTS).then_some(out)
+}
+
+/// A vector's direction and length.
+fn unit(d: [f64; 2]) -> ([f64; 2], f64) {
+    let l = d[0].hypot(d[1]);
+    ([d[0] / l, d[1] / l], l)
+}
+
 /// Waypoints of a `circle_radius_m` course: a chord sags 0.2 % of the radius below the arc.
 pub const CIRCLE_POINTS: usize = 48;
 
@@ -240,6 +301,12 @@ impl Course {
                     })
                     .collect(),
             )
+        } else if self.round_corners {
+            let radius = self.speed_m_s * self.speed_m_s / self.max_lateral_accel_m_s2;
+            match rounded(&self.waypoints_m, self.closed, radius) {
+                Some(w) => Cow::Owned(w),
+                None => Cow::Borrowed(&self.waypoints_m),
+            }
         } else {
             Cow::Borrowed(&self.waypoints_m)
         }
@@ -394,5 +461,62 @@ impl Course {
             b.1 = (b.1 .0.min(w[1]), b.1 .1.max(w[1]));
         }
         b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The distance of `p` from the circle of `centre` and `r`.
+    fn off_circle(p: [f64; 2], centre: [f64; 2], r: f64) -> f64 {
+        ((p[0] - centre[0]).hypot(p[1] - centre[1]) - r).abs()
+    }
+
+    /// A right angle becomes an arc of the radius asked, tangent to both segments, its points
+    /// on the circle and at most 15 deg apart; gentle bends (a 48-point circle) stay as they
+    /// are; a short segment makes the arc tighter, its ends 0.45 of the segment from the
+    /// corner.
+    #[test]
+    fn sharp_corners_become_arcs_gentle_ones_stay() {
+        let w = [[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]];
+        let out = rounded(&w, false, 1.0).unwrap();
+        assert_eq!(out.first(), Some(&[0.0, 0.0]));
+        assert_eq!(out.last(), Some(&[5.0, 5.0]));
+        let arc = &out[1..out.len() - 1];
+        // 90 deg in 15 deg steps: seven points, from (4, 0) to (5, 1) about the centre (4, 1)
+        assert_eq!(arc.len(), 7, "{arc:?}");
+        for (p, q) in [(arc[0], [4.0, 0.0]), (arc[6], [5.0, 1.0])] {
+            assert!(
+                (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12,
+                "{p:?}"
+            );
+        }
+        for p in arc {
+            assert!(off_circle(*p, [4.0, 1.0], 1.0) < 1e-12, "{p:?}");
+        }
+        // a right turn mirrors it
+        let out = rounded(&[[0.0, 0.0], [5.0, 0.0], [5.0, -5.0]], false, 1.0).unwrap();
+        for p in &out[1..out.len() - 1] {
+            assert!(off_circle(*p, [4.0, -1.0], 1.0) < 1e-12, "{p:?}");
+        }
+        // a short segment: the tangent points 0.45 m from the corner, the radius 0.45 m
+        let out = rounded(&[[0.0, 0.0], [1.0, 0.0], [1.0, 5.0]], false, 1.0).unwrap();
+        assert!((out[1][0] - 0.55).abs() < 1e-12, "{out:?}");
+        for p in &out[1..out.len() - 1] {
+            assert!(off_circle(*p, [0.55, 0.45], 0.45) < 1e-12, "{p:?}");
+        }
+        let circle = Course {
+            circle_radius_m: 2.0,
+            ..Course::default()
+        };
+        assert!(rounded(&circle.waypoints(), true, 1.0).is_none());
+        // a closed course's start stays where it is; too many corners for the limit: as given
+        let closed = rounded(&w, true, 1.0).unwrap();
+        assert_eq!(closed[0], [0.0, 0.0]);
+        let zigzag: Vec<[f64; 2]> = (0..40)
+            .map(|i| [f64::from(i), if i % 2 == 0 { 0.0 } else { 1.0 }])
+            .collect();
+        assert!(rounded(&zigzag, false, 1.0).is_none());
     }
 }

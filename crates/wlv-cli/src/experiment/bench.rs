@@ -270,6 +270,9 @@ fn bench_model(
     Ok(())
 }
 
+/// Each variant's real-time factors (one a repetition), and why its run failed, if it did.
+type Timings = (Vec<Vec<f64>>, Vec<Option<String>>);
+
 /// Each variant's real-time factor in every repetition, the variants alternating within a
 /// repetition; with `logs`, through the whole run and its files in `dir`. And why each
 /// variant's run failed, if it did.
@@ -280,7 +283,7 @@ fn time_variants(
     logs: bool,
     repeat: u32,
     dir: &Path,
-) -> Result<(Vec<Vec<f64>>, Vec<Option<String>>), Error> {
+) -> Result<Timings, Error> {
     let mut all = vec![Vec::new(); variants.len()];
     let mut failures = vec![None; variants.len()];
     for _ in 0..repeat.max(1) {

@@ -39,10 +39,14 @@ pub struct Run {
     pub config: SimConfig,
     /// The metrics window.
     pub metrics: MetricsWindow,
-    /// The leg suspensions given as a natural frequency and a damping ratio (`skyhook` or
-    /// `vmc`, Hz, ratio): their kpz and kdz in `config` follow from these.
-    pub suspensions: Vec<(&'static str, f64, f64)>,
+    /// The leg suspensions given as a natural frequency and a damping ratio: their kpz and
+    /// kdz in `config` follow from these.
+    pub suspensions: Vec<Suspension>,
 }
+
+/// A leg suspension given as a natural frequency and a damping ratio: the block (`skyhook` or
+/// `vmc`), Hz, the ratio.
+pub type Suspension = (&'static str, f64, f64);
 
 /// A loaded scenario.
 #[derive(Clone, Debug)]
@@ -403,7 +407,7 @@ fn resolve_config<'i>(
     vn: Option<&str>,
     errors: &Errors<'_>,
     source_len: usize,
-) -> Result<(SimConfig, Vec<(&'static str, f64, f64)>), ScenarioError> {
+) -> Result<(SimConfig, Vec<Suspension>), ScenarioError> {
     // an error names the variant only when the field is one the variant sets
     let in_variant = |field: Option<&str>| field.and_then(|f| span_of(&over, f)).and(vn);
     let mut table = base.clone();
