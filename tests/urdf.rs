@@ -146,7 +146,8 @@ fn has_mujoco() -> bool {
 }
 
 /// A second tool that reads URDF builds the vehicle, and `wlv bench --mujoco`'s baseline is
-/// that vehicle: MuJoCo makes 13 bodies and 18 degrees of freedom of the file (the free base,
+/// that vehicle: MuJoCo makes 13 bodies besides the world and 18 degrees of freedom of the file
+/// (the free base,
 /// two joints and a wheel a leg), and under its position servos at the scenario's posture the
 /// base settles where the kinematics puts it (hip height + the wheel centre's depth below the
 /// hip + the wheel's radius; within 10 mm: the servos' sag and the contacts' softness) and
@@ -176,6 +177,41 @@ fn mujoco_builds_the_urdf_and_the_vehicle_stands_on_it() {
         (m.final_base_height_m - m.base_height_m).abs() < 1e-4,
         "{m:?}"
     );
+}
+
+/// MuJoCo loads the file as it is (no free joint added by hand) with the body free: 14 bodies
+/// with the world, 18 degrees of freedom, the plant's whole mass (the floating joint of the
+/// `world` root; without it MuJoCo welds the body to the world and loses its mass).
+#[test]
+fn mujoco_loads_the_urdf_with_a_free_base() {
+    if !has_mujoco() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("v.urdf");
+    let o = wlv(&["urdf", "light-robot", "--out", file.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o));
+    let script = format!(
+        "import mujoco\nm = mujoco.MjModel.from_xml_path({:?})\n\
+         print(m.nbody, m.nv, sum(m.body_mass), int(m.jnt_type[0]))",
+        file.to_str().unwrap()
+    );
+    let o = std::process::Command::new("python3")
+        .args(["-c", &script])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let v: Vec<f64> = out.split_whitespace().map(|x| x.parse().unwrap()).collect();
+    let plant = &wlv_cli::scenario::load(Path::new("light-robot"), &[], None)
+        .unwrap()
+        .runs[0]
+        .config
+        .plant;
+    assert_eq!((v[0], v[1]), (14.0, 18.0), "{out}");
+    close(v[2], plant.total_mass_kg(), "MuJoCo's total mass");
+    // the first joint is MuJoCo's free joint (mjJNT_FREE = 0)
+    assert_eq!(v[3], 0.0, "{out}");
 }
 
 /// `wlv bench --mujoco` times MuJoCo and wlv's own loop alternately: one MuJoCo run and one

@@ -4,8 +4,8 @@ of `wlv bench --mujoco` (the flat-ground reference, measured in the same run).
 
     python3 mujoco_flat.py VEHICLE.urdf [STEPS] [REPEAT] [FRONT_HIP FRONT_KNEE REAR_HIP REAR_KNEE]
 
-Loads the URDF that `wlv urdf` writes (13 bodies once the fixed hip frames are fused), gives the
-base a free joint, adds a ground plane and a position servo on each hip and knee holding the
+Loads the URDF that `wlv urdf` writes (14 bodies with the world once the fixed hip frames are
+fused, its floating base a free joint: 18 degrees of freedom), adds a ground plane and a position servo on each hip and knee holding the
 standing posture (degrees; default the thesis's 150/-120 front and 30/120 rear), a 1 ms step,
 MuJoCo's defaults otherwise (Euler,
 Newton solver, pyramidal friction cones). Times STEPS steps of `mj_step` (no Python per step),
@@ -28,7 +28,9 @@ def build(urdf):
     spec = mujoco.MjSpec.from_file(urdf)
     spec.option.timestep = 0.001
     base = spec.body("base_link")
-    base.add_freejoint()
+    # `wlv urdf` gives the body a floating joint (a free joint here); an older URDF does not
+    if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in base.joints):
+        base.add_freejoint()
     spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_PLANE, size=[100.0, 100.0, 0.1])
     kp, kd = 3000.0, 60.0
     for leg in LEGS:

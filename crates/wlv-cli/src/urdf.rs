@@ -72,11 +72,13 @@ fn joint(
 /// Every joint turns about its parent's +y (the legs are planar), positive from forward toward
 /// down, as wlv-kin measures it; at zero a link points along +x. Front legs' hips turn in
 /// (90, 180) deg and knees in (-180, 0); rear legs' hips in (0, 90) and knees in (0, 180). Wheel
-/// joints are continuous.
+/// joints are continuous. Zero is outside the hips' ranges: a simulator importing it must set
+/// the standing posture (`plant.geometry.front_default`, `rear_default`) before it steps.
 pub fn urdf(plant: &Plant, name: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "<?xml version=\"1.0\"?>\n<robot name=\"{name}\">");
     materials(&mut out);
+    free_base(&mut out);
     body_link(&mut out, plant);
     if plant.payload_kg > 0.0 {
         payload_link(&mut out, plant);
@@ -89,6 +91,17 @@ pub fn urdf(plant: &Plant, name: &str) -> String {
     }
     out.push_str("</robot>\n");
     out
+}
+
+/// The body free in the world: a `world` root link (the MCAP's fixed frame, the parent of
+/// `base_link` in its `/tf`) and a floating joint to the body. Without it MuJoCo's importer
+/// welds the root link to the world (the body's mass then lost into it); with it MuJoCo makes a
+/// free joint (14 bodies with the world, 18 degrees of freedom), ROS's parser a floating joint,
+/// and Foxglove takes the body's pose from `/tf`.
+fn free_base(out: &mut String) {
+    out.push_str(
+        "  <link name=\"world\"/>\n  <joint name=\"base_free\" type=\"floating\">\n    <parent link=\"world\"/>\n    <child link=\"base_link\"/>\n  </joint>\n",
+    );
 }
 
 /// The materials the links are drawn in.
