@@ -230,6 +230,30 @@ impl SimConfig {
         vertical_used && c.estimator.source == wlv_ctrl::VerticalSource::Truth
     }
 
+    /// Everything the robot's software reads that the simulation fills from its ground truth,
+    /// in words: the attitude (`controller.attitude_source = "imu"`: the IMU's attitude reading
+    /// is the true attitude plus `sensors.attitude_noise_deg`, as an IMU with a perfect fusion
+    /// of its own would give), the vertical velocity and height ([`Self::uses_ground_truth`]),
+    /// the pose on a course (`course.localization = "truth"`). Empty: the robot could measure
+    /// all it reads.
+    pub fn ground_truth_read(&self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        if self.controller.attitude_source == wlv_ctrl::AttitudeSource::Imu {
+            out.push("attitude");
+        }
+        if self.uses_ground_truth() {
+            out.push("vertical velocity and height");
+        }
+        if self
+            .course
+            .as_ref()
+            .is_some_and(|c| c.localization == crate::Localization::Truth)
+        {
+            out.push("pose");
+        }
+        out
+    }
+
     /// Checks every field (the error names it by its path, e.g. `terrain.length_m`) and builds
     /// the ground.
     pub fn validate(&self) -> Result<Ground, SimError> {

@@ -29,6 +29,9 @@ pub struct RunResult {
     /// Whether the controller read anything filled from the simulation's ground truth (see
     /// `SimConfig::uses_ground_truth`).
     pub uses_ground_truth: bool,
+    /// Everything the controller read that the simulation filled from its ground truth
+    /// (`SimConfig::ground_truth_read`: "attitude", "vertical velocity and height", "pose").
+    pub ground_truth_read: Vec<&'static str>,
     /// With a supervisor: its states as they changed (the first: passive at the start).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub supervisor: Option<Vec<crate::record::SupervisorChange>>,
@@ -231,6 +234,7 @@ pub fn run_variant_with(
             failure,
             failure_time_s,
             uses_ground_truth: cfg.uses_ground_truth(),
+            ground_truth_read: cfg.ground_truth_read(),
             supervisor: cfg
                 .supervisor
                 .as_ref()
@@ -469,6 +473,12 @@ pub fn table(results: &[RunResult]) -> String {
             s += &format!(
                 "    course: path error rms {rms:.3} m, max {max:.3} m, {finished}, mean speed {:.2} m/s\n",
                 m.mean_speed_mps
+            );
+        }
+        if !r.ground_truth_read.is_empty() {
+            s += &format!(
+                "    reads the simulation's truth: {} (what a robot would estimate)\n",
+                r.ground_truth_read.join(", ")
             );
         }
         for f in &r.health.findings {

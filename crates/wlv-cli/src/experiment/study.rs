@@ -793,6 +793,7 @@ mod tests {
             failure: None,
             failure_time_s: None,
             uses_ground_truth: false,
+            ground_truth_read: Vec::new(),
             supervisor: None,
             peak_body_ground_force_n: 0.0,
             health: Default::default(),
