@@ -93,7 +93,7 @@ fn the_fault_matrix_holds_its_targets_and_the_committed_report_is_current() {
     assert_eq!(
         committed.len(),
         fresh.len(),
-        "regenerate docs/faults (`wlv faults`)"
+        "regenerate docs/faults (`wlv faults --out docs/faults`)"
     );
     for (a, b) in fresh.iter().zip(&committed) {
         let id = format!("{} x {}", a["fault"], a["variant"]);

@@ -1,10 +1,11 @@
-//! `wlv faults`: a matrix of faults and disturbances x controllers on terrain 2 at 1.0 m/s under
-//! the supervisor, each cell an outcome (survived, safe stop, fell), written as
-//! `docs/faults/REPORT.md` and `results.json`.
+//! `wlv faults`: a matrix of faults and disturbances x controllers under the supervisor, each
+//! cell an outcome (survived, safe stop, fell), written as `REPORT.md` and `results.json`: by
+//! default on terrain 2 at 1.0 m/s with the thesis's vehicle (docs/faults), or on a scenario of
+//! one's own, its robot, terrain and speed, the pushes and payloads scaled to its weight.
 
 use crate::experiment::run::{progress, run_variant, RunOptions, RunOutput, RunResult};
 use crate::record::{plots, TraceRow};
-use crate::scenario::{self, bundled};
+use crate::scenario;
 use crate::{output, Error};
 use anyhow::anyhow;
 use indicatif::ProgressBar;
@@ -18,25 +19,33 @@ use std::path::{Path, PathBuf};
 pub struct FaultsOptions {
     /// Output directory.
     pub out: PathBuf,
+    /// The scenario (a file or a bundled name); `None`: terrain 2 at 1.0 m/s, the thesis's
+    /// vehicle.
+    pub scenario: Option<PathBuf>,
+    /// Its variants to run (empty: `attitude-tuned` and `skyhook-robust` for terrain 2, every
+    /// variant of another scenario).
+    pub variants: Vec<String>,
     /// Parallel runs; `None`: all cores.
     pub jobs: Option<usize>,
     /// No progress bar.
     pub quiet: bool,
 }
 
-/// The faults: id, what, the `[[event]]` as an inline table (empty: none). All at 6 s, the
-/// vehicle then 1 m onto the waves.
+/// The faults: id, what, the `[[event]]` as an inline table (empty: none). All at 6 s (on
+/// terrain 2 the vehicle is then 1 m onto the waves). `PUSH` is the push's force (300 N on
+/// the thesis's vehicle, in proportion to the weight on another), `PAYLOAD` the payload's mass
+/// (a third of the body's: 20 kg on the thesis's).
 pub const FAULTS: [(&str, &str, &str); 12] = [
     ("none", "no fault", ""),
     (
         "push-side",
-        "300 N sideways for 0.2 s",
-        "{t_s=6.0, kind=\"push\", force_n=[0.0, 300.0, 0.0], duration_s=0.2}",
+        "PUSH N sideways for 0.2 s",
+        "{t_s=6.0, kind=\"push\", force_n=[0.0, PUSH, 0.0], duration_s=0.2}",
     ),
     (
         "push-back",
-        "300 N backwards for 0.2 s, 0.1 m above the centre of mass",
-        "{t_s=6.0, kind=\"push\", force_n=[-300.0, 0.0, 0.0], point_m=[0.0, 0.0, 0.1], duration_s=0.2}",
+        "PUSH N backwards for 0.2 s, 0.1 m above the centre of mass",
+        "{t_s=6.0, kind=\"push\", force_n=[-PUSH, 0.0, 0.0], point_m=[0.0, 0.0, 0.1], duration_s=0.2}",
     ),
     (
         "knee-limp",
@@ -80,16 +89,25 @@ pub const FAULTS: [(&str, &str, &str); 12] = [
     ),
     (
         "payload",
-        "20 kg put on the body 0.2 m ahead of the centre of mass",
-        "{t_s=6.0, kind=\"payload\", mass_kg=20.0, point_m=[0.2, 0.0, 0.1]}",
+        "PAYLOAD kg put on the body 0.2 m ahead of the centre of mass",
+        "{t_s=6.0, kind=\"payload\", mass_kg=PAYLOAD, point_m=[0.2, 0.0, 0.1]}",
     ),
 ];
 
-/// The controllers (variants of terrain-2).
+/// The controllers of the default matrix (variants of terrain-2).
 pub const VARIANTS: [&str; 2] = ["attitude-tuned", "skyhook-robust"];
 
-/// terrain 2 at 1.0 m/s, the waves 3 m out, under the supervisor (its stand-up from standing
-/// is a 2 s pause: the wheels start at 2 s).
+/// The push of the matrix on the thesis's vehicle, N, and the weight it is in proportion to.
+const PUSH_N: f64 = 300.0;
+
+/// Under the supervisor (its stand-up from standing is a 2 s pause: the wheels start at 2 s),
+/// for any scenario.
+const SUPERVISED: [&str; 2] = [
+    "supervisor={requests=[[0.0, \"stand-up\"]]}",
+    "metrics.from_s=2.0",
+];
+
+/// terrain 2 at 1.0 m/s, the waves 3 m out, under the supervisor.
 const BASE: [&str; 5] = [
     "setpoint.wheel_speed_deg_s=573",
     "terrain.start_x_m=3.0",
@@ -127,7 +145,7 @@ pub struct Cell {
     /// The fault's id.
     pub fault: &'static str,
     /// The controller.
-    pub variant: &'static str,
+    pub variant: String,
     /// The outcome.
     pub verdict: Verdict,
     /// Why the supervisor stopped it, and when, s.
@@ -140,7 +158,7 @@ pub struct Cell {
 #[derive(Serialize, Debug, Clone)]
 pub struct PushLimit {
     /// The controller.
-    pub variant: &'static str,
+    pub variant: String,
     /// Which way: `left`, `forward`, `backward`.
     pub direction: &'static str,
     /// The largest force survived, N.
@@ -154,7 +172,7 @@ pub struct PushLimit {
 #[derive(Serialize, Debug, Clone)]
 pub struct PayloadLimit {
     /// The controller.
-    pub variant: &'static str,
+    pub variant: String,
     /// The largest mass survived, kg.
     pub survived_kg: f64,
     /// The smallest mass tried that was not, kg (`PAYLOAD_MAX_KG` if none failed).
@@ -164,6 +182,9 @@ pub struct PayloadLimit {
 /// What `wlv faults` found.
 #[derive(Serialize, Debug, Clone)]
 pub struct FaultsReport {
+    /// The scenario it ran on.
+    #[serde(skip)]
+    pub scenario: String,
     /// The matrix.
     pub cells: Vec<Cell>,
     /// The largest pushes survived.
@@ -178,23 +199,125 @@ const DIRECTIONS: [(&str, [f64; 3]); 3] = [
     ("forward", [1.0, 0.0, 0.0]),
     ("backward", [-1.0, 0.0, 0.0]),
 ];
-/// The push bisection's range, N, and its steps (1500 / 2^6: 23 N).
+/// The push bisection's range on the thesis's vehicle (in proportion to the weight on
+/// another), N, and its steps (1500 / 2^6: 23 N).
 const PUSH_MAX_N: f64 = 1500.0;
 const PUSH_STEPS: usize = 6;
 
-/// The payload bisection's range, kg, and its steps (120 / 2^6: 1.9 kg); where it is put on
-/// the body (as the matrix's 20 kg: 0.2 m ahead of the centre of mass, 0.1 m up).
-const PAYLOAD_MAX_KG: f64 = 120.0;
+/// The payload bisection's steps (over twice the body's mass: on the thesis's vehicle 120 /
+/// 2^6, 1.9 kg); where it is put on the body (as the matrix's payload: 0.2 m ahead of the
+/// centre of mass, 0.1 m up).
 const PAYLOAD_STEPS: usize = 6;
 const PAYLOAD_POINT: &str = "[0.2, 0.0, 0.1]";
 
-/// The vehicle's weight, N.
-fn weight_n() -> f64 {
-    wlv_sim::Plant::default().total_mass_kg() * 9.80665
+/// What the matrix runs on: a scenario's text, its variants, the settings put over it, and
+/// its vehicle's weight and body mass (what the pushes and payloads scale with).
+#[derive(Clone, Debug)]
+pub struct Subject {
+    /// The scenario's path (for its messages) and text.
+    path: PathBuf,
+    text: String,
+    /// Its name.
+    pub name: String,
+    /// The controllers run.
+    pub variants: Vec<String>,
+    /// The `--set`s over it.
+    sets: Vec<String>,
+    /// The vehicle's weight, N.
+    pub weight_n: f64,
+    /// Its body's mass, kg.
+    pub body_mass_kg: f64,
+    /// Whether it is the default: terrain 2 at 1.0 m/s, the thesis's vehicle.
+    pub thesis: bool,
 }
 
-/// The verdict of a run.
-pub fn verdict(r: &RunResult) -> (Verdict, Option<(String, f64)>) {
+impl Subject {
+    /// The default matrix's, or `scenario`'s with `variants` (empty: all of them).
+    pub fn new(scenario: Option<&Path>, variants: &[String]) -> Result<Self, Error> {
+        let thesis = scenario.is_none();
+        let path = scenario.map_or_else(|| PathBuf::from("terrain-2"), Path::to_path_buf);
+        let (path, text) = scenario::read_named(&path).map_err(Error::input)?;
+        let s = scenario::from_text(&path, text.clone(), &[], None).map_err(Error::input)?;
+        let variants: Vec<String> = if !variants.is_empty() {
+            variants.to_vec()
+        } else if thesis {
+            VARIANTS.iter().map(|v| v.to_string()).collect()
+        } else {
+            s.runs.iter().map(|r| r.variant.clone()).collect()
+        };
+        for v in &variants {
+            if !s.runs.iter().any(|r| &r.variant == v) {
+                let known: Vec<&str> = s.runs.iter().map(|r| r.variant.as_str()).collect();
+                return Err(Error::input(anyhow!(
+                    "{}: field `--variant`: no variant `{v}` (it has {})",
+                    path.display(),
+                    known.join(", ")
+                )));
+            }
+        }
+        let plant = &s.runs[0].config.plant;
+        let duration = s.runs[0].config.duration_s;
+        let mut sets: Vec<String> = if thesis {
+            BASE.iter().map(|s| s.to_string()).collect()
+        } else {
+            SUPERVISED.iter().map(|s| s.to_string()).collect()
+        };
+        if !thesis && duration < 16.0 {
+            // the faults come at 6 s: 10 s to see what they did
+            sets.push("duration_s=16".into());
+        }
+        Ok(Self {
+            name: s.name.clone(),
+            path,
+            text,
+            variants,
+            sets,
+            weight_n: plant.total_mass_kg() * 9.80665,
+            body_mass_kg: plant.body_mass_kg,
+            thesis,
+        })
+    }
+
+    /// The weight over the thesis's vehicle's: what the pushes scale with (1 for it).
+    fn push_scale(&self) -> f64 {
+        self.weight_n / (wlv_sim::Plant::default().total_mass_kg() * 9.80665)
+    }
+
+    /// A fault's event with its push and payload for this vehicle.
+    fn fault(&self, event: &str) -> String {
+        let push = PUSH_N * self.push_scale();
+        event
+            .replace("PUSH", &format!("{push:.1}"))
+            .replace("PAYLOAD", &format!("{:.1}", self.body_mass_kg / 3.0))
+    }
+
+    /// A fault's description with its push and payload for this vehicle, in whole units where
+    /// they are whole.
+    fn describe(&self, what: &str) -> String {
+        let whole = |v: f64| {
+            if (v - v.round()).abs() < 0.05 {
+                format!("{v:.0}")
+            } else {
+                format!("{v:.1}")
+            }
+        };
+        what.replace("PUSH", &whole(PUSH_N * self.push_scale()))
+            .replace("PAYLOAD", &whole(self.body_mass_kg / 3.0))
+    }
+
+    /// The push bisection's range, N.
+    fn push_max_n(&self) -> f64 {
+        PUSH_MAX_N * self.push_scale()
+    }
+
+    /// The payload bisection's range, kg: twice the body's mass (120 kg on the thesis's).
+    fn payload_max_kg(&self) -> f64 {
+        2.0 * self.body_mass_kg
+    }
+}
+
+/// The verdict of a run of a vehicle of `weight_n`.
+pub fn verdict(r: &RunResult, weight_n: f64) -> (Verdict, Option<(String, f64)>) {
     let stop = r.supervisor.as_ref().and_then(|changes| {
         changes
             .iter()
@@ -207,7 +330,7 @@ pub fn verdict(r: &RunResult) -> (Verdict, Option<(String, f64)>) {
         Verdict::Survived
     } else if r.outcome == "completed"
         && stop.is_some()
-        && r.peak_body_ground_force_n < 2.0 * weight_n()
+        && r.peak_body_ground_force_n < 2.0 * weight_n
     {
         Verdict::SafeStop
     } else {
@@ -216,20 +339,15 @@ pub fn verdict(r: &RunResult) -> (Verdict, Option<(String, f64)>) {
     (v, stop)
 }
 
-/// One run of terrain 2's `variant` with the base settings and `event` (an inline table, or
+/// One run of the subject's `variant` with its settings and `event` (an inline table, or
 /// empty): its summary and trace.
-fn run_one(text: &str, variant: &str, event: &str) -> Result<RunOutput, Error> {
-    let mut sets: Vec<String> = BASE.iter().map(|s| s.to_string()).collect();
+fn run_one(subject: &Subject, variant: &str, event: &str) -> Result<RunOutput, Error> {
+    let mut sets = subject.sets.clone();
     if !event.is_empty() {
         sets.push(format!("event=[{event}]"));
     }
-    let s = scenario::from_text(
-        Path::new("scenarios/terrain-2.toml"),
-        text.to_string(),
-        &sets,
-        Some(variant),
-    )
-    .map_err(Error::input)?;
+    let s = scenario::from_text(&subject.path, subject.text.clone(), &sets, Some(variant))
+        .map_err(Error::input)?;
     let run = s
         .runs
         .first()
@@ -237,18 +355,18 @@ fn run_one(text: &str, variant: &str, event: &str) -> Result<RunOutput, Error> {
     run_variant(&s, run, &RunOptions::default()).map_err(Error::run)
 }
 
-/// The largest 0.2 s push survived, by bisection over 0 .. `PUSH_MAX_N`.
+/// The largest 0.2 s push survived, by bisection over 0 .. the push range.
 fn largest_push(
-    text: &str,
-    variant: &'static str,
+    subject: &Subject,
+    variant: &str,
     (direction, unit): (&'static str, [f64; 3]),
 ) -> Result<PushLimit, Error> {
-    let (lo, hi) = bisect(text, variant, PUSH_MAX_N, PUSH_STEPS, |f| {
+    let (lo, hi) = bisect(subject, variant, subject.push_max_n(), PUSH_STEPS, |f| {
         let [x, y, z] = unit.map(|u| u * f);
         format!("{{t_s=6.0, kind=\"push\", force_n=[{x:.1}, {y:.1}, {z:.1}], duration_s=0.2}}")
     })?;
     Ok(PushLimit {
-        variant,
+        variant: variant.to_string(),
         direction,
         survived_n: lo,
         failed_n: hi,
@@ -258,7 +376,7 @@ fn largest_push(
 /// Bisection over `0 .. max` in `steps` halvings of the largest value whose event (made by
 /// `event`) the variant survives: (survived, the smallest value tried that was not).
 fn bisect(
-    text: &str,
+    subject: &Subject,
     variant: &str,
     max: f64,
     steps: usize,
@@ -267,8 +385,8 @@ fn bisect(
     let (mut lo, mut hi) = (0.0, max);
     for _ in 0..steps {
         let x = (lo + hi) / 2.0;
-        let r = run_one(text, variant, &event(x))?.result;
-        if verdict(&r).0 == Verdict::Survived {
+        let r = run_one(subject, variant, &event(x))?.result;
+        if verdict(&r, subject.weight_n).0 == Verdict::Survived {
             lo = x;
         } else {
             hi = x;
@@ -277,29 +395,29 @@ fn bisect(
     Ok((lo, hi))
 }
 
-/// The largest payload held, by bisection over 0 .. `PAYLOAD_MAX_KG`, put on at 6 s.
-fn largest_payload(text: &str, variant: &'static str) -> Result<PayloadLimit, Error> {
-    let (survived_kg, failed_kg) = bisect(text, variant, PAYLOAD_MAX_KG, PAYLOAD_STEPS, |m| {
+/// The largest payload held, by bisection over 0 .. the payload range, put on at 6 s.
+fn largest_payload(subject: &Subject, variant: &str) -> Result<PayloadLimit, Error> {
+    let max = subject.payload_max_kg();
+    let (survived_kg, failed_kg) = bisect(subject, variant, max, PAYLOAD_STEPS, |m| {
         format!("{{t_s=6.0, kind=\"payload\", mass_kg={m:.3}, point_m={PAYLOAD_POINT}}}")
     })?;
     Ok(PayloadLimit {
-        variant,
+        variant: variant.to_string(),
         survived_kg,
         failed_kg,
     })
 }
 
 /// One run of the matrix: fault, controller, the fault's event.
-type Job = (&'static str, &'static str, &'static str);
+type Job = (&'static str, String, String);
 
 /// Runs the matrix and the push limits, writes the report; returns what it found.
 pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
-    let text = bundled::find("terrain-2")
-        .ok_or_else(|| Error::input(anyhow!("no bundled scenario terrain-2")))?;
+    let subject = Subject::new(opts.scenario.as_deref(), &opts.variants)?;
     let mut jobs: Vec<Job> = Vec::new();
     for (fault, _, event) in FAULTS {
-        for variant in VARIANTS {
-            jobs.push((fault, variant, event));
+        for variant in &subject.variants {
+            jobs.push((fault, variant.clone(), subject.fault(event)));
         }
     }
     let pool = rayon::ThreadPoolBuilder::new()
@@ -308,8 +426,8 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
         .map_err(|e| Error::run(anyhow!("{e}")))?;
     let bar = progress(opts.quiet, "faults");
     bar.set_length(jobs.len() as u64);
-    let cells = pool.install(|| run_matrix(text, &jobs, &bar));
-    let (pushes, payloads) = run_limits(&pool, text);
+    let cells = pool.install(|| run_matrix(&subject, &jobs, &bar));
+    let (pushes, payloads) = run_limits(&pool, &subject);
     bar.finish_and_clear();
     let pushes: Vec<PushLimit> = pushes.into_iter().collect::<Result<_, _>>()?;
     let payloads: Vec<PayloadLimit> = payloads.into_iter().collect::<Result<_, _>>()?;
@@ -324,28 +442,29 @@ pub fn run(opts: &FaultsOptions) -> Result<FaultsReport, Error> {
         c.run.metrics.real_time_factor = 0.0;
     }
     let report = FaultsReport {
+        scenario: subject.name.clone(),
         cells,
         pushes,
         payloads,
     };
-    write_report(opts, &report, &traces)?;
+    write_report(opts, &subject, &report, &traces)?;
     Ok(report)
 }
 
 /// Every run of the matrix, in parallel: each cell and its trace.
 fn run_matrix(
-    text: &str,
+    subject: &Subject,
     jobs: &[Job],
     bar: &ProgressBar,
 ) -> Vec<Result<(Cell, Vec<TraceRow>), Error>> {
     jobs.par_iter()
         .map(|(fault, variant, event)| {
-            let out = run_one(text, variant, event)?;
+            let out = run_one(subject, variant, event)?;
             bar.inc(1);
-            let (verdict, stopped) = verdict(&out.result);
+            let (verdict, stopped) = verdict(&out.result, subject.weight_n);
             let cell = Cell {
                 fault,
-                variant,
+                variant: variant.clone(),
                 verdict,
                 stopped,
                 run: out.result,
@@ -360,25 +479,27 @@ fn run_matrix(
 #[allow(clippy::type_complexity)]
 fn run_limits(
     pool: &rayon::ThreadPool,
-    text: &str,
+    subject: &Subject,
 ) -> (
     Vec<Result<PushLimit, Error>>,
     Vec<Result<PayloadLimit, Error>>,
 ) {
-    let limits: Vec<(&'static str, (&'static str, [f64; 3]))> = VARIANTS
+    let limits: Vec<(&str, (&'static str, [f64; 3]))> = subject
+        .variants
         .iter()
-        .flat_map(|v| DIRECTIONS.iter().map(move |d| (*v, *d)))
+        .flat_map(|v| DIRECTIONS.iter().map(move |d| (v.as_str(), *d)))
         .collect();
     let pushes: Vec<Result<PushLimit, Error>> = pool.install(|| {
         limits
             .par_iter()
-            .map(|(v, d)| largest_push(text, v, *d))
+            .map(|(v, d)| largest_push(subject, v, *d))
             .collect()
     });
     let payloads: Vec<Result<PayloadLimit, Error>> = pool.install(|| {
-        VARIANTS
+        subject
+            .variants
             .par_iter()
-            .map(|v| largest_payload(text, v))
+            .map(|v| largest_payload(subject, v))
             .collect()
     });
     (pushes, payloads)
@@ -387,6 +508,7 @@ fn run_limits(
 /// Writes one plot a fault, `results.json` and `REPORT.md` into `opts.out`.
 fn write_report(
     opts: &FaultsOptions,
+    subject: &Subject,
     report: &FaultsReport,
     traces: &[Vec<TraceRow>],
 ) -> Result<(), Error> {
@@ -400,52 +522,78 @@ fn write_report(
             .filter(|(c, _)| c.fault == fault)
             .map(|(c, t)| (c.variant.to_string(), t.as_slice()))
             .collect();
-        plots::overlay_plot(&opts.out.join(format!("{fault}.png")), what, &runs)
-            .map_err(Error::run)?;
+        plots::overlay_plot(
+            &opts.out.join(format!("{fault}.png")),
+            &subject.describe(what),
+            &runs,
+        )
+        .map_err(Error::run)?;
     }
     let json = serde_json::to_vec_pretty(report).map_err(|e| Error::run(anyhow::Error::from(e)))?;
     output::write_atomic(&opts.out.join("results.json"), &json).map_err(Error::run)?;
-    output::write_atomic(&opts.out.join("REPORT.md"), render(report).as_bytes()).map_err(Error::run)
+    output::write_atomic(
+        &opts.out.join("REPORT.md"),
+        render(subject, report).as_bytes(),
+    )
+    .map_err(Error::run)
 }
 
 /// REPORT.md.
-fn render(report: &FaultsReport) -> String {
+fn render(subject: &Subject, report: &FaultsReport) -> String {
     let mut s = String::new();
+    let (command, ground) = if subject.thesis {
+        (
+            "faults".to_string(),
+            "Terrain 2 at 1.0 m/s (the waves 3 m out), under the supervisor \
+             (docs/supervisor.md), each fault at 6 s, the vehicle then 1 m onto the waves."
+                .to_string(),
+        )
+    } else {
+        (
+            format!("faults {}", subject.path.display()),
+            format!(
+                "Scenario `{}`: its vehicle, terrain and speed, under the supervisor \
+                 (docs/supervisor.md), each fault at 6 s; the pushes in proportion to its \
+                 weight ({:.0} N), the payload a third of its body's mass.",
+                subject.name, subject.weight_n
+            ),
+        )
+    };
     let _ = writeln!(
         s,
-        "# Faults and disturbances\n\nGenerated by `cargo run --release -p wlv-cli -- faults` \
-         (wlv {}). Terrain 2 at 1.0 m/s (the waves 3 m out), under the supervisor \
-         (docs/supervisor.md), each fault at 6 s, the vehicle then 1 m onto the waves. \
+        "# Faults and disturbances\n\nGenerated by `cargo run --release -p wlv-cli -- {command}` \
+         (wlv {}). {ground} \
          *survived*: completed, no supervisor fault, |roll| and |pitch| within 5 deg (from 2 s); \
          *safe stop*: the supervisor stopped it, it did not tip over, and the body and links met \
          the ground with less than twice the vehicle's weight ({:.0} N); *fell*: neither.\n",
         env!("CARGO_PKG_VERSION"),
-        2.0 * weight_n()
+        2.0 * subject.weight_n
     );
-    write_matrix(&mut s, &report.cells);
-    write_limits(&mut s, report);
+    write_matrix(&mut s, subject, &report.cells);
+    write_limits(&mut s, subject, report);
     let _ = writeln!(
         s,
-        "\n## Each fault\n\nBoth controllers' pitch, roll and centre-of-mass height against \
+        "\n## Each fault\n\nEach controller's pitch, roll and centre-of-mass height against \
          time; the fault comes at 6 s."
     );
     for (fault, what, _) in FAULTS {
+        let what = subject.describe(what);
         let _ = writeln!(s, "\n### {what}\n\n![{what}]({fault}.png)");
     }
     s
 }
 
 /// The matrix as a table: a row a fault, a column a controller.
-fn write_matrix(s: &mut String, cells: &[Cell]) {
+fn write_matrix(s: &mut String, subject: &Subject, cells: &[Cell]) {
     let _ = write!(s, "| fault |");
-    for v in VARIANTS {
+    for v in &subject.variants {
         let _ = write!(s, " {v} |");
     }
-    let _ = writeln!(s, "\n|---|{}", "---|".repeat(VARIANTS.len()));
+    let _ = writeln!(s, "\n|---|{}", "---|".repeat(subject.variants.len()));
     for (fault, what, _) in FAULTS {
-        let _ = write!(s, "| {what} |");
-        for v in VARIANTS {
-            let c = cells.iter().find(|c| c.fault == fault && c.variant == v);
+        let _ = write!(s, "| {} |", subject.describe(what));
+        for v in &subject.variants {
+            let c = cells.iter().find(|c| c.fault == fault && &c.variant == v);
             let text = match c {
                 Some(c) => cell_text(c),
                 None => "not run".into(),
@@ -479,12 +627,13 @@ fn cell_text(c: &Cell) -> String {
 }
 
 /// The tables of the largest push survived and the largest payload held.
-fn write_limits(s: &mut String, report: &FaultsReport) {
+fn write_limits(s: &mut String, subject: &Subject, report: &FaultsReport) {
     let _ = writeln!(
         s,
         "\n## The largest push survived\n\nA push of 0.2 s at the centre of mass at 6 s, \
-         its force found by bisection over 0 to {PUSH_MAX_N:.0} N in {PUSH_STEPS} steps \
-         (survived: as above).\n\n| controller | direction | survived | not survived |\n|---|---|---|---|"
+         its force found by bisection over 0 to {:.0} N in {PUSH_STEPS} steps \
+         (survived: as above).\n\n| controller | direction | survived | not survived |\n|---|---|---|---|",
+        subject.push_max_n()
     );
     for p in &report.pushes {
         let _ = writeln!(
@@ -497,9 +646,10 @@ fn write_limits(s: &mut String, report: &FaultsReport) {
         s,
         "\n## The largest payload held\n\nA mass put on the body at 6 s while driving, at \
          {PAYLOAD_POINT} m from the centre of mass (body frame), found by bisection over 0 to \
-         {PAYLOAD_MAX_KG:.0} kg in {PAYLOAD_STEPS} steps (held: survived, as above; the \
+         {:.0} kg in {PAYLOAD_STEPS} steps (held: survived, as above; the \
          vehicle weighs {:.1} kg).\n\n| controller | held | not held |\n|---|---|---|",
-        weight_n() / 9.80665
+        subject.payload_max_kg(),
+        subject.weight_n / 9.80665
     );
     for p in &report.payloads {
         let _ = writeln!(
@@ -507,5 +657,42 @@ fn write_limits(s: &mut String, report: &FaultsReport) {
             "| {} | {:.1} kg | {:.1} kg |",
             p.variant, p.survived_kg, p.failed_kg
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The default matrix is the thesis's (terrain 2, its two controllers, 300 N, 20 kg); a
+    /// scenario of one's own brings its variants, and the pushes and payload scale with its
+    /// vehicle; an unknown variant is refused naming those it has.
+    #[test]
+    fn a_scenario_brings_its_robot_and_its_variants() {
+        let thesis = Subject::new(None, &[]).unwrap();
+        assert!(thesis.thesis);
+        assert_eq!(thesis.variants, VARIANTS);
+        assert_eq!(thesis.describe("PUSH N, PAYLOAD kg"), "300 N, 20 kg");
+        assert_eq!(thesis.payload_max_kg(), 120.0);
+        let own = Subject::new(Some(Path::new("light-robot")), &[]).unwrap();
+        assert!(!own.thesis);
+        assert_eq!(own.variants, ["skyhook-robust"]);
+        let ratio = own.weight_n / thesis.weight_n;
+        assert!(ratio > 0.3 && ratio < 0.9, "{ratio}");
+        let push: f64 = own
+            .fault("PUSH")
+            .parse()
+            .unwrap_or_else(|e| panic!("{e}: {}", own.fault("PUSH")));
+        assert!((push - 300.0 * ratio).abs() < 0.06, "{push}");
+        assert_eq!(own.fault("PAYLOAD"), "10.0");
+        // its own speed and terrain: only the supervisor's settings and the length put over it
+        assert!(
+            own.sets.iter().all(|s| !s.contains("wheel_speed")),
+            "{:?}",
+            own.sets
+        );
+        assert!(own.sets.iter().any(|s| s.starts_with("supervisor=")));
+        let e = Subject::new(Some(Path::new("light-robot")), &["nope".into()]).unwrap_err();
+        assert!(format!("{e:#}").contains("skyhook-robust"), "{e:#}");
     }
 }

@@ -165,26 +165,31 @@ pub fn optional_tables_toml() -> String {
 /// Loads a scenario: `sets` are `key=value` overrides (TOML values; a bare word is a
 /// string), `only` keeps one variant. `path` may also be the bare name of a bundled scenario.
 pub fn load(path: &Path, sets: &[String], only: Option<&str>) -> Result<Scenario, ScenarioError> {
-    let text = match std::fs::read_to_string(path) {
-        Ok(t) => t,
+    let (path, text) = read_named(path)?;
+    from_text(&path, text, sets, only)
+}
+
+/// A scenario file's text, or a bundled scenario's when `path` is its bare name.
+pub fn read_named(path: &Path) -> Result<(std::path::PathBuf, String), ScenarioError> {
+    match std::fs::read_to_string(path) {
+        Ok(t) => Ok((path.to_path_buf(), t)),
         Err(e) => {
             // a bare name of a bundled scenario
             let name = path.to_string_lossy();
             match bundled::find(name.trim_end_matches(".toml")) {
-                Some(t) if path.components().count() == 1 => t.to_string(),
-                _ => {
-                    return Err(read_error(
-                        path,
-                        format!(
-                            "cannot read the scenario file: {e} (bundled scenarios: {})",
-                            bundled::names().join(", ")
-                        ),
-                    ))
+                Some(t) if path.components().count() == 1 => {
+                    Ok((path.to_path_buf(), t.to_string()))
                 }
+                _ => Err(read_error(
+                    path,
+                    format!(
+                        "cannot read the scenario file: {e} (bundled scenarios: {})",
+                        bundled::names().join(", ")
+                    ),
+                )),
             }
         }
-    };
-    from_text(path, text, sets, only)
+    }
 }
 
 /// [`load`] keeping the named variants, in the order given (all of them when `names` is empty).
