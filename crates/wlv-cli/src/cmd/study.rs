@@ -1,4 +1,5 @@
-//! `wlv study`: the design study, written up as `docs/design-study/REPORT.md`.
+//! `wlv study`: the design study, written up as `REPORT.md` (the committed one:
+//! docs/design-study).
 
 use crate::Failure;
 use clap::Args;
@@ -8,8 +9,9 @@ use wlv_cli::experiment::study::{self, StudyOptions};
 /// Arguments of `wlv study`.
 #[derive(Args, Debug)]
 pub struct StudyArgs {
-    /// Output directory.
-    #[arg(long, default_value = "docs/design-study")]
+    /// Output directory (docs/design-study has the committed study: `--out docs/design-study`
+    /// regenerates it).
+    #[arg(long, default_value = "out/design-study")]
     out: PathBuf,
     /// Parallel runs. Default: all cores.
     #[arg(long, short)]
