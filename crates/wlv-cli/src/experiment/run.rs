@@ -37,6 +37,9 @@ pub struct RunResult {
     pub supervisor: Option<Vec<crate::record::SupervisorChange>>,
     /// The largest force of the ground on the body and the links (not the wheels), N.
     pub peak_body_ground_force_n: f64,
+    /// What happened to the vehicle and when: the scheduled events (pushes, faults, payloads)
+    /// and the supervisor's changes of state; marked on the run's plot too.
+    pub events: Vec<RunEvent>,
     /// Whether the run, completed, did what a vehicle should (`record::health`): an unhealthy
     /// run makes `wlv run` exit 1 as a failed one does.
     pub health: Health,
@@ -44,6 +47,37 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// Files written, relative to the output directory.
     pub files: Vec<String>,
+}
+
+/// A moment of a run: when, and what.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct RunEvent {
+    /// When, s.
+    pub t_s: f64,
+    /// What.
+    pub what: String,
+}
+
+/// The scheduled events and the supervisor's changes of state (its first, passive at the
+/// start, left out), in time order.
+fn run_events(cfg: &SimConfig, supervisor: &[crate::record::SupervisorChange]) -> Vec<RunEvent> {
+    let mut out: Vec<RunEvent> = cfg
+        .event
+        .iter()
+        .map(|e| RunEvent {
+            t_s: e.t_s,
+            what: e.describe(),
+        })
+        .collect();
+    out.extend(supervisor.iter().skip(1).map(|c| RunEvent {
+        t_s: c.t_s,
+        what: match &c.fault {
+            Some(f) => format!("supervisor: {} ({f})", c.state),
+            None => format!("supervisor: {}", c.state),
+        },
+    }));
+    out.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    out
 }
 
 /// A variant's configuration as it ran.
@@ -224,8 +258,10 @@ pub fn run_variant_with(
     } else {
         Health::default()
     };
+    let events = run_events(cfg, &rec.tracker.supervisor);
     if let Some(dir) = dir {
-        write_plots(dir, scenario, run, cfg, rec.trace.kept(), &mut files)?;
+        let with = (events.as_slice(), &metrics);
+        write_plots(dir, scenario, run, cfg, rec.trace.kept(), with, &mut files)?;
     }
     Ok(RunOutput {
         result: RunResult {
@@ -240,6 +276,7 @@ pub fn run_variant_with(
                 .as_ref()
                 .map(|_| rec.tracker.supervisor.clone()),
             peak_body_ground_force_n: rec.tracker.peak_body_ground_force_n,
+            events,
             health,
             metrics,
             files,
@@ -322,23 +359,42 @@ fn write_plots(
     run: &Run,
     cfg: &SimConfig,
     trace: &[TraceRow],
+    (events, metrics): (&[RunEvent], &Metrics),
     files: &mut Vec<String>,
 ) -> Result<()> {
     let png = format!("{}.png", run.variant);
+    let marks: Vec<plots::Mark> = events
+        .iter()
+        .map(|e| plots::Mark {
+            t_s: e.t_s,
+            label: e.what.clone(),
+        })
+        .collect();
     plots::run_plot(
         &dir.join(&png),
         &format!("{} / {}", scenario.name, run.variant),
         trace,
+        cfg.plant.geometry.wheel_radius_m,
+        &marks,
     )?;
     files.push(png);
     if cfg.drives_in_the_plane() {
         let png = format!("{}-top.png", run.variant);
         let course = cfg.course.as_ref().map(|c| c.outline());
+        let note = match (metrics.path_rms_error_m, metrics.path_max_error_m) {
+            (Some(rms), Some(max)) => Some(format!(
+                "path error: rms {:.0} mm, max {:.0} mm",
+                rms * 1e3,
+                max * 1e3
+            )),
+            _ => None,
+        };
         plots::top_down_plot(
             &dir.join(&png),
             &format!("{} / {} from above", scenario.name, run.variant),
             course.as_deref(),
             trace,
+            note.as_deref(),
         )?;
         files.push(png);
     }

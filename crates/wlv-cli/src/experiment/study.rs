@@ -796,6 +796,7 @@ mod tests {
             ground_truth_read: Vec::new(),
             supervisor: None,
             peak_body_ground_force_n: 0.0,
+            events: Vec::new(),
             health: Default::default(),
             metrics,
             files: Vec::new(),

@@ -34,6 +34,14 @@ fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> (f64, f64, f64, f
     }
 }
 
+/// A moment marked on the time plots: a vertical line and its label.
+pub struct Mark {
+    /// When, s.
+    pub t_s: f64,
+    /// What (a push, a fault, the supervisor's new state).
+    pub label: String,
+}
+
 /// One line of a panel.
 pub struct Line<'a> {
     /// Legend text.
@@ -147,6 +155,7 @@ fn y_axis(lines: &[Line<'_>]) -> (f64, f64, f64, f64, usize, u32) {
     (x0, x1, y0, y1, decimals, label_px)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn panel(
     area: &DrawingArea<BitMapBackend<'_>, Shift>,
     title: &str,
@@ -154,6 +163,8 @@ fn panel(
     y_label: &str,
     lines: &[Line<'_>],
     label_px: u32,
+    marks: &[Mark],
+    label_marks: bool,
 ) -> Result<()> {
     let err = |e: &dyn std::fmt::Display| anyhow!("plot `{title}`: {e}");
     let (x0, x1, y0, y1, decimals, _) = y_axis(lines);
@@ -173,6 +184,27 @@ fn panel(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| err(&e))?;
+    // the moments marked: a grey dashed line each, labelled in the first panel
+    let grey = RGBColor(120, 120, 120);
+    for m in marks.iter().filter(|m| m.t_s >= x0 && m.t_s <= x1) {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(m.t_s, y0), (m.t_s, y1)],
+                4,
+                4,
+                grey.stroke_width(1),
+            ))
+            .map_err(|e| err(&e))?;
+        if label_marks {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    m.label.clone(),
+                    (m.t_s, y1),
+                    ("sans-serif", 11).into_font().color(&grey),
+                )))
+                .map_err(|e| err(&e))?;
+        }
+    }
     for l in lines {
         let c = l.color;
         // the right legs' lines dashed: where a left/right pair overlaps (a symmetric terrain)
@@ -221,6 +253,16 @@ pub fn stacked(
     panels: &[(String, String, Vec<Line<'_>>)],
     x_label: &str,
 ) -> Result<()> {
+    stacked_marked(path, panels, x_label, &[])
+}
+
+/// [`stacked`] with moments marked on every panel (labelled on the first).
+pub fn stacked_marked(
+    path: &Path,
+    panels: &[(String, String, Vec<Line<'_>>)],
+    x_label: &str,
+    marks: &[Mark],
+) -> Result<()> {
     register_font();
     let tmp = crate::output::temp_path(path);
     {
@@ -234,8 +276,8 @@ pub fn stacked(
             .map(|(_, _, lines)| y_axis(lines).5)
             .max()
             .unwrap_or(64);
-        for (area, (title, y, lines)) in areas.iter().zip(panels) {
-            panel(area, title, x_label, y, lines, label_px)?;
+        for (k, (area, (title, y, lines))) in areas.iter().zip(panels).enumerate() {
+            panel(area, title, x_label, y, lines, label_px, marks, k == 0)?;
         }
         root.present()
             .map_err(|e| anyhow!("plot {}: {e}", path.display()))?;
@@ -243,8 +285,16 @@ pub fn stacked(
     crate::output::commit(path)
 }
 
-/// Per-variant plot: attitude, height and joint torques against time.
-pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
+/// Per-variant plot: attitude, height (with the ground under the wheels), the hip and knee
+/// torques and the wheel torques against time, the `marks` (pushes, faults, the supervisor's
+/// states) on each panel.
+pub fn run_plot(
+    path: &Path,
+    title: &str,
+    rows: &[TraceRow],
+    wheel_radius_m: f64,
+    marks: &[Mark],
+) -> Result<()> {
     let col = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<(f64, f64)> {
         rows.iter().map(|r| (r.t_s, f(r))).collect()
     };
@@ -252,61 +302,62 @@ pub fn run_plot(path: &Path, title: &str, rows: &[TraceRow]) -> Result<()> {
     let roll = col(&|r| r.roll_deg);
     let dpitch = col(&|r| r.desired_pitch_deg);
     let height = col(&|r| r.z_m);
-    let torques: Vec<Vec<(f64, f64)>> = (0..12)
-        .filter(|k| k % 3 != 2)
-        .map(|k| col(&|r| r.torque_nm[k]))
-        .collect();
-    let names: Vec<String> = (0..12).filter(|k| k % 3 != 2).map(joint_name).collect();
-    let torque_lines: Vec<Line<'_>> = torques
-        .iter()
-        .zip(&names)
-        .enumerate()
-        .map(|(i, (p, n))| Line {
-            label: n.clone(),
-            color: color(i),
-            points: p,
-        })
-        .collect();
-    stacked(
+    // the ground under the wheels: their centres' mean less the radius
+    let ground = col(&|r| r.wheel_z_m.iter().sum::<f64>() / 4.0 - wheel_radius_m);
+    let legs: Vec<usize> = (0..12).filter(|k| k % 3 != 2).collect();
+    let wheels: Vec<usize> = (0..12).filter(|k| k % 3 == 2).collect();
+    let series = |ks: &[usize]| -> Vec<Vec<(f64, f64)>> {
+        ks.iter().map(|&k| col(&|r| r.torque_nm[k])).collect()
+    };
+    let (leg_data, wheel_data) = (series(&legs), series(&wheels));
+    let names = |ks: &[usize]| -> Vec<String> { ks.iter().map(|&k| joint_name(k)).collect() };
+    let (leg_names, wheel_names) = (names(&legs), names(&wheels));
+    fn to_lines<'a>(data: &'a [Vec<(f64, f64)>], names: &[String]) -> Vec<Line<'a>> {
+        data.iter()
+            .zip(names)
+            .enumerate()
+            .map(|(i, (p, n))| Line {
+                label: n.clone(),
+                color: color(i),
+                points: p,
+            })
+            .collect()
+    }
+    let line = |label: &str, i: usize, points| Line {
+        label: label.into(),
+        color: color(i),
+        points,
+    };
+    stacked_marked(
         path,
         &[
             (
                 format!("{title}: attitude"),
                 "deg".into(),
                 vec![
-                    Line {
-                        label: "pitch".into(),
-                        color: color(0),
-                        points: &pitch,
-                    },
-                    Line {
-                        label: "roll".into(),
-                        color: color(1),
-                        points: &roll,
-                    },
-                    Line {
-                        label: "pitch set point".into(),
-                        color: color(2),
-                        points: &dpitch,
-                    },
+                    line("pitch", 0, &pitch),
+                    line("roll", 1, &roll),
+                    line("pitch set point", 2, &dpitch),
                 ],
             ),
             (
-                format!("{title}: centre of mass height"),
+                format!("{title}: centre of mass height, the ground under the wheels"),
                 "m".into(),
-                vec![Line {
-                    label: "z".into(),
-                    color: color(0),
-                    points: &height,
-                }],
+                vec![line("z", 0, &height), line("ground", 3, &ground)],
             ),
             (
                 format!("{title}: hip and knee torques"),
                 "N m".into(),
-                torque_lines,
+                to_lines(&leg_data, &leg_names),
+            ),
+            (
+                format!("{title}: wheel torques"),
+                "N m".into(),
+                to_lines(&wheel_data, &wheel_names),
             ),
         ],
         "time (s)",
+        marks,
     )
 }
 
@@ -334,19 +385,45 @@ pub fn overlay_plot(path: &Path, title: &str, runs: &[(String, &[TraceRow])]) ->
             })
             .collect()
     }
-    stacked(
-        path,
-        &[
-            (format!("{title}: pitch"), "deg".into(), lines(&pitch, runs)),
-            (format!("{title}: roll"), "deg".into(), lines(&roll, runs)),
-            (
-                format!("{title}: centre of mass height"),
-                "m".into(),
-                lines(&height, runs),
-            ),
-        ],
-        "time (s)",
-    )
+    let mut panels = vec![(format!("{title}: pitch"), "deg".into(), lines(&pitch, runs))];
+    // a variant pitching far more than the others flattens them to one line: theirs again,
+    // on their own scale
+    let steady = steadier(&pitch);
+    if !steady.is_empty() && steady.len() < pitch.len() {
+        let zoom: Vec<Line<'_>> = lines(&pitch, runs)
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| steady.contains(i))
+            .map(|(_, l)| l)
+            .collect();
+        panels.push((
+            format!("{title}: pitch, the steadier variants"),
+            "deg".into(),
+            zoom,
+        ));
+    }
+    panels.push((format!("{title}: roll"), "deg".into(), lines(&roll, runs)));
+    panels.push((
+        format!("{title}: centre of mass height"),
+        "m".into(),
+        lines(&height, runs),
+    ));
+    stacked(path, &panels, "time (s)")
+}
+
+/// The series whose largest |value| is within 3x the smallest such, when some other's is
+/// over 10x it (indices; empty when no series stands out so).
+fn steadier(series: &[Vec<(f64, f64)>]) -> Vec<usize> {
+    let peak: Vec<f64> = series
+        .iter()
+        .map(|s| s.iter().map(|p| p.1.abs()).fold(0.0, f64::max))
+        .collect();
+    let low = peak.iter().copied().fold(f64::INFINITY, f64::min);
+    let high = peak.iter().copied().fold(0.0, f64::max);
+    if !(low > 0.0 && high > 10.0 * low) {
+        return Vec::new();
+    }
+    (0..peak.len()).filter(|&i| peak[i] <= 3.0 * low).collect()
 }
 
 /// A scatter plot of points, one colour per series, written atomically.
@@ -406,6 +483,7 @@ pub fn top_down_plot(
     title: &str,
     course: Option<&[[f64; 2]]>,
     rows: &[TraceRow],
+    note: Option<&str>,
 ) -> Result<()> {
     register_font();
     let err = |e: &dyn std::fmt::Display| anyhow!("plot {}: {e}", path.display());
@@ -474,7 +552,53 @@ pub fn top_down_plot(
                 )
                 .map_err(|e| err(&e))?;
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| err(&e))?;
+        // the start and the way the vehicle set off (a tenth of the plot long)
+        if let Some(first) = rows.first() {
+            let green = RGBColor(44, 160, 44);
+            let (sx, sy) = (first.x_m, first.y_m);
+            let yaw = first.yaw_deg.to_radians();
+            let tip = (sx + 0.1 * span * yaw.cos(), sy + 0.1 * span * yaw.sin());
+            chart
+                .draw_series([Circle::new((sx, sy), 6, green.filled())])
+                .map_err(|e| err(&e))?
+                .label("start, and the way it set off")
+                .legend(move |(x, y)| Circle::new((x + 9, y), 5, green.filled()));
+            chart
+                .draw_series(LineSeries::new([(sx, sy), tip], green.stroke_width(3)))
+                .map_err(|e| err(&e))?;
+        }
+        if let Some(note) = note {
+            chart
+                .draw_series([Text::new(
+                    note.to_string(),
+                    (cx - span * 0.48, cy - span * 0.47),
+                    ("sans-serif", 14).into_font(),
+                )])
+                .map_err(|e| err(&e))?;
+        }
+        let everything: Vec<(f64, f64)> = course
+            .iter()
+            .chain(&trail)
+            .chain(&estimate)
+            .copied()
+            .collect();
+        let labels = [
+            "course",
+            "true trail",
+            "pose estimate",
+            "start, and the way it set off",
+        ];
+        let corner = quiet_corner(
+            everything.iter(),
+            (
+                cx - span / 2.0,
+                cx + span / 2.0,
+                cy - span / 2.0,
+                cy + span / 2.0,
+            ),
+            legend_box(&labels, chart.plotting_area().dim_in_pixel()),
+        );
+        legend(&mut chart, corner).map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
     crate::output::commit(path)
