@@ -30,13 +30,18 @@ fn a_study_part_is_run_and_written_up() {
         .filter(|l| l.starts_with("| attitude-tuned |"))
         .collect();
     assert_eq!(rows.len(), 5, "{report}");
-    // every row has a verdict that agrees with its own max |pitch| and the 0.5 deg bound
+    // every row has a verdict that agrees with its own max |pitch| and the 0.5 deg bound, and
+    // with the run's health: within the bound and failed only when it says unhealthy
     for r in &rows {
         let cells: Vec<&str> = r.split('|').map(str::trim).collect();
         // | variant | mass | speed | pitch | roll | rise | stand | torques | over | result | limits |
         let pitch: f64 = cells[4].parse().unwrap();
         let pass = cells[10] == "pass";
-        assert_eq!(pass, pitch <= 0.5, "{r}");
+        if pitch > 0.5 {
+            assert!(!pass, "{r}");
+        } else {
+            assert_eq!(pass, !cells[10].contains("unhealthy"), "{r}");
+        }
     }
     let csv = std::fs::read_to_string(dir.path().join("mass/runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 11); // 5 masses x 2 controllers + the header

@@ -57,11 +57,15 @@ pub struct EventTracker {
     sunk_since: Option<f64>,
     /// The longest single time a wheel was off the ground while driving, s.
     pub driving_liftoff_s: f64,
-    /// Lift-offs of at least [`HOP_S`] while driving, and the time driven, s.
+    /// Lift-offs of at least [`HOP_S`] while driving, and the distance driven (the centre of
+    /// mass's track in the plane), m.
     pub driving_liftoffs: u32,
     /// See `driving_liftoffs`.
-    pub driving_s: f64,
+    pub driving_m: f64,
+    last_xy: Option<(f64, f64)>,
     driving_episode_s: [f64; 4],
+    /// Whether each wheel's time off the ground began on the ground (not the start's drop).
+    left_the_ground: [bool; 4],
     links_touching: u8,
     body_touching: bool,
 }
@@ -95,17 +99,32 @@ impl EventTracker {
         }
         self.track_stand_height(s);
         let driving = driving(s);
-        if self.started && driving {
-            self.driving_s += dt_s;
+        let xy = (s.position_m.x, s.position_m.y);
+        if let (true, Some((x, y))) = (self.started && driving, self.last_xy) {
+            self.driving_m += (xy.0 - x).hypot(xy.1 - y);
         }
-        for (episode, c) in self.driving_episode_s.iter_mut().zip(&contact) {
+        self.last_xy = Some(xy);
+        for (i, c) in contact.iter().enumerate() {
+            let was = self.in_contact.get(i).copied().unwrap_or(false);
+            let (Some(episode), Some(left)) = (
+                self.driving_episode_s.get_mut(i),
+                self.left_the_ground.get_mut(i),
+            ) else {
+                continue;
+            };
+            if !c && (was || *episode == 0.0) {
+                // a time off the ground begins: a lift-off only from the ground
+                *left = was;
+            }
             if self.started && driving && !c {
                 *episode += dt_s;
-                self.driving_liftoff_s = self.driving_liftoff_s.max(*episode);
+                if *left {
+                    self.driving_liftoff_s = self.driving_liftoff_s.max(*episode);
+                }
             } else {
                 // a hop: off the ground for a period of the wheel's bounce, not a contact's
-                // flicker of a sample or two
-                if *episode >= HOP_S {
+                // flicker of a sample or two, and not the start's drop onto it
+                if *left && *episode >= HOP_S {
                     self.driving_liftoffs += 1;
                 }
                 *episode = 0.0;

@@ -26,10 +26,11 @@ pub struct HealthLimits {
     /// The longest a wheel may stay off the ground at once, s. Default 0.5.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub max_liftoff_s: Option<f64>,
-    /// The most lift-offs a second (of all four wheels, while driving, each at least 20 ms off
-    /// the ground): hopping. Default 2.
+    /// The most lift-offs a metre driven (of all four wheels, each at least 20 ms off the
+    /// ground; the distance at least 1 m, so hopping on the spot counts; ten at least):
+    /// hopping. Default 2.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub max_liftoffs_per_s: Option<f64>,
+    pub max_liftoffs_per_m: Option<f64>,
     /// The most torque reversals a second any motor may make (its torque swinging from beyond
     /// +20 % of its continuous rating to beyond -20 %, or back): chatter. Default: a fifth of
     /// the log rate.
@@ -67,7 +68,7 @@ impl HealthLimits {
         [
             ("max_saturated_share", self.max_saturated_share, 0.0, 1.0),
             ("max_liftoff_s", self.max_liftoff_s, 0.0, f64::MAX),
-            ("max_liftoffs_per_s", self.max_liftoffs_per_s, 0.0, f64::MAX),
+            ("max_liftoffs_per_m", self.max_liftoffs_per_m, 0.0, f64::MAX),
             (
                 "max_torque_reversals_hz",
                 self.max_torque_reversals_hz,
@@ -109,6 +110,9 @@ impl Health {
         r.join("; ")
     }
 }
+
+/// Fewer lift-offs than this are never hopping, whatever the distance.
+const MIN_HOPS: u32 = 10;
 
 /// Motor groups: hips, knees, wheels (motor `k` is joint `k % 3` of leg `k / 3`).
 const GROUPS: [&str; 3] = ["hips", "knees", "wheels"];
@@ -250,18 +254,17 @@ pub fn assess(
             ),
         );
     }
-    let rate_limit = limits.max_liftoffs_per_s.unwrap_or(2.0);
-    if events.driving_s > 0.0 {
-        let rate = f64::from(events.driving_liftoffs) / events.driving_s;
-        if rate > rate_limit {
-            find(
-                "lift-off",
-                format!(
-                    "{} lift-offs of 20 ms or more in {:.1} s of driving, {rate:.1} a second (limit {rate_limit})",
-                    events.driving_liftoffs, events.driving_s
-                ),
-            );
-        }
+    let rate_limit = limits.max_liftoffs_per_m.unwrap_or(2.0);
+    let rate = f64::from(events.driving_liftoffs) / events.driving_m.max(1.0);
+    // (a few, as a step or a bump gives, are no hopping)
+    if events.driving_liftoffs >= MIN_HOPS && rate > rate_limit {
+        find(
+            "lift-off",
+            format!(
+                "{} lift-offs of 20 ms or more in {:.1} m driven, {rate:.1} a metre (limit {rate_limit})",
+                events.driving_liftoffs, events.driving_m
+            ),
+        );
     }
     // chatter: the motor that reverses most
     let chatter_limit = limits
