@@ -402,12 +402,13 @@ impl<T: Real, C: VehicleController<T>> Robot<T, C> {
         let setpoint = &self.out.report.setpoint;
         match &mut self.supervisor {
             Some(sup) => {
-                let (command, report) = sup.step(
+                let (command, report) = sup.step_with_legs(
                     &mut self.controller,
                     &self.vehicle,
                     &input.sensors,
                     setpoint,
                     input.request,
+                    legs.as_ref(),
                 );
                 self.out.report.supervisor = Some(report);
                 self.out.command = command;

@@ -8,7 +8,9 @@
 //! every transition each motor's torque moves towards the new state's by at most a stated step
 //! per control period, so no transition kicks.
 
-use crate::{Command, Diagnostics, Imu, Sensors, Setpoint, Vehicle, VehicleController};
+use crate::{
+    Command, Diagnostics, Imu, LegKinematics, Sensors, Setpoint, Vehicle, VehicleController,
+};
 use wlv_kin::{LegId, Real};
 
 /// What the operator asks of the supervisor.
@@ -345,6 +347,20 @@ impl<T: Real> Supervisor<T> {
         setpoint: &Setpoint<T>,
         request: Request,
     ) -> (Command<T>, SupervisorReport<T>) {
+        self.step_with_legs(controller, vehicle, sensors, setpoint, request, None)
+    }
+
+    /// [`Supervisor::step`] handing the controller the legs' kinematics of these sensors that
+    /// the robot computed already (on a course, for its dead reckoning).
+    pub fn step_with_legs<C: VehicleController<T> + ?Sized>(
+        &mut self,
+        controller: &mut C,
+        vehicle: &Vehicle<T>,
+        sensors: &Sensors<T>,
+        setpoint: &Setpoint<T>,
+        request: Request,
+        legs: Option<&LegKinematics<T>>,
+    ) -> (Command<T>, SupervisorReport<T>) {
         use SupervisorState as S;
         self.changed = false;
         let dt = if sensors.dt_s.is_finite() && sensors.dt_s > T::ZERO {
@@ -377,7 +393,10 @@ impl<T: Real> Supervisor<T> {
             S::Damping | S::Fault => self.damping(sensors),
             S::StandUp | S::Drive | S::SitDown => {
                 let sp = self.ramped(setpoint, vehicle.geometry.wheel_radius_m);
-                let c = controller.step(sensors, &sp);
+                let c = match legs {
+                    Some(legs) => controller.step_with_legs(sensors, &sp, legs),
+                    None => controller.step(sensors, &sp),
+                };
                 self.watch(controller.diagnostics(), vehicle, sensors, &c, dt);
                 c
             }

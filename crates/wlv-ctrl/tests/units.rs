@@ -416,4 +416,17 @@ fn a_users_controller_answers_through_the_robot() {
         "{}",
         out.command.legs[0].knee_nm
     );
+    // under the supervisor, standing up on the course: the legs are handed on through it
+    let mut robot = Robot::with_controller(Counter::default(), vehicle)
+        .supervised(wlv_ctrl::SupervisorParams::default())
+        .unwrap()
+        .driving(plan);
+    input.request = wlv_ctrl::Request::StandUp;
+    let out = robot.step(&input);
+    assert_eq!(out.command.legs[0].hip_nm, 1.0);
+    assert!(
+        (out.command.legs[0].knee_nm - (links.thigh_m + links.calf_m)).abs() < 1e-9,
+        "{}",
+        out.command.legs[0].knee_nm
+    );
 }
