@@ -35,7 +35,7 @@ pub struct Course {
     /// Instead of waypoints: a closed circle of this radius, m (0: none), from the origin
     /// heading +x and turning left, as [`CIRCLE_POINTS`] waypoints.
     pub circle_radius_m: f64,
-    /// Round the corners sharper than [`SHARP_CORNER_DEG`] into arcs of radius `speed_m_s^2 /
+    /// Round the corners sharper than 20 deg (`SHARP_CORNER_DEG`) into arcs of radius `speed_m_s^2 /
     /// max_lateral_accel_m_s2` (smaller where the segments are too short for it), so that pure
     /// pursuit does not cut them at several times the lateral limit. Not the first waypoint of
     /// a closed course (the start). Default true.
