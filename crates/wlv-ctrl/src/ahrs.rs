@@ -35,6 +35,13 @@ pub struct AhrsGains<T> {
     /// The accelerometer is used only while its magnitude is within this fraction of 1 g.
     /// Default 0.1.
     pub gate: T,
+    /// Level calibration, s: standing on level ground this long at the start, the AHRS learns
+    /// the accelerometer's bias as its mean reading less the gravity that the legs' tilt (the
+    /// body against the plane of its wheel centres, the ground taken as level) says it should
+    /// read, then starts from the legs' roll and pitch and takes the bias off every reading.
+    /// A bias `b` reads as a tilt of about `b / g` that no gravity-referenced filter removes by
+    /// itself (0.1 m/s^2: 0.58 deg). 0 (the default): no calibration.
+    pub level_calibration_s: T,
 }
 
 impl<T: Real> Default for AhrsGains<T> {
@@ -44,6 +51,7 @@ impl<T: Real> Default for AhrsGains<T> {
             kp: f(0.1),
             ki: f(0.01),
             gate: f(0.1),
+            level_calibration_s: T::ZERO,
         }
     }
 }
@@ -60,6 +68,12 @@ impl<T: Real> AhrsGains<T> {
             self.gate,
             self.gate > z && self.gate <= T::ONE,
             "0 < gate <= 1 (a fraction of 1 g)",
+        )?;
+        check(
+            "ahrs.level_calibration_s",
+            self.level_calibration_s,
+            self.level_calibration_s >= z && self.level_calibration_s <= T::from_f64(60.0),
+            "0..60 s",
         )
     }
 }
@@ -72,6 +86,12 @@ pub struct AhrsState<T: Real> {
     pub q: [T; 4],
     /// The integral term, rad/s, body frame.
     pub integral: Vec3<T>,
+    /// The accelerometer's bias learnt by the level calibration, m/s^2, body frame.
+    pub accel_bias: Vec3<T>,
+    /// The calibration's sum of (reading - expected gravity), and its time so far, s.
+    pub calibration_sum: Vec3<T>,
+    /// See `calibration_sum`.
+    pub calibration_s: T,
 }
 
 impl<T: Real> AhrsState<T> {
@@ -102,10 +122,44 @@ impl<T: Real> AhrsState<T> {
 }
 
 impl<T: Real> AhrsGains<T> {
-    /// One step from the IMU's gyro and accelerometer; returns the new attitude. The first
-    /// step starts from the accelerometer's roll and pitch (yaw 0).
-    pub fn update(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T) -> Attitude<T> {
+    /// [`AhrsGains::update`] with the body's roll and pitch against the plane of its wheel
+    /// centres (`level`, rad; from the encoders), which the level calibration uses while it
+    /// runs (`level_calibration_s`); without a calibration, `update` itself.
+    pub fn update_with_level(
+        &self,
+        st: &mut AhrsState<T>,
+        imu: &Imu<T>,
+        dt: T,
+        level: (T, T),
+    ) -> Attitude<T> {
+        let cal = self.level_calibration_s;
+        if !(cal > T::ZERO && st.calibration_s < cal && dt > T::ZERO) {
+            return self.update(st, imu, dt);
+        }
+        // the gravity a still accelerometer reads at the legs' tilt
+        let (sr, cr) = level.0.sin_cos();
+        let (sp, cp) = level.1.sin_cos();
+        let g = T::from_f64(crate::GRAVITY_M_S2);
         let a = imu.linear_acceleration_m_s2;
+        let d = Vec3::new(a.x + g * sp, a.y - g * sr * cp, a.z - g * cr * cp);
+        st.calibration_sum += d * dt;
+        st.calibration_s += dt;
+        let out = self.update(st, imu, dt);
+        if st.calibration_s >= cal {
+            st.accel_bias = st.calibration_sum / st.calibration_s;
+            // from the legs' tilt, the gyro's heading kept
+            let yaw = st.attitude().yaw_rad;
+            st.q = AhrsState::from_attitude(Attitude::new(level.0, level.1, yaw));
+            return st.attitude();
+        }
+        out
+    }
+
+    /// One step from the IMU's gyro and accelerometer (less the bias the level calibration
+    /// learnt); returns the new attitude. The first step starts from the accelerometer's roll
+    /// and pitch (yaw 0).
+    pub fn update(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T) -> Attitude<T> {
+        let a = imu.linear_acceleration_m_s2 - st.accel_bias;
         let g = T::from_f64(crate::GRAVITY_M_S2);
         let norm_a = (a.x * a.x + a.y * a.y + a.z * a.z).sqrt();
         if st.q == [T::ZERO; 4] {
@@ -301,6 +355,7 @@ mod tests {
             kp: 0.7,
             ki: 0.3,
             gate: 0.1,
+            ..AhrsGains::default()
         };
         let g = crate::GRAVITY_M_S2;
         let dt = 0.01;
@@ -335,7 +390,11 @@ mod tests {
         ] {
             let integral = Vec3::new(0.01, -0.02, 0.03);
             let q0 = AhrsState::from_attitude(start);
-            let mut st = AhrsState { q: q0, integral };
+            let mut st = AhrsState {
+                q: q0,
+                integral,
+                ..AhrsState::default()
+            };
             let reading = Imu {
                 angular_velocity_rad_s: gyro,
                 linear_acceleration_m_s2: accel,
@@ -410,6 +469,7 @@ mod tests {
             kp: 0.0,
             ki: 0.0,
             gate: 1.0,
+            level_calibration_s: 60.0,
         };
         assert_eq!(edges.validate(), Ok(()), "the closed ends are allowed");
         for (bad, field) in [
@@ -419,6 +479,20 @@ mod tests {
             (AhrsGains { gate: 0.0, ..ok }, "ahrs.gate"),
             (AhrsGains { gate: 1.001, ..ok }, "ahrs.gate"),
             (AhrsGains { gate: -0.5, ..ok }, "ahrs.gate"),
+            (
+                AhrsGains {
+                    level_calibration_s: -0.1,
+                    ..ok
+                },
+                "ahrs.level_calibration_s",
+            ),
+            (
+                AhrsGains {
+                    level_calibration_s: 60.1,
+                    ..ok
+                },
+                "ahrs.level_calibration_s",
+            ),
         ] {
             match bad.validate() {
                 Err(crate::ParamError::Invalid { field: f, .. }) => assert_eq!(f, field),
@@ -503,5 +577,42 @@ mod tests {
             gains.update(&mut st, &hard, 0.001);
         }
         assert!(st.attitude().pitch_rad.abs() < 1e-9, "{:?}", st.attitude());
+    }
+
+    /// An accelerometer bias reads as a tilt; the level calibration learns it against the
+    /// legs' tilt and takes it off: after a second standing, the bias is known to rounding, the
+    /// estimate is the true tilt and stays there; without it, it holds the biased tilt.
+    #[test]
+    fn the_level_calibration_learns_the_accelerometer_bias() {
+        let tilt = Attitude::new(0.02, 0.03, 0.0);
+        let bias = Vec3::new(0.1, -0.05, 0.1);
+        let mut reading = imu(tilt, Vec3::zeros());
+        reading.linear_acceleration_m_s2 += bias;
+        let level = (tilt.roll_rad, tilt.pitch_rad);
+        let run = |gains: AhrsGains<f64>| {
+            let mut st = AhrsState::default();
+            for _ in 0..3000 {
+                gains.update_with_level(&mut st, &reading, 0.001, level);
+            }
+            st
+        };
+        let calibrated = run(AhrsGains {
+            level_calibration_s: 1.0,
+            ..AhrsGains::default()
+        });
+        assert!(
+            (calibrated.accel_bias - bias).norm() < 1e-9,
+            "{:?}",
+            calibrated.accel_bias
+        );
+        let a = calibrated.attitude();
+        assert!(
+            (a.roll_rad - 0.02).abs() < 1e-9 && (a.pitch_rad - 0.03).abs() < 1e-9,
+            "{a:?}"
+        );
+        // without the calibration the bias tilts the estimate by about b / g
+        let a = run(AhrsGains::default()).attitude();
+        let g = crate::GRAVITY_M_S2;
+        assert!((a.pitch_rad - 0.03).abs() > 0.5 * bias.x / g, "{a:?}");
     }
 }

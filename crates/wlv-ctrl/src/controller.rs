@@ -251,10 +251,15 @@ impl<T: Real> Controller<T> {
             crate::AttitudeSource::Imu => sensors,
             crate::AttitudeSource::Ahrs => {
                 let mut s = *sensors;
+                let ahrs = &self.params.ahrs;
+                // the legs' tilt only while the level calibration runs
+                let level = if self.state.ahrs.calibration_s < ahrs.level_calibration_s {
+                    legs_tilt(&self.params.geometry, sensors)
+                } else {
+                    (T::ZERO, T::ZERO)
+                };
                 s.imu.attitude =
-                    self.params
-                        .ahrs
-                        .update(&mut self.state.ahrs, &sensors.imu, sensors.dt_s);
+                    ahrs.update_with_level(&mut self.state.ahrs, &sensors.imu, sensors.dt_s, level);
                 estimated = s;
                 &estimated
             }
@@ -691,6 +696,27 @@ struct LegCommand<T> {
     sky_force_n: T,
     /// The wheels' speed target, rad/s.
     wheel_target_rad_s: T,
+}
+
+/// The body's roll and pitch against the plane of its wheel centres, rad (from the encoders):
+/// the plane's normal `(front - rear) x (left - right)` in the body frame, read as the AHRS
+/// reads the accelerometer's up.
+fn legs_tilt<T: Real>(g: &VehicleGeometry<T>, s: &Sensors<T>) -> (T, T) {
+    let w = LegId::ALL.map(|leg| {
+        let l = s.legs.get(leg.index()).copied().unwrap_or_default();
+        g.wheel_in_body(leg, JointAngles::new(l.hip_rad, l.knee_rad))
+    });
+    let [fl, fr, rl, rr] = w;
+    let along = (fl + fr - rl - rr) * T::HALF;
+    let across = (fl + rl - fr - rr) * T::HALF;
+    let n = Vec3::new(
+        along.y * across.z - along.z * across.y,
+        along.z * across.x - along.x * across.z,
+        along.x * across.y - along.y * across.x,
+    );
+    let roll = n.y.atan2(n.z);
+    let pitch = (-n.x).atan2(n.y.hypot(n.z));
+    (roll, pitch)
 }
 
 /// The encoders' joint angles and speeds per leg (built in place: no array zeroed first).
