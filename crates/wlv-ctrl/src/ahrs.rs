@@ -597,7 +597,7 @@ mod tests {
             st
         };
         let calibrated = run(AhrsGains {
-            level_calibration_s: 1.0,
+            level_calibration_s: 0.5,
             ..AhrsGains::default()
         });
         assert!(
@@ -614,5 +614,20 @@ mod tests {
         let a = run(AhrsGains::default()).attitude();
         let g = crate::GRAVITY_M_S2;
         assert!((a.pitch_rad - 0.03).abs() > 0.5 * bias.x / g, "{a:?}");
+        // it ends at its time exactly: the first reading after it is not learnt
+        let gains = AhrsGains {
+            level_calibration_s: 0.5,
+            ..AhrsGains::default()
+        };
+        let mut st = AhrsState::default();
+        for _ in 0..4 {
+            gains.update_with_level(&mut st, &reading, 0.125, level);
+        }
+        let learnt = st.accel_bias;
+        assert!((learnt - bias).norm() < 1e-9, "{learnt:?}");
+        let mut later = reading;
+        later.linear_acceleration_m_s2.x += 0.5;
+        gains.update_with_level(&mut st, &later, 0.125, level);
+        assert_eq!(st.accel_bias, learnt);
     }
 }

@@ -430,3 +430,59 @@ fn a_users_controller_answers_through_the_robot() {
         out.command.legs[0].knee_nm
     );
 }
+
+/// The controller's AHRS with the level calibration reads the body's tilt from the legs while
+/// it calibrates: a body posed at a roll and pitch against level ground (its legs at the IK of
+/// that posture's leg vectors, Eq 2-8), its accelerometer biased, comes out at the posed tilt;
+/// without the calibration, off by about the bias over g.
+#[test]
+fn the_ahrs_calibrates_against_the_posed_legs() {
+    use wlv_ctrl::{AttitudeSource, Controller, LegSensors, Params, Sensors, Setpoint};
+    use wlv_kin::{Attitude, LegId, Posture, Vec3};
+    let (roll, pitch) = (0.03_f64, -0.04_f64);
+    let params = Params::<f64>::default();
+    let g = params.geometry;
+    let posture = Posture {
+        roll_rad: roll,
+        pitch_rad: pitch,
+        stand_height_m: g.stand_height_m,
+    };
+    let vectors = g.leg_vectors(posture).unwrap();
+    let mut s = Sensors {
+        dt_s: 0.001,
+        ..Sensors::default()
+    };
+    for leg in LegId::ALL {
+        let q = g
+            .links()
+            .ik_geometric(leg.branch(), vectors[leg.index()].in_hip_m)
+            .unwrap();
+        s.legs[leg.index()] = LegSensors {
+            hip_rad: q.hip_rad,
+            knee_rad: q.knee_rad,
+            ..LegSensors::default()
+        };
+    }
+    let tilt = Attitude::new(roll, pitch, 0.0);
+    let up = tilt.world_from_body().transpose() * Vec3::new(0.0, 0.0, wlv_ctrl::GRAVITY_M_S2);
+    s.imu.attitude = tilt;
+    s.imu.linear_acceleration_m_s2 = up + Vec3::new(0.15, -0.1, 0.05);
+    let attitude_after = |level_calibration_s: f64| {
+        let mut p = params;
+        p.attitude_source = AttitudeSource::Ahrs;
+        p.ahrs.level_calibration_s = level_calibration_s;
+        let mut c = Controller::new(p).unwrap();
+        let sp = Setpoint::standing(g.stand_height_m);
+        for _ in 0..1500 {
+            c.step(&s, &sp);
+        }
+        c.diagnostics().attitude
+    };
+    let a = attitude_after(1.0);
+    assert!(
+        (a.roll_rad - roll).abs() < 1e-6 && (a.pitch_rad - pitch).abs() < 1e-6,
+        "{a:?}"
+    );
+    let a = attitude_after(0.0);
+    assert!((a.pitch_rad - pitch).abs() > 0.01, "{a:?}");
+}
