@@ -133,7 +133,8 @@ impl<T: Real> AhrsGains<T> {
         level: (T, T),
     ) -> Attitude<T> {
         let cal = self.level_calibration_s;
-        if !(cal > T::ZERO && st.calibration_s < cal && dt > T::ZERO) {
+        // (the time so far is never negative: a calibration of 0 never runs)
+        if !(st.calibration_s < cal && dt > T::ZERO) {
             return self.update(st, imu, dt);
         }
         // the gravity a still accelerometer reads at the legs' tilt

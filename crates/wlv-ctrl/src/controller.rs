@@ -707,8 +707,9 @@ fn legs_tilt<T: Real>(g: &VehicleGeometry<T>, s: &Sensors<T>) -> (T, T) {
         g.wheel_in_body(leg, JointAngles::new(l.hip_rad, l.knee_rad))
     });
     let [fl, fr, rl, rr] = w;
-    let along = (fl + fr - rl - rr) * T::HALF;
-    let across = (fl + rl - fr - rr) * T::HALF;
+    // (twice the mean differences: only the normal's direction counts)
+    let along = fl + fr - rl - rr;
+    let across = fl + rl - fr - rr;
     let n = Vec3::new(
         along.y * across.z - along.z * across.y,
         along.z * across.x - along.x * across.z,
