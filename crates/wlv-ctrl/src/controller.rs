@@ -706,7 +706,12 @@ fn legs_tilt<T: Real>(g: &VehicleGeometry<T>, s: &Sensors<T>) -> (T, T) {
         let l = s.legs.get(leg.index()).copied().unwrap_or_default();
         g.wheel_in_body(leg, JointAngles::new(l.hip_rad, l.knee_rad))
     });
-    let [fl, fr, rl, rr] = w;
+    plane_tilt(w)
+}
+
+/// The roll and pitch of a body frame against the plane of four points given in it (FL, FR,
+/// RL, RR): up as the normal `(front - rear) x (left - right)`.
+fn plane_tilt<T: Real>([fl, fr, rl, rr]: [Vec3<T>; 4]) -> (T, T) {
     // (twice the mean differences: only the normal's direction counts)
     let along = fl + fr - rl - rr;
     let across = fl + rl - fr - rr;
@@ -765,4 +770,34 @@ pub fn sensors_at_rest<T: Real>(
         l.knee_rad = q.knee_rad;
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wlv_kin::Attitude;
+
+    /// Four points on level ground, a rectangle turned by any heading, seen from a body at a
+    /// roll and pitch: the plane's tilt is the body's.
+    #[test]
+    fn the_plane_of_four_points_gives_the_tilt() {
+        for (roll, pitch, heading) in [(0.03, -0.04, 0.3), (-0.2, 0.1, -1.1), (0.0, 0.0, 0.7)] {
+            let body_from_world = Attitude::new(roll, pitch, 0.0)
+                .world_from_body()
+                .transpose();
+            let (s, c) = f64::sin_cos(heading);
+            let corner =
+                |x: f64, y: f64| body_from_world * Vec3::new(c * x - s * y, s * x + c * y, -0.4);
+            let (r, p) = plane_tilt([
+                corner(0.3, 0.2),
+                corner(0.3, -0.2),
+                corner(-0.3, 0.2),
+                corner(-0.3, -0.2),
+            ]);
+            assert!(
+                (r - roll).abs() < 1e-12 && (p - pitch).abs() < 1e-12,
+                "({r}, {p}) for ({roll}, {pitch}) at heading {heading}"
+            );
+        }
+    }
 }
