@@ -621,8 +621,12 @@ mod tests {
             ..AhrsGains::default()
         };
         let mut st = AhrsState::default();
-        for _ in 0..4 {
-            gains.update_with_level(&mut st, &reading, 0.125, level);
+        // readings that differ (by -1.5 to 1.5 cm/s^2 on x) and average to the bias: the mean
+        // of all four, taken once at the end
+        for k in 0..4 {
+            let mut r = reading;
+            r.linear_acceleration_m_s2.x += 0.01 * (f64::from(k) - 1.5);
+            gains.update_with_level(&mut st, &r, 0.125, level);
         }
         let learnt = st.accel_bias;
         assert!((learnt - bias).norm() < 1e-9, "{learnt:?}");
