@@ -132,11 +132,18 @@ impl<T: Real> AhrsGains<T> {
         dt: T,
         level: (T, T),
     ) -> Attitude<T> {
-        let cal = self.level_calibration_s;
         // (the time so far is never negative: a calibration of 0 never runs)
-        if !(st.calibration_s < cal && dt > T::ZERO) {
+        if !(st.calibration_s < self.level_calibration_s && dt > T::ZERO) {
             return self.update(st, imu, dt);
         }
+        self.calibrate(st, imu, dt, level)
+    }
+
+    /// One step of the level calibration (out of line: the first seconds only).
+    #[cold]
+    #[inline(never)]
+    fn calibrate(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T, level: (T, T)) -> Attitude<T> {
+        let cal = self.level_calibration_s;
         // the gravity a still accelerometer reads at the legs' tilt
         let (sr, cr) = level.0.sin_cos();
         let (sp, cp) = level.1.sin_cos();

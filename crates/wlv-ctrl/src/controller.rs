@@ -700,7 +700,9 @@ struct LegCommand<T> {
 
 /// The body's roll and pitch against the plane of its wheel centres, rad (from the encoders):
 /// the plane's normal `(front - rear) x (left - right)` in the body frame, read as the AHRS
-/// reads the accelerometer's up.
+/// reads the accelerometer's up. Out of line: only the calibration's first seconds need it.
+#[cold]
+#[inline(never)]
 fn legs_tilt<T: Real>(g: &VehicleGeometry<T>, s: &Sensors<T>) -> (T, T) {
     let w = LegId::ALL.map(|leg| {
         let l = s.legs.get(leg.index()).copied().unwrap_or_default();
