@@ -3,7 +3,7 @@
 //! over the metrics window by rules whose defaults follow from the vehicle itself.
 
 use super::events::EventTracker;
-use super::metrics::Metrics;
+use super::metrics::{continuous_torque, peak_torque, Metrics};
 use super::trace::{Rows, TraceRow, JOINTS};
 // the rules look at the rows and the time while the legs drive the body (no supervisor, or
 // one driving): standing up, sitting down and a safe stop are not judged
@@ -129,22 +129,12 @@ struct Pass {
     asked_sum: f64,
 }
 
-/// Motor `k`'s (peak, continuous) torque, N m.
-fn ratings(cfg: &SimConfig, k: usize) -> (f64, f64) {
-    let m = if k % 3 == 2 {
-        &cfg.plant.wheel_motor
-    } else {
-        &cfg.plant.joint_motor
-    };
-    (m.peak_torque_nm, m.continuous_torque_nm)
-}
-
 impl Pass {
     fn add(&mut self, r: &TraceRow, cfg: &SimConfig) {
         self.rows += 1;
         let mut group_at_peak = [false; 3];
         for (k, &tau) in r.torque_nm.iter().enumerate() {
-            let (peak, continuous) = ratings(cfg, k);
+            let (peak, continuous) = (peak_torque(cfg, k), continuous_torque(cfg, k));
             group_at_peak[k % 3] |= tau.abs() >= peak * (1.0 - 1e-6);
             let band = 0.2 * continuous;
             let side = if tau > band {

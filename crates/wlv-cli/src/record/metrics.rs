@@ -280,7 +280,7 @@ impl KthLargest {
 }
 
 /// Motor `k`'s continuous torque (every third joint a wheel), N m.
-fn continuous_torque(cfg: &SimConfig, k: usize) -> f64 {
+pub(super) fn continuous_torque(cfg: &SimConfig, k: usize) -> f64 {
     if k % 3 == 2 {
         cfg.plant.wheel_motor.continuous_torque_nm
     } else {
@@ -289,7 +289,7 @@ fn continuous_torque(cfg: &SimConfig, k: usize) -> f64 {
 }
 
 /// Motor `k`'s peak torque (every third joint a wheel), N m.
-fn peak_torque(cfg: &SimConfig, k: usize) -> f64 {
+pub(super) fn peak_torque(cfg: &SimConfig, k: usize) -> f64 {
     if k % 3 == 2 {
         cfg.plant.wheel_motor.peak_torque_nm
     } else {
