@@ -1,8 +1,13 @@
 //! The attitude from the gyro and the accelerometer (an AHRS): Mahony's complementary filter on
 //! the unit quaternion. The gyro's rates are integrated; the accelerometer's direction of
-//! gravity pulls the estimate back by a PI on the angle between the two "up"s, but only while
-//! the specific force is near 1 g (braking, turns and the terrain's heave tilt it), so it can
-//! only correct slowly and the gyro carries every fast motion.
+//! gravity pulls the estimate back by a PI on the angle between the two "up"s, slowly, so the
+//! gyro carries every fast motion. Three things keep the accelerometer's "up" honest on a
+//! wheeled robot: the body's own acceleration, as the wheels measure it (speeding up, and a
+//! turn's centripetal force), is taken out of the reading; the rest is low-passed over 50 ms
+//! (turned with the gyro), so the legs' vibration averages out instead of being cut by the
+//! gate unevenly; and the gate then ignores the reading while its magnitude is far from 1 g
+//! (bumps, the terrain's heave). A constant accelerometer bias still reads as a tilt: the
+//! level calibration learns it standing.
 
 use crate::Imu;
 use wlv_kin::{Attitude, Real, Vec3};
@@ -32,8 +37,8 @@ pub struct AhrsGains<T> {
     pub kp: T,
     /// Integral gain (the gyro's bias), rad/s^2 per rad. Default 0.01.
     pub ki: T,
-    /// The accelerometer is used only while its magnitude is within this fraction of 1 g.
-    /// Default 0.1.
+    /// The accelerometer (its filtered reading, less the body's own acceleration) is used only
+    /// while its magnitude is within this fraction of 1 g. Default 0.1.
     pub gate: T,
     /// Level calibration, s: standing on level ground this long at the start, the AHRS learns
     /// the accelerometer's bias as its mean reading less the gravity that the legs' tilt (the
@@ -92,7 +97,20 @@ pub struct AhrsState<T: Real> {
     pub calibration_sum: Vec3<T>,
     /// See `calibration_sum`.
     pub calibration_s: T,
+    /// The wheels' forward speed of the last step, m/s.
+    pub last_speed_m_s: T,
+    /// Gravity as the accelerometer reads it (less its bias and the body's own acceleration),
+    /// low-passed over [`GRAVITY_FILTER_S`], m/s^2, body frame.
+    pub gravity_m_s2: Vec3<T>,
 }
+
+/// The accelerometer's reading, less the body's own acceleration, is low-passed (first order,
+/// turned with the gyro) with this time constant before it is compared with gravity, s: long
+/// enough to take out the
+/// legs' vibration and the encoders' steps in the wheels' speed (a hard gate on raw readings
+/// under vibration keeps a biased share of them), short beside the AHRS's own time constant
+/// (1 / kp, 10 s).
+pub const GRAVITY_FILTER_S: f64 = 0.05;
 
 impl<T: Real> AhrsState<T> {
     /// The attitude of the estimate.
@@ -122,27 +140,38 @@ impl<T: Real> AhrsState<T> {
 }
 
 impl<T: Real> AhrsGains<T> {
-    /// [`AhrsGains::update`] with the body's roll and pitch against the plane of its wheel
-    /// centres (`level`, rad; from the encoders), which the level calibration uses while it
-    /// runs (`level_calibration_s`); without a calibration, `update` itself.
-    pub fn update_with_level(
+    /// [`AhrsGains::update`] with what the legs and wheels measure: the body's roll and pitch
+    /// against the plane of its wheel centres (`level`, rad), which the level calibration uses
+    /// while it runs (`level_calibration_s`), and the wheels' forward speed over the ground
+    /// (m/s), whose change and whose product with the yaw rate are the body's own acceleration,
+    /// taken out of the accelerometer's reading. A speed that is not finite counts as none.
+    pub fn update_with_legs(
         &self,
         st: &mut AhrsState<T>,
         imu: &Imu<T>,
         dt: T,
         level: (T, T),
+        forward_speed_m_s: T,
     ) -> Attitude<T> {
+        let own = own_acceleration(st, imu, dt, forward_speed_m_s);
         // (the time so far is never negative: a calibration of 0 never runs)
         if !(st.calibration_s < self.level_calibration_s && dt > T::ZERO) {
-            return self.update(st, imu, dt);
+            return self.step(st, imu, dt, own);
         }
-        self.calibrate(st, imu, dt, level)
+        self.calibrate(st, imu, dt, level, own)
     }
 
     /// One step of the level calibration (out of line: the first seconds only).
     #[cold]
     #[inline(never)]
-    fn calibrate(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T, level: (T, T)) -> Attitude<T> {
+    fn calibrate(
+        &self,
+        st: &mut AhrsState<T>,
+        imu: &Imu<T>,
+        dt: T,
+        level: (T, T),
+        own: Vec3<T>,
+    ) -> Attitude<T> {
         let cal = self.level_calibration_s;
         // the gravity a still accelerometer reads at the legs' tilt
         let (sr, cr) = level.0.sin_cos();
@@ -152,25 +181,45 @@ impl<T: Real> AhrsGains<T> {
         let d = Vec3::new(a.x + g * sp, a.y - g * sr * cp, a.z - g * cr * cp);
         st.calibration_sum += d * dt;
         st.calibration_s += dt;
-        let out = self.update(st, imu, dt);
+        // the gyro's heading; roll and pitch from the legs meanwhile, so the body is held
+        // level against its wheels and does not move while it is being measured
+        let yaw = self.step(st, imu, dt, own).yaw_rad;
         if st.calibration_s >= cal {
             st.accel_bias = st.calibration_sum / st.calibration_s;
-            // from the legs' tilt, the gyro's heading kept
-            let yaw = st.attitude().yaw_rad;
+            st.gravity_m_s2 -= st.accel_bias;
             st.q = AhrsState::from_attitude(Attitude::new(level.0, level.1, yaw));
             return st.attitude();
         }
-        out
+        Attitude::new(level.0, level.1, yaw)
     }
 
     /// One step from the IMU's gyro and accelerometer (less the bias the level calibration
     /// learnt); returns the new attitude. The first step starts from the accelerometer's roll
     /// and pitch (yaw 0).
     pub fn update(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T) -> Attitude<T> {
-        let a = imu.linear_acceleration_m_s2 - st.accel_bias;
+        self.step(st, imu, dt, Vec3::zeros())
+    }
+
+    /// [`AhrsGains::update`] with the body's own acceleration `own` (body frame, m/s^2) taken
+    /// out of the accelerometer's reading: what is left is gravity alone.
+    fn step(&self, st: &mut AhrsState<T>, imu: &Imu<T>, dt: T, own: Vec3<T>) -> Attitude<T> {
+        let reading = imu.linear_acceleration_m_s2 - st.accel_bias - own;
+        let first = st.q == [T::ZERO; 4];
+        if first || !(reading.x + reading.y + reading.z).is_finite() {
+            st.gravity_m_s2 = reading;
+        } else {
+            // turned with the body first (a vector fixed in the world turns by -omega in the
+            // body's frame), so that the filter lags the body's accelerations, not its turns
+            let w = imu.angular_velocity_rad_s;
+            let f = st.gravity_m_s2;
+            let turned = f - w.cross(&f) * dt;
+            let tau = T::from_f64(GRAVITY_FILTER_S);
+            st.gravity_m_s2 = turned + (reading - turned) * (dt / (tau + dt));
+        }
+        let a = st.gravity_m_s2;
         let g = T::from_f64(crate::GRAVITY_M_S2);
         let norm_a = (a.x * a.x + a.y * a.y + a.z * a.z).sqrt();
-        if st.q == [T::ZERO; 4] {
+        if first {
             let roll = a.y.atan2(a.z);
             let pitch = (-a.x).atan2((a.y * a.y + a.z * a.z).sqrt());
             st.q = AhrsState::from_attitude(Attitude::new(roll, pitch, T::ZERO));
@@ -226,6 +275,24 @@ impl<T: Real> AhrsGains<T> {
         }
         st.attitude()
     }
+}
+
+/// The body's own acceleration in its frame, as the wheels and the gyro see it: forward, the
+/// change of the wheels' speed; sideways, the turn's centripetal `yaw rate x speed`. A level
+/// filter would take both for a tilt: 0.4 m/s^2 of speeding up reads as 2.3 deg of pitch, a
+/// 1 m/s turn at 1 rad/s as 5.8 deg of roll, and the accelerometer's magnitude, within 1 % of
+/// 1 g, passes the gate.
+fn own_acceleration<T: Real>(st: &mut AhrsState<T>, imu: &Imu<T>, dt: T, speed: T) -> Vec3<T> {
+    let last = st.last_speed_m_s;
+    st.last_speed_m_s = speed;
+    if st.q == [T::ZERO; 4] || !(dt > T::ZERO && speed.is_finite() && last.is_finite()) {
+        return Vec3::zeros();
+    }
+    Vec3::new(
+        (speed - last) / dt,
+        imu.angular_velocity_rad_s.z * speed,
+        T::ZERO,
+    )
 }
 
 #[cfg(test)]
@@ -353,9 +420,10 @@ mod tests {
         ]
     }
 
-    /// One step written out another way: the estimated up in the body frame is the third row
-    /// of the estimate's rotation matrix, the correction the cross product of the measured and
-    /// the estimated up (used only inside the gate), the quaternion advanced by the product
+    /// One step written out another way: the accelerometer's filter turned with the gyro and
+    /// stepped toward the reading; the estimated up in the body frame is the third row of the
+    /// estimate's rotation matrix, the correction the cross product of the filtered and the
+    /// estimated up (used only inside the gate), the quaternion advanced by the product
     /// with (1, omega dt / 2) and normalised.
     #[test]
     fn one_step_is_the_filter_written_out() {
@@ -398,9 +466,11 @@ mod tests {
         ] {
             let integral = Vec3::new(0.01, -0.02, 0.03);
             let q0 = AhrsState::from_attitude(start);
+            // (the accelerometer's filter already at this reading: it stays there)
             let mut st = AhrsState {
                 q: q0,
                 integral,
+                gravity_m_s2: accel,
                 ..AhrsState::default()
             };
             let reading = Imu {
@@ -410,9 +480,31 @@ mod tests {
             };
             gains.update(&mut st, &reading, dt);
 
+            // the filter's last value turned by -gyro dt, then a first-order step to the reading
+            let turned = [
+                accel.x - (gyro.y * accel.z - gyro.z * accel.y) * dt,
+                accel.y - (gyro.z * accel.x - gyro.x * accel.z) * dt,
+                accel.z - (gyro.x * accel.y - gyro.y * accel.x) * dt,
+            ];
+            let k = dt / (GRAVITY_FILTER_S + dt);
+            let f = [
+                turned[0] + (accel.x - turned[0]) * k,
+                turned[1] + (accel.y - turned[1]) * k,
+                turned[2] + (accel.z - turned[2]) * k,
+            ];
+            for (got, want) in [st.gravity_m_s2.x, st.gravity_m_s2.y, st.gravity_m_s2.z]
+                .iter()
+                .zip(f)
+            {
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "{start:?}: {:?}",
+                    st.gravity_m_s2
+                );
+            }
             let up = matrix_of(q0)[2];
-            let n = (accel.x * accel.x + accel.y * accel.y + accel.z * accel.z).sqrt();
-            let m = [accel.x / n, accel.y / n, accel.z / n];
+            let n = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+            let m = [f[0] / n, f[1] / n, f[2] / n];
             let e = if used {
                 [
                     m[1] * up[2] - m[2] * up[1],
@@ -581,10 +673,105 @@ mod tests {
         // (inside the gate) ... and at 6 m/s^2, 18 % over (outside): not used
         let mut hard = imu(Attitude::default(), Vec3::zeros());
         hard.linear_acceleration_m_s2.x = 6.0;
+        // while the filtered reading climbs to it (some 30 ms inside the gate) the estimate
+        // moves by at most kp x the lean x that time ...
         for _ in 0..1000 {
             gains.update(&mut st, &hard, 0.001);
         }
-        assert!(st.attitude().pitch_rad.abs() < 1e-9, "{:?}", st.attitude());
+        let lean = 6.0_f64.atan2(crate::GRAVITY_M_S2);
+        let after = st.attitude().pitch_rad;
+        assert!(after.abs() < gains.kp * lean * 0.05, "{after}");
+        // ... and once it is there, only by the integral learnt meanwhile (ki x the lean x
+        // that time, rad/s)
+        for _ in 0..1000 {
+            gains.update(&mut st, &hard, 0.001);
+        }
+        let drift = st.attitude().pitch_rad - after;
+        assert!(drift.abs() < gains.ki * lean * 0.05, "{drift}");
+    }
+
+    /// Speeding up at 0.4 m/s^2 for 2 s on level ground: the accelerometer leans 2.3 deg, its
+    /// magnitude 0.08 % over 1 g. Told the wheels' speed, the estimate stays level; without it,
+    /// it leans toward the 2.3 deg at kp.
+    #[test]
+    fn the_wheels_speeding_up_is_not_taken_for_a_tilt() {
+        let gains = AhrsGains::<f64>::default();
+        let accel = 0.4;
+        let run = |told: bool| {
+            let mut st = AhrsState::default();
+            let mut r = imu(Attitude::default(), Vec3::zeros());
+            gains.update_with_legs(&mut st, &r, 0.001, (0.0, 0.0), 0.0);
+            r.linear_acceleration_m_s2.x = accel;
+            for k in 1..=2000 {
+                let speed = if told {
+                    accel * f64::from(k) * 0.001
+                } else {
+                    0.0
+                };
+                gains.update_with_legs(&mut st, &r, 0.001, (0.0, 0.0), speed);
+            }
+            st.attitude().pitch_rad
+        };
+        let lean = accel / crate::GRAVITY_M_S2;
+        let told = run(true);
+        assert!(told.abs() < 1e-4 * lean, "{told}");
+        let untold = run(false);
+        // 2 s at kp 0.1: about 18 % of the way (less the filter's first 50 ms)
+        assert!(untold < -0.1 * lean && untold > -0.25 * lean, "{untold}");
+    }
+
+    /// Turning left at 1 rad/s and 1 m/s: the centripetal 1 m/s^2 reads as 5.8 deg of roll
+    /// (the magnitude 0.5 % over 1 g, inside the gate). The yaw rate times the wheels' speed
+    /// takes it out: the roll stays level while the heading turns.
+    #[test]
+    fn a_turns_centripetal_force_is_not_taken_for_a_roll() {
+        let gains = AhrsGains::<f64>::default();
+        let (rate, speed) = (1.0, 1.0);
+        let mut st = AhrsState::default();
+        gains.update_with_legs(
+            &mut st,
+            &imu(Attitude::default(), Vec3::zeros()),
+            0.001,
+            (0.0, 0.0),
+            speed,
+        );
+        let mut r = imu(Attitude::default(), Vec3::new(0.0, 0.0, rate));
+        r.linear_acceleration_m_s2.y = rate * speed;
+        for _ in 0..3000 {
+            gains.update_with_legs(&mut st, &r, 0.001, (0.0, 0.0), speed);
+        }
+        let a = st.attitude();
+        assert!(a.roll_rad.abs() < 1e-6 && a.pitch_rad.abs() < 1e-6, "{a:?}");
+        assert!((a.yaw_rad - 3.0).abs() < 1e-6, "{a:?}");
+        // the plain filter leans (by 4 deg after 3 s: the lean turns with the heading)
+        let mut plain = AhrsState::default();
+        for _ in 0..3000 {
+            gains.update(&mut plain, &r, 0.001);
+        }
+        let p = plain.attitude();
+        assert!(p.roll_rad.hypot(p.pitch_rad) > 0.03, "{p:?}");
+    }
+
+    /// Vibration at 100 Hz whose forward part (twice the frequency) is correlated with its
+    /// vertical one, 1.5 m/s^2, beyond the gate half the time: the mean reading is level
+    /// gravity. A gate on raw readings would keep mostly those of one sign of the forward part
+    /// (a lean of about 1.4 deg); the filtered reading keeps the mean, and the estimate stays
+    /// within 0.02 deg of level.
+    #[test]
+    fn vibration_does_not_bias_the_estimate() {
+        let gains = AhrsGains::<f64>::default();
+        let mut st = AhrsState::default();
+        gains.update(&mut st, &imu(Attitude::default(), Vec3::zeros()), 0.001);
+        let mut r = imu(Attitude::default(), Vec3::zeros());
+        let g = crate::GRAVITY_M_S2;
+        let mut worst = 0.0_f64;
+        for k in 0..20_000 {
+            let s = (core::f64::consts::TAU * 100.0 * f64::from(k) * 1e-4).sin();
+            r.linear_acceleration_m_s2 = Vec3::new(0.5 * (s * s - 0.5), 0.0, g + 1.5 * s);
+            gains.update(&mut st, &r, 1e-4);
+            worst = worst.max(st.attitude().pitch_rad.abs());
+        }
+        assert!(worst < 0.02_f64.to_radians(), "{}", worst.to_degrees());
     }
 
     /// An accelerometer bias reads as a tilt; the level calibration learns it against the
@@ -600,7 +787,7 @@ mod tests {
         let run = |gains: AhrsGains<f64>| {
             let mut st = AhrsState::default();
             for _ in 0..3000 {
-                gains.update_with_level(&mut st, &reading, 0.001, level);
+                gains.update_with_legs(&mut st, &reading, 0.001, level, 0.0);
             }
             st
         };
@@ -633,13 +820,13 @@ mod tests {
         for k in 0..4 {
             let mut r = reading;
             r.linear_acceleration_m_s2.x += 0.01 * (f64::from(k) - 1.5);
-            gains.update_with_level(&mut st, &r, 0.125, level);
+            gains.update_with_legs(&mut st, &r, 0.125, level, 0.0);
         }
         let learnt = st.accel_bias;
         assert!((learnt - bias).norm() < 1e-9, "{learnt:?}");
         let mut later = reading;
         later.linear_acceleration_m_s2.x += 0.5;
-        gains.update_with_level(&mut st, &later, 0.125, level);
+        gains.update_with_legs(&mut st, &later, 0.125, level, 0.0);
         assert_eq!(st.accel_bias, learnt);
     }
 }

@@ -258,8 +258,14 @@ impl<T: Real> Controller<T> {
                 } else {
                     (T::ZERO, T::ZERO)
                 };
-                s.imu.attitude =
-                    ahrs.update_with_level(&mut self.state.ahrs, &sensors.imu, sensors.dt_s, level);
+                let speed = rolling_speed(self.params.geometry.wheel_radius_m, sensors);
+                s.imu.attitude = ahrs.update_with_legs(
+                    &mut self.state.ahrs,
+                    &sensors.imu,
+                    sensors.dt_s,
+                    level,
+                    speed,
+                );
                 estimated = s;
                 &estimated
             }
@@ -703,6 +709,18 @@ struct LegCommand<T> {
 /// reads the accelerometer's up. Out of line: only the calibration's first seconds need it.
 #[cold]
 #[inline(never)]
+/// The wheels' mean rolling speed over the ground, m/s: the radius times each wheel's spin
+/// (the sum of the rates down its chain, the body's pitch rate included). It leaves out the
+/// wheel centres' motion relative to the body (the legs' flexing), which the AHRS, filtering
+/// its change over 50 ms against a 10 s time constant, does not need.
+fn rolling_speed<T: Real>(wheel_radius_m: T, s: &Sensors<T>) -> T {
+    let pitch_rate = s.imu.angular_velocity_rad_s.y;
+    let spin = s.legs.iter().fold(T::ZERO, |sum, l| {
+        sum + l.wheel_rad_s + l.hip_rad_s + l.knee_rad_s + pitch_rate
+    });
+    wheel_radius_m * spin / T::from_f64(4.0)
+}
+
 fn legs_tilt<T: Real>(g: &VehicleGeometry<T>, s: &Sensors<T>) -> (T, T) {
     let w = LegId::ALL.map(|leg| {
         let l = s.legs.get(leg.index()).copied().unwrap_or_default();

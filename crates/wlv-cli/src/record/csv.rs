@@ -33,6 +33,8 @@ pub fn header() -> Vec<String> {
         "vertical_speed_m_s",
         "estimated_height_m",
         "estimated_vertical_speed_m_s",
+        "estimated_roll_deg",
+        "estimated_pitch_deg",
     ]
     .iter()
     .map(|s| (*s).to_string())
@@ -90,6 +92,8 @@ pub fn row(s: &Sample, sp: &Setpoint<f32>) -> Vec<f64> {
         s.velocity_m_s.z,
         f64::from(d.world_height_estimate_m),
         f64::from(d.vertical_velocity_estimate_m_s),
+        deg(d.attitude.roll_rad),
+        deg(d.attitude.pitch_rad),
     ];
     for j in &s.joints {
         r.extend([

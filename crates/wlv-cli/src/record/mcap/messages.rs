@@ -142,6 +142,9 @@ pub(super) struct AttitudeMsg {
     pub(super) estimated_height_m: f64,
     pub(super) vertical_speed_m_s: f64,
     pub(super) estimated_vertical_speed_m_s: f64,
+    /// The roll and pitch the controller acted on (the IMU's, or its AHRS's).
+    pub(super) estimated_roll_deg: f64,
+    pub(super) estimated_pitch_deg: f64,
     pub(super) desired_roll_deg: f64,
     pub(super) desired_pitch_deg: f64,
     pub(super) desired_height_m: f64,

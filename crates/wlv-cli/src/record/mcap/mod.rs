@@ -626,6 +626,8 @@ impl McapLog {
                 estimated_height_m: f64::from(d.world_height_estimate_m),
                 vertical_speed_m_s: s.velocity_m_s.z,
                 estimated_vertical_speed_m_s: f64::from(d.vertical_velocity_estimate_m_s),
+                estimated_roll_deg: deg(d.attitude.roll_rad),
+                estimated_pitch_deg: deg(d.attitude.pitch_rad),
                 desired_roll_deg: deg(setpoint.roll_rad),
                 desired_pitch_deg: deg(setpoint.pitch_rad),
                 desired_height_m: f64::from(setpoint.height_m),
