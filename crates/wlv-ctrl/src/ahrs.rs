@@ -100,7 +100,7 @@ pub struct AhrsState<T: Real> {
     /// The wheels' forward speed of the last step, m/s.
     pub last_speed_m_s: T,
     /// Gravity as the accelerometer reads it (less its bias and the body's own acceleration),
-    /// low-passed over [`GRAVITY_FILTER_S`], m/s^2, body frame.
+    /// low-passed over 50 ms, m/s^2, body frame.
     pub gravity_m_s2: Vec3<T>,
 }
 
