@@ -207,23 +207,17 @@ fn an_exported_trace_carries_the_runs_controller() {
     let changed = commands(&["--set", "controller.skyhook.kdz=1400"]);
     assert_eq!(changed.len(), recorded.len());
     assert!(changed != recorded, "--set at export changed nothing");
-    // what the trace's words cannot carry is refused, naming it
-    let trace = dir.path().join("calibrated.bin");
-    let o = wlv(&[
-        "replay",
-        log.to_str().unwrap(),
-        "--export-trace",
-        trace.to_str().unwrap(),
+    // the AHRS's level calibration is carried too (the run's AHRS, held level for the first
+    // second, answers otherwise)
+    let calibrated = commands(&[
+        "--set",
+        "controller.attitude_source=\"ahrs\"",
         "--set",
         "controller.ahrs.level_calibration_s=1.0",
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(
-        String::from_utf8_lossy(&o.stderr).contains("level_calibration_s"),
-        "{}",
-        text(&o)
-    );
-    assert!(!trace.exists(), "a refused trace was written");
+    let plain = commands(&["--set", "controller.attitude_source=\"ahrs\""]);
+    assert_eq!(calibrated.len(), recorded.len());
+    assert!(calibrated != plain, "the level calibration was not carried");
 }
 
 /// Every controller parameter survives the trace's words: each number of the parameters (as
@@ -251,9 +245,6 @@ fn every_controller_parameter_round_trips_through_a_trace() {
     v["mode"] = "skyhook".into();
     v["estimator"]["source"] = "inertial".into();
     v["max_hold_steps"] = 77.into();
-    // the one parameter trace format 6 does not carry: `--export-trace` refuses a run that
-    // sets it (below), so a trace never stands for such a run
-    v["ahrs"]["level_calibration_s"] = 0.0.into();
     let p: wlv_ctrl::Params<f32> = serde_json::from_value(v.clone()).unwrap();
     assert!(n > 60.0, "only {n} numbers");
     let back = decode_params(&encode_params(&p)).expect("valid words");

@@ -460,15 +460,6 @@ pub fn export_trace(
         None
     };
     let params = config.controller;
-    if params.ahrs.level_calibration_s != 0.0 {
-        // the trace's parameter words (format 6) have no place for it: the MCU would run
-        // without the calibration and not give the host's commands
-        return Err(Error::input(anyhow!(
-            "controller.ahrs.level_calibration_s = {}: the trace format does not carry the \
-             AHRS's level calibration; export a run without it (0)",
-            params.ahrs.level_calibration_s
-        )));
-    }
     let count = u32::try_from(picked.len()).unwrap_or(u32::MAX);
     let mut bytes = trace_header(count, &params, supervisor.as_ref(), course.as_ref()).to_vec();
     for input in &picked {

@@ -132,7 +132,7 @@
 #define WLV_FAULT_LEG_ASTRAY 9
 
 // Bytes of a trace file's header (the records follow it, `WLV_TRACE_RECORD_BYTES` each).
-#define WLV_TRACE_HEADER_BYTES 1052
+#define WLV_TRACE_HEADER_BYTES 1056
 
 // Bytes of one trace record (a `WlvRobotInput`).
 #define WLV_TRACE_RECORD_BYTES 196
@@ -283,6 +283,8 @@ typedef struct {
   float ahrs_ki;
   // AHRS: the accelerometer's gate, a fraction of 1 g.
   float ahrs_gate;
+  // AHRS: the level calibration's time standing at the start, s (0: none).
+  float ahrs_level_calibration_s;
 } WlvParams;
 
 // A controller's storage, for the caller to place (a `static`, typically); its fields are

@@ -112,7 +112,7 @@ pub unsafe extern "C" fn wlv_robot_init_trace(
 }
 
 /// Bytes of a trace file's header (the records follow it, `WLV_TRACE_RECORD_BYTES` each).
-pub const WLV_TRACE_HEADER_BYTES: usize = 1052;
+pub const WLV_TRACE_HEADER_BYTES: usize = 1056;
 /// Bytes of one trace record (a `WlvRobotInput`).
 pub const WLV_TRACE_RECORD_BYTES: usize = 196;
 // literals above, for the C header; the trace layout's own figures here

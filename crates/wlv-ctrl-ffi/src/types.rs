@@ -267,6 +267,8 @@ pub struct WlvParams {
     pub ahrs_ki: f32,
     /// AHRS: the accelerometer's gate, a fraction of 1 g.
     pub ahrs_gate: f32,
+    /// AHRS: the level calibration's time standing at the start, s (0: none).
+    pub ahrs_level_calibration_s: f32,
 }
 
 /// What `wlv_controller_init` says of parameters it refused: a NUL-terminated message naming
@@ -286,8 +288,8 @@ const _: () = assert!(size_of::<WlvParams>() == 4 * PARAM_WORDS);
 impl WlvParams {
     /// The parameters' words.
     pub fn to_words(self) -> [u32; PARAM_WORDS] {
-        // SAFETY: `WlvParams` is repr(C) of 71 4-byte fields (f32 or u32, no padding: the
-        // size is asserted above): exactly 71 u32s, any pattern valid.
+        // SAFETY: `WlvParams` is repr(C) of 4-byte fields (f32 or u32, no padding: the
+        // size is asserted above): exactly PARAM_WORDS u32s, any pattern valid.
         unsafe { core::mem::transmute::<Self, [u32; PARAM_WORDS]>(self) }
     }
 

@@ -40,12 +40,15 @@ pub struct AhrsGains<T> {
     /// The accelerometer (its filtered reading, less the body's own acceleration) is used only
     /// while its magnitude is within this fraction of 1 g. Default 0.1.
     pub gate: T,
-    /// Level calibration, s: standing on level ground this long at the start, the AHRS learns
-    /// the accelerometer's bias as its mean reading less the gravity that the legs' tilt (the
-    /// body against the plane of its wheel centres, the ground taken as level) says it should
-    /// read, then starts from the legs' roll and pitch and takes the bias off every reading.
-    /// A bias `b` reads as a tilt of about `b / g` that no gravity-referenced filter removes by
-    /// itself (0.1 m/s^2: 0.58 deg). 0 (the default): no calibration.
+    /// Level calibration, s: standing still on level ground for this long at the start, the
+    /// AHRS learns the accelerometer's bias as its mean reading less the gravity that the legs'
+    /// tilt (the body against the plane of its wheel centres, the ground taken as level) says
+    /// it should read; meanwhile it reports the legs' roll and pitch, then starts from them and
+    /// takes the bias off every reading. A bias `b` reads as a tilt of about `b / g` that no
+    /// gravity-referenced filter removes by itself (0.1 m/s^2: 0.58 deg). 0 (the default): no
+    /// calibration. The wheels must not move meanwhile (their speed, differenced, is too noisy
+    /// to take their acceleration out of a mean), and a robot that starts on a slope must not
+    /// calibrate (the slope would be learnt as a bias).
     pub level_calibration_s: T,
 }
 

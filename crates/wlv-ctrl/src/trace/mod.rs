@@ -85,10 +85,10 @@ pub const TRACE_MAGIC: [u8; 4] = *b"WLVT";
 pub const TRACE_VERSION: u32 = 3;
 /// Layout version of a trace file: 3 added the parameters, 4 the attitude source and the AHRS,
 /// 5 the supervisor, 6 the course (the robot's whole software) and the operator's requests in
-/// the records.
-pub const TRACE_FILE_VERSION: u32 = 6;
+/// the records, 7 the AHRS's level calibration.
+pub const TRACE_FILE_VERSION: u32 = 7;
 /// Words of the parameters ([`encode_params`]).
-pub const PARAM_WORDS: usize = 75;
+pub const PARAM_WORDS: usize = 76;
 /// Words of the supervisor's parameters.
 pub const SUPERVISOR_PARAM_WORDS: usize = 22;
 /// Words of a trace's supervisor section: 1 if the run was supervised (else 0 and the rest

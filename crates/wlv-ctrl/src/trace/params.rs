@@ -223,7 +223,12 @@ fn visit_limits(p: &mut Params<f32>, v: &mut dyn FnMut(Field<'_>)) {
     }
     v(U32(&mut p.max_hold_steps));
     v(Field::Attitude(&mut p.attitude_source));
-    for x in [&mut p.ahrs.kp, &mut p.ahrs.ki, &mut p.ahrs.gate] {
+    for x in [
+        &mut p.ahrs.kp,
+        &mut p.ahrs.ki,
+        &mut p.ahrs.gate,
+        &mut p.ahrs.level_calibration_s,
+    ] {
         v(F32(x));
     }
 }

@@ -71,7 +71,7 @@ fn the_sections_sit_after_the_parameters_in_the_documented_sizes() {
     assert_eq!(SUPERVISOR_WORDS, 23);
     assert_eq!(COURSE_WORDS, 159);
     assert_eq!(ROBOT_INPUT_WORDS, 49);
-    assert_eq!(TRACE_HEADER_BYTES, 24 + 4 * (75 + 23 + 159));
+    assert_eq!(TRACE_HEADER_BYTES, 24 + 4 * (76 + 23 + 159));
     let params = Params::<f32> {
         ik_margin_rad: 0.03,
         ..Params::default()
