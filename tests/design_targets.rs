@@ -265,6 +265,53 @@ const ROBOT_SENSORS: &[&str] = &[
     "sensors.accel_noise_m_s2=0.05",
 ];
 
+/// The robot's own sensors, honestly: the design study's whole sensor set, its accelerometer
+/// bias (0.1 m/s^2 on x and z) included, roll and pitch from the AHRS, level-calibrated while
+/// the robot stands its first 0.3 s (the wheels then driven to 1.0 m/s). On terrains 2 and 3
+/// the body stays within 0.5 deg, and its pitch within 2x of the same run fed the true attitude
+/// (plus the IMU's noise). Measured on seeds 1-5: terrain 2 0.215-0.277 deg against 0.237-0.246
+/// truth-fed, terrain 3 roll 0.219-0.292 against 0.216-0.223.
+#[test]
+fn the_ahrs_calibrated_standing_holds_the_body_as_the_truth_does() {
+    let mut sets = vec![
+        "setpoint.wheel_speed_deg_s=[[0.3, 0.0], [0.31, 573.0]]",
+        "terrain.start_x_m=3.0",
+        "duration_s=40",
+        "end_past_terrain_m=0.3",
+        "sensors.accel_bias_m_s2=[0.1, 0.0, 0.1]",
+    ];
+    sets.extend_from_slice(ROBOT_SENSORS);
+    let pitch = |r: &Value| r[0]["metrics"]["max_abs_pitch_deg"].as_f64().unwrap();
+    for terrain in ["terrain-2", "terrain-3"] {
+        let truth = run_with(terrain, &["skyhook-robust"], &sets);
+        let mut own = sets.clone();
+        own.extend([
+            "controller.attitude_source=\"ahrs\"",
+            "controller.ahrs.level_calibration_s=0.25",
+        ]);
+        let r = run_with(terrain, &["skyhook-robust"], &own);
+        let m = &r[0]["metrics"];
+        assert_eq!(r[0]["outcome"], "completed", "{terrain}: {m}");
+        assert!(pitch(&r) <= 0.5, "{terrain}: {m}");
+        assert!(
+            m["max_abs_roll_deg"].as_f64().unwrap() <= 0.5,
+            "{terrain}: {m}"
+        );
+        assert!(
+            pitch(&r) <= 2.0 * pitch(&truth),
+            "{terrain}: {} deg on the AHRS, {} fed the truth",
+            pitch(&r),
+            pitch(&truth)
+        );
+        // and nothing of the truth is read
+        assert_eq!(
+            r[0]["ground_truth_read"],
+            serde_json::json!([]),
+            "{terrain}"
+        );
+    }
+}
+
 /// The AHRS's target: `skyhook-robust` with its roll and pitch from wlv-ctrl's AHRS (gyro
 /// and accelerometer only) and the robot's sensor imperfections passes terrains 2 and 3 at
 /// 1.0 m/s within 0.5 deg. An accelerometer bias is the limit: no filter tells it from a tilt,

@@ -27,6 +27,9 @@ fn a_body_too_heavy_for_its_legs_is_unhealthy_and_exits_1() {
         "plant.body_mass_kg=10000",
         "--set",
         "duration_s=4",
+        // (the stall check would end it as failed first: it barely moves, less than 5 mm in 3 s)
+        "--set",
+        "stall_time_s=10",
         "--quiet",
         "--out",
         out.to_str().unwrap(),
