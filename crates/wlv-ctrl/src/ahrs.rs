@@ -120,10 +120,10 @@ impl<T: Real> AhrsState<T> {
     pub fn attitude(&self) -> Attitude<T> {
         let [w, x, y, z] = self.q;
         let two = T::TWO;
-        let roll = (two * (w * x + y * z)).atan2(T::ONE - two * (x * x + y * y));
+        let roll = atan2(two * (w * x + y * z), T::ONE - two * (x * x + y * y));
         let s = (two * (w * y - z * x)).clamp_to(-T::ONE, T::ONE);
-        let pitch = s.atan2((T::ONE - s * s).max_of(T::ZERO).sqrt());
-        let yaw = (two * (w * z + x * y)).atan2(T::ONE - two * (y * y + z * z));
+        let pitch = atan2(s, (T::ONE - s * s).max_of(T::ZERO).sqrt());
+        let yaw = atan2(two * (w * z + x * y), T::ONE - two * (y * y + z * z));
         Attitude::new(roll, pitch, yaw)
     }
 
@@ -223,8 +223,8 @@ impl<T: Real> AhrsGains<T> {
         let g = T::from_f64(crate::GRAVITY_M_S2);
         let norm_a = (a.x * a.x + a.y * a.y + a.z * a.z).sqrt();
         if first {
-            let roll = a.y.atan2(a.z);
-            let pitch = (-a.x).atan2((a.y * a.y + a.z * a.z).sqrt());
+            let roll = atan2(a.y, a.z);
+            let pitch = atan2(-a.x, (a.y * a.y + a.z * a.z).sqrt());
             st.q = AhrsState::from_attitude(Attitude::new(roll, pitch, T::ZERO));
             return st.attitude();
         }
@@ -278,6 +278,13 @@ impl<T: Real> AhrsGains<T> {
         }
         st.attitude()
     }
+}
+
+/// `y.atan2(x)`, out of line: the AHRS's and the calibration's five calls share one copy
+/// (inlined, each is some 300 bytes of the M4F's flash).
+#[inline(never)]
+pub(crate) fn atan2<T: Real>(y: T, x: T) -> T {
+    y.atan2(x)
 }
 
 /// The body's own acceleration in its frame, as the wheels and the gyro see it: forward, the

@@ -740,8 +740,8 @@ fn plane_tilt<T: Real>([fl, fr, rl, rr]: [Vec3<T>; 4]) -> (T, T) {
         along.z * across.x - along.x * across.z,
         along.x * across.y - along.y * across.x,
     );
-    let roll = n.y.atan2(n.z);
-    let pitch = (-n.x).atan2(n.y.hypot(n.z));
+    let roll = crate::ahrs::atan2(n.y, n.z);
+    let pitch = crate::ahrs::atan2(-n.x, n.y.hypot(n.z));
     (roll, pitch)
 }
 

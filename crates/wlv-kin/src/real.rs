@@ -343,7 +343,7 @@ mod fast_trig {
     /// step; this about 35. Error within 4e-7 rad of the true angle (measured by
     /// `crates/wlv-kin/tests/thesis.rs`). Zeros, infinities and NaN go to libm, so their
     /// signed-zero and infinity conventions are libm's.
-    #[inline(never)]
+    #[inline]
     // `!(a < b)` is meant: it is true for NaN too
     #[allow(clippy::neg_cmp_op_on_partial_ord)]
     pub fn atan2f_fast(y: f32, x: f32) -> f32 {
