@@ -47,3 +47,74 @@ fn a_study_part_is_run_and_written_up() {
     assert_eq!(csv.lines().count(), 11); // 5 masses x 2 controllers + the header
     assert!(report.contains("Effect of `plant.body_mass_kg`"));
 }
+
+/// `wlv study ROBOT`: the parts run on a robot of one's own. `light-robot` (its 30 kg body,
+/// 0.35 / 0.33 m legs, 0.08 m wheels, one controller: `skyhook-robust`) in the `wheel` part
+/// runs only its own controller, on its own plant (its knees' torques, for half the thesis
+/// vehicle's mass on other legs, differ in every row), and a part of controllers it does not
+/// have is said not run.
+#[test]
+fn the_study_runs_on_a_robot_of_ones_own() {
+    let study = |robot: Option<&str>, dir: &std::path::Path| {
+        let mut args = vec!["study"];
+        args.extend(robot);
+        args.extend([
+            "--only",
+            "wheel",
+            "--only",
+            "pitch-pid",
+            "--jobs",
+            "2",
+            "--quiet",
+        ]);
+        args.extend(["--out", dir.to_str().unwrap()]);
+        let o = Command::new(env!("CARGO_BIN_EXE_wlv"))
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let rows = |part: &str| -> Vec<csv::StringRecord> {
+            let path = dir.join(part).join("runs.csv");
+            match csv::Reader::from_path(&path) {
+                Ok(mut r) => r.records().map(Result::unwrap).collect(),
+                Err(_) => Vec::new(),
+            }
+        };
+        let header = csv::Reader::from_path(dir.join("wheel").join("runs.csv"))
+            .unwrap()
+            .headers()
+            .unwrap()
+            .clone();
+        (
+            std::fs::read_to_string(dir.join("REPORT.md")).unwrap(),
+            header,
+            rows("wheel"),
+            rows("pitch-pid"),
+        )
+    };
+    let (thesis_dir, robot_dir) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let (_, header, thesis, thesis_pid) = study(None, thesis_dir.path());
+    let (report, _, robot, robot_pid) = study(Some("light-robot"), robot_dir.path());
+    assert!(report.contains("The robot of `light-robot`"), "{report}");
+    assert!(
+        report.contains("Not run: `light-robot` has none of this part's controllers"),
+        "{report}"
+    );
+    assert!(!thesis_pid.is_empty() && robot_pid.is_empty());
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (variant, knee) = (col("variant"), col("p999_knee_torque_nm"));
+    assert!(robot.iter().all(|r| &r[variant] == "skyhook-robust"));
+    let thesis: Vec<_> = thesis
+        .iter()
+        .filter(|r| &r[variant] == "skyhook-robust")
+        .collect();
+    assert_eq!(thesis.len(), robot.len());
+    for (t, r) in thesis.iter().zip(&robot) {
+        let (t, r): (f64, f64) = (t[knee].parse().unwrap(), r[knee].parse().unwrap());
+        assert!(
+            (t - r).abs() > 5.0,
+            "knee p99.9 {r} N m, the thesis vehicle's {t} N m"
+        );
+    }
+}

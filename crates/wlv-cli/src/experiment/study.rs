@@ -2,7 +2,8 @@
 //! `scenarios/sweeps/study/`, run and written up as `docs/design-study/REPORT.md`.
 
 use crate::experiment::run::RunResult;
-use crate::experiment::sweep::{execute, Point, SweepOutcome};
+use crate::experiment::sweep::{execute_on, Point, SweepOutcome};
+use crate::scenario;
 use crate::{output, Error};
 use anyhow::anyhow;
 use std::collections::BTreeMap;
@@ -20,6 +21,112 @@ pub struct StudyOptions {
     pub only: Vec<String>,
     /// No progress bars.
     pub quiet: bool,
+    /// A robot of one's own in place of the thesis vehicle ([`Robot`]).
+    pub robot: Option<Robot>,
+}
+
+/// A robot of one's own, studied the way the thesis vehicle is: in every part its scenario's
+/// `[plant]`, its top-level `[controller]` and its variants (by name: a part runs those of its
+/// controllers the robot has, with the robot's gains) replace the thesis vehicle's; the part's
+/// terrain, speeds, sensors and sweep stay as written. Speeds are the parts' wheel speeds, on
+/// the robot's wheels. A level calibration in the robot's `[controller]` is left out: most parts
+/// drive from the start (the sensor parts set their own).
+#[derive(Clone, Debug)]
+pub struct Robot {
+    /// The scenario's path (or bundled name).
+    pub path: PathBuf,
+    /// Its name.
+    pub name: String,
+    /// Its variants' names.
+    pub variants: Vec<String>,
+    /// Its wheels' radius, m.
+    pub wheel_radius_m: f64,
+    plant: Option<toml::Value>,
+    controller: Option<toml::Value>,
+    variant_blocks: Option<toml::Value>,
+}
+
+impl Robot {
+    /// The robot of a scenario file (or a bundled scenario's name), checked as `wlv run` would.
+    pub fn load(path: &Path) -> Result<Self, Error> {
+        let (path, text) = scenario::read_named(path).map_err(Error::input)?;
+        let s = scenario::from_text(&path, text.clone(), &[], None).map_err(Error::input)?;
+        let mut table: toml::Table =
+            toml::from_str(&text).map_err(|e| Error::input(anyhow!("{}: {e}", path.display())))?;
+        let mut controller = table.remove("controller");
+        if let Some(ahrs) = controller
+            .as_mut()
+            .and_then(|c| c.get_mut("ahrs"))
+            .and_then(toml::Value::as_table_mut)
+        {
+            ahrs.remove("level_calibration_s");
+        }
+        let wheel_radius_m = s
+            .runs
+            .first()
+            .map_or(0.1, |r| r.config.plant.geometry.wheel_radius_m);
+        Ok(Self {
+            name: s.name.clone(),
+            variants: s.runs.iter().map(|r| r.variant.clone()).collect(),
+            wheel_radius_m,
+            plant: table.remove("plant"),
+            controller,
+            variant_blocks: table.remove("variant"),
+            path,
+        })
+    }
+
+    /// The part's sweep and its base scenario for this robot: the sweep's `variants` cut to
+    /// those the robot has, and the scenario the sweep names with the robot in place of the
+    /// thesis vehicle. `Err(names)`: the robot has none of the part's controllers.
+    fn part(&self, sweep: &str) -> Result<Result<(String, String), Vec<String>>, Error> {
+        let bad = |e: &dyn std::fmt::Display| Error::input(anyhow!("a study part: {e}"));
+        let mut sweep: toml::Table = toml::from_str(sweep).map_err(|e| bad(&e))?;
+        let base_name = sweep
+            .get("scenario")
+            .and_then(toml::Value::as_str)
+            .unwrap_or_default()
+            .to_string();
+        let asked: Vec<String> = sweep
+            .get("variants")
+            .and_then(toml::Value::as_array)
+            .map(|a| {
+                a.iter()
+                    .filter_map(|v| v.as_str().map(str::to_string))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let kept: Vec<String> = if asked.is_empty() {
+            self.variants.clone()
+        } else {
+            asked
+                .iter()
+                .filter(|v| self.variants.contains(v))
+                .cloned()
+                .collect()
+        };
+        if kept.is_empty() {
+            return Ok(Err(asked));
+        }
+        sweep.insert(
+            "variants".into(),
+            toml::Value::Array(kept.into_iter().map(toml::Value::String).collect()),
+        );
+        let (_, base_text) = scenario::read_named(Path::new(&base_name)).map_err(Error::input)?;
+        let mut base: toml::Table = toml::from_str(&base_text).map_err(|e| bad(&e))?;
+        for (key, value) in [
+            ("plant", &self.plant),
+            ("controller", &self.controller),
+            ("variant", &self.variant_blocks),
+        ] {
+            base.remove(key);
+            if let Some(v) = value {
+                base.insert(key.into(), v.clone());
+            }
+        }
+        let text = |t: &toml::Table| toml::to_string(t).map_err(|e| bad(&e));
+        Ok(Ok((text(&sweep)?, text(&base)?)))
+    }
 }
 
 /// What the study wrote.
@@ -644,12 +751,31 @@ pub fn run(args: &StudyOptions) -> Result<StudyOutput, Error> {
         }
         let dir = args.out.join(part.name);
         let label = Path::new("scenarios/sweeps/study").join(format!("{}.toml", part.name));
+        let (sweep, base) = match &args.robot {
+            None => (part.text.to_string(), None),
+            Some(robot) => match robot.part(part.text)? {
+                Ok((sweep, base)) => (sweep, Some((robot.path.clone(), base))),
+                Err(asked) => {
+                    let _ = writeln!(
+                        sections,
+                        "\n## {}\n\nNot run: `{}` has none of this part's controllers ({}).\n",
+                        part.name,
+                        robot.name,
+                        asked.join(", ")
+                    );
+                    continue;
+                }
+            },
+        };
+        let base = base.as_ref().map(|(p, t)| (p.as_path(), t.as_str()));
         // the first part also measures how a sweep scales with threads (1, then all)
         if scaling.is_none() && args.jobs.is_none() {
-            let one = execute(&label, part.text, &dir, Some(1), None, true, PLOTS)?;
+            let one = execute_on(&label, &sweep, base, &dir, Some(1), None, true, PLOTS)?;
             scaling = Some((one.rows.len() as f64 / one.wall_s, one.rows.clone()));
         }
-        let o = execute(&label, part.text, &dir, args.jobs, None, args.quiet, PLOTS)?;
+        let o = execute_on(
+            &label, &sweep, base, &dir, args.jobs, None, args.quiet, PLOTS,
+        )?;
         if let Some((one_rate, one_rows)) = &scaling {
             if one_rows.len() == o.rows.len() {
                 let same = one_rows.iter().zip(&o.rows).all(|(a, b)| {
@@ -691,7 +817,14 @@ pub fn run(args: &StudyOptions) -> Result<StudyOutput, Error> {
     all_effects.sort_by(|a, b| b.2.total_cmp(&a.2));
     let mut report = String::new();
     let _ = writeln!(report, "# Design study: how the platform's parameters decide how fast and how steadily it passes sinusoidal roads\n");
-    let _ = writeln!(report, "Generated by `cargo run --release -p wlv-cli -- study` (wlv {}; {runs} runs in {:.0} s). Every number comes from the sweeps in `scenarios/sweeps/study/`; rerun the command to regenerate this page, its CSVs and plots. Speeds are wheel speeds; 100 deg/s on the 0.1 m wheel is 0.17 m/s.\n", env!("CARGO_PKG_VERSION"), started.elapsed().as_secs_f64());
+    match &args.robot {
+        None => {
+            let _ = writeln!(report, "Generated by `cargo run --release -p wlv-cli -- study` (wlv {}; {runs} runs in {:.0} s). Every number comes from the sweeps in `scenarios/sweeps/study/`; rerun the command to regenerate this page, its CSVs and plots. Speeds are wheel speeds; 100 deg/s on the 0.1 m wheel is 0.17 m/s.\n", env!("CARGO_PKG_VERSION"), started.elapsed().as_secs_f64());
+        }
+        Some(r) => {
+            let _ = writeln!(report, "The robot of `{}` (`{}`), not the thesis vehicle: generated by `wlv study {}` (wlv {}; {runs} runs in {:.0} s). In every part its plant, its controller and its variants of the part's names (with its gains) replace the thesis vehicle's; the terrain, speeds, sensors and sweeps are the parts' own, from `scenarios/sweeps/study/`. Speeds are wheel speeds on its {:.3} m wheels: 100 deg/s is {:.2} m/s.\n", r.path.display(), r.name, r.path.display(), env!("CARGO_PKG_VERSION"), started.elapsed().as_secs_f64(), r.wheel_radius_m, 100f64.to_radians() * r.wheel_radius_m);
+        }
+    }
     let _ = writeln!(report, "## Summary\n\n{summary}");
     let _ = writeln!(report, "Parameters by their effect on max |pitch| (largest first):\n\n| part | parameter | effect on max \\|pitch\\| deg | on max \\|roll\\| deg |\n|---|---|---|---|");
     for (part, field, dp, dr) in &all_effects {

@@ -133,9 +133,17 @@ pub const PLOTTED: [&str; 6] = [
     "mean_speed_mps",
 ];
 
-fn load_sweep(path: &Path, text: &str) -> Result<(SweepFile, Scenario, PathBuf), Error> {
+fn load_sweep(
+    path: &Path,
+    text: &str,
+    base: Option<(&Path, &str)>,
+) -> Result<(SweepFile, Scenario, PathBuf), Error> {
     let file: SweepFile =
         toml::from_str(text).map_err(|e| Error::input(anyhow!("{}: {e}", path.display())))?;
+    if let Some((p, t)) = base {
+        let s = scenario::from_text(p, t.to_string(), &[], None).map_err(Error::input)?;
+        return Ok((file, s, p.to_path_buf()));
+    }
     let scenario_path = {
         let p = path.parent().unwrap_or(Path::new(".")).join(&file.scenario);
         if p.exists() {
@@ -354,7 +362,23 @@ pub fn execute(
     quiet: bool,
     plotted: &[&str],
 ) -> Result<SweepOutcome, Error> {
-    let (file, base, scenario_path) = load_sweep(path, text)?;
+    execute_on(path, text, None, dir, threads, shard, quiet, plotted)
+}
+
+/// [`execute`] with `base` (a path for its messages, and its text) in place of the scenario the
+/// sweep names.
+#[allow(clippy::too_many_arguments)]
+pub fn execute_on(
+    path: &Path,
+    text: &str,
+    base: Option<(&Path, &str)>,
+    dir: &Path,
+    threads: Option<usize>,
+    shard: Option<(usize, usize)>,
+    quiet: bool,
+    plotted: &[&str],
+) -> Result<SweepOutcome, Error> {
+    let (file, base, scenario_path) = load_sweep(path, text, base)?;
     let all = points(&file).map_err(|e| Error::input(anyhow!("{}: {e}", path.display())))?;
     let jobs = plan(&file, &base, &scenario_path, &all, shard)?;
     let stem = path
