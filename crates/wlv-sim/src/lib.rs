@@ -40,6 +40,6 @@ pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
 pub use sim::{ControlStep, JointSample, Sample, Simulation};
 pub use software::{course_plan, robot_of, thesis_robot};
-pub use terrain::{Ground, Mesh, Patch, Terrain, MESH_DXY_2D_M, MESH_DX_M};
+pub use terrain::{Footprint, Ground, Mesh, Patch, Terrain, MESH_DXY_2D_M, MESH_DX_M};
 pub use tyre::{WheelContact, WheelModel};
 pub use wlv_ctrl::{OnBoard, VehicleController};

@@ -467,3 +467,58 @@ fn every_patch_range_check_names_its_field() {
         );
     }
 }
+
+/// The footprints seen from above: one per patch, each the kind it is, the ice with its
+/// friction; the terrain rises only inside them (sampled on a 5 cm grid), and the friction is
+/// the ice's exactly inside its corners. A plain kind spans every y over its x range.
+#[test]
+fn footprints_are_where_the_patches_are() {
+    let g = course_ground().build().unwrap();
+    let prints = g.footprints();
+    let kinds: Vec<&str> = prints.iter().map(|p| p.kind).collect();
+    assert_eq!(
+        kinds,
+        [
+            "sinewave",
+            "sinewave",
+            "obstacles",
+            "iso8608",
+            "sinewave",
+            "slope",
+            "flat"
+        ]
+    );
+    assert_eq!(prints[6].friction, Some(0.2));
+    assert!(prints[..6].iter().all(|p| p.friction.is_none()));
+    // inside a convex quadrilateral given counter-clockwise (with a hair of margin)
+    let inside = |c: &[(f64, f64); 4], x: f64, y: f64, margin: f64| {
+        (0..4).all(|i| {
+            let (a, b) = (c[i], c[(i + 1) % 4]);
+            let len = (b.0 - a.0).hypot(b.1 - a.1);
+            ((b.0 - a.0) * (y - a.1) - (b.1 - a.1) * (x - a.0)) / len >= -margin
+        })
+    };
+    let corners: Vec<[(f64, f64); 4]> = prints.iter().map(|p| p.corners.unwrap()).collect();
+    for i in 0..=260 {
+        for j in 0..=180 {
+            let (x, y) = (-1.0 + 0.05 * f64::from(i), -3.0 + 0.05 * f64::from(j));
+            if g.height_at(x, y).abs() > 1e-9 {
+                assert!(
+                    corners.iter().any(|c| inside(c, x, y, 1e-6)),
+                    "({x}, {y}) rises outside every footprint"
+                );
+            }
+            let icy = inside(&corners[6], x, y, -1e-6);
+            if icy {
+                assert_eq!(g.friction_at(x, y), Some(0.2), "({x}, {y})");
+            } else if !inside(&corners[6], x, y, 1e-6) {
+                assert_eq!(g.friction_at(x, y), None, "({x}, {y})");
+            }
+        }
+    }
+    let plain = Terrain::terrain_2(0.0).build().unwrap().footprints();
+    assert_eq!(plain.len(), 1);
+    assert_eq!((plain[0].kind, plain[0].corners), ("sinewave", None));
+    assert!((plain[0].x_range.1 - plain[0].x_range.0 - 2.0).abs() < 1e-12);
+    assert!(Terrain::Flat {}.build().unwrap().footprints().is_empty());
+}

@@ -389,9 +389,12 @@ fn write_plots(
             )),
             _ => None,
         };
+        // (the ground was built for the run already: this cannot fail)
+        let terrain = cfg.validate().map(|g| g.footprints()).unwrap_or_default();
         plots::top_down_plot(
             &dir.join(&png),
             &format!("{} / {} from above", scenario.name, run.variant),
+            &terrain,
             course.as_deref(),
             trace,
             note.as_deref(),

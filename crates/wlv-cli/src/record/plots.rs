@@ -476,11 +476,13 @@ pub fn scatter(
     crate::output::commit(path)
 }
 
-/// The run from above: the course (when there is one), the body's true trail and the pose
+/// The run from above: the terrain's footprints (rough ground grey, a patch of its own friction
+/// blue, each named), the course (when there is one), the body's true trail and the pose
 /// guidance was given (odometry's estimate), x and y at the same scale, written atomically.
 pub fn top_down_plot(
     path: &Path,
     title: &str,
+    terrain: &[wlv_sim::Footprint],
     course: Option<&[[f64; 2]]>,
     rows: &[TraceRow],
     note: Option<&str>,
@@ -497,7 +499,8 @@ pub fn top_down_plot(
         .iter()
         .filter_map(|r| r.pose_estimate.map(|e| (e[0], e[1])))
         .collect();
-    let (x0, x1, y0, y1) = bounds(course.iter().chain(&trail).chain(&estimate));
+    let bounded: Vec<(f64, f64)> = terrain.iter().flat_map(|f| f.corners).flatten().collect();
+    let (x0, x1, y0, y1) = bounds(course.iter().chain(&trail).chain(&estimate).chain(&bounded));
     // equal scale: pad the shorter side so a metre is as long across as along
     let span = (x1 - x0).max(y1 - y0).max(1.0) * 1.1;
     let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
@@ -522,6 +525,56 @@ pub fn top_down_plot(
             .label_style(("sans-serif", 13))
             .draw()
             .map_err(|e| err(&e))?;
+        // the terrain under it all: a footprint across every y spans the plot's height
+        let (ylo, yhi) = (cy - span / 2.0, cy + span / 2.0);
+        let (rough, icy) = (RGBColor(160, 160, 160), RGBColor(120, 180, 230));
+        let mut shown = (false, false);
+        for f in terrain {
+            let corners = f.corners.unwrap_or([
+                (f.x_range.0, ylo),
+                (f.x_range.1, ylo),
+                (f.x_range.1, yhi),
+                (f.x_range.0, yhi),
+            ]);
+            // clamped to the view: a polygon far outside it is not drawn at all
+            let corners: Vec<(f64, f64)> = corners
+                .iter()
+                .map(|&(x, y)| (x.clamp(cx - span, cx + span), y.clamp(cy - span, cy + span)))
+                .collect();
+            let c = if f.friction.is_some() { icy } else { rough };
+            let drawn = chart
+                .draw_series([Polygon::new(corners.clone(), c.mix(0.3).filled())])
+                .map_err(|e| err(&e))?;
+            let first = if f.friction.is_some() {
+                !std::mem::replace(&mut shown.1, true)
+            } else {
+                !std::mem::replace(&mut shown.0, true)
+            };
+            if first {
+                let label = if f.friction.is_some() {
+                    "own friction"
+                } else {
+                    "terrain"
+                };
+                drawn.label(label).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 18, y + 5)], c.mix(0.5).filled())
+                });
+            }
+            let name = match f.friction {
+                Some(mu) => format!("{} (friction {mu})", f.kind),
+                None => f.kind.to_string(),
+            };
+            // named just above its top left (text hangs down from its anchor)
+            let left = corners.iter().map(|c| c.0).fold(f64::MAX, f64::min);
+            let top = corners.iter().map(|c| c.1).fold(f64::MIN, f64::max);
+            chart
+                .draw_series([Text::new(
+                    name,
+                    (left, (top + 0.03 * span).min(yhi)),
+                    ("sans-serif", 12).into_font().color(&RGBColor(90, 90, 90)),
+                )])
+                .map_err(|e| err(&e))?;
+        }
         let series = [
             ("course", course.as_slice(), RGBColor(31, 119, 180)),
             ("true trail", trail.as_slice(), RGBColor(214, 39, 40)),
@@ -587,6 +640,8 @@ pub fn top_down_plot(
             "true trail",
             "pose estimate",
             "start, and the way it set off",
+            "terrain",
+            "own friction",
         ];
         let corner = quiet_corner(
             everything.iter(),

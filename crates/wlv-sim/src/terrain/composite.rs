@@ -193,6 +193,12 @@ impl Placed {
         u >= self.along.0 && u <= self.along.1 && v.abs() <= self.half_width
     }
 
+    /// The footprint's corners in the world, counter-clockwise from its start's right.
+    pub(super) fn corners(&self) -> [(f64, f64); 4] {
+        let ((a, b), h) = (self.along, self.half_width);
+        [(a, -h), (b, -h), (b, h), (a, h)].map(|(u, v)| self.world(u, v))
+    }
+
     /// What the patch adds at (x, y), m.
     pub(super) fn height_at(&self, x: f64, y: f64) -> f64 {
         let (u, v) = self.local(x, y);

@@ -30,6 +30,19 @@ fn default_components() -> u32 {
     256
 }
 
+/// A terrain's place seen from above ([`Ground::footprints`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Footprint {
+    /// Its corners in the world (x, y), m, counter-clockwise; `None`: it spans every y.
+    pub corners: Option<[(f64, f64); 4]>,
+    /// Its x range, m.
+    pub x_range: (f64, f64),
+    /// Its kind, as a scenario names it (`sinewave`, `iso8608`, ...).
+    pub kind: &'static str,
+    /// Its own friction coefficient, where it sets one.
+    pub friction: Option<f64>,
+}
+
 /// One terrain. Heights are above the flat ground plane z = 0. Seeded kinds give the same
 /// ground for the same seed on every machine (the generator is wlv's own SplitMix64).
 #[derive(Clone, Debug, PartialEq)]
@@ -394,6 +407,19 @@ fn validate_composite(patch: &[Patch]) -> Result<(), SimError> {
 }
 
 impl Terrain {
+    /// The kind's name, as a scenario's `kind` gives it.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Terrain::Flat {} => "flat",
+            Terrain::Sinewave { .. } => "sinewave",
+            Terrain::Obstacles { .. } => "obstacles",
+            Terrain::Slope { .. } => "slope",
+            Terrain::Step { .. } => "step",
+            Terrain::Iso8608 { .. } => "iso8608",
+            Terrain::Composite { .. } => "composite",
+        }
+    }
+
     /// The thesis's terrain 2: 5 symmetric periods.
     pub fn terrain_2(start_x_m: f64) -> Self {
         Terrain::Sinewave {
@@ -617,6 +643,32 @@ impl Ground {
                 .find(|p| p.friction.is_some() && p.contains(x, y))
                 .and_then(|p| p.friction),
             _ => None,
+        }
+    }
+
+    /// Where the ground is not plain flat ground, seen from above (for a plot): a composite's
+    /// patches, each its own footprint; any other kind its x range across every y.
+    pub fn footprints(&self) -> Vec<Footprint> {
+        match &self.detail {
+            Detail::Patches(patches) => patches
+                .iter()
+                .map(|p| Footprint {
+                    corners: Some(p.corners()),
+                    x_range: p.bounds.0,
+                    kind: p.ground.terrain.kind_name(),
+                    friction: p.friction,
+                })
+                .collect(),
+            _ => self
+                .feature_x_range()
+                .map(|x_range| Footprint {
+                    corners: None,
+                    x_range,
+                    kind: self.terrain.kind_name(),
+                    friction: None,
+                })
+                .into_iter()
+                .collect(),
         }
     }
 
