@@ -67,14 +67,24 @@ fn tune_fixes_the_copied_gains_of_a_lighter_robot() {
     for k in ["max_abs_pitch_deg", "max_abs_roll_deg", "liftoffs"] {
         assert_eq!(m[k].as_f64(), best[k].as_f64(), "{k}: {m} vs {best}");
     }
-    // and its gains are the report's
+    // and its gains are the report's, as numbers: the tuned variant is the file's last, so each
+    // key's last line
     let text = std::fs::read_to_string(&tuned).unwrap();
     for p in r["params"].as_array().unwrap() {
         let key = p["key"].as_str().unwrap().rsplit('.').next().unwrap();
         let v = p["tuned"].as_f64().unwrap();
+        let written: f64 = text
+            .lines()
+            .filter_map(|l| l.strip_prefix(&format!("{key} = ")))
+            .last()
+            .unwrap_or_else(|| panic!("{key} not in {text}"))
+            .parse()
+            .unwrap();
+        // (serde_json, without its float_roundtrip feature, reads the report's value to within
+        // an ulp)
         assert!(
-            text.contains(&format!("{key} = {v:?}")),
-            "{key} = {v:?} not in {text}"
+            (written - v).abs() <= 4.0 * f64::EPSILON * v.abs(),
+            "{key} = {v} in {text}"
         );
     }
 }
