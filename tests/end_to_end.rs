@@ -19,6 +19,7 @@ mod design_targets;
 mod faults;
 mod health;
 mod live;
+mod pil;
 mod reproduction;
 mod supervisor;
 mod tune;

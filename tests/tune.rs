@@ -75,8 +75,8 @@ fn tune_fixes_the_copied_gains_of_a_lighter_robot() {
         let v = p["tuned"].as_f64().unwrap();
         let written: f64 = text
             .lines()
-            .filter_map(|l| l.strip_prefix(&format!("{key} = ")))
-            .last()
+            .rev()
+            .find_map(|l| l.strip_prefix(&format!("{key} = ")))
             .unwrap_or_else(|| panic!("{key} not in {text}"))
             .parse()
             .unwrap();

@@ -103,6 +103,7 @@ mod error;
 pub mod experiment;
 mod mcap_bounds;
 pub mod output;
+pub mod pil;
 pub mod pose;
 pub mod record;
 pub mod replay;

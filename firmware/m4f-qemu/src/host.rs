@@ -54,3 +54,31 @@ impl File {
         true
     }
 }
+
+/// A host file open for writing (the processor-in-the-loop image's; the replay image writes
+/// to the console only).
+#[allow(dead_code)]
+pub struct Output {
+    handle: usize,
+}
+
+#[allow(dead_code)]
+impl Output {
+    /// Opens (creates, or truncates) the file at `path` for writing in binary: a named pipe
+    /// too, which is how the plant of a processor-in-the-loop run hears the firmware.
+    pub fn create(path: &[u8]) -> Option<Self> {
+        let mut name = [0u8; 257];
+        name.get_mut(..path.len())?.copy_from_slice(path);
+        // SAFETY: `name` is NUL-terminated and outlives the call
+        let handle = unsafe { syscall!(OPEN, name.as_ptr(), nr::open::W_TRUNC_BINARY, path.len()) };
+        (handle as isize >= 0).then_some(Self { handle })
+    }
+
+    /// Writes all of `buf`; false on an error.
+    pub fn write_all(&mut self, buf: &[u8]) -> bool {
+        // SAFETY: SYS_WRITE reads `buf.len()` bytes of `buf`; it returns how many it did not
+        // write
+        let left = unsafe { syscall!(WRITE, self.handle, buf.as_ptr(), buf.len()) };
+        left == 0
+    }
+}

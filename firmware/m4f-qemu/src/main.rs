@@ -29,12 +29,8 @@ use wlv_ctrl::{Robot, RobotInput, RobotOutput};
 
 mod host;
 mod line;
+mod stack;
 use line::Line;
-
-/// The pattern painted below the stack to find its high-water mark.
-const PAINT: u32 = 0xDEAD_BEEF;
-/// How much of the stack is painted, bytes.
-const PAINT_BYTES: usize = 64 * 1024;
 
 fn emit(out: &mut hio::HostStream, args: core::fmt::Arguments<'_>) {
     let mut line = Line {
@@ -62,7 +58,7 @@ fn main() -> ! {
             cortex_m::asm::wfi();
         }
     };
-    let (bottom, sp) = paint_stack();
+    let (bottom, sp) = stack::paint_stack();
     let (mut trace, count, mut robot) = open_trace(&mut out);
     let Some(mut peripherals) = cortex_m::Peripherals::take() else {
         fail(&mut out, "no peripherals");
@@ -73,35 +69,11 @@ fn main() -> ! {
     syst.clear_current();
     syst.enable_counter();
     let timing = replay(&mut out, &mut trace, count, &mut robot);
-    report(&mut out, &robot, &timing, stack_used(bottom, sp));
+    report(&mut out, &robot, &timing, stack::stack_used(bottom, sp));
     debug::exit(debug::EXIT_SUCCESS);
     loop {
         cortex_m::asm::wfi();
     }
-}
-
-/// Paints the stack below the current frame; returns the painted bottom and the frame's top.
-fn paint_stack() -> (usize, usize) {
-    let sp = cortex_m::register::msp::read() as usize;
-    let bottom = sp - PAINT_BYTES;
-    let mut a = bottom;
-    while a < sp - 256 {
-        // SAFETY: RAM between the painted bottom and 256 bytes below the live frame is unused
-        // stack (RAM is 4 MiB; .data/.bss sit at its start, far below)
-        unsafe { core::ptr::write_volatile(a as *mut u32, PAINT) };
-        a += 4;
-    }
-    (bottom, sp)
-}
-
-/// The stack's high-water mark: the bytes from the top down to the lowest overwritten paint.
-fn stack_used(bottom: usize, sp: usize) -> usize {
-    let mut a = bottom;
-    // SAFETY: reads of the region `paint_stack` painted
-    while a < sp && unsafe { core::ptr::read_volatile(a as *const u32) } == PAINT {
-        a += 4;
-    }
-    cortex_m_rt_stack_top() - a
 }
 
 /// The trace named on the command line, opened at its first record, its record count and the
@@ -219,13 +191,4 @@ fn print_command(out: &mut hio::HostStream, step: usize, output: &RobotOutput<f3
 #[inline(never)]
 fn robot_step<'a>(robot: &'a mut Robot<f32>, input: &RobotInput<f32>) -> &'a RobotOutput<f32> {
     robot.step(input)
-}
-
-/// The top of the stack (cortex-m-rt's `_stack_start`).
-fn cortex_m_rt_stack_top() -> usize {
-    extern "C" {
-        static _stack_start: u32;
-    }
-    // a linker symbol: only its address is taken
-    core::ptr::addr_of!(_stack_start) as usize
 }

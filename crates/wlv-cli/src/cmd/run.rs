@@ -43,6 +43,14 @@ pub struct RunArgs {
     /// With `--live`: wait until a client connects before simulating.
     #[arg(long, requires = "live")]
     pub wait_for_client: bool,
+    /// Processor in the loop: run the robot's software on the Cortex-M4F image under QEMU in
+    /// lockstep with the plant (the image of `firmware/m4f-qemu`'s `pil`, built now unless its
+    /// path is given). Put it after the scenario, or write `--pil=IMAGE`.
+    #[arg(long, value_name = "IMAGE", num_args = 0..=1)]
+    pub pil: Option<Option<PathBuf>>,
+    /// With `--pil`: the QEMU binary.
+    #[arg(long, default_value = "qemu-system-arm", requires = "pil")]
+    pub qemu: String,
 }
 
 /// Runs `wlv run`.
@@ -86,11 +94,32 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
         }
         None => None,
     };
+    let pil = match &args.pil {
+        Some(image) => {
+            let opts = wlv_cli::pil::PilOptions {
+                image: image.clone(),
+                qemu: args.qemu.clone(),
+            };
+            if !wlv_cli::pil::qemu_found(&opts.qemu) {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--pil: {} not found (apt-get install qemu-system-arm, or --qemu PATH)",
+                    opts.qemu
+                )));
+            }
+            let image = wlv_cli::pil::image(&opts)?;
+            Some(wlv_cli::pil::PilOptions {
+                image: Some(image),
+                ..opts
+            })
+        }
+        None => None,
+    };
     let opts = RunOptions {
         controller_io: args.log_controller_io,
         interrupted,
         live,
         real_time: args.real_time,
+        pil,
         ..RunOptions::default()
     };
     let out = run_scenario(&scenario, &dir, &opts, &|label| progress(args.quiet, label))

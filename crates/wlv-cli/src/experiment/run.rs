@@ -47,6 +47,9 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// Files written, relative to the output directory.
     pub files: Vec<String>,
+    /// With `--pil`: the MCU's figures.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pil: Option<crate::pil::PilReport>,
 }
 
 /// A moment of a run: when, and what.
@@ -121,6 +124,8 @@ pub struct RunOptions {
     pub live: Option<Arc<LiveView>>,
     /// Pace the run to real time: a simulated second takes at least a second of wall time.
     pub real_time: bool,
+    /// Run the robot's software on the MCU image under QEMU, in lockstep (`wlv run --pil`).
+    pub pil: Option<crate::pil::PilOptions>,
 }
 
 impl Default for RunOptions {
@@ -132,6 +137,7 @@ impl Default for RunOptions {
             progress: ProgressBar::hidden(),
             live: None,
             real_time: false,
+            pil: None,
         }
     }
 }
@@ -228,11 +234,27 @@ pub fn run_variant_with(
     let (cfg, ground) = (valid.config(), valid.ground());
     let dir = opts.out_dir.as_deref();
     let mut files = Vec::new();
-    let mut rec = start_recorder(scenario, run, cfg, ground, opts, &mut files)?;
-    let summary = match controller {
-        Some(c) => wlv_sim::run_with(valid.clone(), c, &mut rec),
-        None => wlv_sim::run(valid.clone(), &mut rec),
+    let pil = match (&opts.pil, &controller) {
+        (Some(p), None) => {
+            Some(crate::pil::Pil::start(cfg, p).map_err(|e| anyhow::anyhow!("{e}"))?)
+        }
+        (Some(_), Some(_)) => {
+            anyhow::bail!("--pil runs the bundled software, not a controller of the caller's")
+        }
+        _ => None,
     };
+    let mut rec = start_recorder(scenario, run, cfg, ground, opts, &mut files)?;
+    let mut shared = None;
+    let summary = match (controller, pil) {
+        (Some(c), _) => wlv_sim::run_with(valid.clone(), c, &mut rec),
+        (None, Some((pil, link))) => {
+            rec = rec.stopped_by(link.failure.clone());
+            shared = Some(link);
+            wlv_sim::run_with_software(valid.clone(), Box::new(pil), &mut rec)
+        }
+        (None, None) => wlv_sim::run(valid.clone(), &mut rec),
+    };
+    let pil = shared.and_then(|s| s.report.lock().ok().and_then(|r| r.clone()));
     // everything sent is written before the files close, also after an error; the wait for
     // the writer's backlog counts in the run's wall time (a writer slower than the simulation
     // must show in the real-time factor)
@@ -280,6 +302,7 @@ pub fn run_variant_with(
             health,
             metrics,
             files,
+            pil,
         },
         trace: rec.trace.into_kept(),
     })
@@ -538,6 +561,17 @@ pub fn table(results: &[RunResult]) -> String {
             s += &format!(
                 "    reads the simulation's truth: {} (what a robot would estimate)\n",
                 r.ground_truth_read.join(", ")
+            );
+        }
+        if let Some(p) = &r.pil {
+            s += &format!(
+                "    processor in the loop: {} steps on the Cortex-M4F (QEMU), {:.0} instructions a \
+                 step (max {}), {:.1} % of a period at 168 MHz; lockstep at {:.0} steps/s\n",
+                p.steps,
+                p.mean_instructions,
+                p.max_instructions,
+                100.0 * p.load_at_168_mhz,
+                p.lockstep_steps_per_s
             );
         }
         for f in &r.health.findings {

@@ -933,6 +933,7 @@ mod tests {
             health: Default::default(),
             metrics,
             files: Vec::new(),
+            pil: None,
         }
     }
 

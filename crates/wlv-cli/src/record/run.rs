@@ -128,6 +128,8 @@ pub struct RunRecorder {
     control_io: bool,
     /// With real-time pacing: the wall-clock instant of simulated time 0.
     pace: Option<Option<Instant>>,
+    /// Set by the robot's software when it can go on no more (a processor in the loop gone).
+    software_failed: Option<Arc<OnceLock<String>>>,
 }
 
 impl RunRecorder {
@@ -149,7 +151,14 @@ impl RunRecorder {
             interrupted,
             control_io,
             pace: None,
+            software_failed: None,
         })
+    }
+
+    /// Stops the run when `failed` is set, with its reason.
+    pub fn stopped_by(mut self, failed: Arc<OnceLock<String>>) -> Self {
+        self.software_failed = Some(failed);
+        self
     }
 
     /// Paces the run to real time when `real_time`: each sample waits until as much wall
@@ -229,6 +238,9 @@ impl Recorder for RunRecorder {
     }
 
     fn stop_requested(&self) -> Option<String> {
+        if let Some(why) = self.software_failed.as_ref().and_then(|f| f.get()) {
+            return Some(format!("processor in the loop: {why}"));
+        }
         if self.interrupted.load(Ordering::Relaxed) {
             Some("interrupted (Ctrl-C)".into())
         } else {

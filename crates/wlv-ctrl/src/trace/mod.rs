@@ -9,6 +9,7 @@
 //! and a pose fix if the run had one.
 
 mod course;
+pub mod lockstep;
 mod params;
 #[cfg(test)]
 mod tests;
