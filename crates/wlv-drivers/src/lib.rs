@@ -10,6 +10,8 @@
 //!   0x1FF) and the feedback frames (0x201 ...).
 //! - [`joints`]: each joint's gear ratio, direction and zero offset between the motor's shaft
 //!   and wlv-ctrl's joint angle, and the whole command or feedback of the twelve motors at once.
+//! - [`imu`]: the readings the stack needs of an IMU (a trait on embedded-hal 1.0), the chip's
+//!   axes mapped onto the body's, and Bosch's BMI088 behind it.
 //!
 //! `no_std`, no allocation, no panic path: a value out of a format's range is saturated to
 //! it (and reported), a frame of another length or identifier is refused (`None`).
@@ -17,6 +19,7 @@
 #![no_std]
 
 pub mod dji;
+pub mod imu;
 pub mod joints;
 pub mod mit;
 pub mod odrive;
