@@ -139,6 +139,16 @@ const CASES: &[(&str, &str, &str)] = &[
     ("step-test", "sensors.latency_s=2", "sensors.latency_s"),
     (
         "step-test",
+        "sensors.accel_rate_hz=-100",
+        "sensors.accel_rate_hz",
+    ),
+    (
+        "step-test",
+        "sensors.gyro_resolution_deg_s=nan",
+        "sensors.gyro_resolution_deg_s",
+    ),
+    (
+        "step-test",
         "sensors.attitude_noise_deg=-1",
         "sensors.attitude_noise_deg",
     ),

@@ -37,6 +37,57 @@ pub struct SensorModel {
     pub joint_speed_noise_deg_s: f64,
     /// Wheel-speed noise, deg/s.
     pub wheel_speed_noise_deg_s: f64,
+    /// The gyro's step (one count), deg/s; 0: continuous. A BMI088 at +-2000 deg/s: 0.061.
+    pub gyro_resolution_deg_s: f64,
+    /// The gyro's range, +-deg/s (readings beyond it read at its end); 0: unlimited.
+    pub gyro_range_deg_s: f64,
+    /// The gyro's output rate, Hz: a reading is held until the next sample; 0: a fresh one
+    /// every control period.
+    pub gyro_rate_hz: f64,
+    /// The accelerometer's step, m/s^2; 0: continuous. A BMI088 at +-6 g: 0.0018.
+    pub accel_resolution_m_s2: f64,
+    /// The accelerometer's range, +-m/s^2; 0: unlimited. A BMI088 at +-6 g: 58.8.
+    pub accel_range_m_s2: f64,
+    /// The accelerometer's output rate, Hz; 0: every control period. A BMI088 at its reset
+    /// configuration: 100.
+    pub accel_rate_hz: f64,
+}
+
+/// A chip's sample: the reading kept until the next one is due, and the control periods left.
+#[derive(Clone, Copy, Debug, Default)]
+struct Held {
+    value: [f32; 3],
+    left: u64,
+}
+
+impl Held {
+    /// The reading now: a new sample every `every` control periods, else the one held.
+    fn sample(&mut self, fresh: [f32; 3], every: u64) -> [f32; 3] {
+        if self.left == 0 {
+            self.value = fresh;
+            self.left = every;
+        }
+        self.left -= 1;
+        self.value
+    }
+}
+
+/// A chip's step and range applied: quantised to its count, kept within its range (its
+/// largest whole count).
+fn chip(x: f32, resolution: f64, range: f64) -> f32 {
+    let mut v = f64::from(x);
+    if resolution > 0.0 {
+        v = (v / resolution).round() * resolution;
+    }
+    if range > 0.0 {
+        let top = if resolution > 0.0 {
+            (range / resolution).floor() * resolution
+        } else {
+            range
+        };
+        v = v.clamp(-top, top);
+    }
+    v as f32
 }
 
 impl SensorModel {
@@ -64,14 +115,24 @@ impl SensorModel {
                 self.wheel_speed_noise_deg_s,
                 1e4,
             ),
+            (
+                "sensors.gyro_resolution_deg_s",
+                self.gyro_resolution_deg_s,
+                100.0,
+            ),
+            ("sensors.gyro_range_deg_s", self.gyro_range_deg_s, 1e5),
+            ("sensors.gyro_rate_hz", self.gyro_rate_hz, 1e5),
+            (
+                "sensors.accel_resolution_m_s2",
+                self.accel_resolution_m_s2,
+                10.0,
+            ),
+            ("sensors.accel_range_m_s2", self.accel_range_m_s2, 1e4),
+            ("sensors.accel_rate_hz", self.accel_rate_hz, 1e5),
         ];
         for (field, v, max) in scalars {
             if !(v.is_finite() && (0.0..=max).contains(&v)) {
-                return Err(SimError::invalid(
-                    field,
-                    v,
-                    "0 up to a physical maximum (latency 1 s, angles 90 deg)",
-                ));
+                return Err(SimError::invalid(field, v, format!("0 to {max}")));
             }
         }
         for (field, b) in [
@@ -98,10 +159,25 @@ pub(crate) struct SensorPipeline {
     /// control period, for their speeds by differences as a robot gets them.
     last_angles: Option<[[f64; 2]; 4]>,
     dt_s: f64,
+    /// The gyro's and the accelerometer's held samples, and their periods in control steps.
+    gyro: (Held, u64),
+    accel: (Held, u64),
+}
+
+/// A chip's output period in control periods (at least 1: a chip faster than the loop is read
+/// fresh each period).
+fn every(rate_hz: f64, dt_s: f64) -> u64 {
+    if rate_hz > 0.0 {
+        ((1.0 / (rate_hz * dt_s)).round() as u64).max(1)
+    } else {
+        1
+    }
 }
 
 impl SensorPipeline {
     pub(crate) fn new(model: SensorModel, control_dt_s: f64) -> Self {
+        let gyro_every = every(model.gyro_rate_hz, control_dt_s);
+        let accel_every = every(model.accel_rate_hz, control_dt_s);
         let delay = (model.latency_s / control_dt_s).round() as usize;
         Self {
             rng: SplitMix64::new(model.seed),
@@ -110,6 +186,8 @@ impl SensorPipeline {
             delay,
             last_angles: None,
             dt_s: control_dt_s,
+            gyro: (Held::default(), gyro_every),
+            accel: (Held::default(), accel_every),
         }
     }
 
@@ -150,6 +228,19 @@ impl SensorPipeline {
         for (c, b) in f.iter_mut().zip(m.accel_bias_m_s2) {
             noisy(c, m.accel_noise_m_s2, b);
         }
+        // the chips' counts, ranges and output rates
+        let w = &mut s.imu.angular_velocity_rad_s;
+        let (gr, gq) = (
+            m.gyro_range_deg_s.to_radians(),
+            m.gyro_resolution_deg_s.to_radians(),
+        );
+        let fresh = [w.x, w.y, w.z].map(|c| chip(c, gq, gr));
+        let [x, y, z] = self.gyro.0.sample(fresh, self.gyro.1);
+        *w = wlv_kin::Vec3::new(x, y, z);
+        let f = &mut s.imu.linear_acceleration_m_s2;
+        let fresh = [f.x, f.y, f.z].map(|c| chip(c, m.accel_resolution_m_s2, m.accel_range_m_s2));
+        let [x, y, z] = self.accel.0.sample(fresh, self.accel.1);
+        *f = wlv_kin::Vec3::new(x, y, z);
         let v = &mut s.imu.velocity_m_s;
         for c in v.iter_mut() {
             noisy(c, m.velocity_noise_m_s, 0.0);

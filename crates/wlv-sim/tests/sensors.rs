@@ -258,3 +258,73 @@ fn ideal_encoders_read_the_true_joint_speeds() {
     }
     assert!(moving > 100, "the joints hardly moved: {moving}");
 }
+
+/// A chip's counts, range and output rate: an accelerometer at 100 Hz (a BMI088's reset
+/// configuration) holds each reading for ten 1 kHz control periods, each a whole number of
+/// its 1.8 mm/s^2 counts; a gyro of a 0.0005 deg/s range and 0.0001 deg/s counts (tiny, so
+/// that a standing body's rates, up to 0.0016 deg/s, pass it) reads them cut to its range, in
+/// whole counts. Off (the default), the readings change every period.
+#[test]
+fn the_imu_reads_in_its_chips_counts_range_and_rate() {
+    let rec = record(SensorModel {
+        accel_resolution_m_s2: 0.0018,
+        accel_rate_hz: 100.0,
+        gyro_resolution_deg_s: 0.0001,
+        gyro_range_deg_s: 0.0005,
+        ..SensorModel::default()
+    });
+    let s = &rec.samples;
+    let accel: Vec<[f32; 3]> = s
+        .iter()
+        .map(|x| {
+            let a = x.sensors.imu.linear_acceleration_m_s2;
+            [a.x, a.y, a.z]
+        })
+        .collect();
+    let changes: Vec<usize> = (1..accel.len())
+        .filter(|&k| accel[k] != accel[k - 1])
+        .collect();
+    assert!(
+        changes.len() > 20,
+        "the reading hardly changed: {}",
+        changes.len()
+    );
+    for w in changes.windows(2) {
+        assert!(w[1] - w[0] >= 10, "changed at {} and {}", w[0], w[1]);
+    }
+    // (from the first control step: the start's sample is before any reading)
+    for a in &accel[1..] {
+        for c in a {
+            let counts = f64::from(*c) / 0.0018;
+            assert!((counts - counts.round()).abs() < 1e-3, "{c}");
+        }
+    }
+    let (range, count) = (0.0005f64.to_radians(), 0.0001f64.to_radians());
+    let mut cut = 0;
+    for x in &s[1..] {
+        let w = x.sensors.imu.angular_velocity_rad_s;
+        for c in [w.x, w.y, w.z] {
+            let c = f64::from(c);
+            assert!(c.abs() <= range * (1.0 + 1e-6), "{c} beyond the range");
+            let counts = c / count;
+            assert!((counts - counts.round()).abs() < 1e-3, "{c}");
+        }
+        let truth = x.angular_velocity_rad_s;
+        cut += usize::from(truth.x.abs().max(truth.y.abs()) > range + count);
+    }
+    let most = s
+        .iter()
+        .map(|x| x.angular_velocity_rad_s.abs().max())
+        .fold(0.0, f64::max);
+    assert!(
+        cut > 0,
+        "no rate beyond the range (at most {most}): the test did not test it"
+    );
+    // ideal: a fresh reading each period
+    let ideal = record(SensorModel::default());
+    let a = |k: usize| ideal.samples[k].sensors.imu.linear_acceleration_m_s2;
+    let fresh = (1..ideal.samples.len())
+        .filter(|&k| a(k) != a(k - 1))
+        .count();
+    assert!(fresh > ideal.samples.len() / 2, "{fresh}");
+}
