@@ -162,6 +162,13 @@ fn runs_are_deterministic() {
                 encoder_resolution_deg: 360.0 / 16384.0,
                 joint_speed_noise_deg_s: 1.0,
                 wheel_speed_noise_deg_s: 1.0,
+                // a BMI088's counts, ranges and rates
+                gyro_resolution_deg_s: 0.061,
+                gyro_range_deg_s: 2000.0,
+                gyro_rate_hz: 2000.0,
+                accel_resolution_m_s2: 0.0018,
+                accel_range_m_s2: 58.8,
+                accel_rate_hz: 100.0,
             };
         }
         let mut rec = VecRecorder::default();
