@@ -322,4 +322,28 @@ mod tests {
         bytes_to_words(&bytes, &mut back);
         assert_eq!(back, [0x0403_0201, 0x0807_0605]);
     }
+
+    /// The frames' sizes as docs/embedded.md gives them: 53 words (212 bytes) from the plant,
+    /// 33 (132 bytes) from the processor.
+    #[test]
+    fn the_frames_are_their_documented_sizes() {
+        assert_eq!(SENSOR_FRAME_WORDS, 53);
+        assert_eq!(ANSWER_FRAME_WORDS, 33);
+    }
+
+    /// Every refusal says something of its own.
+    #[test]
+    fn each_link_error_is_described_in_its_own_words() {
+        let all = [1, 2, 3, 4, 5].map(|c| LinkError::from_code(c).map(LinkError::describe));
+        for (i, a) in all.iter().enumerate() {
+            let a = a.unwrap_or_default();
+            assert!(a.len() > 20, "{a:?}");
+            assert!(a.starts_with("the ") || a.starts_with("a "), "{a:?}");
+            for b in &all[i + 1..] {
+                assert_ne!(Some(a), *b);
+            }
+        }
+        assert!(all[2].is_some_and(|d| d.contains("counter")));
+        assert!(all[1].is_some_and(|d| d.contains("magic")));
+    }
 }
