@@ -174,17 +174,7 @@ fn the_mcu_refuses_a_repeated_frame_and_a_foreign_one() {
                 .unwrap();
             assert!(ok.success());
         }
-        let mut qemu = std::process::Command::new("qemu-system-arm")
-            .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-display", "none"])
-            .args(["-serial", "null", "-monitor", "none", "-icount", "shift=0"])
-            .arg("-semihosting-config")
-            .arg(format!(
-                "enable=on,target=native,arg={},arg={}",
-                to.display(),
-                from.display()
-            ))
-            .arg("-kernel")
-            .arg(&image)
+        let mut qemu = wlv_cli::pil::qemu_command("qemu-system-arm", &image, &to, &from)
             .spawn()
             .unwrap();
         let mut tx = std::fs::File::options().write(true).open(&to).unwrap();

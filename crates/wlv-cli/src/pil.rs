@@ -125,6 +125,23 @@ pub fn qemu_found(qemu: &str) -> bool {
         .is_ok_and(|s| s.success())
 }
 
+/// QEMU running `image` on the MPS2-AN386 (a Cortex-M4F) with `-icount shift=0`, its
+/// semihosting command line the two pipes' paths: from the plant, to the plant.
+pub fn qemu_command(qemu: &str, image: &Path, to_mcu: &Path, from_mcu: &Path) -> Command {
+    let mut c = Command::new(qemu);
+    c.args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-display", "none"])
+        .args(["-serial", "null", "-monitor", "none", "-icount", "shift=0"])
+        .arg("-semihosting-config")
+        .arg(format!(
+            "enable=on,target=native,arg={},arg={}",
+            to_mcu.display(),
+            from_mcu.display()
+        ))
+        .arg("-kernel")
+        .arg(image);
+    c
+}
+
 /// What the run and the plant share: why the link failed, and the MCU's report at the end.
 #[derive(Debug, Default)]
 pub struct PilShared {
@@ -209,17 +226,7 @@ impl Pil {
         let (to_mcu_path, from_mcu_path) = (dir.path().join("in"), dir.path().join("out"));
         fifo(&to_mcu_path).map_err(run)?;
         fifo(&from_mcu_path).map_err(run)?;
-        let child = Command::new(&opts.qemu)
-            .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-display", "none"])
-            .args(["-serial", "null", "-monitor", "none", "-icount", "shift=0"])
-            .arg("-semihosting-config")
-            .arg(format!(
-                "enable=on,target=native,arg={},arg={}",
-                to_mcu_path.display(),
-                from_mcu_path.display()
-            ))
-            .arg("-kernel")
-            .arg(&image)
+        let child = qemu_command(&opts.qemu, &image, &to_mcu_path, &from_mcu_path)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())

@@ -19,6 +19,16 @@ pub fn command_line(buf: &mut [u8]) -> Option<&[u8]> {
     }
 }
 
+/// SYS_OPEN of `path` in `mode`: the host's handle.
+fn open(path: &[u8], mode: usize) -> Option<usize> {
+    // SYS_OPEN wants a NUL-terminated name
+    let mut name = [0u8; 257];
+    name.get_mut(..path.len())?.copy_from_slice(path);
+    // SAFETY: `name` is NUL-terminated and outlives the call
+    let handle = unsafe { syscall!(OPEN, name.as_ptr(), mode, path.len()) };
+    (handle as isize >= 0).then_some(handle)
+}
+
 /// A host file open for reading.
 pub struct File {
     handle: usize,
@@ -27,12 +37,7 @@ pub struct File {
 impl File {
     /// Opens the file at `path` (relative to QEMU's directory) for reading in binary.
     pub fn open(path: &[u8]) -> Option<Self> {
-        // SYS_OPEN wants a NUL-terminated name
-        let mut name = [0u8; 257];
-        name.get_mut(..path.len())?.copy_from_slice(path);
-        // SAFETY: `name` is NUL-terminated and outlives the call
-        let handle = unsafe { syscall!(OPEN, name.as_ptr(), nr::open::R_BINARY, path.len()) };
-        (handle as isize >= 0).then_some(Self { handle })
+        open(path, nr::open::R_BINARY).map(|handle| Self { handle })
     }
 
     /// Fills `buf` from the file; false at its end (or on an error).
@@ -67,11 +72,7 @@ impl Output {
     /// Opens (creates, or truncates) the file at `path` for writing in binary: a named pipe
     /// too, which is how the plant of a processor-in-the-loop run hears the firmware.
     pub fn create(path: &[u8]) -> Option<Self> {
-        let mut name = [0u8; 257];
-        name.get_mut(..path.len())?.copy_from_slice(path);
-        // SAFETY: `name` is NUL-terminated and outlives the call
-        let handle = unsafe { syscall!(OPEN, name.as_ptr(), nr::open::W_TRUNC_BINARY, path.len()) };
-        (handle as isize >= 0).then_some(Self { handle })
+        open(path, nr::open::W_TRUNC_BINARY).map(|handle| Self { handle })
     }
 
     /// Writes all of `buf`; false on an error.
