@@ -20,6 +20,7 @@ mod faults;
 mod health;
 mod live;
 mod pil;
+mod plant_validation;
 mod reproduction;
 mod supervisor;
 mod tune;

@@ -43,6 +43,8 @@ enum Command {
     Scenarios(cmd::scenarios::ScenariosArgs),
     /// The vehicle of a scenario as URDF (for ROS, Gazebo, MuJoCo, Foxglove's URDF layer).
     Urdf(cmd::urdf::UrdfArgs),
+    /// The plant against answers known without it; write docs/validation/REPORT.md.
+    Validate(cmd::validate::ValidateArgs),
 }
 
 /// An error that carries its exit status.
@@ -122,6 +124,7 @@ fn main() -> ExitCode {
         Command::Replay(args) => cmd::replay::run(&args),
         Command::Study(args) => cmd::study::run(&args),
         Command::Urdf(args) => cmd::urdf::run(&args),
+        Command::Validate(args) => cmd::validate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,3 +13,4 @@ pub mod study;
 pub mod sweep;
 pub mod tune;
 pub mod urdf;
+pub mod validate;

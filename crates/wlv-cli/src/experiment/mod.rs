@@ -9,3 +9,4 @@ pub mod run;
 pub mod study;
 pub mod sweep;
 pub mod tune;
+pub mod validate;
