@@ -11,7 +11,7 @@ fn the_plant_meets_every_known_answer_and_the_report_is_current() {
     let cases: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("cases.json")).unwrap()).unwrap();
     let cases = cases.as_array().unwrap();
-    assert!(cases.len() >= 9, "{cases:?}");
+    assert!(cases.len() >= 10, "{cases:?}");
     for c in cases {
         let (e, m, tol) = (
             c["expected"].as_f64().unwrap(),

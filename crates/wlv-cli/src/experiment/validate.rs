@@ -11,6 +11,8 @@
 //!   about it of the ground's force on its wheel and of the gravity of the links beyond it.
 //! - `slope-holds`, `slope-slides`: its wheels held on a slope, it stays where `tan(slope) <
 //!   mu` and slides at `g (sin - mu cos)` where not.
+//! - `turn-in-place`: skid steering on the spot, the wheels' pushes against their sideways
+//!   sliding friction (Coulomb's friction circle).
 
 use crate::Error;
 use anyhow::anyhow;
@@ -361,8 +363,66 @@ fn slope_slides() -> Result<Case, Error> {
     ))
 }
 
+/// Turning on the spot by skid steering: the wheels slide sideways, and the wheel motors' push
+/// turns the body against that sliding friction.
+fn turn_in_place() -> Result<Case, Error> {
+    let mu = 0.3;
+    let mut cfg = vehicle(Mode::Attitude, 4.0);
+    cfg.plant.friction = mu;
+    cfg.setpoint.yaw_rate_deg_s = Signal(vec![[0.3, 0.0], [0.6, 45.0]]);
+    let tuned = |c: wlv_ctrl::PidConfig<f32>| wlv_ctrl::PidConfig {
+        kp: 16.0,
+        ki: 10.0,
+        kd: 20.0,
+        ..c
+    };
+    cfg.controller.attitude.pitch = tuned(cfg.controller.attitude.pitch);
+    cfg.controller.attitude.roll = tuned(cfg.controller.attitude.roll);
+    let r = cfg.plant.geometry.wheel_radius_m;
+    let rolling = cfg.plant.wheel.rolling_resistance;
+    let samples = simulate(cfg)?;
+    let (mut drive, mut resist) = (Vec::new(), Vec::new());
+    for s in samples.iter().filter(|s| s.t_s >= 2.0) {
+        let (c, p) = (s.position_m, &s.contact_point_m);
+        // the wheels' pushes' moment about the body's centre (their torques over the radius,
+        // less rolling resistance, at each contact's distance across)
+        let mut m_drive = 0.0;
+        let mut m_friction = 0.0;
+        for (i, f) in s.contact_force_n.iter().enumerate() {
+            let torque = s.joints[3 * i + 2].applied_nm;
+            let push = torque / r - rolling * f.z * torque.signum();
+            let (dx, dy) = (p[i].x - c.x, p[i].y - c.y);
+            // a push forward (the body's x, the body turned by its yaw) at (dx, dy)
+            let (sy, cy) = s.attitude.yaw_rad.sin_cos();
+            let (fx, fy) = (push * cy, push * sy);
+            m_drive += dx * fy - dy * fx;
+            // sliding, Coulomb with its friction circle: what of mu N the push leaves acts
+            // sideways, at the contact's distance along the body
+            let along = dx * cy + dy * sy;
+            let sideways = ((mu * f.z).powi(2) - push * push).max(0.0).sqrt();
+            m_friction += sideways * along.abs();
+        }
+        drive.push(m_drive);
+        resist.push(m_friction);
+    }
+    let (drive, resist) = (mean(drive.into_iter()), mean(resist.into_iter()));
+    Ok(Case::new(
+        "turn-in-place",
+        "turning on the spot at 45 deg/s by skid steering, friction 0.3: the moment of the \
+         wheels' pushes about the centre against that of their sideways sliding",
+        "sum F y = sum sqrt((mu N)^2 - F^2) |x|, F = tau / r - c_rr N each wheel's push: each \
+         contact slides, Coulomb's friction circle (mu N in all) split between the push along \
+         the wheel and the sideways friction, at the distances x along the body and y across",
+        resist,
+        drive,
+        "N m",
+        0.02 * resist,
+        "2 %: the loads move as the body turns, and the wheels' inertia",
+    ))
+}
+
 /// The cases' names, in report order.
-pub const NAMES: [&str; 9] = [
+pub const NAMES: [&str; 10] = [
     "free-fall",
     "spring-sag",
     "weight",
@@ -372,6 +432,7 @@ pub const NAMES: [&str; 9] = [
     "static-torques-380mm",
     "slope-holds",
     "slope-slides",
+    "turn-in-place",
 ];
 
 /// Runs the cases named (all of them when `only` is empty).
@@ -394,7 +455,8 @@ pub fn run_cases(only: &[String]) -> Result<Vec<Case>, Error> {
             "static-torques-335mm" => static_torques(0.335)?,
             "static-torques-380mm" => static_torques(0.38)?,
             "slope-holds" => slope_holds()?,
-            _ => slope_slides()?,
+            "slope-slides" => slope_slides()?,
+            _ => turn_in_place()?,
         });
     }
     Ok(out)
