@@ -16,6 +16,7 @@ mod events;
 mod model;
 mod model_check;
 mod operator;
+pub mod profile;
 pub mod rng;
 mod runner;
 mod schedule;
