@@ -87,6 +87,18 @@ fn vehicle(mode: Mode, duration_s: f64) -> SimConfig {
     }
 }
 
+/// The bundled `attitude-tuned` loops: pitch and roll PID 16 / 10 / 20.
+fn tune_attitude(cfg: &mut SimConfig) {
+    let tuned = |c: wlv_ctrl::PidConfig<f32>| wlv_ctrl::PidConfig {
+        kp: 16.0,
+        ki: 10.0,
+        kd: 20.0,
+        ..c
+    };
+    cfg.controller.attitude.pitch = tuned(cfg.controller.attitude.pitch);
+    cfg.controller.attitude.roll = tuned(cfg.controller.attitude.roll);
+}
+
 fn simulate(cfg: SimConfig) -> Result<Vec<Sample>, Error> {
     let mut rec = VecRecorder::default();
     let summary = run(cfg, &mut rec).map_err(|e| Error::run(anyhow!("{e}")))?;
@@ -297,14 +309,7 @@ fn on_a_slope(angle_deg: f64, mu: f64, duration_s: f64) -> Result<Vec<Sample>, E
         length_m: 6.0,
     };
     cfg.plant.friction = mu;
-    let tuned = |c: wlv_ctrl::PidConfig<f32>| wlv_ctrl::PidConfig {
-        kp: 16.0,
-        ki: 10.0,
-        kd: 20.0,
-        ..c
-    };
-    cfg.controller.attitude.pitch = tuned(cfg.controller.attitude.pitch);
-    cfg.controller.attitude.roll = tuned(cfg.controller.attitude.roll);
+    tune_attitude(&mut cfg);
     simulate(cfg)
 }
 
@@ -370,14 +375,7 @@ fn turn_in_place() -> Result<Case, Error> {
     let mut cfg = vehicle(Mode::Attitude, 4.0);
     cfg.plant.friction = mu;
     cfg.setpoint.yaw_rate_deg_s = Signal(vec![[0.3, 0.0], [0.6, 45.0]]);
-    let tuned = |c: wlv_ctrl::PidConfig<f32>| wlv_ctrl::PidConfig {
-        kp: 16.0,
-        ki: 10.0,
-        kd: 20.0,
-        ..c
-    };
-    cfg.controller.attitude.pitch = tuned(cfg.controller.attitude.pitch);
-    cfg.controller.attitude.roll = tuned(cfg.controller.attitude.roll);
+    tune_attitude(&mut cfg);
     let r = cfg.plant.geometry.wheel_radius_m;
     let rolling = cfg.plant.wheel.rolling_resistance;
     let samples = simulate(cfg)?;
