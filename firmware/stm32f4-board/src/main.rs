@@ -45,6 +45,9 @@ bind_interrupts!(struct Irqs {
 
 /// The control period.
 const PERIOD_US: u64 = 1000;
+/// A motor whose reply has not come for this many periods, or an IMU that has not answered for
+/// this many, stops the robot (the supervisor's damping): its reading is stale.
+const STALE_PERIODS: u32 = 20;
 /// The CAN buses' bit rate.
 const CAN_BITRATE: u32 = 1_000_000;
 
@@ -167,6 +170,9 @@ async fn main(_spawner: Spawner) {
         setpoint: Setpoint::standing(0.335),
         ..RobotInput::default()
     };
+    // periods since each motor's last reply, and since the IMU's last reading
+    let mut silent = [0u32; 12];
+    let mut imu_silent = 0u32;
     let mut ticker = Ticker::every(Duration::from_micros(PERIOD_US));
     let mut last = Instant::now();
     loop {
@@ -190,16 +196,28 @@ async fn main(_spawner: Spawner) {
                         reply.position_rad,
                         reply.velocity_rad_s,
                     );
+                    if let Some(s) = silent.get_mut(m) {
+                        *s = 0;
+                    }
                 }
             }
         }
-        // 2. the IMU (a failed read keeps the last: the controller holds on a stale reading
-        // for its max_hold_steps, then the supervisor sees it)
-        if let Ok(r) = imu.read() {
-            input.sensors.imu = mounting.body_imu(&r);
+        for s in &mut silent {
+            *s = s.saturating_add(1);
         }
-        // 3. the e-stop (held: the supervisor damps from anywhere while it is pressed)
-        input.request = if estop.is_low() {
+        // 2. the IMU (a failed read keeps the last; twenty in a row stop the robot, below)
+        match imu.read() {
+            Ok(r) => {
+                input.sensors.imu = mounting.body_imu(&r);
+                imu_silent = 0;
+            }
+            Err(_) => imu_silent = imu_silent.saturating_add(1),
+        }
+        // 3. the e-stop (held: the supervisor damps from anywhere while it is pressed), and a
+        // stale reading stops it the same way: a motor silent or the IMU failing for
+        // STALE_PERIODS (after the first 100 ms: the first replies answer the first commands)
+        let stale = silent.iter().any(|&s| s > STALE_PERIODS) || imu_silent > STALE_PERIODS;
+        input.request = if estop.is_low() || (stale && now.as_millis() > 100) {
             Request::Stop
         } else {
             Request::None
