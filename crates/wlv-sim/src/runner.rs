@@ -155,7 +155,7 @@ pub fn run(
 /// ```
 pub fn run_with(
     config: impl IntoValidConfig,
-    controller: Box<dyn VehicleController<f32>>,
+    controller: Box<dyn VehicleController<f32> + Send>,
     recorder: &mut dyn Recorder,
 ) -> Result<RunSummary, SimError> {
     run_loop(Simulation::with_controller(config, controller)?, recorder)
@@ -164,7 +164,7 @@ pub fn run_with(
 /// [`run`] with the caller's whole robot software ([`Simulation::with_software`]).
 pub fn run_with_software(
     config: impl IntoValidConfig,
-    software: Box<dyn OnBoard<f32>>,
+    software: Box<dyn OnBoard<f32> + Send>,
     recorder: &mut dyn Recorder,
 ) -> Result<RunSummary, SimError> {
     run_loop(Simulation::with_software(config, software)?, recorder)

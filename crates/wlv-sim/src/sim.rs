@@ -132,7 +132,7 @@ pub struct Simulation {
     pipeline: SensorPipeline,
     asm: Assembly,
     /// The robot's software, called once a control period.
-    software: Box<dyn OnBoard<f32>>,
+    software: Box<dyn OnBoard<f32> + Send>,
     /// The operator's requests to the supervisor.
     requests: Requests,
     /// The last control period's input to the software (its sensors are `sensors`).
@@ -174,7 +174,7 @@ impl Simulation {
     /// geometry and motors are the software's model of the vehicle).
     pub fn with_controller(
         config: impl IntoValidConfig,
-        controller: Box<dyn VehicleController<f32>>,
+        controller: Box<dyn VehicleController<f32> + Send>,
     ) -> Result<Self, SimError> {
         let (config, ground) = config.into_valid()?.into_parts();
         let software = Box::new(crate::software::robot_of(&config, controller)?);
@@ -185,7 +185,7 @@ impl Simulation {
     /// supervisor and course are then only validated: the software stands for all of them).
     pub fn with_software(
         config: impl IntoValidConfig,
-        software: Box<dyn OnBoard<f32>>,
+        software: Box<dyn OnBoard<f32> + Send>,
     ) -> Result<Self, SimError> {
         let (config, ground) = config.into_valid()?.into_parts();
         Self::build(config, ground, software)
@@ -194,7 +194,7 @@ impl Simulation {
     fn build(
         config: SimConfig,
         ground: Ground,
-        software: Box<dyn OnBoard<f32>>,
+        software: Box<dyn OnBoard<f32> + Send>,
     ) -> Result<Self, SimError> {
         let region = config.ground_region(&ground);
         let iterations = match (config.solver_iterations, config.joints) {

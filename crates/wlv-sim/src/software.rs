@@ -22,7 +22,7 @@ pub fn robot_of<C: VehicleController<f32>>(
 }
 
 /// The thesis's controller of `config.controller` in the robot's software.
-pub fn thesis_robot(config: &SimConfig) -> Result<Box<dyn OnBoard<f32>>, SimError> {
+pub fn thesis_robot(config: &SimConfig) -> Result<Box<dyn OnBoard<f32> + Send>, SimError> {
     let controller = Controller::new(config.controller).map_err(SimError::controller)?;
     Ok(Box::new(robot_of(config, controller)?))
 }

@@ -482,3 +482,17 @@ fn continuous_collision_never_acts_at_the_1_ms_step() {
         );
     }
 }
+
+/// A simulation can move to another thread (a vector of environments stepped in parallel, a
+/// sweep's worker): its software is `Send`.
+#[test]
+fn a_simulation_is_send() {
+    fn send<T: Send>(_: &T) {}
+    let sim = Simulation::new(config(Mode::Vmc)).unwrap();
+    send(&sim);
+    let handle = std::thread::spawn(move || {
+        let mut sim = sim;
+        (0..10).all(|_| sim.step())
+    });
+    assert!(handle.join().unwrap());
+}

@@ -227,7 +227,7 @@ pub fn run_variant_with(
     scenario: &Scenario,
     run: &Run,
     opts: &RunOptions,
-    controller: Option<Box<dyn VehicleController<f32>>>,
+    controller: Option<Box<dyn VehicleController<f32> + Send>>,
 ) -> Result<RunOutput> {
     // checked once here: the plant takes it as it is
     let valid = run.config.clone().check()?;
