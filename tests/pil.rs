@@ -79,18 +79,18 @@ fn the_mcu_in_the_loop_drives_the_plant_as_the_host_does() {
     }
 }
 
-/// QEMU killed in the middle of the run (a wrapper that gives it one second): the run fails
+/// QEMU killed in the middle of the run (a wrapper that gives it two seconds): the run fails
 /// with the reason, exit 1, and its MCAP is whole (closed, with its summary section), holding
 /// what ran.
 #[test]
 fn a_qemu_that_dies_fails_the_run_and_keeps_its_logs() {
     let Some(image) = pil_image() else { return };
     let dir = tempfile::tempdir().unwrap();
-    let wrapper = dir.path().join("qemu-for-a-second");
+    let wrapper = dir.path().join("qemu-for-two-seconds");
     std::fs::write(
         &wrapper,
         "#!/bin/sh\n[ \"$1\" = --version ] && exec qemu-system-arm --version\n\
-         exec timeout -s KILL 1 qemu-system-arm \"$@\"\n",
+         exec timeout -s KILL 2 qemu-system-arm \"$@\"\n",
     )
     .unwrap();
     std::process::Command::new("chmod")
@@ -101,7 +101,7 @@ fn a_qemu_that_dies_fails_the_run_and_keeps_its_logs() {
     let out = dir.path().join("run");
     let flag = format!("--pil={}", image.display());
     let qemu = wrapper.to_str().unwrap();
-    // long enough that a second of QEMU does not finish it
+    // long enough (5.5 s here) that two seconds of QEMU do not finish it
     let o = run(
         "course-figure-eight",
         "skyhook-robust",
