@@ -342,9 +342,11 @@ impl Pil {
     }
 
     fn send(&mut self, bytes: &[u8]) -> Result<(), String> {
-        self.to_mcu
-            .write_all(bytes)
-            .map_err(|e| format!("the pipe to the MCU failed: {e}"))
+        match self.to_mcu.write_all(bytes) {
+            Ok(()) => Ok(()),
+            // (a QEMU that died leaves the pipe without a reader: say what became of it)
+            Err(e) => Err(self.gone(&format!("stopped reading its pipe ({e})"))),
+        }
     }
 
     fn receive(&mut self, timeout: Duration) -> Result<Answer, String> {
