@@ -157,10 +157,12 @@ async fn main(_spawner: Spawner) {
     };
     let motors = motors();
     let ranges = [MitRanges::AK80_6; 12];
-    for bus in [&mut front, &mut rear] {
-        for id in 1..=12u16 {
-            if let Some(f) = to_peripheral(&CanFrame::new(id, &wlv_drivers::mit::ENTER_MOTOR_MODE))
-            {
+    // each motor into its motor mode, on its own bus (the front legs' six ids on CAN1)
+    let (front_ids, rear_ids) = motors.ids.split_at(6);
+    for (bus, ids) in [(&mut front, front_ids), (&mut rear, rear_ids)] {
+        for &id in ids {
+            let enter = CanFrame::new(u16::from(id), &wlv_drivers::mit::ENTER_MOTOR_MODE);
+            if let Some(f) = to_peripheral(&enter) {
                 bus.write(&f).await;
             }
         }

@@ -300,7 +300,7 @@ fn static_torques(stand_m: f64) -> Result<Case, Error> {
 }
 
 /// On a slope of `angle_deg` with friction `mu`, the wheels held still, under the tuned
-/// attitude loop (PID 16/10/20), from `start_s`: the body's positions and speeds.
+/// attitude loop (PID 16/10/20), for `duration_s`: its samples.
 fn on_a_slope(angle_deg: f64, mu: f64, duration_s: f64) -> Result<Vec<Sample>, Error> {
     let mut cfg = vehicle(Mode::Attitude, duration_s);
     cfg.terrain = wlv_sim::Terrain::Slope {
