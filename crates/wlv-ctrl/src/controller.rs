@@ -704,11 +704,6 @@ struct LegCommand<T> {
     wheel_target_rad_s: T,
 }
 
-/// The body's roll and pitch against the plane of its wheel centres, rad (from the encoders):
-/// the plane's normal `(front - rear) x (left - right)` in the body frame, read as the AHRS
-/// reads the accelerometer's up. Out of line: only the calibration's first seconds need it.
-#[cold]
-#[inline(never)]
 /// The wheels' mean rolling speed over the ground, m/s: the radius times each wheel's spin
 /// (the sum of the rates down its chain, the body's pitch rate included). It leaves out the
 /// wheel centres' motion relative to the body (the legs' flexing), which the AHRS, filtering
@@ -721,6 +716,11 @@ fn rolling_speed<T: Real>(wheel_radius_m: T, s: &Sensors<T>) -> T {
     wheel_radius_m * spin / T::from_f64(4.0)
 }
 
+/// The body's roll and pitch against the plane of its wheel centres, rad (from the encoders):
+/// the plane's normal `(front - rear) x (left - right)` in the body frame, read as the AHRS
+/// reads the accelerometer's up. Out of line: only the calibration's first seconds need it.
+#[cold]
+#[inline(never)]
 fn legs_tilt<T: Real>(g: &VehicleGeometry<T>, s: &Sensors<T>) -> (T, T) {
     let w = LegId::ALL.map(|leg| {
         let l = s.legs.get(leg.index()).copied().unwrap_or_default();
