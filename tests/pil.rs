@@ -168,11 +168,7 @@ fn the_mcu_refuses_a_repeated_frame_and_a_foreign_one() {
         let dir = tempfile::tempdir().unwrap();
         let (to, from) = (dir.path().join("in"), dir.path().join("out"));
         for p in [&to, &from] {
-            let ok = std::process::Command::new("mkfifo")
-                .arg(p)
-                .status()
-                .unwrap();
-            assert!(ok.success());
+            wlv_cli::pil::fifo(p).unwrap();
         }
         let mut qemu = wlv_cli::pil::qemu_command("qemu-system-arm", &image, &to, &from)
             .spawn()

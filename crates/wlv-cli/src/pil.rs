@@ -170,7 +170,7 @@ pub struct Pil {
 
 /// Makes a named pipe (with coreutils' `mkfifo`: the workspace has no unsafe code for
 /// libc's).
-fn fifo(path: &Path) -> anyhow::Result<()> {
+pub fn fifo(path: &Path) -> anyhow::Result<()> {
     let out = Command::new("mkfifo")
         .arg("-m")
         .arg("600")
