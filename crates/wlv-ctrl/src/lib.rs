@@ -29,6 +29,7 @@ mod io;
 mod motor;
 mod params;
 mod pid;
+pub mod policy;
 mod posture;
 mod robot;
 mod servo;
