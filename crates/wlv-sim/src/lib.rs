@@ -36,7 +36,9 @@ pub use events::{parse_joint, Event, EventKind, Fault};
 pub use model::Plant;
 pub use operator::{Requests as OperatorRequests, SupervisorConfig};
 pub use rng::SplitMix64;
-pub use runner::{run, run_with, run_with_software, Outcome, Recorder, RunSummary, VecRecorder};
+pub use runner::{
+    run, run_with, run_with_software, FailureCheck, Outcome, Recorder, RunSummary, VecRecorder,
+};
 pub use schedule::{SetpointSchedule, Signal};
 pub use sensors::SensorModel;
 pub use sim::{ControlStep, JointSample, Sample, Simulation};

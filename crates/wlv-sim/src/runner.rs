@@ -70,6 +70,31 @@ pub struct RunSummary {
     pub steps: u64,
 }
 
+/// The run loop's failure rules, checked between steps: the body tipped over (beyond
+/// `max_tilt_deg`), on the ground while the legs carry it, or making no progress while the
+/// wheels are told to turn (for `stall_time_s`). Environments and loops of one's own end a run
+/// on the same rules with it.
+#[derive(Clone, Debug)]
+pub struct FailureCheck {
+    /// Since when, and from where, the body has not moved.
+    stall: (f64, f64, f64),
+}
+
+impl FailureCheck {
+    /// The check at the start of `sim`'s run.
+    pub fn new(sim: &Simulation) -> Self {
+        let origin = sim.config().start_pose();
+        Self {
+            stall: (sim.time_s(), origin.x_m, origin.y_m),
+        }
+    }
+
+    /// Why the state `s` of `sim` is a failure, if it is.
+    pub fn check(&mut self, sim: &Simulation, s: &Sample) -> Option<String> {
+        failure(sim, s, &mut self.stall)
+    }
+}
+
 /// Why the state is a failure, if it is.
 fn failure(sim: &Simulation, s: &Sample, stall: &mut (f64, f64, f64)) -> Option<String> {
     let cfg = sim.config();
@@ -174,7 +199,7 @@ pub fn run_with_software(
 /// finished the course, where the run ends past the terrain.
 struct Watch {
     log_every: u64,
-    stall: (f64, f64, f64),
+    failure: FailureCheck,
     course_done_s: Option<f64>,
     end_x: Option<f64>,
 }
@@ -189,14 +214,13 @@ enum Next {
 impl Watch {
     /// The run's watch at its start.
     fn new(sim: &Simulation, cfg: &SimConfig, log_every: u64) -> Self {
-        let origin = cfg.start_pose();
         let end_x = match (cfg.end_past_terrain_m > 0.0, sim.ground().feature_x_range()) {
             (true, Some((_, hi))) => Some(hi + cfg.end_past_terrain_m),
             _ => None,
         };
         Self {
             log_every,
-            stall: (0.0, origin.x_m, origin.y_m),
+            failure: FailureCheck::new(sim),
             course_done_s: None,
             end_x,
         }
@@ -214,7 +238,7 @@ impl Watch {
                 return Next::Fail(reason);
             }
         }
-        if let Some(reason) = failure(sim, &sample, &mut self.stall) {
+        if let Some(reason) = self.failure.check(sim, &sample) {
             return Next::Fail(reason);
         }
         if self.course_done_s.is_none() && sample.guidance.is_some_and(|g| g.done) {
