@@ -24,6 +24,14 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../scenarios/iso-road-c.toml"),
     ),
     (
+        "learn-course",
+        include_str!("../../../../scenarios/learn-course.toml"),
+    ),
+    (
+        "learn-level",
+        include_str!("../../../../scenarios/learn-level.toml"),
+    ),
+    (
         "light-robot",
         include_str!("../../../../scenarios/light-robot.toml"),
     ),
