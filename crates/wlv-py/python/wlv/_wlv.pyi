@@ -1,0 +1,102 @@
+"""Type stubs of wlv's extension module (wlv._wlv), for editors and type checkers."""
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+REWARD_TERMS: list[str]
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be used: the file, the field and the allowed range."""
+
+class SimulationError(RuntimeError):
+    """A run or an environment that cannot go on."""
+
+def scenarios() -> list[str]:
+    """The bundled scenarios' names."""
+
+class Scenario:
+    @staticmethod
+    def load(path: str, set: list[str] = ..., variant: str | None = None) -> Scenario: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def variants(self) -> list[str]: ...
+    @property
+    def overrides(self) -> list[str]: ...
+    @property
+    def text(self) -> str: ...
+    def config_toml(self, variant: str | None = None) -> str: ...
+    def run(self, variant: str | None = None, out_dir: str | None = None) -> dict[str, Any]: ...
+
+class Simulation:
+    def __init__(self, scenario: Scenario, variant: str | None = None) -> None: ...
+    def step(self, n: int = 1) -> bool: ...
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def physics_dt_s(self) -> float: ...
+    def set_external_force(self, force_n: tuple[float, float, float] | list[float]) -> None: ...
+    def sample(self) -> dict[str, Any]: ...
+
+class Env:
+    def __init__(
+        self,
+        scenario: Scenario,
+        variant: str | None = None,
+        task: str = "level",
+        action: str = "posture",
+        every: int = 10,
+        terrain: str = "fixed",
+        truth: bool = False,
+    ) -> None: ...
+    @property
+    def observations(self) -> int: ...
+    @property
+    def actions(self) -> int: ...
+    @property
+    def period_s(self) -> float: ...
+    def reset(self, seed: int) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, action: npt.NDArray[np.float32]
+    ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, Any]]: ...
+    def episode_toml(self, seed: int) -> str: ...
+
+class VecEnv:
+    def __init__(
+        self,
+        scenario: Scenario,
+        num_envs: int,
+        variant: str | None = None,
+        task: str = "level",
+        action: str = "posture",
+        every: int = 10,
+        terrain: str = "fixed",
+        truth: bool = False,
+        autoreset: str = "next-step",
+        threads: int = 0,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def observations(self) -> int: ...
+    @property
+    def actions(self) -> int: ...
+    @property
+    def period_s(self) -> float: ...
+    @property
+    def threads(self) -> int: ...
+    def reset(self, seeds: list[int]) -> npt.NDArray[np.float32]: ...
+    def step(
+        self, actions: npt.NDArray[np.float32]
+    ) -> tuple[
+        npt.NDArray[np.float32],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        dict[str, Any],
+    ]: ...
