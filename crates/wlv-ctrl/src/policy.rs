@@ -257,7 +257,7 @@ impl<P: AsRef<[f32]>> Mlp<P> {
 
     /// Outputs.
     pub fn outputs(&self) -> usize {
-        self.widths[self.layers]
+        self.widths.get(self.layers).copied().unwrap_or(0)
     }
 
     /// The network's output for `input` into `output` (as many entries as both have).
@@ -268,15 +268,21 @@ impl<P: AsRef<[f32]>> Mlp<P> {
             *x = v;
         }
         let mut params = self.params.as_ref();
-        for layer in 0..self.layers {
-            let (n_in, n_out) = (self.widths[layer], self.widths[layer + 1]);
-            let (weights, rest) = params.split_at(n_in * n_out);
-            let (bias, rest) = rest.split_at(n_out);
+        // (checked access throughout, though `new` made every width and count fit: the MCU's
+        // image proves that no panic is reachable, and that proof cannot see `new`)
+        for (layer, pair) in self.widths.windows(2).take(self.layers).enumerate() {
+            let (n_in, n_out) = (pair[0].max(1), pair[1]);
+            let Some((weights, rest)) = params.split_at_checked(n_in * n_out) else {
+                break;
+            };
+            let Some((bias, rest)) = rest.split_at_checked(n_out) else {
+                break;
+            };
             params = rest;
             let last = layer + 1 == self.layers;
             for ((y, row), &bias) in b.iter_mut().zip(weights.chunks_exact(n_in)).zip(bias) {
                 let mut sum = bias;
-                for (&w, &x) in row.iter().zip(&a[..n_in]) {
+                for (&w, &x) in row.iter().zip(&a) {
                     sum += w * x;
                 }
                 *y = match (last, self.activation) {
@@ -287,7 +293,7 @@ impl<P: AsRef<[f32]>> Mlp<P> {
             }
             core::mem::swap(&mut a, &mut b);
         }
-        for (o, &v) in output.iter_mut().zip(&a[..self.outputs()]) {
+        for (o, &v) in output.iter_mut().zip(a.iter().take(self.outputs())) {
             *o = v;
         }
     }
@@ -380,7 +386,7 @@ impl<C: VehicleController<f32>, P: Policy> Learned<C, P> {
 
     /// Whether the next period is the policy's turn.
     pub fn policy_due(&self) -> bool {
-        self.steps > 0 && self.steps % self.every == 0
+        self.steps > 0 && self.steps.checked_rem(self.every) == Some(0)
     }
 
     /// Control periods run.

@@ -11,6 +11,7 @@
 mod course;
 pub mod lockstep;
 mod params;
+mod policy;
 #[cfg(test)]
 mod tests;
 
@@ -19,11 +20,12 @@ pub use params::{
     decode_guidance_params, decode_odometry, decode_params, decode_supervisor_params,
     encode_guidance_params, encode_odometry, encode_params, encode_supervisor_params,
 };
+pub use policy::{PolicyHeader, POLICY_HEADER_WORDS, POLICY_MAGIC, POLICY_VERSION};
 
 use crate::guidance::Pose2;
 use crate::{
-    Command, CoursePlan, HeightReference, ParamError, Params, Request, Robot, RobotInput, Sensors,
-    Setpoint, SupervisorParams,
+    Command, Controller, CoursePlan, HeightReference, ParamError, Params, Request, Robot,
+    RobotInput, Sensors, Setpoint, SupervisorParams, Vehicle, VehicleController,
 };
 
 /// Words of the sensors.
@@ -503,11 +505,22 @@ impl core::fmt::Display for TraceError {
 /// The robot's software a trace was recorded with, at its start: the controller of its
 /// parameters (validated), under its supervisor and driving its course if it has them.
 pub fn trace_robot(bytes: &[u8]) -> Result<Robot<f32>, TraceError> {
+    trace_robot_with(bytes, |controller, _| controller)
+}
+
+/// [`trace_robot`] with `wrap`'s controller around the trace's (a learned policy on top of
+/// it, say), given the vehicle.
+pub fn trace_robot_with<C: VehicleController<f32>>(
+    bytes: &[u8],
+    wrap: impl FnOnce(Controller<f32>, Vehicle<f32>) -> C,
+) -> Result<Robot<f32, C>, TraceError> {
     trace_count(bytes).ok_or(TraceError::NotATrace)?;
     let params = trace_params(bytes).ok_or(TraceError::BadWords)?;
     let supervisor = trace_supervisor(bytes).ok_or(TraceError::BadWords)?;
     let course = trace_course(bytes).ok_or(TraceError::BadWords)?;
-    let mut robot = Robot::new(params).map_err(TraceError::Refused)?;
+    let vehicle = params.vehicle();
+    let controller = Controller::new(params).map_err(TraceError::Refused)?;
+    let mut robot = Robot::with_controller(wrap(controller, vehicle), vehicle);
     if let Some(s) = supervisor {
         robot = robot.supervised(s).map_err(TraceError::Refused)?;
     }
