@@ -164,6 +164,8 @@ pub struct SimConfig {
     /// The supervisor around the controller (start-up, shut-down, faults), with the
     /// operator's requests; none: the controller drives from the start.
     pub supervisor: Option<crate::SupervisorConfig>,
+    /// A learned policy on top of the controller (`[policy]`); none: the controller alone.
+    pub policy: Option<crate::PolicyConfig>,
     /// The controller's model of the vehicle differs from the plant on purpose (a study of a
     /// wrong model): `wlv check` does not warn about it ([`SimConfig::model_mismatches`]).
     /// Default false.
@@ -199,6 +201,7 @@ impl Default for SimConfig {
             end_past_terrain_m: 0.0,
             event: Vec::new(),
             supervisor: None,
+            policy: None,
             model_mismatch_deliberate: false,
         }
     }
@@ -268,6 +271,9 @@ impl SimConfig {
         self.setpoint.validate(&self.plant)?;
         self.sensors.validate()?;
         self.controller.validate().map_err(SimError::controller)?;
+        if let Some(p) = &self.policy {
+            p.mlp()?;
+        }
         self.terrain.build()
     }
 

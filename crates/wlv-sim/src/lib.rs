@@ -16,6 +16,7 @@ mod events;
 mod model;
 mod model_check;
 mod operator;
+mod policy;
 pub mod profile;
 pub mod rng;
 mod runner;
@@ -35,6 +36,7 @@ pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};
 pub use model::Plant;
 pub use operator::{Requests as OperatorRequests, SupervisorConfig};
+pub use policy::PolicyConfig;
 pub use rng::SplitMix64;
 pub use runner::{
     run, run_with, run_with_software, FailureCheck, Outcome, Recorder, RunSummary, VecRecorder,

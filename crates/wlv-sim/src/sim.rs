@@ -177,6 +177,14 @@ impl Simulation {
         controller: Box<dyn VehicleController<f32> + Send>,
     ) -> Result<Self, SimError> {
         let (config, ground) = config.into_valid()?.into_parts();
+        if config.policy.is_some() {
+            // the policy sits on the scenario's controller, and the caller's replaces it
+            return Err(SimError::invalid(
+                "policy",
+                "a policy file",
+                "none with a controller of the caller's (the policy acts on the scenario's)",
+            ));
+        }
         let software = Box::new(crate::software::robot_of(&config, controller)?);
         Self::build(config, ground, software)
     }

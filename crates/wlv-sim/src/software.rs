@@ -21,10 +21,17 @@ pub fn robot_of<C: VehicleController<f32>>(
     Ok(robot)
 }
 
-/// The thesis's controller of `config.controller` in the robot's software.
+/// The thesis's controller of `config.controller` in the robot's software, with the
+/// scenario's learned policy on top if it has one.
 pub fn thesis_robot(config: &SimConfig) -> Result<Box<dyn OnBoard<f32> + Send>, SimError> {
     let controller = Controller::new(config.controller).map_err(SimError::controller)?;
-    Ok(Box::new(robot_of(config, controller)?))
+    Ok(match &config.policy {
+        Some(p) => Box::new(robot_of(
+            config,
+            p.on(controller, config.controller.vehicle())?,
+        )?),
+        None => Box::new(robot_of(config, controller)?),
+    })
 }
 
 /// The course as the robot drives it, if the scenario has one.
