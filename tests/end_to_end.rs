@@ -21,6 +21,7 @@ mod health;
 mod live;
 mod pil;
 mod plant_validation;
+mod policy;
 mod reproduction;
 mod supervisor;
 mod tune;

@@ -212,6 +212,13 @@ impl Pil {
                 opts.qemu
             )));
         }
+        if config.policy.is_some() {
+            return Err(Error::input(anyhow!(
+                "--pil: the firmware in the loop runs the scenario's controller without a \
+                 learned policy; remove `[policy]` (firmware/m4f-qemu/run.sh's policy mode \
+                 replays one on the MCU)"
+            )));
+        }
         let image = image(opts)?;
         let run = |e: anyhow::Error| Error::run(e.context("processor in the loop"));
         let course = wlv_sim::course_plan(config).map_err(|e| Error::input(anyhow!("{e}")))?;

@@ -5,13 +5,14 @@
 use crate::{output, scenario, Error};
 use anyhow::{anyhow, bail, Context, Result};
 use std::path::Path;
+use wlv_ctrl::policy::Learned;
 use wlv_ctrl::trace::{
     decode_input, decode_robot_input, encode_output, encode_robot_input, output_is_f32,
-    trace_header, trace_records, trace_robot, INPUT_WORDS, OPERATOR_WORDS, OUTPUT_NAMES,
-    OUTPUT_WORDS, ROBOT_INPUT_WORDS, SENSOR_WORDS,
+    trace_header, trace_records, trace_robot_with, PolicyHeader, INPUT_WORDS, OPERATOR_WORDS,
+    OUTPUT_NAMES, OUTPUT_WORDS, POLICY_HEADER_WORDS, ROBOT_INPUT_WORDS, SENSOR_WORDS,
 };
-use wlv_ctrl::{Controller, Request, Robot, RobotInput};
-use wlv_sim::{OperatorRequests, SimConfig};
+use wlv_ctrl::{OnBoard, Request, RobotInput};
+use wlv_sim::{OperatorRequests, PolicyConfig, SimConfig};
 
 /// Largest difference per output word.
 #[derive(Default, Clone, Copy, Debug)]
@@ -292,10 +293,30 @@ fn io_record(data: &[u8], t_ns: u64, path: &Path) -> Result<IoRecord> {
     })
 }
 
-/// A firmware trace file's software (at its start) and its records.
-pub fn read_trace(trace: &Path) -> Result<(Robot<f32>, Vec<RobotInput<f32>>)> {
+/// The software of a firmware trace: its robot, with a learned policy on top.
+type TraceSoftware = Box<dyn OnBoard<f32> + Send>;
+
+/// A firmware trace file's software (at its start, with the policy of the policy file
+/// `policy` on top if one is given) and its records.
+pub fn read_trace(
+    trace: &Path,
+    policy: Option<&Path>,
+) -> Result<(TraceSoftware, Vec<RobotInput<f32>>)> {
     let bytes = std::fs::read(trace).with_context(|| format!("cannot read {}", trace.display()))?;
-    let robot = trace_robot(&bytes).map_err(|e| anyhow!("{}: {e}", trace.display()))?;
+    let in_trace = |e| anyhow!("{}: {e}", trace.display());
+    let robot: TraceSoftware = match policy {
+        Some(path) => {
+            let p = read_policy_words(path)?;
+            let mlp = p.mlp().map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            Box::new(
+                trace_robot_with(&bytes, |c, v| {
+                    Learned::new(c, mlp, p.action, p.scale, p.every, v)
+                })
+                .map_err(in_trace)?,
+            )
+        }
+        None => Box::new(trace_robot_with(&bytes, |c, _| c).map_err(in_trace)?),
+    };
     let records = trace_records(&bytes).ok_or_else(|| {
         anyhow!(
             "{}: not a whole wlv trace (its length is not its header's record count)",
@@ -314,9 +335,68 @@ pub fn read_trace(trace: &Path) -> Result<(Robot<f32>, Vec<RobotInput<f32>>)> {
     Ok((robot, inputs))
 }
 
-/// The host's commands for a trace, in the firmware's `C <step> <words>` format.
-pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
-    let (mut robot, inputs) = read_trace(trace)?;
+/// A policy as the MCU reads it: the header's words ([`PolicyHeader`]), then the parameters'
+/// f32 bits, little-endian.
+pub fn policy_words(policy: &PolicyConfig) -> Result<Vec<u8>> {
+    policy.mlp().map_err(|e| anyhow!("{e}"))?;
+    let mut widths = [0; wlv_ctrl::policy::MAX_LAYERS + 1];
+    widths[..policy.widths.len()].copy_from_slice(&policy.widths);
+    let header = PolicyHeader {
+        kind: policy.action,
+        every: policy.every,
+        activation: policy.activation,
+        widths,
+        width_count: policy.widths.len(),
+        scale: policy.scale,
+    };
+    let words = header
+        .encode()
+        .into_iter()
+        .chain(policy.params.iter().map(|p| p.to_bits()));
+    Ok(words.flat_map(u32::to_le_bytes).collect())
+}
+
+/// A policy file of [`policy_words`]'s layout.
+pub fn read_policy_words(path: &Path) -> Result<PolicyConfig> {
+    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let word = |i: usize| {
+        bytes
+            .get(4 * i..4 * i + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let mut head = [0u32; POLICY_HEADER_WORDS];
+    for (i, slot) in head.iter_mut().enumerate() {
+        *slot = word(i).unwrap_or(0);
+    }
+    let not_one = || {
+        anyhow!(
+            "{}: not a wlv policy of layout version {} (its header or length is wrong)",
+            path.display(),
+            wlv_ctrl::trace::POLICY_VERSION
+        )
+    };
+    let header = PolicyHeader::decode(&head).ok_or_else(not_one)?;
+    if bytes.len() != 4 * (POLICY_HEADER_WORDS + header.params()) {
+        return Err(not_one());
+    }
+    let params = (POLICY_HEADER_WORDS..POLICY_HEADER_WORDS + header.params())
+        .map(|i| f32::from_bits(word(i).unwrap_or(0)))
+        .collect();
+    Ok(PolicyConfig {
+        file: Some(path.to_path_buf()),
+        action: header.kind,
+        every: header.every,
+        activation: header.activation,
+        widths: header.widths().to_vec(),
+        params,
+        scale: header.scale,
+    })
+}
+
+/// The host's commands for a trace (with the policy file `policy` on top), in the firmware's
+/// `C <step> <words>` format.
+pub fn host_commands(trace: &Path, policy: Option<&Path>) -> Result<Vec<String>> {
+    let (mut robot, inputs) = read_trace(trace, policy)?;
     let mut lines = Vec::new();
     for (i, input) in inputs.iter().enumerate() {
         let words: Vec<String> = encode_output(&robot.step(input).command)
@@ -328,10 +408,10 @@ pub fn host_commands(trace: &Path) -> Result<Vec<String>> {
     Ok(lines)
 }
 
-/// The host's software (of the trace's header) on a trace against a firmware's output
-/// (`C <step> <words>` lines).
-pub fn parity(trace: &Path, fw: &Path) -> Result<Comparison> {
-    let (mut robot, inputs) = read_trace(trace)?;
+/// The host's software (of the trace's header, with the policy file `policy` on top) on a
+/// trace against a firmware's output (`C <step> <words>` lines).
+pub fn parity(trace: &Path, policy: Option<&Path>, fw: &Path) -> Result<Comparison> {
+    let (mut robot, inputs) = read_trace(trace, policy)?;
     let text =
         std::fs::read_to_string(fw).with_context(|| format!("cannot read {}", fw.display()))?;
     let mut fw_out = Vec::new();
@@ -397,11 +477,10 @@ pub fn robot_inputs(records: &[IoRecord], config: &SimConfig) -> (Vec<RobotInput
     (inputs, whole)
 }
 
-/// The run's software at its start: the thesis's controller of `config`, under its supervisor,
-/// and driving its course when `whole` (see [`robot_inputs`]).
-pub fn log_robot(config: &SimConfig, whole: bool) -> Result<Robot<f32>, Error> {
-    let controller =
-        Controller::new(config.controller).map_err(|e| Error::input(anyhow!("controller: {e}")))?;
+/// The run's software at its start: the thesis's controller of `config` (with its learned
+/// policy on top if it has one), under its supervisor, and driving its course when `whole`
+/// (see [`robot_inputs`]).
+pub fn log_robot(config: &SimConfig, whole: bool) -> Result<Box<dyn OnBoard<f32> + Send>, Error> {
     let config = if whole {
         config.clone()
     } else {
@@ -410,7 +489,7 @@ pub fn log_robot(config: &SimConfig, whole: bool) -> Result<Robot<f32>, Error> {
             ..config.clone()
         }
     };
-    wlv_sim::robot_of(&config, controller).map_err(|e| Error::input(anyhow!("{e}")))
+    wlv_sim::thesis_robot(&config).map_err(|e| Error::input(anyhow!("{e}")))
 }
 
 /// Writes the inputs recorded between `from_s` and `to_s` as a firmware trace, with the run's

@@ -6,7 +6,10 @@ use crate::Failure;
 use anyhow::anyhow;
 use clap::Args;
 use std::path::PathBuf;
-use wlv_cli::replay::{export_trace, host_commands, log_config, parity, read_log, replay};
+use wlv_cli::output::write_atomic;
+use wlv_cli::replay::{
+    export_trace, host_commands, log_config, parity, policy_words, read_log, replay,
+};
 
 /// Arguments of `wlv replay`.
 #[derive(Args, Debug)]
@@ -20,6 +23,10 @@ pub struct ReplayArgs {
     /// software: its controller (with any --set changes), supervisor and course.
     #[arg(long, value_name = "FILE")]
     export_trace: Option<PathBuf>,
+    /// With --export-trace: also write the run's learned policy (`[policy]`) as the MCU reads
+    /// it, for --trace's --policy and the firmware.
+    #[arg(long, value_name = "FILE", requires = "export_trace")]
+    export_policy: Option<PathBuf>,
     /// With --export-trace: first instant to export, s.
     #[arg(long, default_value_t = 0.0)]
     from_s: f64,
@@ -30,6 +37,10 @@ pub struct ReplayArgs {
     /// ...
     #[arg(long, value_name = "FILE")]
     trace: Option<PathBuf>,
+    /// With --trace: the learned policy on top of the trace's controller (a file of
+    /// --export-policy), as the firmware ran it.
+    #[arg(long, value_name = "FILE", requires = "trace")]
+    policy: Option<PathBuf>,
     /// With --trace: print the host's commands in the firmware's format instead of comparing.
     #[arg(long, requires = "trace")]
     print_commands: bool,
@@ -41,7 +52,7 @@ pub struct ReplayArgs {
 /// Runs `wlv replay`.
 pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     if let (Some(trace), true) = (&args.trace, args.print_commands) {
-        for line in host_commands(trace).map_err(Failure::input)? {
+        for line in host_commands(trace, args.policy.as_deref()).map_err(Failure::input)? {
             println!("{line}");
         }
         return Ok(());
@@ -53,7 +64,7 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
         )));
     }
     if let (Some(trace), Some(fw)) = (&args.trace, &args.compare) {
-        let cmp = parity(trace, fw).map_err(Failure::input)?;
+        let cmp = parity(trace, args.policy.as_deref(), fw).map_err(Failure::input)?;
         print!("{}", cmp.table("host vs firmware"));
         return if cmp.identical() {
             Ok(())
@@ -78,6 +89,21 @@ pub fn run(args: &ReplayArgs) -> Result<(), Failure> {
     let label = log.with_extension("config.toml");
     if let Some(out) = &args.export_trace {
         let config = log_config(config, &args.sets, &label)?;
+        if let Some(path) = &args.export_policy {
+            let policy = config.policy.as_ref().ok_or_else(|| {
+                Failure::input(anyhow!(
+                    "--export-policy: {}'s run had no learned policy (`[policy]`)",
+                    log.display()
+                ))
+            })?;
+            let bytes = policy_words(policy).map_err(Failure::input)?;
+            write_atomic(path, &bytes).map_err(wlv_cli::Error::run)?;
+            println!(
+                "wrote the policy ({} bytes) to {}",
+                bytes.len(),
+                path.display()
+            );
+        }
         let (steps, bytes) = export_trace(&records, &config, args.from_s, args.to_s, out)?;
         println!(
             "wrote {steps} control steps ({bytes} bytes) to {}",

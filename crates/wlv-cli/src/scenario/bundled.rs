@@ -69,6 +69,18 @@ pub const BUNDLED: &[(&str, &str)] = &[
     ),
 ];
 
+/// The policy files the bundled scenarios name (`[policy] file`, relative to scenarios/),
+/// compiled in with them.
+pub const POLICIES: &[(&str, &str)] = &[(
+    "policies/level-residual.json",
+    include_str!("../../../../scenarios/policies/level-residual.json"),
+)];
+
+/// The text of a policy file a bundled scenario names.
+pub fn policy(file: &str) -> Option<&'static str> {
+    POLICIES.iter().find(|(n, _)| *n == file).map(|(_, t)| *t)
+}
+
 /// The text of a bundled scenario.
 pub fn find(name: &str) -> Option<&'static str> {
     BUNDLED.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)

@@ -422,10 +422,115 @@ fn resolve_config<'i>(
     let mut config = deserialize_config(&table, source_len, &in_variant, errors)?;
     follow_plant_where_unwritten(&mut config, &table, errors);
     set_suspension_gains(&mut config, suspensions.clone());
+    read_policy_file(&mut config, &table, &in_variant, errors)?;
     if let Err(e) = config.validate() {
         return Err(validation_error(&e, &table, &in_variant, errors));
     }
     Ok((config, suspensions))
+}
+
+/// A policy file as `examples/python/train_ppo.py` writes it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PolicyFile {
+    format: String,
+    version: u32,
+    action: wlv_ctrl::policy::ActionKind,
+    every: u32,
+    activation: wlv_ctrl::policy::Activation,
+    widths: Vec<usize>,
+    params: Vec<f32>,
+    #[serde(default)]
+    scale: Option<wlv_ctrl::policy::ActionScale>,
+    /// How it was trained (free-form, for reports).
+    #[serde(default)]
+    #[allow(dead_code)]
+    trained: Option<serde_json::Value>,
+}
+
+/// Reads `[policy] file` (relative to the scenario file's directory) into the policy's fields,
+/// unless its `params` are written inline (as a resolved configuration holds them).
+fn read_policy_file(
+    config: &mut SimConfig,
+    table: &Table<'_>,
+    in_variant: InVariant<'_, '_>,
+    errors: &Errors<'_>,
+) -> Result<(), ScenarioError> {
+    let Some(policy) = &mut config.policy else {
+        return Ok(());
+    };
+    let (Some(file), true) = (policy.file.clone(), policy.params.is_empty()) else {
+        return Ok(());
+    };
+    let path = match errors.path.parent() {
+        Some(dir) if file.is_relative() => dir.join(&file),
+        _ => file,
+    };
+    let field = "policy.file";
+    let err = |m: String| {
+        errors.at(
+            in_variant(Some(field)),
+            span_of(table, field),
+            Some(field.into()),
+            m,
+        )
+    };
+    // a bundled scenario (named bare) finds its bundled policy when there is no such file
+    let is_bundled = errors.path.components().count() == 1
+        && bundled::find(&errors.path.to_string_lossy().replace(".toml", "")).is_some();
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(e) => match bundled::policy(&path.to_string_lossy()) {
+            Some(t) if is_bundled => t.to_string(),
+            _ => return Err(err(format!("cannot read `{}`: {e}", path.display()))),
+        },
+    };
+    let read = policy_from_text(&path, &text).map_err(err)?;
+    *policy = wlv_sim::PolicyConfig {
+        file: policy.file.clone(),
+        ..read
+    };
+    Ok(())
+}
+
+/// A policy file's policy (its text `text`; `path` names it in errors), checked: the JSON of
+/// `examples/python/train_ppo.py`'s export, its network the shape of its action kind.
+pub fn policy_from_text(path: &Path, text: &str) -> Result<wlv_sim::PolicyConfig, String> {
+    let doc: PolicyFile = serde_json::from_str(text).map_err(|e| {
+        format!(
+            "`{}` is not a wlv policy file (JSON: format, version, action, every, activation, \
+             widths, params): {e}",
+            path.display()
+        )
+    })?;
+    if doc.format != "wlv-policy" || doc.version != 1 {
+        return Err(format!(
+            "`{}`: format `{}` version {}: allowed format `wlv-policy` version 1",
+            path.display(),
+            doc.format,
+            doc.version
+        ));
+    }
+    let policy = wlv_sim::PolicyConfig {
+        file: Some(path.to_path_buf()),
+        action: doc.action,
+        every: doc.every,
+        activation: doc.activation,
+        widths: doc.widths,
+        params: doc.params,
+        scale: doc.scale.unwrap_or_default(),
+    };
+    policy
+        .mlp()
+        .map_err(|e| format!("`{}`: {e}", path.display()))?;
+    Ok(policy)
+}
+
+/// The policy file at `path`, read and checked ([`policy_from_text`]).
+pub fn read_policy(path: &Path) -> Result<wlv_sim::PolicyConfig, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    policy_from_text(path, &text)
 }
 
 /// Writes the `--set`s into the merged table (the metrics window's are left for
