@@ -29,12 +29,14 @@ execs = collections.Counter()
 cur = None
 nm = subprocess.run(["arm-none-eabi-nm", "-C", "--print-size", elf], capture_output=True, text=True).stdout
 main_lo = main_hi = None
+step_lo = set()
 for l in nm.splitlines():
     p = l.split(maxsplit=3)
     if len(p) == 4 and p[3] == MAIN:
         main_lo = int(p[0], 16); main_hi = main_lo + int(p[1], 16)
     if len(p) == 4 and p[3] == STEP:
-        step_lo = int(p[0], 16)
+        # a generic step has one symbol a software type (with a policy, without)
+        step_lo.add(int(p[0], 16))
 inside = False
 with open(log, errors="replace") as f:
     for line in f:
@@ -55,7 +57,7 @@ with open(log, errors="replace") as f:
         m = re.match(r"^Trace \d+: 0x[0-9a-f]+ \[[0-9a-f]+/([0-9a-f]+)/", line)
         if m:
             pc = int(m.group(1), 16)
-            if pc == step_lo:
+            if pc in step_lo:
                 inside = True
             elif main_lo <= pc < main_hi:
                 inside = False

@@ -31,7 +31,13 @@ modes=(
     "ahrs|terrain-2|skyhook-robust|1.5|3.999|-|controller.attitude_source=\"ahrs\""
     # the supervisor through a stand-up: the day from rest (passive), standing up at 0.5 s
     "supervisor|day|default|0|2.499|-|metrics.to_s=3"
+    # a learned policy (docs/python.md): its MLP every 10th period on top of skyhook-robust,
+    # with the robot's sensors and AHRS; the policy file goes to the MCU beside the trace
+    "policy|learn-level|policy|1.5|3.999|-"
 )
+# the most instructions a step may take in the policy mode: a 1 kHz loop's 168,000 cycles at
+# 168 MHz, at one instruction a cycle, less a margin for the drivers (others: $budget)
+policy_budget=100000
 flash_target=65536
 
 # no panic path: an image whose panic handler is a symbol defined nowhere links only if no
@@ -62,20 +68,33 @@ for m in "${modes[@]}"; do
     "$wlv" run "$scenario" --variant "$variant" --log-controller-io --set "duration_s=$(( ${to%.*} + 1 ))" --set metrics.from_s=0 --set metrics.health.check=false \
         ${extra:+--set "$extra"} --out "$run" --quiet > /dev/null
     trace="$work/$name.bin"
-    "$wlv" replay "$run/$variant.mcap" --export-trace "$trace" --from-s "$from" --to-s "$to" > /dev/null
+    # a policy mode: the run's policy, as the MCU reads it, beside the trace
+    policy=()
+    args="$trace"
+    step_budget=$budget
+    if [[ $name == *policy* ]]; then
+        policy=(--policy "$work/$name.policy")
+        args="$trace,arg=$work/$name.policy"
+        step_budget=$policy_budget
+    fi
+    "$wlv" replay "$run/$variant.mcap" --export-trace "$trace" --from-s "$from" --to-s "$to" \
+        ${policy:+--export-policy "${policy[1]}"} > /dev/null
     if [[ $name == attitude ]]; then cp "$trace" "$here/trace.bin"; fi
 
     # QEMU never exits if the guest hangs: a timeout
     timeout 600 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -serial null -monitor none \
-        -semihosting-config enable=on,target=native,arg="$trace" -icount shift=0 -kernel "$elf" > "$run/fw.out"
+        -semihosting-config enable=on,target=native,arg="$args" -icount shift=0 -kernel "$elf" > "$run/fw.out"
 
     # bit for bit against the host, on the trace's own software
-    "$wlv" replay --trace "$trace" --compare "$run/fw.out"
+    "$wlv" replay --trace "$trace" "${policy[@]}" --compare "$run/fw.out"
 
-    # the same trace from C, through the C ABI (firmware/c-qemu)
-    c_line=$(ELF="$c_elf" "$root/firmware/c-qemu/run.sh" "$trace" "$run/c" | tail -1)
-    echo "$c_line"
-    c_max=${c_line##* }
+    # the same trace from C, through the C ABI (firmware/c-qemu), which has no policy mode
+    c_max=0
+    if [[ ${#policy[@]} == 0 ]]; then
+        c_line=$(ELF="$c_elf" "$root/firmware/c-qemu/run.sh" "$trace" "$run/c" | tail -1)
+        echo "$c_line"
+        c_max=${c_line##* }
+    fi
 
     info() { awk -v k="$1" '$1 == "I" && $2 == k { print $3 }' "$run/fw.out"; }
     steps=$(info steps)
@@ -86,6 +105,10 @@ for m in "${modes[@]}"; do
     max_insns=$(( worst * 40 ))
     echo "firmware: $name: mode $(info mode), supervised $(info supervised), course $(info course), $steps steps, instructions per step: mean $mean_insns, max $max_insns (budget $budget)"
     echo "firmware: $name: software state $(info robot_bytes) B, stack high-water $(info stack_high_water_bytes) B"
+    # a 1 kHz loop at 168 MHz (an STM32F405's clock) is 168,000 cycles; one instruction a cycle
+    # is the M4's best case, so these shares are lower bounds
+    loop_share=$(awk -v m="$mean_insns" -v x="$max_insns" 'BEGIN { printf "mean %.1f %%, max %.1f %%", 100 * m / 168000, 100 * x / 168000 }')
+    echo "firmware: $name: share of a 1 kHz loop at 168 MHz (1 instruction a cycle): $loop_share"
     verdict=""
     if [[ $target != - ]]; then
         if (( max_insns <= target && c_max <= target )); then
@@ -94,9 +117,13 @@ for m in "${modes[@]}"; do
             verdict=" (target $target, Rust and C: NOT met)"
         fi
     fi
-    summary+=("$(printf '%-16s Rust mean %5d max %5d   C max %5d%s' "$name" "$mean_insns" "$max_insns" "$c_max" "$verdict")")
-    if (( max_insns > budget )); then
-        echo "firmware: $name: a step took $max_insns instructions, over the $budget budget" >&2
+    if [[ ${#policy[@]} == 0 ]]; then
+        summary+=("$(printf '%-16s Rust mean %5d max %5d   C max %5d%s' "$name" "$mean_insns" "$max_insns" "$c_max" "$verdict")")
+    else
+        summary+=("$(printf '%-16s Rust mean %5d max %5d   (no C: the C ABI has no policy mode); 1 kHz at 168 MHz: %s' "$name" "$mean_insns" "$max_insns" "$loop_share")")
+    fi
+    if (( max_insns > step_budget )); then
+        echo "firmware: $name: a step took $max_insns instructions, over the $step_budget budget" >&2
         failed=1
     fi
 done

@@ -9,6 +9,11 @@
 //! `SYS_READ`): its path is the image's command line (`qemu ... -semihosting-config
 //! enable=on,target=native,arg=TRACE`), so one image replays any trace, however long.
 //!
+//! A second path on the command line (`arg=TRACE,arg=POLICY`) is a learned policy's file (`wlv
+//! replay LOG --export-trace TRACE --export-policy POLICY`): it is read once into RAM and runs
+//! on top of the trace's controller (`wlv_ctrl::policy::Learned` over an `Mlp`), for `wlv replay
+//! --trace TRACE --policy POLICY --compare OUTPUT`.
+//!
 //! Output lines: `C <step> <30 hex words>` (the words of `wlv_ctrl::trace::encode_output`), then
 //! `I <key> <value>` lines: steps, SysTick ticks per step (under `qemu -icount shift=0` one tick
 //! is 40 instructions at the MPS2's 25 MHz), the stack's high-water mark and the software's size.
@@ -21,11 +26,12 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use panic_semihosting as _;
+use wlv_ctrl::policy::{Learned, Mlp};
 use wlv_ctrl::trace::{
-    decode_robot_input, encode_output, trace_count, trace_robot, ROBOT_INPUT_WORDS,
-    TRACE_HEADER_BYTES,
+    decode_robot_input, encode_output, trace_count, trace_robot, trace_robot_with, PolicyHeader,
+    POLICY_HEADER_WORDS, ROBOT_INPUT_WORDS, TRACE_HEADER_BYTES,
 };
-use wlv_ctrl::{Robot, RobotInput, RobotOutput};
+use wlv_ctrl::{Controller, Robot, RobotInput, RobotOutput, VehicleController};
 
 mod host;
 mod line;
@@ -59,7 +65,58 @@ fn main() -> ! {
         }
     };
     let (bottom, sp) = stack::paint_stack();
-    let (mut trace, count, mut robot) = open_trace(&mut out);
+    let mut line = [0u8; 256];
+    let Some(line) = host::command_line(&mut line) else {
+        fail(
+            &mut out,
+            "no trace: give its path as the command line (-semihosting-config ...,arg=TRACE)",
+        );
+    };
+    // `TRACE` or `TRACE POLICY`
+    let (trace_path, policy_path) = match line.iter().position(|&b| b == b' ') {
+        Some(i) => (&line[..i], line.get(i + 1..).filter(|p| !p.is_empty())),
+        None => (line, None),
+    };
+    let (trace, count, header) = open_trace(&mut out, trace_path);
+    match policy_path {
+        None => match trace_robot(&header) {
+            Ok(robot) => replay_and_report(out, trace, count, robot, bottom, sp),
+            Err(_) => fail(
+                &mut out,
+                "the trace's software is refused (its words or ranges)",
+            ),
+        },
+        Some(path) => {
+            let (policy, params) = read_policy(&mut out, path);
+            let Ok(mlp) = Mlp::new(policy.widths(), policy.activation, params) else {
+                fail(
+                    &mut out,
+                    "the policy's network is refused (its shape or values)",
+                );
+            };
+            let wrap = |c: Controller<f32>, v| {
+                Learned::new(c, mlp, policy.kind, policy.scale, policy.every, v)
+            };
+            match trace_robot_with(&header, wrap) {
+                Ok(robot) => replay_and_report(out, trace, count, robot, bottom, sp),
+                Err(_) => fail(
+                    &mut out,
+                    "the trace's software is refused (its words or ranges)",
+                ),
+            }
+        }
+    }
+}
+
+/// Replays the trace through `robot`, reports and exits.
+fn replay_and_report<C: VehicleController<f32> + Mode>(
+    mut out: hio::HostStream,
+    mut trace: host::File,
+    count: usize,
+    mut robot: Robot<f32, C>,
+    bottom: usize,
+    sp: usize,
+) -> ! {
     let Some(mut peripherals) = cortex_m::Peripherals::take() else {
         fail(&mut out, "no peripherals");
     };
@@ -76,16 +133,12 @@ fn main() -> ! {
     }
 }
 
-/// The trace named on the command line, opened at its first record, its record count and the
-/// software its header describes.
-fn open_trace(out: &mut hio::HostStream) -> (host::File, usize, Robot<f32>) {
-    let mut path = [0u8; 256];
-    let Some(path) = host::command_line(&mut path) else {
-        fail(
-            out,
-            "no trace: give its path as the command line (-semihosting-config ...,arg=TRACE)",
-        );
-    };
+/// The trace at `path`, opened at its first record, its record count and its header (the
+/// software it describes).
+fn open_trace(
+    out: &mut hio::HostStream,
+    path: &[u8],
+) -> (host::File, usize, [u8; TRACE_HEADER_BYTES]) {
     let Some(mut trace) = host::File::open(path) else {
         fail(out, "cannot open the trace named on the command line");
     };
@@ -96,9 +149,64 @@ fn open_trace(out: &mut hio::HostStream) -> (host::File, usize, Robot<f32>) {
     let Some(count) = trace_count(&header) else {
         fail(out, "the trace is not a wlv trace of this layout");
     };
-    match trace_robot(&header) {
-        Ok(robot) => (trace, count, robot),
-        Err(_) => fail(out, "the trace's software is refused (its words or ranges)"),
+    (trace, count, header)
+}
+
+/// The most parameters a policy here has (1 MiB of the 4 MiB of RAM).
+const MAX_PARAMS: usize = 1 << 18;
+
+/// The policy file at `path`: its header, and its parameters read into RAM (once, before the
+/// replay: they stay there, as a robot would keep them in flash).
+fn read_policy(out: &mut hio::HostStream, path: &[u8]) -> (PolicyHeader, &'static [f32]) {
+    static mut PARAMS: [f32; MAX_PARAMS] = [0.0; MAX_PARAMS];
+    let Some(mut file) = host::File::open(path) else {
+        fail(out, "cannot open the policy named on the command line");
+    };
+    let mut bytes = [0u8; 4 * POLICY_HEADER_WORDS];
+    let mut words = [0u32; POLICY_HEADER_WORDS];
+    if !file.read_exact(&mut bytes) {
+        fail(out, "the policy is shorter than a header");
+    }
+    for (w, b) in words.iter_mut().zip(bytes.chunks_exact(4)) {
+        *w = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+    }
+    let Some(header) = PolicyHeader::decode(&words) else {
+        fail(out, "the policy is not a wlv policy of this layout");
+    };
+    let n = header.params();
+    // SAFETY: taken once, here, before anything else can see it (a single-threaded image
+    // without interrupts that touch it)
+    let params = unsafe { &mut *core::ptr::addr_of_mut!(PARAMS) };
+    let Some(params) = params.get_mut(..n) else {
+        fail(out, "the policy has more parameters than this image keeps");
+    };
+    let mut chunk = [0u8; 4 * 256];
+    for block in params.chunks_mut(256) {
+        let bytes = &mut chunk[..4 * block.len()];
+        if !file.read_exact(bytes) {
+            fail(out, "the policy ends before its header's parameter count");
+        }
+        for (p, b) in block.iter_mut().zip(bytes.chunks_exact(4)) {
+            *p = f32::from_bits(u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        }
+    }
+    (header, params)
+}
+
+/// What the report calls the software's controller.
+trait Mode {
+    fn mode(&self) -> &'static str;
+}
+
+impl Mode for Controller<f32> {
+    fn mode(&self) -> &'static str {
+        self.params().mode.name()
+    }
+}
+
+impl<P> Mode for Learned<Controller<f32>, P> {
+    fn mode(&self) -> &'static str {
+        "policy"
     }
 }
 
@@ -110,11 +218,11 @@ struct Timing {
 }
 
 /// Steps the robot over the trace's records, printing each command and timing each step.
-fn replay(
+fn replay<C: VehicleController<f32>>(
     out: &mut hio::HostStream,
     trace: &mut host::File,
     count: usize,
-    robot: &mut Robot<f32>,
+    robot: &mut Robot<f32, C>,
 ) -> Timing {
     let mut t = Timing {
         steps: 0,
@@ -142,12 +250,14 @@ fn replay(
 }
 
 /// The `I` lines: what ran, how long its steps took, the stack and the software's size.
-fn report(out: &mut hio::HostStream, robot: &Robot<f32>, t: &Timing, stack_used: usize) {
+fn report<C: VehicleController<f32> + Mode>(
+    out: &mut hio::HostStream,
+    robot: &Robot<f32, C>,
+    t: &Timing,
+    stack_used: usize,
+) {
     let supervised = u8::from(robot.output().report.supervisor.is_some());
-    emit(
-        out,
-        format_args!("I mode {}\n", robot.controller().params().mode.name()),
-    );
+    emit(out, format_args!("I mode {}\n", robot.controller().mode()));
     emit(out, format_args!("I supervised {supervised}\n"));
     emit(
         out,
@@ -159,7 +269,7 @@ fn report(out: &mut hio::HostStream, robot: &Robot<f32>, t: &Timing, stack_used:
     emit(out, format_args!("I stack_high_water_bytes {stack_used}\n"));
     emit(
         out,
-        format_args!("I robot_bytes {}\n", core::mem::size_of::<Robot<f32>>()),
+        format_args!("I robot_bytes {}\n", core::mem::size_of::<Robot<f32, C>>()),
     );
 }
 
@@ -189,6 +299,9 @@ fn print_command(out: &mut hio::HostStream, step: usize, output: &RobotOutput<f3
 /// One step of the robot's software, kept out of line so that a profile (QEMU's `-d exec`) can
 /// tell the step's instructions from the replay loop's.
 #[inline(never)]
-fn robot_step<'a>(robot: &'a mut Robot<f32>, input: &RobotInput<f32>) -> &'a RobotOutput<f32> {
+fn robot_step<'a, C: VehicleController<f32>>(
+    robot: &'a mut Robot<f32, C>,
+    input: &RobotInput<f32>,
+) -> &'a RobotOutput<f32> {
     robot.step(input)
 }

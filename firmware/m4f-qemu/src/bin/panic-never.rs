@@ -5,7 +5,9 @@
 //! and encodes its output, all on values the compiler cannot see (volatile reads); then puts the
 //! command on the motors' buses (wlv-drivers: MIT, ODrive and DJI frames through the joints'
 //! maps), reads the motors' feedback into the sensors, and speaks the processor-in-the-loop
-//! frames (`wlv_ctrl::trace::lockstep`). Its panic
+//! frames (`wlv_ctrl::trace::lockstep`); beside it, the same software with a learned policy on
+//! top (`wlv_ctrl::policy::Learned` over an `Mlp` of a policy file's header and parameters,
+//! as words too) steps on the same inputs. Its panic
 //! handler calls a function that exists nowhere: if any panic were reachable from that code (an
 //! index out of range, an `unwrap`, an overflow check, a division by zero in integers), the
 //! optimised, link-time-optimised image would keep the call and the link would fail with
@@ -16,11 +18,13 @@
 
 use core::ptr::{addr_of, addr_of_mut, read_volatile, write_volatile};
 use cortex_m_rt::entry;
+use wlv_ctrl::policy::{Learned, Mlp};
 use wlv_ctrl::trace::lockstep::{
     Answer, CommandFrame, SensorFrame, ANSWER_FRAME_WORDS, SENSOR_FRAME_WORDS,
 };
 use wlv_ctrl::trace::{
-    decode_robot_input, encode_output, trace_robot, ROBOT_INPUT_WORDS, TRACE_HEADER_BYTES,
+    decode_robot_input, encode_output, trace_robot, trace_robot_with, PolicyHeader,
+    POLICY_HEADER_WORDS, ROBOT_INPUT_WORDS, TRACE_HEADER_BYTES,
 };
 use wlv_drivers::joints::{JointMap, Motors};
 use wlv_drivers::mit::{MitRanges, MitReply};
@@ -59,6 +63,10 @@ static mut FEEDBACK: CanFrame = CanFrame {
     data: [0; 8],
     remote: false,
 };
+/// A policy file's header and parameters, and the output of the software with it.
+static mut POLICY: [u32; POLICY_HEADER_WORDS] = [0; POLICY_HEADER_WORDS];
+static mut PARAMS: [f32; 8192] = [0.0; 8192];
+static mut POLICY_OUTPUT: [u32; 30] = [0; 30];
 /// The lockstep link's frames, in and out.
 static mut LINK_IN: [u32; SENSOR_FRAME_WORDS] = [0; SENSOR_FRAME_WORDS];
 static mut LINK_OUT: [u32; ANSWER_FRAME_WORDS] = [0; ANSWER_FRAME_WORDS];
@@ -70,6 +78,29 @@ fn main() -> ! {
     let Ok(mut robot) = trace_robot(&header) else {
         // SAFETY: as above
         unsafe { write_volatile(addr_of_mut!(REFUSED), 1) };
+        loop {
+            cortex_m::asm::wfi();
+        }
+    };
+    // the policy's network over parameters the compiler cannot see either
+    // SAFETY: as above
+    let words = unsafe { read_volatile(addr_of!(POLICY)) };
+    // SAFETY: only read, by this one thread
+    let params: &'static [f32; 8192] = unsafe { &*addr_of!(PARAMS) };
+    let Some((policy, mlp)) = PolicyHeader::decode(&words).and_then(|p| {
+        let mlp = Mlp::new(p.widths(), p.activation, params.get(..p.params())?).ok()?;
+        Some((p, mlp))
+    }) else {
+        // SAFETY: as above
+        unsafe { write_volatile(addr_of_mut!(REFUSED), 3) };
+        loop {
+            cortex_m::asm::wfi();
+        }
+    };
+    let wrap = |c, v| Learned::new(c, mlp, policy.kind, policy.scale, policy.every, v);
+    let Ok(mut learned) = trace_robot_with(&header, wrap) else {
+        // SAFETY: as above
+        unsafe { write_volatile(addr_of_mut!(REFUSED), 4) };
         loop {
             cortex_m::asm::wfi();
         }
@@ -121,6 +152,9 @@ fn main() -> ! {
             }
         }
         let heartbeat = odrive::Heartbeat::decode(&fb).map_or(0, |h| h.axis_error);
+        let with_policy = encode_output(&learned.step(&input).command);
+        // SAFETY: as above
+        unsafe { write_volatile(addr_of_mut!(POLICY_OUTPUT), with_policy) };
         let out = robot.step(&input);
         let (mit_frames, limited) = motors.mit_frames(&out.command, &ranges);
         let od = motors.odrive_frames(&out.command).unwrap_or(mit_frames);
