@@ -105,6 +105,13 @@ impl EnvSpec {
                 scenario.name
             ));
         }
+        if config.policy.is_some() {
+            return Err(format!(
+                "scenario `{}`: an environment's policy is the learner; remove `[policy]` (a \
+                 trained one runs with `wlv.run` or `wlv run`)",
+                scenario.name
+            ));
+        }
         if task == Task::Course && config.course.is_none() {
             return Err(format!(
                 "scenario `{}`: the course task needs a `[course]`",

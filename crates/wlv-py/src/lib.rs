@@ -466,6 +466,85 @@ impl Env {
     }
 }
 
+/// A policy file (`[policy] file`), as wlv runs it: wlv-ctrl's `Mlp` (f32), for checking an
+/// export against the network it came from.
+#[pyclass(module = "wlv._wlv", frozen)]
+struct Policy {
+    mlp: wlv_ctrl::policy::Mlp<Vec<f32>>,
+    action: String,
+    every: u32,
+}
+
+#[pymethods]
+impl Policy {
+    /// The policy file at `path`, read and checked as a scenario's `policy.file` is.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let p = wlv_cli::scenario::read_policy(&path).map_err(scenario_error)?;
+        let mlp = p.mlp().map_err(scenario_error)?;
+        Ok(Self {
+            mlp,
+            action: p.action.name().to_string(),
+            every: p.every,
+        })
+    }
+
+    /// The network's output for each row of `observations` (n x inputs): the action before
+    /// wlv clamps it to -1..1.
+    fn forward<'py>(
+        &self,
+        py: Python<'py>,
+        observations: numpy::PyReadonlyArray2<'py, f32>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let obs = observations.as_array();
+        let (n, inputs) = obs.dim();
+        if inputs != self.mlp.inputs() {
+            return Err(PyValueError::new_err(format!(
+                "observations have {inputs} columns: the policy takes {}",
+                self.mlp.inputs()
+            )));
+        }
+        let outputs = self.mlp.outputs();
+        let mut out = Array2::<f32>::zeros((n, outputs));
+        let mut row = vec![0.0f32; inputs];
+        for (i, o) in obs.outer_iter().enumerate() {
+            for (slot, x) in row.iter_mut().zip(o.iter()) {
+                *slot = *x;
+            }
+            let mut a = vec![0.0f32; outputs];
+            self.mlp.forward(&row, &mut a);
+            for (j, v) in a.into_iter().enumerate() {
+                out[[i, j]] = v;
+            }
+        }
+        Ok(out.into_pyarray(py))
+    }
+
+    /// Its action kind (`posture`, `leg-torques`, `torques`).
+    #[getter]
+    fn action(&self) -> &str {
+        &self.action
+    }
+
+    /// Control periods a policy step.
+    #[getter]
+    fn every(&self) -> u32 {
+        self.every
+    }
+
+    /// Entries of an observation.
+    #[getter]
+    fn inputs(&self) -> usize {
+        self.mlp.inputs()
+    }
+
+    /// Entries of an action.
+    #[getter]
+    fn outputs(&self) -> usize {
+        self.mlp.outputs()
+    }
+}
+
 /// The extension module.
 #[pymodule]
 fn _wlv(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -477,6 +556,7 @@ fn _wlv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
     m.add_class::<Env>()?;
     m.add_class::<vector::VecEnv>()?;
+    m.add_class::<Policy>()?;
     let names = PyList::new(m.py(), env::TERM_NAMES)?;
     m.add("REWARD_TERMS", names)?;
     Ok(())

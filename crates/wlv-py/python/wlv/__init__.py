@@ -18,6 +18,7 @@ from typing import Any
 
 from ._wlv import (
     REWARD_TERMS,
+    Policy,
     Scenario,
     ScenarioError,
     Simulation,
@@ -28,6 +29,7 @@ from ._wlv import (
 
 __all__ = [
     "REWARD_TERMS",
+    "Policy",
     "Scenario",
     "ScenarioError",
     "Simulation",
