@@ -7,11 +7,14 @@ It trains a residual on top of a controller of the scenario `learn-level` (terra
 1.0 m/s with the robot's sensors; each episode a new sinewave), on wlv's native vector env
 through the stable-baselines3 adapter, then writes:
 
-- `<out>.zip`: the stable-baselines3 model;
+- `<out>.zip`: the stable-baselines3 model, `<out>.norm.pkl` its observation normalisation;
 - `<out>.json`: the policy for wlv (`[policy] file = ...` in a scenario, the CLI, the MCU):
   the actor's layers with the observation normalisation folded into the first;
 - `<out>-curve.csv`: the learning curve (environment steps, mean episode return, mean
   episode max |pitch|).
+
+It checks the export: wlv's reading of the file (`wlv.Policy`, the f32 network the CLI and the
+MCU run) against the torch actor, and prints their largest difference.
 
 The evaluation (which policy beats which, on unseen terrains) is `evaluate_policy.py`'s.
 """
@@ -30,6 +33,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecNormalize
 
+import wlv
 from wlv.sb3 import Sb3VecEnv
 
 
@@ -103,15 +107,35 @@ def export(model: PPO, norm: VecNormalize, meta: dict, path: Path) -> None:
     tmp.replace(path)
 
 
+def check_export(model: PPO, norm: VecNormalize, path: Path) -> float:
+    """The largest difference between wlv's reading of the file and the torch actor's action
+    mean, over observations drawn around the normalisation's statistics."""
+    rng = np.random.default_rng(1)
+    mean, std = norm.obs_rms.mean, np.sqrt(norm.obs_rms.var + norm.epsilon)
+    obs = (mean + std * rng.normal(size=(256, mean.size))).astype(np.float32)
+    with torch.no_grad():
+        t = torch.as_tensor(norm.normalize_obs(obs), dtype=torch.float32)
+        want = model.policy.get_distribution(t).distribution.mean.numpy()
+    got = wlv.Policy.load(path).forward(obs)
+    return float(np.max(np.abs(got - want)))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--variant", default="attitude", help="the controller under the policy")
+    ap.add_argument("--variant", default="skyhook-robust", help="the controller under the policy")
     ap.add_argument("--action", default="leg-torques", choices=["posture", "leg-torques"])
     ap.add_argument("--every", type=int, default=10, help="control periods a policy step")
     ap.add_argument("--envs", type=int, default=16)
     ap.add_argument("--threads", type=int, default=0, help="0: one a core")
     ap.add_argument("--minutes", type=float, default=30.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--log-std", type=float, default=-2.0, help="initial log std of the actions")
+    ap.add_argument(
+        "--no-residual-init",
+        dest="residual_init",
+        action="store_false",
+        help="start from random last-layer weights, not from the controller under the policy",
+    )
     ap.add_argument("--out", type=Path, default=Path("policies/level"))
     args = ap.parse_args()
     args.out.parent.mkdir(parents=True, exist_ok=True)
@@ -141,16 +165,23 @@ def main() -> None:
         gae_lambda=0.95,
         clip_range=0.2,
         ent_coef=0.0,
-        policy_kwargs={"net_arch": [64, 64], "log_std_init": -1.5},
+        policy_kwargs={"net_arch": [64, 64], "log_std_init": args.log_std},
         seed=args.seed,
         device="cpu",
         verbose=0,
     )
+    if args.residual_init:
+        # the last layer starts at zero: the first policy is the controller under it, and
+        # learning moves away from it only where that pays
+        with torch.no_grad():
+            model.policy.action_net.weight.zero_()
+            model.policy.action_net.bias.zero_()
     curve = Curve(args.minutes, args.out.with_name(args.out.name + "-curve.csv"))
     start = time.monotonic()
     model.learn(total_timesteps=10**9, callback=curve)
     wall = time.monotonic() - start
     model.save(args.out.with_suffix(".zip"))
+    norm.save(str(args.out.with_suffix(".norm.pkl")))
     meta = {
         "scenario": "learn-level",
         "variant": args.variant,
@@ -163,6 +194,8 @@ def main() -> None:
         "algorithm": "PPO (stable-baselines3), MlpPolicy 64x64 tanh",
     }
     export(model, norm, meta, args.out.with_suffix(".json"))
+    gap = check_export(model, norm, args.out.with_suffix(".json"))
+    print(f"the exported policy (wlv's f32 Mlp) against the torch actor: largest difference {gap:.2e}")
     print(f"trained {model.num_timesteps} env steps in {wall:.0f} s; wrote {args.out}.json")
 
 
