@@ -51,6 +51,11 @@ echo "firmware: panic-never image links: no panic is reachable from the trace's 
 
 (cd "$here" && cargo build --release --quiet --bin wlv-m4f-qemu --bin footprint)
 elf="${CARGO_TARGET_DIR:-$here/target}/thumbv7em-none-eabihf/release/wlv-m4f-qemu"
+# the policy mode's image: the same program with `--features policy`, in a target directory of
+# its own (one software type an image, so the other modes' counts are a robot firmware's)
+policy_target="${CARGO_TARGET_DIR:-$here/target}/policy"
+(cd "$here" && cargo build --release --quiet --features policy --target-dir "$policy_target" --bin wlv-m4f-qemu)
+policy_elf="$policy_target/thumbv7em-none-eabihf/release/wlv-m4f-qemu"
 read -r text data bss _ < <(arm-none-eabi-size "$elf" | tail -1)
 # the robot's software alone (src/bin/footprint.rs: no trace reader, no semihosting)
 read -r sw_text sw_data _ < <(arm-none-eabi-size "${elf%/*}/footprint" | tail -1)
@@ -72,7 +77,9 @@ for m in "${modes[@]}"; do
     policy=()
     args="$trace"
     step_budget=$budget
+    image=$elf
     if [[ $name == *policy* ]]; then
+        image=$policy_elf
         policy=(--policy "$work/$name.policy")
         args="$trace,arg=$work/$name.policy"
         step_budget=$policy_budget
@@ -83,7 +90,7 @@ for m in "${modes[@]}"; do
 
     # QEMU never exits if the guest hangs: a timeout
     timeout 600 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -display none -serial null -monitor none \
-        -semihosting-config enable=on,target=native,arg="$args" -icount shift=0 -kernel "$elf" > "$run/fw.out"
+        -semihosting-config enable=on,target=native,arg="$args" -icount shift=0 -kernel "$image" > "$run/fw.out"
 
     # bit for bit against the host, on the trace's own software
     "$wlv" replay --trace "$trace" "${policy[@]}" --compare "$run/fw.out"
@@ -103,7 +110,7 @@ for m in "${modes[@]}"; do
     # -icount shift=0: 1 instruction = 1 ns; SysTick runs at the MPS2's 25 MHz: 40 a tick
     mean_insns=$(( ticks * 40 / steps ))
     max_insns=$(( worst * 40 ))
-    echo "firmware: $name: mode $(info mode), supervised $(info supervised), course $(info course), $steps steps, instructions per step: mean $mean_insns, max $max_insns (budget $budget)"
+    echo "firmware: $name: mode $(info mode), supervised $(info supervised), course $(info course), $steps steps, instructions per step: mean $mean_insns, max $max_insns (budget $step_budget)"
     echo "firmware: $name: software state $(info robot_bytes) B, stack high-water $(info stack_high_water_bytes) B"
     # a 1 kHz loop at 168 MHz (an STM32F405's clock) is 168,000 cycles; one instruction a cycle
     # is the M4's best case, so these shares are lower bounds

@@ -9,10 +9,13 @@
 //! `SYS_READ`): its path is the image's command line (`qemu ... -semihosting-config
 //! enable=on,target=native,arg=TRACE`), so one image replays any trace, however long.
 //!
-//! A second path on the command line (`arg=TRACE,arg=POLICY`) is a learned policy's file (`wlv
-//! replay LOG --export-trace TRACE --export-policy POLICY`): it is read once into RAM and runs
-//! on top of the trace's controller (`wlv_ctrl::policy::Learned` over an `Mlp`), for `wlv replay
-//! --trace TRACE --policy POLICY --compare OUTPUT`.
+//! Built with `--features policy`, the image takes a second path on the command line
+//! (`arg=TRACE,arg=POLICY`): a learned policy's file (`wlv replay LOG --export-trace TRACE
+//! --export-policy POLICY`), read once into RAM, that runs on top of the trace's controller
+//! (`wlv_ctrl::policy::Learned` over an `Mlp`), for `wlv replay --trace TRACE --policy POLICY
+//! --compare OUTPUT`. It is a build of its own so that the other modes' images hold one
+//! software type, as a robot's firmware does: with two, the controller's step is no longer
+//! inlined into the robot's, and every mode's step costs 30 to 200 instructions more.
 //!
 //! Output lines: `C <step> <30 hex words>` (the words of `wlv_ctrl::trace::encode_output`), then
 //! `I <key> <value>` lines: steps, SysTick ticks per step (under `qemu -icount shift=0` one tick
@@ -26,11 +29,14 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use panic_semihosting as _;
+#[cfg(feature = "policy")]
 use wlv_ctrl::policy::{Learned, Mlp};
 use wlv_ctrl::trace::{
-    decode_robot_input, encode_output, trace_count, trace_robot, trace_robot_with, PolicyHeader,
-    POLICY_HEADER_WORDS, ROBOT_INPUT_WORDS, TRACE_HEADER_BYTES,
+    decode_robot_input, encode_output, trace_count, trace_robot, ROBOT_INPUT_WORDS,
+    TRACE_HEADER_BYTES,
 };
+#[cfg(feature = "policy")]
+use wlv_ctrl::trace::{trace_robot_with, PolicyHeader, POLICY_HEADER_WORDS};
 use wlv_ctrl::{Controller, Robot, RobotInput, RobotOutput, VehicleController};
 
 mod host;
@@ -86,6 +92,12 @@ fn main() -> ! {
                 "the trace's software is refused (its words or ranges)",
             ),
         },
+        #[cfg(not(feature = "policy"))]
+        Some(_) => fail(
+            &mut out,
+            "this image has no policy mode (build it with `--features policy`)",
+        ),
+        #[cfg(feature = "policy")]
         Some(path) => {
             let (policy, params) = read_policy(&mut out, path);
             let Ok(mlp) = Mlp::new(policy.widths(), policy.activation, params) else {
@@ -153,10 +165,12 @@ fn open_trace(
 }
 
 /// The most parameters a policy here has (1 MiB of the 4 MiB of RAM).
+#[cfg(feature = "policy")]
 const MAX_PARAMS: usize = 1 << 18;
 
 /// The policy file at `path`: its header, and its parameters read into RAM (once, before the
 /// replay: they stay there, as a robot would keep them in flash).
+#[cfg(feature = "policy")]
 fn read_policy(out: &mut hio::HostStream, path: &[u8]) -> (PolicyHeader, &'static [f32]) {
     static mut PARAMS: [f32; MAX_PARAMS] = [0.0; MAX_PARAMS];
     let Some(mut file) = host::File::open(path) else {
@@ -204,6 +218,7 @@ impl Mode for Controller<f32> {
     }
 }
 
+#[cfg(feature = "policy")]
 impl<P> Mode for Learned<Controller<f32>, P> {
     fn mode(&self) -> &'static str {
         "policy"
