@@ -1,6 +1,7 @@
-//! Replays: a log's recorded inputs through the current robot software (wlv-ctrl's [`Robot`]),
-//! compared word by word with the recorded outputs; firmware traces exported from logs, and a
-//! firmware's outputs checked against the host's on the same trace.
+//! Replays: a log's recorded inputs through the current robot software (wlv-ctrl's
+//! [`Robot`](wlv_ctrl::Robot)), compared word by word with the recorded outputs; firmware
+//! traces exported from logs, and a firmware's outputs checked against the host's on the same
+//! trace.
 
 use crate::{output, scenario, Error};
 use anyhow::{anyhow, bail, Context, Result};
