@@ -648,6 +648,30 @@ mod tests {
             assert!((o.knee_nm - (b.knee_nm + 20.0).min(150.0)).abs() < 1e-4);
             assert_eq!(o.wheel_nm, b.wheel_nm);
         }
+        // small residuals, a different one each joint (0.2 to 1.6 N m, both signs; no limit
+        // near): exactly the controller's torque plus its own
+        for sign in [1.0f32, -1.0] {
+            let mut policy = fixed(0.0);
+            for (k, a) in policy.action.iter_mut().enumerate() {
+                *a = sign * 0.01 * (k as f32 + 1.0);
+            }
+            let vehicle = params.vehicle();
+            let under = Controller::new(params).unwrap();
+            let scale = ActionScale::default();
+            let mut small = Learned::new(under, policy, ActionKind::LegTorques, scale, 1, vehicle);
+            let mut plain = Controller::new(params).unwrap();
+            for _ in 0..2 {
+                small.step_into(&sensors, &sp, &mut out);
+                plain.step_into(&sensors, &sp, None, &mut base);
+            }
+            for (leg, (o, b)) in out.legs.iter().zip(&base.legs).enumerate() {
+                assert!(b.hip_nm.abs() < 100.0 && b.knee_nm.abs() < 100.0);
+                let hip = sign * 0.2 * (2.0 * leg as f32 + 1.0);
+                let knee = sign * 0.2 * (2.0 * leg as f32 + 2.0);
+                assert!((o.hip_nm - (b.hip_nm + hip)).abs() < 1e-4, "{o:?} {b:?}");
+                assert!((o.knee_nm - (b.knee_nm + knee)).abs() < 1e-4, "{o:?} {b:?}");
+            }
+        }
         // raw torques: a full action is each motor's peak at rest
         let mut raw = learned(ActionKind::Torques, 1, 1.0);
         raw.step_into(&sensors, &sp, &mut out);
@@ -655,6 +679,209 @@ mod tests {
         raw.step_into(&sensors, &sp, &mut out);
         assert_eq!(out.legs[2].hip_nm, 150.0);
         assert_eq!(out.legs[2].wheel_nm, 27.0);
+    }
+
+    #[test]
+    fn posture_actions_offset_the_controllers_set_point() {
+        let params = Params::<f32>::default();
+        let sensors = at_rest();
+        let sp = Setpoint::standing(0.335f32);
+        let (a, s) = (0.5f32, ActionScale::default());
+        let mut l = learned(ActionKind::Posture, 1, a);
+        let mut plain = Controller::new(params).unwrap();
+        let mut moved = sp;
+        moved.roll_rad += a * s.tilt_rad;
+        moved.pitch_rad += a * s.tilt_rad;
+        moved.height_m += a * s.height_m;
+        let (mut out, mut base) = (Command::default(), Command::default());
+        // step 0 with a zero action (the plain controller on the set point itself), then the
+        // policy's: the plain controller on the moved set point, bit for bit
+        l.step_into(&sensors, &sp, &mut out);
+        plain.step_into(&sensors, &sp, None, &mut base);
+        l.step_into(&sensors, &sp, &mut out);
+        plain.step_into(&sensors, &moved, None, &mut base);
+        assert_eq!(out.torques(), base.torques());
+        assert_eq!(l.base().diagnostics(), plain.diagnostics());
+    }
+
+    #[test]
+    fn an_mlp_as_a_policy_clips_its_output() {
+        // 1 -> 1: y = 2 x
+        let mut mlp = Mlp::new(&[1, 1], Activation::Tanh, [2.0f32, 0.0]).unwrap();
+        let mut a = [9.0f32];
+        for (x, want) in [
+            (1.0f32, 1.0f32),
+            (-0.25, -0.5),
+            (-3.0, -1.0),
+            (f32::NAN, 0.0),
+        ] {
+            mlp.act(&[x], &mut a);
+            assert_eq!(a[0], want, "x = {x}");
+        }
+    }
+
+    #[test]
+    fn the_action_kinds_sizes_and_names() {
+        let kinds = [
+            ActionKind::Posture,
+            ActionKind::LegTorques,
+            ActionKind::Torques,
+        ];
+        let sizes: [(usize, usize); 3] = kinds.map(|k| (k.actions(), k.observations()));
+        assert_eq!(sizes, [(3, 34), (8, 39), (12, 43)]);
+        assert_eq!(
+            kinds.map(ActionKind::name),
+            ["posture", "leg-torques", "torques"]
+        );
+        assert_eq!(MAX_OBSERVATIONS, 43);
+    }
+
+    #[test]
+    fn the_observation_puts_each_reading_in_its_place() {
+        // every reading a distinct value: its index in the observation, plus 0.5
+        let mut sensors = Sensors::<f32>::default();
+        sensors.imu.angular_velocity_rad_s = wlv_kin::Vec3::new(2.5, 3.5, 4.5);
+        sensors.imu.linear_acceleration_m_s2 = wlv_kin::Vec3::new(5.5, 6.5, 7.5);
+        for (i, leg) in sensors.legs.iter_mut().enumerate() {
+            let i = i as f32;
+            leg.hip_rad = 8.5 + 2.0 * i;
+            leg.knee_rad = 9.5 + 2.0 * i;
+            leg.hip_rad_s = 16.5 + 2.0 * i;
+            leg.knee_rad_s = 17.5 + 2.0 * i;
+            leg.wheel_rad_s = 24.5 + i;
+        }
+        let mut sp = Setpoint::standing(40.0f32);
+        sp.speed_m_s = 0.5;
+        sp.wheel_speed_rad_s = 70.0; // x 0.4 m: 28 m/s, so 28.5 in all
+        sp.yaw_rate_rad_s = 29.5;
+        let attitude = Attitude::new(0.5, 1.5, 9.0);
+        let mut out = [f32::NAN; SENSOR_OBSERVATIONS];
+        observe(&sensors, &sp, &attitude, 9.5, 0.4, &mut out);
+        for (i, v) in out.iter().enumerate() {
+            assert!((v - (i as f32 + 0.5)).abs() < 1e-4, "entry {i}: {v}");
+        }
+        // a reading that is not finite enters as 0
+        sensors.legs[3].wheel_rad_s = f32::INFINITY;
+        observe(&sensors, &sp, &attitude, 9.5, 0.4, &mut out);
+        assert_eq!(out[27], 0.0);
+    }
+
+    #[test]
+    fn an_mlp_knows_its_widths_and_its_errors_say_what_is_wrong() {
+        let mlp = Mlp::new(
+            &[3, 4, 2],
+            Activation::Relu,
+            [0.0f32; 3 * 4 + 4 + 4 * 2 + 2],
+        )
+        .unwrap();
+        assert_eq!((mlp.inputs(), mlp.outputs()), (3, 2));
+        let errors = [
+            (PolicyError::Shape, "2 to 5 layer widths"),
+            (
+                PolicyError::Parameters {
+                    expected: 9,
+                    given: 8,
+                },
+                "8 given, the shape needs 9",
+            ),
+            (PolicyError::NotFinite(4), "parameter 4"),
+            (
+                PolicyError::Io {
+                    expected: 39,
+                    given: 12,
+                },
+                "39",
+            ),
+        ];
+        for (e, part) in errors {
+            let mut text = heapless_text::Text::default();
+            core::fmt::write(&mut text, format_args!("{e}")).unwrap();
+            assert!(text.as_str().contains(part), "{e:?}: {}", text.as_str());
+        }
+    }
+
+    #[test]
+    fn raw_torques_are_each_motors_share_of_its_peak() {
+        let params = Params::<f32>::default();
+        let vehicle = params.vehicle();
+        let mut policy = fixed(0.0);
+        for (k, a) in policy.action.iter_mut().enumerate() {
+            *a = 0.01 * (k as f32 + 1.0);
+        }
+        let base = Controller::new(params).unwrap();
+        let scale = ActionScale::default();
+        let mut raw = Learned::new(base, policy, ActionKind::Torques, scale, 1, vehicle);
+        let (sensors, sp) = (at_rest(), Setpoint::standing(0.335f32));
+        let mut out = Command::default();
+        raw.step_into(&sensors, &sp, &mut out);
+        raw.step_into(&sensors, &sp, &mut out);
+        let (j, w) = (
+            vehicle.joint_motor.peak_torque_nm,
+            vehicle.wheel_motor.peak_torque_nm,
+        );
+        for (leg, l) in out.legs.iter().enumerate() {
+            let k = 3.0 * leg as f32;
+            assert!((l.hip_nm - 0.01 * (k + 1.0) * j).abs() < 1e-4, "{l:?}");
+            assert!((l.knee_nm - 0.01 * (k + 2.0) * j).abs() < 1e-4, "{l:?}");
+            assert!((l.wheel_nm - 0.01 * (k + 3.0) * w).abs() < 1e-4, "{l:?}");
+        }
+        // no controller ran: no diagnostics
+        assert!(VehicleController::diagnostics(&raw).is_none());
+    }
+
+    #[test]
+    fn as_a_vehicle_controller_it_steps_reports_and_resets() {
+        let mut l = learned(ActionKind::Posture, 1, 0.5);
+        assert_eq!(l.kind(), ActionKind::Posture);
+        let (sensors, sp) = (at_rest(), Setpoint::standing(0.335f32));
+        let mut out = Command::default();
+        let mut direct = learned(ActionKind::Posture, 1, 0.5);
+        let mut direct_out = Command::default();
+        for _ in 0..3 {
+            VehicleController::step_into(&mut l, &sensors, &sp, None, &mut out);
+            direct.step_into(&sensors, &sp, &mut direct_out);
+        }
+        assert_eq!(l.steps(), 3);
+        assert_eq!(out.torques(), direct_out.torques());
+        assert_ne!(out.torques(), [0.0; 12]);
+        // the controller underneath's diagnostics
+        let d = VehicleController::diagnostics(&l).expect("the base's diagnostics");
+        assert_eq!(d, l.base().diagnostics());
+        VehicleController::reset(&mut l);
+        assert_eq!((l.steps(), l.action()), (0, &[0.0f32; 3][..]));
+        assert!(l.observation().iter().all(|&x| x == 0.0));
+    }
+
+    /// A fixed-capacity `fmt::Write` for the error texts (the crate has no allocator).
+    mod heapless_text {
+        pub struct Text {
+            buf: [u8; 128],
+            len: usize,
+        }
+        impl Default for Text {
+            fn default() -> Self {
+                Self {
+                    buf: [0; 128],
+                    len: 0,
+                }
+            }
+        }
+        impl Text {
+            pub fn as_str(&self) -> &str {
+                core::str::from_utf8(&self.buf[..self.len]).unwrap()
+            }
+        }
+        impl core::fmt::Write for Text {
+            fn write_str(&mut self, s: &str) -> core::fmt::Result {
+                let end = self.len + s.len();
+                self.buf
+                    .get_mut(self.len..end)
+                    .ok_or(core::fmt::Error)?
+                    .copy_from_slice(s.as_bytes());
+                self.len = end;
+                Ok(())
+            }
+        }
     }
 
     #[test]
