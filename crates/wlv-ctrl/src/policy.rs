@@ -833,7 +833,10 @@ mod tests {
     fn as_a_vehicle_controller_it_steps_reports_and_resets() {
         let mut l = learned(ActionKind::Posture, 1, 0.5);
         assert_eq!(l.kind(), ActionKind::Posture);
-        assert_eq!(learned(ActionKind::Torques, 1, 0.0).kind(), ActionKind::Torques);
+        assert_eq!(
+            learned(ActionKind::Torques, 1, 0.0).kind(),
+            ActionKind::Torques
+        );
         let (sensors, sp) = (at_rest(), Setpoint::standing(0.335f32));
         let mut out = Command::default();
         let mut direct = learned(ActionKind::Posture, 1, 0.5);
