@@ -198,3 +198,22 @@ fn bad_policy_files_are_refused_naming_the_file_and_the_field() {
         &["policy.params", "the shape needs 320"],
     );
 }
+
+#[test]
+fn the_processor_in_the_loop_refuses_a_policy_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = wlv(&[
+        "run",
+        "learn-level",
+        "--variant",
+        "policy",
+        "--pil",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("remove `[policy]`"), "{}", text(&o));
+    // nothing was written
+    assert!(!out.join("summary.json").exists());
+}

@@ -206,17 +206,17 @@ fn gone(child: &mut Child, what: &str) -> String {
 impl Pil {
     /// Starts the image under QEMU for `config`'s software and waits until it runs it.
     pub fn start(config: &SimConfig, opts: &PilOptions) -> Result<(Self, Arc<PilShared>), Error> {
-        if !qemu_found(&opts.qemu) {
-            return Err(Error::input(anyhow!(
-                "--pil: {} not found (apt-get install qemu-system-arm)",
-                opts.qemu
-            )));
-        }
         if config.policy.is_some() {
             return Err(Error::input(anyhow!(
                 "--pil: the firmware in the loop runs the scenario's controller without a \
                  learned policy; remove `[policy]` (firmware/m4f-qemu/run.sh's policy mode \
                  replays one on the MCU)"
+            )));
+        }
+        if !qemu_found(&opts.qemu) {
+            return Err(Error::input(anyhow!(
+                "--pil: {} not found (apt-get install qemu-system-arm)",
+                opts.qemu
             )));
         }
         let image = image(opts)?;

@@ -100,6 +100,15 @@ pub fn run(args: &RunArgs) -> Result<(), Failure> {
                 image: image.clone(),
                 qemu: args.qemu.clone(),
             };
+            if let Some(r) = scenario.runs.iter().find(|r| r.config.policy.is_some()) {
+                return Err(Failure::input(anyhow::anyhow!(
+                    "--pil: variant `{}` of {} has a learned policy, which the firmware in the \
+                     loop does not run; remove `[policy]` (firmware/m4f-qemu/run.sh's policy \
+                     mode replays one on the MCU)",
+                    r.variant,
+                    scenario.name
+                )));
+            }
             if !wlv_cli::pil::qemu_found(&opts.qemu) {
                 return Err(Failure::input(anyhow::anyhow!(
                     "--pil: {} not found (apt-get install qemu-system-arm, or --qemu PATH)",
