@@ -118,9 +118,10 @@ def test_the_vector_env_matches_single_envs(mode):
     venv = WlvVectorEnv(n, set=SHORT, autoreset_mode=mode)
     obs, _ = venv.reset(seed=20)
     singles = [WlvEnv(set=SHORT) for _ in range(n)]
-    # environment i of reset(seed=s) is a single env's episode from seed s + i
+    # environment i of reset(seed=s) is a single env's reset(seed=s + i)
     for i, e in enumerate(singles):
-        e.core.reset(20 + i)
+        so, _ = e.reset(seed=20 + i)
+        assert np.array_equal(obs[i], so)
     rng = np.random.default_rng(1)
     ended = np.zeros(n, bool)
     for _ in range(70):
@@ -140,3 +141,11 @@ def test_the_vector_env_matches_single_envs(mode):
                 ended[i] = True
     # 0.6 s of 10 ms steps: every episode ended
     assert ended.all()
+
+
+def test_the_vector_env_takes_a_seed_for_each_env():
+    venv = WlvVectorEnv(2, set=SHORT)
+    obs, _ = venv.reset(seed=[7, 3])
+    for i, seed in enumerate([7, 3]):
+        so, _ = WlvEnv(set=SHORT).reset(seed=seed)
+        assert np.array_equal(obs[i], so)

@@ -110,7 +110,12 @@ class WlvEnv(gym.Env):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
-        self.episode_seed = int(self.np_random.integers(0, 2**63))
+        # a seed given is the episode's own (so env i of the vector env's reset(seed=s) is this
+        # env's reset(seed=s + i)); without one, the next from the generator it seeded
+        if seed is not None:
+            self.episode_seed = int(seed) % 2**63
+        else:
+            self.episode_seed = int(self.np_random.integers(0, 2**63))
         obs = self.core.reset(self.episode_seed)
         return obs, {"episode_seed": self.episode_seed}
 
@@ -171,7 +176,9 @@ class WlvVectorEnv(VectorEnv):
         self.period_s = self.core.period_s
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
+        # Gymnasium's generator takes one integer: a list seeds it with its first
+        first = seed[0] if isinstance(seed, (list, tuple)) and seed else seed
+        super().reset(seed=None if first is None else int(first))
         if seed is None:
             seeds = [int(s) for s in self.np_random.integers(0, 2**63, size=self.num_envs)]
         elif isinstance(seed, int):
