@@ -705,6 +705,45 @@ mod tests {
     }
 
     #[test]
+    fn an_mlp_adds_its_terms_in_order_as_the_plain_loop_does() {
+        // 39 -> 13 -> 8: each output against a plain term-by-term sum, bit for bit, on values
+        // whose sums round (the MCU and the host must add in the same order)
+        let widths = [39usize, 13, 8];
+        let mut params = [0.0f32; 39 * 13 + 13 + 13 * 8 + 8];
+        let mut seed = 12345u32;
+        for p in params.iter_mut() {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            *p = (seed >> 8) as f32 / (1u32 << 24) as f32 - 0.5;
+        }
+        let mlp = Mlp::new(&widths, Activation::Tanh, params).unwrap();
+        let mut input = [0.0f32; 39];
+        for (i, x) in input.iter_mut().enumerate() {
+            *x = 0.37 * i as f32 - 6.1;
+        }
+        let mut got = [0.0f32; 8];
+        mlp.forward(&input, &mut got);
+        // the plain loop
+        let (w1, rest) = params.split_at(39 * 13);
+        let (b1, rest) = rest.split_at(13);
+        let (w2, b2) = rest.split_at(13 * 8);
+        let mut hidden = [0.0f32; 13];
+        for (j, h) in hidden.iter_mut().enumerate() {
+            let mut sum = b1[j];
+            for i in 0..39 {
+                sum += w1[j * 39 + i] * input[i];
+            }
+            *h = libm::tanhf(sum);
+        }
+        for (k, g) in got.iter().enumerate() {
+            let mut sum = b2[k];
+            for j in 0..13 {
+                sum += w2[k * 13 + j] * hidden[j];
+            }
+            assert_eq!(g.to_bits(), sum.to_bits(), "output {k}");
+        }
+    }
+
+    #[test]
     fn an_mlp_as_a_policy_clips_its_output() {
         // 1 -> 1: y = 2 x
         let mut mlp = Mlp::new(&[1, 1], Activation::Tanh, [2.0f32, 0.0]).unwrap();
