@@ -9,8 +9,9 @@ use std::path::Path;
 use wlv_ctrl::policy::Learned;
 use wlv_ctrl::trace::{
     decode_input, decode_robot_input, encode_output, encode_robot_input, output_is_f32,
-    trace_header, trace_records, trace_robot_with, PolicyHeader, INPUT_WORDS, OPERATOR_WORDS,
-    OUTPUT_NAMES, OUTPUT_WORDS, POLICY_HEADER_WORDS, ROBOT_INPUT_WORDS, SENSOR_WORDS,
+    trace_header, trace_records, trace_robot, trace_robot_with, PolicyHeader, INPUT_WORDS,
+    OPERATOR_WORDS, OUTPUT_NAMES, OUTPUT_WORDS, POLICY_HEADER_WORDS, ROBOT_INPUT_WORDS,
+    SENSOR_WORDS,
 };
 use wlv_ctrl::{OnBoard, Request, RobotInput};
 use wlv_sim::{OperatorRequests, PolicyConfig, SimConfig};
@@ -316,7 +317,7 @@ pub fn read_trace(
                 .map_err(in_trace)?,
             )
         }
-        None => Box::new(trace_robot_with(&bytes, |c, _| c).map_err(in_trace)?),
+        None => Box::new(trace_robot(&bytes).map_err(in_trace)?),
     };
     let records = trace_records(&bytes).ok_or_else(|| {
         anyhow!(
