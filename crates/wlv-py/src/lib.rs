@@ -7,6 +7,7 @@
 //! Rust, with the GIL released for every long call.
 
 mod env;
+mod robot;
 mod vector;
 
 use numpy::ndarray::Array2;
@@ -20,6 +21,7 @@ use std::sync::{Arc, Mutex};
 use wlv_cli::experiment::run::{run_variant, RunOptions};
 use wlv_cli::record::trace::TraceRow;
 use wlv_ctrl::policy::ActionKind;
+use wlv_sim::IntoValidConfig;
 
 create_exception!(
     _wlv,
@@ -146,6 +148,43 @@ impl Scenario {
             dict.set_item("mcap", py.None())?;
         }
         Ok(dict)
+    }
+
+    /// The vehicle of a variant (default: the first) as URDF (`wlv urdf`): links, masses,
+    /// inertias, joints with their limits, box and cylinder geometry.
+    #[pyo3(signature = (variant = None))]
+    fn urdf(&self, variant: Option<&str>) -> PyResult<String> {
+        let run = find_run(&self.inner, variant)?;
+        Ok(wlv_cli::urdf::urdf(&run.config.plant, "wlv"))
+    }
+
+    /// The ground's exact height (m) at the points `x`, `y` (m, arrays of one shape) of a
+    /// variant's terrain (default: the first): the surface wlv meshes for its plant.
+    #[pyo3(signature = (x, y, variant = None))]
+    fn ground_height<'py>(
+        &self,
+        py: Python<'py>,
+        x: PyReadonlyArray1<'py, f64>,
+        y: PyReadonlyArray1<'py, f64>,
+        variant: Option<&str>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let run = find_run(&self.inner, variant)?;
+        let (x, y) = (x.as_slice()?, y.as_slice()?);
+        if x.len() != y.len() {
+            return Err(PyValueError::new_err(format!(
+                "x has {} points and y {}: they must have as many",
+                x.len(),
+                y.len()
+            )));
+        }
+        let config = run.config.clone().into_valid().map_err(scenario_error)?;
+        let ground = config.ground();
+        let h: Vec<f64> = x
+            .iter()
+            .zip(y)
+            .map(|(&x, &y)| ground.height_at(x, y))
+            .collect();
+        Ok(h.into_pyarray(py))
     }
 
     fn __repr__(&self) -> String {
@@ -554,6 +593,7 @@ fn _wlv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_class::<Scenario>()?;
     m.add_class::<Simulation>()?;
+    m.add_class::<robot::Robot>()?;
     m.add_class::<Env>()?;
     m.add_class::<vector::VecEnv>()?;
     m.add_class::<Policy>()?;

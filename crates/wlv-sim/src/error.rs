@@ -23,6 +23,16 @@ pub enum SimError {
         /// The allowed range or choices, in words.
         allowed: String,
     },
+    /// A reading from a plant outside wlv that cannot be used: that plant diverged.
+    #[error("the plant's reading at t = {t_s:.3} s is not finite: `{field}` = {value}")]
+    Reading {
+        /// When, s.
+        t_s: f64,
+        /// Which reading, e.g. `legs[2].knee_rad`.
+        field: String,
+        /// Its value (a NaN or an infinity).
+        value: f32,
+    },
 }
 
 impl SimError {

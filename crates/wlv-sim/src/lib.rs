@@ -13,6 +13,7 @@ mod convert;
 mod course;
 mod error;
 mod events;
+mod harness;
 mod model;
 mod model_check;
 mod operator;
@@ -34,6 +35,7 @@ pub use config::{
 pub use course::{Course, Localization, OdometryNoise, CIRCLE_POINTS};
 pub use error::SimError;
 pub use events::{parse_joint, Event, EventKind, Fault};
+pub use harness::RobotHarness;
 pub use model::Plant;
 pub use operator::{Requests as OperatorRequests, SupervisorConfig};
 pub use policy::PolicyConfig;

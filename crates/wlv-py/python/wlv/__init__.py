@@ -19,6 +19,7 @@ from typing import Any
 from ._wlv import (
     REWARD_TERMS,
     Policy,
+    Robot,
     Scenario,
     ScenarioError,
     Simulation,
@@ -30,6 +31,7 @@ from ._wlv import (
 __all__ = [
     "REWARD_TERMS",
     "Policy",
+    "Robot",
     "Scenario",
     "ScenarioError",
     "Simulation",

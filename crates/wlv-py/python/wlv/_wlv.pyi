@@ -33,6 +33,15 @@ class Scenario:
     def text(self) -> str: ...
     def config_toml(self, variant: str | None = None) -> str: ...
     def run(self, variant: str | None = None, out_dir: str | None = None) -> dict[str, Any]: ...
+    def urdf(self, variant: str | None = None) -> str:
+        """The vehicle as URDF (`wlv urdf`)."""
+    def ground_height(
+        self,
+        x: npt.NDArray[np.float64],
+        y: npt.NDArray[np.float64],
+        variant: str | None = None,
+    ) -> npt.NDArray[np.float64]:
+        """The ground's exact height (m) at each point (x[i], y[i])."""
 
 class Policy:
     """A policy file as wlv runs it (wlv-ctrl's Mlp, f32)."""
@@ -48,6 +57,32 @@ class Policy:
     def inputs(self) -> int: ...
     @property
     def outputs(self) -> int: ...
+
+class Robot:
+    """A scenario's robot software, sensor model and operator, for a plant that is not wlv's."""
+    def __init__(self, scenario: Scenario, variant: str | None = None) -> None: ...
+    @property
+    def time_s(self) -> float: ...
+    @property
+    def control_dt_s(self) -> float: ...
+    @property
+    def physics_dt_s(self) -> float: ...
+    def step(
+        self,
+        attitude_rad: list[float],
+        angular_velocity_rad_s: list[float],
+        linear_acceleration_m_s2: list[float],
+        velocity_m_s: list[float],
+        joint_angle_rad: list[float],
+        joint_speed_rad_s: list[float],
+    ) -> npt.NDArray[np.float64]:
+        """One control step from ideal readings; the twelve torques asked (motor_index order)."""
+    def motor_torques(
+        self, asked: list[float], joint_speed_rad_s: list[float]
+    ) -> npt.NDArray[np.float64]:
+        """The torques the plant's motors give at these speeds."""
+    def report(self) -> dict[str, Any]:
+        """The last step's set point and status."""
 
 class Simulation:
     def __init__(self, scenario: Scenario, variant: str | None = None) -> None: ...
