@@ -175,6 +175,73 @@ fn spring_sag() -> Result<Case, Error> {
     ))
 }
 
+/// The largest sag of a mass `m` on the legs' springs (total stiffness `k`, damping `c`)
+/// landing at `v0`: `m x'' + c x' + k x = m g`, `x(0) = 0`, `x'(0) = v0`, integrated by RK4 at
+/// 10 us over 1 s.
+fn damped_landing_max(m: f64, k: f64, c: f64, v0: f64) -> f64 {
+    let accel = |x: f64, v: f64| G - (c * v + k * x) / m;
+    let (mut x, mut v, mut max) = (0.0f64, v0, 0.0f64);
+    let h = 1e-5;
+    for _ in 0..100_000 {
+        let (k1x, k1v) = (v, accel(x, v));
+        let (k2x, k2v) = (
+            v + 0.5 * h * k1v,
+            accel(x + 0.5 * h * k1x, v + 0.5 * h * k1v),
+        );
+        let (k3x, k3v) = (
+            v + 0.5 * h * k2v,
+            accel(x + 0.5 * h * k2x, v + 0.5 * h * k2v),
+        );
+        let (k4x, k4v) = (v + h * k3v, accel(x + h * k3x, v + h * k3v));
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        max = max.max(x);
+    }
+    max
+}
+
+/// Dropped onto its legs under lightly damped VMC: the springs' overshoot.
+fn drop_overshoot() -> Result<Case, Error> {
+    let drop = 0.01;
+    let mut cfg = vehicle(Mode::Vmc, 2.0);
+    cfg.drop_height_m = drop;
+    cfg.controller.vmc.kdz = 150.0;
+    let (kpz, kdz) = (
+        f64::from(cfg.controller.vmc.kpz),
+        f64::from(cfg.controller.vmc.kdz),
+    );
+    let (body, links) = (
+        cfg.plant.body_mass_kg,
+        4.0 * (cfg.plant.thigh_mass_kg + cfg.plant.calf_mass_kg),
+    );
+    let set = 0.335;
+    let wheel_r = cfg.plant.geometry.wheel_radius_m;
+    let samples = simulate(cfg)?;
+    let sag = samples
+        .iter()
+        .map(|s| set - (s.position_m.z - wheel_r))
+        .fold(f64::MIN, f64::max);
+    // the body lands at the speed of its fall; the wheels stop, the springs and dampers take it
+    let v0 = (2.0 * G * drop).sqrt();
+    let (lo, hi) = (
+        damped_landing_max(body, 4.0 * kpz, 4.0 * kdz, v0),
+        damped_landing_max(body + links, 4.0 * kpz, 4.0 * kdz, v0),
+    );
+    Ok(Case::new(
+        "drop-overshoot",
+        "dropped 10 mm onto its legs, VMC with kpz 5000 N/m and kdz 150 N s/m a leg (damping \
+         ratio 0.27): the body's lowest point below its 0.335 m stand height",
+        "the largest x of m x'' + 4 kdz x' + 4 kpz x = m g, x(0) = 0, x'(0) = sqrt(2 g h) (the \
+         body lands at its fall's speed), m between 60 and 62.4 kg as in `spring-sag`",
+        0.5 * (lo + hi) * 1e3,
+        sag * 1e3,
+        "mm",
+        0.5 * (hi - lo) * 1e3 + 0.02 * hi * 1e3,
+        "the share of the links' mass on the springs is between none and all; 2 % more for the \
+         wheels' impact and the contacts' compliance",
+    ))
+}
+
 /// Standing: the ground's forces against the weight.
 fn weight() -> Result<Case, Error> {
     let cfg = vehicle(Mode::Attitude, 2.0);
@@ -420,9 +487,10 @@ fn turn_in_place() -> Result<Case, Error> {
 }
 
 /// The cases' names, in report order.
-pub const NAMES: [&str; 10] = [
+pub const NAMES: [&str; 11] = [
     "free-fall",
     "spring-sag",
+    "drop-overshoot",
     "weight",
     "rolling",
     "static-torques-300mm",
@@ -447,6 +515,7 @@ pub fn run_cases(only: &[String]) -> Result<Vec<Case>, Error> {
         out.push(match name {
             "free-fall" => free_fall()?,
             "spring-sag" => spring_sag()?,
+            "drop-overshoot" => drop_overshoot()?,
             "weight" => weight()?,
             "rolling" => rolling()?,
             "static-torques-300mm" => static_torques(0.30)?,
