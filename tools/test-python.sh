@@ -14,6 +14,7 @@ py="$scratch/venv/bin/python"
 "$py" -m pip install --quiet "maturin>=1.9,<2"
 (cd crates/wlv-py && "$scratch/venv/bin/maturin" build --profile "$profile" --interpreter "$py" \
     -o "$scratch/wheels" --quiet)
-"$py" -m pip install --quiet "$scratch"/wheels/wlv-*.whl pytest
+# MuJoCo for the cross-check's tests (test_crosscheck.py; WLV_REQUIRE_MUJOCO=1 makes it required)
+"$py" -m pip install --quiet "$scratch"/wheels/wlv-*.whl pytest mujoco
 # from outside the source tree, so that the installed wheel is what is tested
 (cd "$scratch" && "$py" -m pytest -q -p no:cacheprovider "$OLDPWD/crates/wlv-py/tests")
