@@ -7,7 +7,7 @@ docs/validation/crosscheck.md, crosscheck.csv and its plots.
 Needs the `wlv` package (crates/wlv-py, docs/python.md) with MuJoCo (`pip install mujoco`) and,
 for the plots, matplotlib. Each case runs four times: wlv with its default tyre and with a
 ball wheel, MuJoCo with the URDF's cylinder wheel and with a sphere (see `wlv.crosscheck`).
-About 10 minutes on the 2-vCPU EPYC VM, nearly all of it MuJoCo's height-field contacts.
+About 20 minutes on the 2-vCPU EPYC VM, nearly all of it MuJoCo's height-field contacts.
 """
 
 from __future__ import annotations
@@ -24,9 +24,11 @@ from wlv import crosscheck
 # (scenario, variant, what the case exercises)
 CASES = [
     ("terrain-1", None, "scattered obstacles, VMC + IK (thesis 5.3.3)"),
+    ("terrain-2", "ground-relative", "sinewave, both tracks alike, no attitude loop: pitch (6.4)"),
     ("terrain-2", "attitude", "sinewave, both tracks alike, the thesis's attitude loop (6.5)"),
     ("terrain-2", "skyhook-robust", "the same, the skyhook controller"),
-    ("terrain-3", "attitude", "sinewave, tracks half a period apart: roll (thesis 6.6)"),
+    ("terrain-3", "ground-relative", "sinewave, tracks half a period apart, no attitude loop"),
+    ("terrain-3", "attitude", "the same, the attitude loop holding the world height (6.6)"),
     ("terrain-3", "attitude-tuned", "the same, the tuned gains"),
     ("iso-road-c", "attitude", "an ISO 8608 class C road, tracks half correlated"),
     ("roll-test", None, "standing, roll set point ramped to 10 deg (thesis 5.2.3)"),

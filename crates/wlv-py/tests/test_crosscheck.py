@@ -102,7 +102,7 @@ def test_standing_wheel_loads_and_torques_agree():
     ws = s.run("attitude")["series"]
     late_m, late_w = ms["t_s"] >= 0.5, ws["t_s"] >= 0.5
     total = 72.4 * G
-    assert ms["wheel_load_n"][late_m].sum(axis=1).mean() == pytest.approx(total, rel=0.01)
+    assert ms["contact_force_n"][late_m][:, :, 2].sum(axis=1).mean() == pytest.approx(total, rel=0.01)
     knees_m = ms["torque_nm"][late_m][:, 1::3].mean(axis=0)
     knees_w = ws["torque_nm"][late_w][:, 1::3].mean(axis=0)
     np.testing.assert_allclose(knees_m, knees_w, rtol=0.05)
@@ -114,12 +114,12 @@ def test_matched_contact_is_wlvs_stiffness():
     contact = crosscheck.matched_contact(s, "attitude", wheel="sphere")
     ms = crosscheck.simulate(s, "attitude", wheel="sphere", contact=contact)
     late = ms["t_s"] >= 0.2
-    k = ms["wheel_load_n"][late].mean() / ms["penetration_m"][late].mean()
+    k = ms["contact_force_n"][late][:, :, 2].mean() / ms["penetration_m"][late].mean()
     # matched within 3 % over 0.1-0.3 s; still settling a little after
     assert k == pytest.approx(crosscheck.WLV_CONTACT_STIFFNESS_N_M, rel=0.05)
     # and MuJoCo's default is softer: the match did something
     default = crosscheck.simulate(s, "attitude", wheel="sphere", contact="mujoco")
-    k0 = default["wheel_load_n"][late].mean() / default["penetration_m"][late].mean()
+    k0 = default["contact_force_n"][late][:, :, 2].mean() / default["penetration_m"][late].mean()
     assert k0 < 0.7 * k
 
 
@@ -134,3 +134,17 @@ def test_terrain_2_pitch_agrees():
         r["wlv"]["max_abs_pitch_deg"], rel=0.10)
     assert r["mujoco"]["p999_knee_torque_nm"] == pytest.approx(
         r["wlv"]["p999_knee_torque_nm"], rel=0.30)
+
+
+def test_no_integrator_chatter_under_the_tuned_gains():
+    """Standing under terrain 3's tuned loops, MuJoCo's knee torques are as steady as wlv's.
+    With MuJoCo's Euler at 1 ms (or 0.25 ms) they chatter over a 170 N m range: the reason
+    the cross-check runs MuJoCo's RK4."""
+    s = wlv.load("terrain-3", set={"duration_s": 1.5}, variant="attitude-tuned")
+    ms = crosscheck.simulate(s, "attitude-tuned", wheel="sphere", contact="mujoco",
+                             x_range_m=(-1.0, 1.5))
+    ws = s.run("attitude-tuned")["series"]
+    knee_m = ms["torque_nm"][ms["t_s"] >= 0.5][:, 1]
+    knee_w = ws["torque_nm"][ws["t_s"] >= 0.5][:, 1]
+    assert np.ptp(knee_w) < 3.0
+    assert np.ptp(knee_m) < 10.0

@@ -14,9 +14,10 @@ docs/validation/crosscheck.md):
   MuJoCo's contact time constant scaled until a standing wheel sinks as far under its load
   as in wlv, 1e6 N/m at wlv's default), rolling resistance (the same formula on MuJoCo's
   normal force);
-- not matched: the physics step (MuJoCo runs four steps of 0.25 ms a wlv step: at wlv's
-  1 ms its soft contact chatters under the 1 kHz controller), the contact's damping (rapier's
-  contact is inelastic; MuJoCo's is critically damped), the wheel's shape (``wheel="cylinder"``, the URDF's, against wlv's
+- not matched: the integrator (MuJoCo's RK4 at wlv's 1 ms step, as its first-order ones are
+  not converged for this vehicle under the 1 kHz controller; wlv's rapier is semi-implicit
+  Euler), the contact's damping (rapier's contact is inelastic; MuJoCo's is critically
+  damped), the wheel's shape (``wheel="cylinder"``, the URDF's, against wlv's
   default ball-with-a-tread tyre; ``wheel="sphere"`` is wlv's contact shape), the solvers
   (MuJoCo's soft convex optimisation with a pyramidal friction cone against rapier's
   velocity-level impulses with position correction), the legs' link collisions (MuJoCo's
@@ -103,7 +104,8 @@ def build(
     contact: str = "matched",
     x_range_m: tuple[float, float] | None = None,
     y_half_width_m: float = 1.0,
-    substeps: int = 4,
+    substeps: int = 1,
+    noslip: int = 0,
 ) -> Model:
     """The MuJoCo model of ``scenario``'s vehicle (its variant ``variant``) on its ground.
 
@@ -111,7 +113,8 @@ def build(
     the wheel's radius: wlv's contact shape). ``contact``: ``"matched"`` (wlv's contact
     stiffness) or ``"mujoco"`` (MuJoCo's default softness). A non-flat ground is
     a height field over ``x_range_m`` (default: the terrain's extent and a margin) and
-    ``+-y_half_width_m``. ``contact`` here is ``"mujoco"`` or MuJoCo's ``solref`` pair;
+    ``+-y_half_width_m``. ``noslip`` > 0 runs MuJoCo's no-slip solver for that many iterations
+    after each step (sticking contacts then do not creep, as rapier's do not). ``contact`` here is ``"mujoco"`` or MuJoCo's ``solref`` pair;
     :func:`matched_contact` finds the pair for wlv's stiffness."""
     import mujoco
 
@@ -123,6 +126,12 @@ def build(
         raise ValueError(f"wheel must be 'cylinder' or 'sphere', not {wheel!r}")
     spec = mujoco.MjSpec.from_string(scenario.urdf(variant))
     spec.option.timestep = cfg["physics_dt_s"] / substeps
+    # RK4: MuJoCo's first-order integrators (Euler, implicitfast) are not converged here. At
+    # wlv's 1 ms step the knees' torques chatter under the 1 kHz controller, and under
+    # terrain 3's tuned gains they still do at 0.25 ms (a 170 N m range, standing); with RK4
+    # they are steady at 1 ms and the same at 0.5 ms
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    spec.option.noslip_iterations = noslip
     spec.option.gravity = [0.0, 0.0, -9.80665]  # wlv's standard gravity
     base = spec.body("base_link")
     if not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in base.joints):
@@ -207,19 +216,23 @@ def _attitude(xmat: np.ndarray) -> list[float]:
     return [math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])]
 
 
-def _wheel_loads(m: Model, data) -> list[float]:
-    """Each wheel's normal contact force, N (summed over its contacts)."""
+def _wheel_forces(m: Model, data) -> np.ndarray:
+    """Each wheel's contact force from the ground, world frame, N (4 x 3, summed over its
+    contacts)."""
     import mujoco
 
-    loads = [0.0] * 4
+    out = np.zeros((4, 3))
     force = np.zeros(6)
     for i in range(data.ncon):
         c = data.contact[i]
         for k, g in enumerate(m.wheel_geoms):
             if c.geom1 == g or c.geom2 == g:
                 mujoco.mj_contactForce(m.model, data, i, force)
-                loads[k] += float(force[0])
-    return loads
+                # the contact frame's rows are its normal and tangents; the force is on geom2
+                # from geom1: the wheel's, from the ground, when the wheel is geom2
+                f = c.frame.reshape(3, 3).T @ force[:3]
+                out[k] += f if c.geom2 == g else -f
+    return out
 
 
 def simulate(
@@ -230,12 +243,14 @@ def simulate(
     contact: str = "matched",
     duration_s: float | None = None,
     x_range_m: tuple[float, float] | None = None,
-    substeps: int = 4,
+    substeps: int = 1,
+    noslip: int = 0,
 ) -> dict[str, np.ndarray]:
     """Runs the scenario's robot on MuJoCo's plant; the series as ``wlv.run`` gives them
     (``t_s``, ``x_m``, ``y_m``, ``z_m``, ``roll_deg``, ``pitch_deg``, ``yaw_deg``,
     ``torque_nm`` (n, 12) applied, ``commanded_nm``) at the scenario's log rate, plus
-    ``wheel_load_n`` (n, 4) and ``penetration_m`` (n, 4, the deepest per wheel), and the
+    ``contact_force_n`` (n, 4, 3: each wheel's from the ground, world frame) and
+    ``penetration_m`` (n, 4, the deepest per wheel), and the
     ``ground`` and MuJoCo's ``solref`` used. ``substeps`` MuJoCo steps make one of wlv's.
 
     Raises SimulationError if MuJoCo's state stops being finite."""
@@ -247,7 +262,13 @@ def simulate(
     if contact == "matched":
         contact = matched_contact(scenario, variant, wheel=wheel, substeps=substeps)
     m = build(
-        scenario, variant, wheel=wheel, contact=contact, x_range_m=x_range_m, substeps=substeps
+        scenario,
+        variant,
+        wheel=wheel,
+        contact=contact,
+        x_range_m=x_range_m,
+        substeps=substeps,
+        noslip=noslip,
     )
     model = m.model
     data = mujoco.MjData(model)
@@ -262,10 +283,10 @@ def simulate(
     applied = np.zeros(12)
     v_prev = np.array(data.qvel[0:3])
     g = np.array([0.0, 0.0, -9.80665])
-    loads = [0.0] * 4
+    forces = np.zeros((4, 3))
     for n in range(steps + 1):
         if n % log_every == 0:
-            _record(rows, m, data, n * dt, applied, asked, loads)
+            _record(rows, m, data, n * dt, applied, asked, forces)
         if n == steps:
             break
         speeds = np.array([data.qvel[d] for d in m.dofs])
@@ -281,7 +302,8 @@ def simulate(
                 [float(data.qpos[q]) for q in m.qpos],
                 list(speeds),
             )
-        loads = _wheel_loads(m, data)
+        forces = _wheel_forces(m, data)
+        loads = forces[:, 2]
         applied = robot.motor_torques(list(asked), list(speeds))
         data.qfrc_applied[:] = 0.0
         for k, d in enumerate(m.dofs):
@@ -306,11 +328,11 @@ def simulate(
 
 _SERIES = (
     "t_s", "x_m", "y_m", "z_m", "roll_deg", "pitch_deg", "yaw_deg",
-    "torque_nm", "commanded_nm", "wheel_load_n", "penetration_m",
+    "torque_nm", "commanded_nm", "contact_force_n", "penetration_m",
 )  # fmt: skip
 
 
-def _record(rows, m: Model, data, t, applied, asked, loads) -> None:
+def _record(rows, m: Model, data, t, applied, asked, forces) -> None:
     pos = data.xpos[m.base]
     roll, pitch, yaw = (math.degrees(a) for a in _attitude(data.xmat[m.base]))
     depth = [0.0] * 4
@@ -321,13 +343,13 @@ def _record(rows, m: Model, data, t, applied, asked, loads) -> None:
                 depth[k] = max(depth[k], -float(c.dist))
     for key, value in zip(
         _SERIES,
-        (t, pos[0], pos[1], pos[2], roll, pitch, yaw, list(applied), list(asked), loads, depth),
+        (t, pos[0], pos[1], pos[2], roll, pitch, yaw, list(applied), list(asked), forces, depth),
     ):
         rows[key].append(value)
 
 
 def matched_contact(
-    scenario: Scenario, variant: str | None = None, *, wheel: str = "cylinder", substeps: int = 4
+    scenario: Scenario, variant: str | None = None, *, wheel: str = "cylinder", substeps: int = 1
 ) -> tuple[float, float]:
     """MuJoCo's contact (time constant, damping ratio) whose static stiffness per wheel is
     wlv's, within 3 %: the scenario's first 0.3 s (standing, in every bundled case) run in
@@ -357,7 +379,7 @@ def _static_stiffness(scenario, variant, wheel, contact, substeps) -> float:
         scenario, variant, wheel=wheel, contact=contact, duration_s=0.3, substeps=substeps
     )
     late = probe["t_s"] >= 0.1
-    load = probe["wheel_load_n"][late].mean()
+    load = probe["contact_force_n"][late][:, :, 2].mean()
     depth = probe["penetration_m"][late].mean()
     if not (load > 0.0 and depth > 0.0):
         raise SimulationError(
@@ -418,7 +440,8 @@ def run(
     set: Any = None,
     wheel: str = "cylinder",
     contact: str = "matched",
-    substeps: int = 4,
+    substeps: int = 1,
+    noslip: int = 0,
 ) -> dict[str, Any]:
     """One case on both engines: wlv's run, then MuJoCo's over the same ground and time. A dict
     with ``wlv`` and ``mujoco`` (:func:`metrics` of each over wlv's metrics window), their
@@ -438,6 +461,7 @@ def run(
         duration_s=duration,
         x_range_m=x_range,
         substeps=substeps,
+        noslip=noslip,
     )
     return {
         "outcome": result["outcome"],
