@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import sys
 import time
@@ -54,6 +55,29 @@ QUANTITIES = [
 FLOORS = {"deg": 0.05, "m": 0.002, "N m": 2.0}
 # the issue's aims where both engines model the same contact (ball against sphere)
 AIMS = {"max_abs_roll_deg": 0.20, "p999_hip_torque_nm": 0.30, "p999_knee_torque_nm": 0.30}
+
+# why a row differs by more than 10 %: (case prefix, quantity prefix, pairing or None for both,
+# the cause's tag in crosscheck-reasons.md); the first rule that matches. A row beyond 10 % that
+# none matches is marked "unexplained".
+CAUSES = [
+    ("turn-in-place", "", None, "sliding"),
+    ("roll-test", "height_range", "tyre", "edge"),
+    ("", "max_abs_roll", "tyre", "shape"),
+    ("", "peak_hip", None, "squeeze"),
+    ("", "p999_hip", None, "squeeze"),
+    ("", "peak_wheel", None, "squeeze"),
+    ("", "p999_wheel", None, "squeeze"),
+    ("", "peak_knee", None, "squeeze"),
+    ("", "p999_knee", None, "squeeze"),
+]
+
+
+def cause(case: str, key: str, pairing: str) -> str:
+    for c, k, p, tag in CAUSES:
+        if case.startswith(c) and key.startswith(k) and p in (None, pairing):
+            return tag
+    return "unexplained"
+
 
 # the runs of a case: (column, engine, wheel)
 RUNS = [
@@ -141,6 +165,18 @@ def plots(results: dict, out_dir: str) -> list[str]:
     return made
 
 
+def write_json(results: dict, elapsed_s: float, path: str) -> None:
+    """The figures without the series, to render the report again (`--render`)."""
+    keep = {
+        case: {k: v for k, v in r.items() if not k.startswith("series")}
+        for case, r in results.items()
+    }
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        json.dump({"cases": keep, "elapsed_s": elapsed_s}, f, indent=1)
+    os.replace(tmp, path)
+
+
 def write_csv(results: dict, path: str) -> None:
     tmp = path + ".tmp"
     with open(tmp, "w", newline="") as f:
@@ -173,25 +209,37 @@ def write_report(results: dict, path: str, elapsed_s: float, reasons: str) -> No
         "",
     ]
     misses = []
+    unexplained = []
     for case, r in results.items():
         lines += [f"## `{case}`", "", f"{r['what']}. Ground: {r['ground']}; window "
                   f"{r['window_s'][0]:.2f}-{r['window_s'][1]:.2f} s; MuJoCo's contact solref "
                   f"(time constant s, damping ratio): cylinder {fmt_pair(r['solref cylinder'])}, "
                   f"sphere {fmt_pair(r['solref sphere'])}; wlv's outcome: {r['outcome tyre']}.", ""]
-        lines.append("| quantity | wlv tyre | MuJoCo cylinder | ratio | wlv ball | MuJoCo sphere | ratio |")
-        lines.append("|---|---|---|---|---|---|---|")
+        lines.append("| quantity | wlv tyre | MuJoCo cylinder | ratio | wlv ball | MuJoCo sphere | "
+                     "ratio | why |")
+        lines.append("|---|---|---|---|---|---|---|---|")
         for key, name, unit in QUANTITIES:
             a, b = r["wlv tyre"][key], r["MuJoCo cylinder"][key]
             c, d = r["wlv ball"][key], r["MuJoCo sphere"][key]
             r1, r2 = ratio(a, b, unit), ratio(c, d, unit)
             u = "" if unit == "m" else f" ({unit})"
+            why = sorted({
+                cause(case, key, pairing)
+                for pairing, rr in (("tyre", r1), ("ball", r2))
+                if rr is not None and abs(rr - 1.0) > 0.10
+            })
+            if "unexplained" in why:
+                unexplained.append(f"`{case}` {name}")
             lines.append(f"| {name}{u} | {fmt(a, unit)} | {fmt(b, unit)} | {fmt_ratio(r1)} | "
-                         f"{fmt(c, unit)} | {fmt(d, unit)} | {fmt_ratio(r2)} |")
+                         f"{fmt(c, unit)} | {fmt(d, unit)} | {fmt_ratio(r2)} | "
+                         f"{', '.join(why)} |")
             if key in AIMS and r2 is not None and abs(r2 - 1.0) > AIMS[key]:
                 misses.append(f"`{case}` {name}: {r2:.2f} (aim within {AIMS[key]:.0%})")
         lines.append("")
     lines += ["## Against the aims (ball against sphere)", ""]
     lines += [f"- {m}" for m in misses] if misses else ["- every case within the aims"]
+    lines += ["", "Differences beyond 10 % that no cause below explains: "
+              + (", ".join(unexplained) if unexplained else "none") + "."]
     lines += ["", reasons.strip(), ""]
     if os.path.exists(os.path.join(os.path.dirname(path), "crosscheck.png")):
         lines += ["![wlv and MuJoCo over time](crosscheck.png)", ""]
@@ -214,8 +262,20 @@ def main() -> int:
         default=os.path.join(os.path.dirname(__file__), "crosscheck-reasons.md"),
         help="the hand-written reasons for the differences, appended to the report",
     )
+    ap.add_argument(
+        "--render",
+        action="store_true",
+        help="write the report again from OUT/crosscheck.json, without running (no plot)",
+    )
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    reasons = open(args.reasons).read() if os.path.exists(args.reasons) else ""
+    if args.render:
+        with open(os.path.join(args.out, "crosscheck.json")) as f:
+            saved = json.load(f)
+        write_report(saved["cases"], os.path.join(args.out, "crosscheck.md"),
+                     saved["elapsed_s"], reasons)
+        return 0
     t0 = time.time()
     results = {}
     for scenario, variant, what in CASES:
@@ -226,10 +286,11 @@ def main() -> int:
         results[case] = run_case(scenario, variant)
         results[case]["what"] = what
         print(f"{case}: {time.time() - t:.0f} s", file=sys.stderr)
-    reasons = open(args.reasons).read() if os.path.exists(args.reasons) else ""
+    elapsed = time.time() - t0
     write_csv(results, os.path.join(args.out, "crosscheck.csv"))
+    write_json(results, elapsed, os.path.join(args.out, "crosscheck.json"))
     plots(results, args.out)
-    write_report(results, os.path.join(args.out, "crosscheck.md"), time.time() - t0, reasons)
+    write_report(results, os.path.join(args.out, "crosscheck.md"), elapsed, reasons)
     return 0
 
 
