@@ -61,6 +61,7 @@ AIMS = {"max_abs_roll_deg": 0.20, "p999_hip_torque_nm": 0.30, "p999_knee_torque_
 # none matches is marked "unexplained".
 CAUSES = [
     ("turn-in-place", "", None, "sliding"),
+    ("terrain-2/skyhook-robust", "max_abs_pitch", "ball", "squeeze"),
     ("roll-test", "height_range", "tyre", "edge"),
     ("", "max_abs_roll", "tyre", "shape"),
     ("", "peak_hip", None, "squeeze"),
