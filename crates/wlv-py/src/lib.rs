@@ -158,8 +158,9 @@ impl Scenario {
         Ok(wlv_cli::urdf::urdf(&run.config.plant, "wlv"))
     }
 
-    /// The ground's exact height (m) at the points `x`, `y` (m, arrays of one shape) of a
-    /// variant's terrain (default: the first): the surface wlv meshes for its plant.
+    /// The ground's exact height (m) at the points `x[i]`, `y[i]` (m: two 1-D float64 NumPy
+    /// arrays of one length) of a variant's terrain (default: the first): the surface wlv
+    /// meshes for its plant.
     #[pyo3(signature = (x, y, variant = None))]
     fn ground_height<'py>(
         &self,

@@ -97,7 +97,8 @@ def test_standing_wheel_loads_and_torques_agree():
     vehicle's weight, and its knees the torque wlv's do. The hips are left out: a four-wheeled
     stance is statically indeterminate along x, and the share of the horizontal forces is the
     contact model's (docs/validation/crosscheck.md)."""
-    s = wlv.load("step-test", set={"duration_s": 0.9, "metrics.from_s": 0.0}, variant="attitude")
+    s = wlv.load("step-test", set={"duration_s": 0.9, "metrics.from_s": 0.0,
+                                   "plant.wheel.model": "ball"}, variant="attitude")
     ms = crosscheck.simulate(s, "attitude", wheel="sphere", contact="mujoco")
     ws = s.run("attitude")["series"]
     late_m, late_w = ms["t_s"] >= 0.5, ws["t_s"] >= 0.5
@@ -126,8 +127,8 @@ def test_matched_contact_is_wlvs_stiffness():
 def test_terrain_2_pitch_agrees():
     """The thesis's terrain 2 under its attitude loop, the waves moved closer to the start:
     MuJoCo's largest pitch is wlv's within 10 % (the full report's runs agree within 2 %)."""
-    s = wlv.load("terrain-2", set={"duration_s": 6.0, "terrain.start_x_m": 0.45},
-                 variant="attitude")
+    s = wlv.load("terrain-2", set={"duration_s": 6.0, "terrain.start_x_m": 0.45,
+                                   "plant.wheel.model": "ball"}, variant="attitude")
     r = crosscheck.run(s, "attitude", wheel="sphere")
     assert r["wlv"]["max_abs_pitch_deg"] > 0.3  # the waves were reached
     assert r["mujoco"]["max_abs_pitch_deg"] == pytest.approx(
@@ -138,8 +139,8 @@ def test_terrain_2_pitch_agrees():
 
 def test_no_integrator_chatter_under_the_tuned_gains():
     """Standing under terrain 3's tuned loops, MuJoCo's knee torques are as steady as wlv's.
-    With MuJoCo's Euler at 1 ms (or 0.25 ms) they chatter over a 170 N m range: the reason
-    the cross-check runs MuJoCo's RK4."""
+    With MuJoCo's Euler they chatter: at 1 ms over the motors' whole range (about 300 N m), at
+    0.25 ms over 150-170 N m; the reason the cross-check runs MuJoCo's RK4."""
     s = wlv.load("terrain-3", set={"duration_s": 1.5}, variant="attitude-tuned")
     ms = crosscheck.simulate(s, "attitude-tuned", wheel="sphere", contact="mujoco",
                              x_range_m=(-1.0, 1.5))
@@ -148,3 +149,28 @@ def test_no_integrator_chatter_under_the_tuned_gains():
     knee_w = ws["torque_nm"][ws["t_s"] >= 0.5][:, 1]
     assert np.ptp(knee_w) < 3.0
     assert np.ptp(knee_m) < 10.0
+
+
+def test_build_matches_the_contact_by_default_and_run_refuses_a_lost_set():
+    s = wlv.load("step-test", set={"duration_s": 0.5, "metrics.from_s": 0.0}, variant="attitude")
+    m = crosscheck.build(s, "attitude", wheel="sphere")
+    tc = m.model.geom_solref[m.wheel_geoms[0]][0]
+    assert tc != crosscheck.MUJOCO_SOLREF[0]  # matched, not MuJoCo's default
+    with pytest.raises(TypeError):
+        crosscheck.run(s, "attitude", set={"duration_s": 0.2})
+
+
+def test_the_wheels_push_against_rolling_resistance():
+    """Driving on flat ground, the wheel motors' mean torque with rolling resistance less the
+    same run's without it is c N r a wheel (the run still settles from its speed ramp, which
+    the difference takes out)."""
+    base = {"duration_s": 0.9, "metrics.from_s": 0.0,
+            "setpoint.wheel_speed_deg_s": [[0.0, 0.0], [0.2, 100.0]]}
+    means = []
+    for c in (0.015, 0.0):
+        s = wlv.load("step-test", set={**base, "plant.wheel.rolling_resistance": c},
+                     variant="attitude")
+        ms = crosscheck.simulate(s, "attitude", wheel="sphere", contact="mujoco")
+        means.append(ms["torque_nm"][ms["t_s"] >= 0.6][:, 2::3].mean())
+    c_n_r = 0.015 * 177.5 * 0.1 * math.tanh(math.radians(100.0) / 0.5)
+    assert means[0] - means[1] == pytest.approx(c_n_r, rel=0.05), means

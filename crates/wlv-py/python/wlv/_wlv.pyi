@@ -41,7 +41,7 @@ class Scenario:
         y: npt.NDArray[np.float64],
         variant: str | None = None,
     ) -> npt.NDArray[np.float64]:
-        """The ground's exact height (m) at each point (x[i], y[i])."""
+        """The ground's exact height (m) at each point (x[i], y[i]): 1-D float64 arrays."""
 
 class Policy:
     """A policy file as wlv runs it (wlv-ctrl's Mlp, f32)."""

@@ -13,7 +13,7 @@ docs/validation/crosscheck.md):
   friction coefficient, the contact's static stiffness per wheel (``contact="matched"``:
   MuJoCo's contact time constant scaled until a standing wheel sinks as far under its load
   as in wlv, 1e6 N/m at wlv's default), rolling resistance (the same formula on MuJoCo's
-  normal force);
+  normal force, a torque from the ground on the wheel alone, as wlv applies it);
 - not matched: the integrator (MuJoCo's RK4 at wlv's 1 ms step, as its first-order ones are
   not converged for this vehicle under the 1 kHz controller; wlv's rapier is semi-implicit
   Euler), the contact's damping (rapier's contact is inelastic; MuJoCo's is critically
@@ -23,7 +23,9 @@ docs/validation/crosscheck.md):
   velocity-level impulses with position correction), the legs' link collisions (MuJoCo's
   boxes, wlv's capsules; neither touches the ground in these runs).
 
-Needs ``pip install mujoco`` (the ``mujoco`` extra).
+``wheel`` sets MuJoCo's wheel only: for the same shape in wlv, load the scenario with
+``set={"plant.wheel.model": "ball"}`` beside ``wheel="sphere"`` (tools/crosscheck.py runs both
+pairings). Needs ``pip install mujoco`` (the ``crosscheck`` extra).
 
     >>> from wlv import crosscheck
     >>> r = crosscheck.run("terrain-2", variant="attitude")
@@ -63,6 +65,7 @@ class Model:
     qpos: list[int]
     dofs: list[int]
     wheel_geoms: list[int]
+    wheel_bodies: list[int]
     wheel_radius_m: float
     rolling_resistance: float
     ground: str
@@ -114,12 +117,15 @@ def build(
     stiffness) or ``"mujoco"`` (MuJoCo's default softness). A non-flat ground is
     a height field over ``x_range_m`` (default: the terrain's extent and a margin) and
     ``+-y_half_width_m``. ``noslip`` > 0 runs MuJoCo's no-slip solver for that many iterations
-    after each step (sticking contacts then do not creep, as rapier's do not). ``contact`` here is ``"mujoco"`` or MuJoCo's ``solref`` pair;
-    :func:`matched_contact` finds the pair for wlv's stiffness."""
+    after each step (sticking contacts then do not creep, as rapier's do not). ``contact`` may
+    also be MuJoCo's ``solref`` pair itself (:func:`matched_contact` finds the pair for wlv's
+    stiffness)."""
     import mujoco
 
     if isinstance(scenario, str):
         scenario = load(scenario, variant=variant)
+    if contact == "matched":
+        contact = matched_contact(scenario, variant, wheel=wheel, substeps=substeps)
     cfg = _config(scenario, variant)
     plant = cfg["plant"]
     if wheel not in ("cylinder", "sphere"):
@@ -165,6 +171,7 @@ def build(
         qpos=[int(model.joint(n).qposadr[0]) for n in names],
         dofs=[int(model.joint(n).dofadr[0]) for n in names],
         wheel_geoms=wheel_geoms,
+        wheel_bodies=wheels,
         wheel_radius_m=radius,
         rolling_resistance=plant["wheel"]["rolling_resistance"],
         ground=ground,
@@ -216,12 +223,13 @@ def _attitude(xmat: np.ndarray) -> list[float]:
     return [math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])]
 
 
-def _wheel_forces(m: Model, data) -> np.ndarray:
+def _wheel_forces(m: Model, data) -> tuple[np.ndarray, np.ndarray]:
     """Each wheel's contact force from the ground, world frame, N (4 x 3, summed over its
-    contacts)."""
+    contacts), and its normal load (4, N: the contacts' normal forces summed)."""
     import mujoco
 
     out = np.zeros((4, 3))
+    normal = np.zeros(4)
     force = np.zeros(6)
     for i in range(data.ncon):
         c = data.contact[i]
@@ -232,7 +240,8 @@ def _wheel_forces(m: Model, data) -> np.ndarray:
                 # from geom1: the wheel's, from the ground, when the wheel is geom2
                 f = c.frame.reshape(3, 3).T @ force[:3]
                 out[k] += f if c.geom2 == g else -f
-    return out
+                normal[k] += force[0]
+    return out, normal
 
 
 def simulate(
@@ -245,6 +254,7 @@ def simulate(
     x_range_m: tuple[float, float] | None = None,
     substeps: int = 1,
     noslip: int = 0,
+    stale_velocity: bool = False,
 ) -> dict[str, np.ndarray]:
     """Runs the scenario's robot on MuJoCo's plant; the series as ``wlv.run`` gives them
     (``t_s``, ``x_m``, ``y_m``, ``z_m``, ``roll_deg``, ``pitch_deg``, ``yaw_deg``,
@@ -252,6 +262,9 @@ def simulate(
     ``contact_force_n`` (n, 4, 3: each wheel's from the ground, world frame) and
     ``penetration_m`` (n, 4, the deepest per wheel), and the
     ``ground`` and MuJoCo's ``solref`` used. ``substeps`` MuJoCo steps make one of wlv's.
+    ``stale_velocity`` gives the robot the body's velocity and angular velocity (and the
+    accelerometer made from them) one physics step old, as wlv's plant reads them (its
+    multibody's bodies get their velocities at the start of the next step).
 
     Raises SimulationError if MuJoCo's state stops being finite."""
     import mujoco
@@ -284,6 +297,8 @@ def simulate(
     v_prev = np.array(data.qvel[0:3])
     g = np.array([0.0, 0.0, -9.80665])
     forces = np.zeros((4, 3))
+    # the body's velocity and angular velocity before the last step, and before that
+    old_v, old_w, older_v = np.zeros(3), np.zeros(3), np.zeros(3)
     for n in range(steps + 1):
         if n % log_every == 0:
             _record(rows, m, data, n * dt, applied, asked, forces)
@@ -291,29 +306,37 @@ def simulate(
             break
         speeds = np.array([data.qvel[d] for d in m.dofs])
         if n % every == 0:
-            v = np.array(data.qvel[0:3])
             rot = data.xmat[m.base].reshape(3, 3)
-            accel = rot.T @ ((v - v_prev) / dt - g) if n > 0 else rot.T @ -g
+            if stale_velocity:
+                v, w = old_v, old_w
+                accel = rot.T @ ((v - older_v) / dt - g) if n > 1 else rot.T @ -g
+            else:
+                v, w = np.array(data.qvel[0:3]), np.array(data.qvel[3:6])
+                accel = rot.T @ ((v - v_prev) / dt - g) if n > 0 else rot.T @ -g
             asked = robot.step(
                 _attitude(data.xmat[m.base]),
-                list(data.qvel[3:6]),
+                list(w),
                 list(accel),
                 list(v),
                 [float(data.qpos[q]) for q in m.qpos],
                 list(speeds),
             )
-        forces = _wheel_forces(m, data)
-        loads = forces[:, 2]
+        forces, loads = _wheel_forces(m, data)
         applied = robot.motor_torques(list(asked), list(speeds))
         data.qfrc_applied[:] = 0.0
         for k, d in enumerate(m.dofs):
             data.qfrc_applied[d] = applied[k]
-        for leg in range(4):
-            # rolling resistance, as wlv's plant: -c N r tanh(spin / 0.5 rad/s), on the wheel
+        data.xfrc_applied[:] = 0.0
+        for leg, body in enumerate(m.wheel_bodies):
+            # rolling resistance as wlv's plant has it: -c N r tanh(spin / 0.5 rad/s), a torque
+            # from the ground on the wheel alone (not between wheel and calf), about its axle
             spin = speeds[3 * leg + 2]
-            rr = -m.rolling_resistance * loads[leg] * m.wheel_radius_m * math.tanh(spin / 0.5)
-            data.qfrc_applied[m.dofs[3 * leg + 2]] += rr
+            load = max(float(loads[leg]), 0.0)
+            rr = -m.rolling_resistance * load * m.wheel_radius_m * math.tanh(spin / 0.5)
+            axle = data.xmat[body].reshape(3, 3)[:, 1]
+            data.xfrc_applied[body, 3:6] = rr * axle
         v_prev = np.array(data.qvel[0:3])
+        older_v, old_v, old_w = old_v, v_prev, np.array(data.qvel[3:6])
         mujoco.mj_step(model, data, nstep=substeps)
         if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
             raise SimulationError(
@@ -442,12 +465,20 @@ def run(
     contact: str = "matched",
     substeps: int = 1,
     noslip: int = 0,
+    stale_velocity: bool = False,
 ) -> dict[str, Any]:
     """One case on both engines: wlv's run, then MuJoCo's over the same ground and time. A dict
     with ``wlv`` and ``mujoco`` (:func:`metrics` of each over wlv's metrics window), their
-    ``series``, wlv's ``outcome`` and the ``window_s``."""
+    ``series``, wlv's ``outcome`` and the ``window_s``. ``set`` (overrides, as
+    :func:`wlv.load` takes them) applies to a scenario given by name or path; ``wheel`` is
+    MuJoCo's (see the module's documentation for wlv's)."""
     if isinstance(scenario, str):
         scenario = load(scenario, set=set, variant=variant)
+    elif set:
+        raise TypeError(
+            "set= applies to a scenario given by name or path; load this one with "
+            "wlv.load(..., set=...) instead"
+        )
     result = scenario.run(variant)
     ws = result["series"]
     window = (result["metrics"]["window_from_s"], result["metrics"]["window_to_s"])
@@ -462,6 +493,7 @@ def run(
         x_range_m=x_range,
         substeps=substeps,
         noslip=noslip,
+        stale_velocity=stale_velocity,
     )
     return {
         "outcome": result["outcome"],
