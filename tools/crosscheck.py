@@ -50,8 +50,8 @@ QUANTITIES = [
     ("p999_wheel_torque_nm", "wheel torque p99.9", "N m"),
 ]
 
-# below these, a ratio says nothing (a level body's 0.001 deg of roll, a wheel's 0.2 N m
-# against rolling resistance while standing): the figures are shown, not compared
+# below these, a ratio says nothing (a level body's 0.001 deg of roll, a standing wheel's
+# 0.2 N m): the figures are shown, not compared
 FLOORS = {"deg": 0.05, "m": 0.002, "N m": 2.0}
 # the aims where both engines model the same contact (ball against sphere)
 AIMS = {"max_abs_roll_deg": 0.20, "p999_hip_torque_nm": 0.30, "p999_knee_torque_nm": 0.30}
@@ -73,7 +73,14 @@ CAUSES = [
 ]
 
 
-def cause(case: str, key: str, pairing: str) -> str:
+def cause(case: str, key: str, pairing: str, r: dict) -> str:
+    if key.startswith("peak_"):
+        # a single peak where the p99.9 agrees: a one-sample spike
+        p999 = "p999_" + key[len("peak_"):]
+        a, b = (r["wlv tyre"], r["MuJoCo cylinder"]) if pairing == "tyre" else (
+            r["wlv ball"], r["MuJoCo sphere"])
+        if a[p999] > 0 and abs(b[p999] / a[p999] - 1.0) <= 0.10:
+            return "peak"
     for c, k, p, tag in CAUSES:
         if case.startswith(c) and key.startswith(k) and p in (None, pairing):
             return tag
@@ -225,7 +232,7 @@ def write_report(results: dict, path: str, elapsed_s: float, reasons: str) -> No
             r1, r2 = ratio(a, b, unit), ratio(c, d, unit)
             u = "" if unit == "m" else f" ({unit})"
             why = sorted({
-                cause(case, key, pairing)
+                cause(case, key, pairing, r)
                 for pairing, rr in (("tyre", r1), ("ball", r2))
                 if rr is not None and abs(rr - 1.0) > 0.10
             })
