@@ -33,7 +33,7 @@ def test_robot_refuses_a_reading_that_is_not_finite():
 def test_robot_motor_torques_follow_the_motors_limits():
     s = wlv.load("terrain-2")
     robot = wlv.Robot(s)
-    import tomllib
+    from wlv.crosscheck import tomllib
 
     plant = tomllib.loads(s.config_toml())["plant"]
     out = robot.motor_torques([1000.0] * 12, [0.0] * 12)
@@ -58,7 +58,7 @@ def test_the_definitions_are_summary_json_s():
 def test_the_model_is_the_vehicle_at_wlvs_start():
     s = wlv.load("terrain-2", variant="attitude")
     m = crosscheck.build(s, "attitude", contact="mujoco")
-    import tomllib
+    from wlv.crosscheck import tomllib
 
     plant = tomllib.loads(s.config_toml("attitude"))["plant"]
     total = plant["body_mass_kg"] + 4 * (

@@ -35,11 +35,16 @@ pairings). Needs ``pip install mujoco`` (the ``crosscheck`` extra).
 from __future__ import annotations
 
 import math
-import tomllib
+import sys
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - Python 3.10 (the `crosscheck` extra installs tomli there)
+    import tomli as tomllib
 
 from . import Robot, Scenario, Simulation, SimulationError, load
 
